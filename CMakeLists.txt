@@ -1,0 +1,58 @@
+# jamscale: scaling theory, simulators and verification suite for dense flows of hard frictionless
+# particles near jamming (DeGiuli, Düring, Lerner & Wyart, PRE 91, 062206 (2015)).
+cmake_minimum_required(VERSION 3.25)
+project(jamscale VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Reference code for dense flows of hard frictionless particles near jamming")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+# Which parts to build. "theory" builds the theory library, its calculator and the paper checks
+# with no numerical library present (no Eigen, SuiteSparse, GSL, Boost); "all" builds everything.
+set(JAMSCALE_COMPONENTS "all" CACHE STRING "theory | all")
+set_property(CACHE JAMSCALE_COMPONENTS PROPERTY STRINGS theory all)
+if(NOT JAMSCALE_COMPONENTS MATCHES "^(theory|all)$")
+  message(FATAL_ERROR "JAMSCALE_COMPONENTS='${JAMSCALE_COMPONENTS}': accepted values are theory, all")
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329).
+  add_compile_options(-Wno-restrict)
+endif()
+
+include(JamscaleVersion)   # build-time git commit -> jamscale::version target
+enable_testing()
+
+# Header-only helpers every command-line tool uses (both from Debian packages).
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+
+if(JAMSCALE_COMPONENTS STREQUAL "all")
+  find_package(Eigen3 3.4 CONFIG REQUIRED)
+  find_package(SuiteSparse REQUIRED COMPONENTS CHOLMOD SPQR)
+  find_package(GSL REQUIRED)
+  find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+  find_package(tomlplusplus REQUIRED)
+  find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
+  include(JamscaleTesting)
+  jamscale_boost_test_setup()
+endif()
+
+# One-way dependencies (STYLE.md): theory <- nothing; analysis <- nothing in the repo;
+# sim <- nothing in the repo; verification <- everything. Enforced by target visibility.
+add_subdirectory(theory)
+add_subdirectory(paper-checks)
+if(JAMSCALE_COMPONENTS STREQUAL "all")
+  add_subdirectory(analysis)
+  add_subdirectory(sim)
+  add_subdirectory(verification)
+  add_subdirectory(figures)
+endif()

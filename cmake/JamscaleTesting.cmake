@@ -1,0 +1,25 @@
+# Test helpers. Labels (ctest -L): unit (each well under a second), paper (one per printed number
+# of the paper), physics (seconds), verification (one per claim of the quick tier), full (opt-in).
+
+# One shared object with Boost.Test's main, so each test executable compiles only its own cases.
+function(jamscale_boost_test_setup)
+  if(TARGET jamscale_test_main)
+    return()
+  endif()
+  file(WRITE "${CMAKE_BINARY_DIR}/generated/boost_test_main.cpp"
+       "#define BOOST_TEST_MODULE jamscale\n#include <boost/test/unit_test.hpp>\n")
+  add_library(jamscale_test_main STATIC "${CMAKE_BINARY_DIR}/generated/boost_test_main.cpp")
+  target_link_libraries(jamscale_test_main PUBLIC Boost::unit_test_framework)
+  target_compile_definitions(jamscale_test_main PUBLIC BOOST_TEST_DYN_LINK)
+endfunction()
+
+# jamscale_add_boost_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit ...)
+# Builds one executable and registers it as one ctest.
+function(jamscale_add_boost_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE jamscale_test_main ${T_LIBS})
+  set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME} --log_level=warning --report_level=short)
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+endfunction()

@@ -1,0 +1,38 @@
+#pragma once
+/// \file cli_support.hpp
+/// Small helpers shared by the command-line tools (no dependency beyond the standard library):
+/// aligned text tables that are also written as TSV, number formatting, near-miss suggestions.
+
+#include <iosfwd>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace jamscale::cli {
+
+/// Output formats every tool accepts with --format.
+enum class Format { kText, kJson, kTsv };
+
+/// A table of strings: `print_text` aligns columns (by displayed characters, so UTF-8 symbols
+/// line up), `print_tsv` writes tab-separated rows that gnuplot reads as they are.
+struct TextTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  void print_text(std::ostream& out) const;
+  void print_tsv(std::ostream& out) const;
+  void print_markdown(std::ostream& out) const;
+};
+
+/// %.*g formatting with `significant` digits; "inf", "-inf", "nan" spelled out.
+std::string format_g(double x, int significant = 6);
+/// Fixed-point with `decimals` digits.
+std::string format_fixed(double x, int decimals);
+
+/// Number of displayed characters of a UTF-8 string (combining marks count zero).
+std::size_t display_width(std::string_view s);
+
+/// The candidate closest to `word` within edit distance 3, or "" (for "did you mean" hints).
+std::string closest_match(std::string_view word, std::span<const std::string> candidates);
+
+}  // namespace jamscale::cli

@@ -1,0 +1,167 @@
+// jamscale-theory as a user runs it: exit codes, one-line errors, and output that matches the
+// library.
+#include <sys/wait.h>
+
+#include <boost/test/unit_test.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "jamscale/theory/exponents.hpp"
+#include "jamscale/theory/paper_values.hpp"
+
+namespace th = jamscale::theory;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int exit_code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result run(const std::string& args) {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("jamscale_cli_test_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  const std::string cmd = std::string(JAMSCALE_THEORY_EXE) + " " + args + " > " +
+                          (dir / "out").string() + " 2> " + (dir / "err").string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
+}
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+// Keys INTERFACE.md § Theory calculator requires of `exponents --format json`.
+const char* const kInterfaceKeys[] = {
+    "theta_e",        "alpha_mu",          "alpha_phi",   "gamma_mu",          "gamma_phi",
+    "gamma_edot",     "alpha_ell",         "gamma_ell",   "y_mu",              "alpha_N",
+    "gamma_z",        "lever_vs_dz",       "dz_vs_dmu",   "lever_vs_dmu",      "ell_vs_dmu",
+    "ell_vs_dphi",    "dz_vs_dphi",        "viscosity_vs_dphi", "lever_vs_I", "eps_v_vs_lever",
+    "dlever_dgamma_power"};
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(theory_cli)
+
+BOOST_AUTO_TEST_CASE(bad_usage_exits_2_with_one_line_on_stderr) {
+  const struct {
+    const char* args;
+    const char* says;
+  } cases[] = {
+      {"", "subcommand"},
+      {"frobnicate", "unknown subcommand 'frobnicate'"},
+      {"exponent", "did you mean 'exponents'"},
+      {"exponents --theta-e abc", "'abc'"},
+      {"exponents --theta-e nan", "not finite"},
+      {"exponents --theta-e inf", "not finite"},
+      {"exponents --theta-e -1", "<= -1"},
+      {"exponents --format xml", "--format"},
+      {"exponents --no-such-flag", "no-such-flag"},
+      {"predict --relation gama_mu --value 0.1", "did you mean 'gamma_mu'"},
+      {"predict --relation gamma_mu --value -1", "--value"},
+      {"predict --relation gamma_mu --value abc", "abc"},
+      {"predict --value 0.1", "--relation"},
+      {"infer --exponent lever_vs_I --value -0.5 --error 0.01", "does not depend on theta_e"},
+      {"infer --exponent gamma_mu --value 0.7 --error 0.01", "outside the range"},
+      {"infer --exponent gamma_mu --value 0.3 --error -1", "error"},
+      {"infer --exponent gamma_mu --value nan --error 0.01", "not finite"},
+      {"crossover", "exactly one of --delta-phi and --lever"},
+      {"crossover --delta-phi 0.1 --lever 3", "exactly one"},
+      {"crossover --delta-phi 1.5", "delta_phi"},
+      {"crossover --lever 10 --dimension 4", "dimension"},
+      {"crossover --lever 10 --points 1", "--points"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run(c.args);
+    BOOST_TEST(r.exit_code == 2, "'" << c.args << "' exited " << r.exit_code);
+    BOOST_TEST(lines(r.err) == 1, "'" << c.args << "' stderr: " << r.err);
+    BOOST_TEST(r.err.find(c.says) != std::string::npos, "'" << c.args << "' stderr: " << r.err);
+    BOOST_TEST(r.out.empty(), "'" << c.args << "' wrote to stdout: " << r.out);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(help_and_version_exit_0) {
+  const Result help = run("--help");
+  BOOST_TEST(help.exit_code == 0);
+  BOOST_TEST(help.out.find("Examples") != std::string::npos);
+  const Result version = run("--version");
+  BOOST_TEST(version.exit_code == 0);
+  BOOST_TEST(version.out.find("jamscale-theory 0.") == 0u, version.out);
+}
+
+BOOST_AUTO_TEST_CASE(exponents_json_has_every_interface_key_with_the_library_value) {
+  const Result r = run("exponents --theta-e 0.44 --format json");
+  BOOST_REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : kInterfaceKeys) BOOST_TEST(j.contains(key), key);
+  BOOST_TEST(j["theta_e"].get<double>() == 0.44);
+  for (const auto& e : th::exponent_registry()) {
+    BOOST_TEST(j[std::string(e.key)].get<double>() == e.value(0.44), e.key);
+  }
+  BOOST_TEST(run("exponents --theta-e replica --format json").exit_code == 0);
+  BOOST_TEST(run("exponents --format tsv").out.find("gamma_mu\t0.352459") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(infer_json_round_trips_through_the_formula) {
+  const double value = th::gamma_z(0.3);
+  std::ostringstream args;
+  args.precision(17);
+  args << "infer --exponent gamma_z --value " << value << " --error 0.01 --format json";
+  const Result r = run(args.str());
+  BOOST_REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  BOOST_TEST(std::abs(j["theta_e"].get<double>() - 0.3) < 1e-12);
+  BOOST_TEST(j["theta_e_error"].get<double>() ==
+                 th::infer_theta_e("gamma_z", value, 0.01).theta_e_error,
+             boost::test_tools::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(predict_evaluates_the_power_law) {
+  const Result r = run("predict --relation lever_vs_J --value 1e-4 --prefactor 2 --format json");
+  BOOST_REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  BOOST_TEST(j["points"][0]["prediction"].get<double>() == 200.0,
+             boost::test_tools::tolerance(1e-12));  // 2 · (1e-4)^(−1/2)
+}
+
+BOOST_AUTO_TEST_CASE(crossover_tsv_is_a_table_gnuplot_reads) {
+  const Result r = run("crossover --delta-phi 0.02 --points 11 --format tsv");
+  BOOST_REQUIRE(r.exit_code == 0);
+  std::istringstream in(r.out);
+  std::string line;
+  int data = 0, header = 0;
+  while (std::getline(in, line)) {
+    if (line.starts_with("#")) continue;
+    if (line.starts_with("strain_rate\t")) {
+      ++header;
+      continue;
+    }
+    ++data;
+    BOOST_TEST(std::count(line.begin(), line.end(), '\t') == 8);
+  }
+  BOOST_TEST(header == 1);
+  BOOST_TEST(data == 11);
+}
+
+BOOST_AUTO_TEST_CASE(table1_lists_the_eleven_rows) {
+  const Result r = run("table1 --format json");
+  BOOST_REQUIRE(r.exit_code == 0);
+  BOOST_TEST(nlohmann::json::parse(r.out)["rows"].size() == 11u);
+  BOOST_TEST(run("table1").exit_code == 0);
+  BOOST_TEST(run("paper-checks").exit_code == 0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
