@@ -272,7 +272,7 @@ void run_infer(const std::string& key, double value, double error, Format format
     return;
   }
   std::cout << key << " = " << format_g(value) << " ± " << format_g(error) << "  →  θe = "
-            << format_g(r.theta_e, 4) << " ± " << format_g(r.theta_e_error, 2)
+            << format_g(r.theta_e, 4) << " ± " << format_g(r.theta_e_error, 3)
             << "  (1σ, linear propagation, d" << key << "/dθe = " << format_g(r.slope, 4)
             << ")\n  inverting value ∓ error: θe ∈ [" << format_g(r.theta_e_low, 4) << ", "
             << format_g(r.theta_e_high, 4) << "]\n";

@@ -1,0 +1,123 @@
+// jamscale-verify: runs the verification claims (Table 1, Appendix C) and the paper checks, and
+// writes DIR/verification.md, DIR/verification.json and DIR/figures/ (default DIR build/report).
+// Exit 0 on success; 2 on bad usage; 77 when --only names a claim that cannot be run yet (ctest
+// reports it as skipped, never as passed).
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "cli_support.hpp"
+#include "jamscale/theory/theta.hpp"
+#include "jamscale/verification/claims.hpp"
+#include "jamscale/verification/figures.hpp"
+#include "jamscale/verification/report.hpp"
+#include "jamscale/version.hpp"
+
+namespace fs = std::filesystem;
+namespace v = jamscale::verification;
+namespace th = jamscale::theory;
+
+namespace {
+
+constexpr int kExitNotRun = 77;
+
+int run(int argc, char** argv) {
+  CLI::App app{"jamscale-verify: measure the claims of the paper's Table 1 and Appendix C and\n"
+               "check every number the paper prints; writes verification.md, verification.json\n"
+               "and figures/ into --out.\n\n"
+               "Examples:\n"
+               "  jamscale-verify --tier quick\n"
+               "  jamscale-verify --only viscous.gamma_mu --out /tmp/report\n"
+               "  jamscale-verify --figures-only",
+               "jamscale-verify"};
+  app.set_version_flag("--version", std::string("jamscale-verify ") +
+                                        std::string(jamscale::version_string()) + " (" +
+                                        std::string(jamscale::git_commit()) + ")");
+  v::Tier tier = v::Tier::kQuick;
+  std::string only;
+  fs::path out = JAMSCALE_DEFAULT_REPORT_DIR;
+  fs::path claims_file = JAMSCALE_CLAIMS_FILE;
+  std::string theta_text = "numerics";
+  bool figures_only = false;
+  const std::map<std::string, v::Tier> tiers{{"quick", v::Tier::kQuick}, {"full", v::Tier::kFull}};
+  app.add_option("--tier", tier, "quick | full")
+      ->transform(CLI::CheckedTransformer(tiers))
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.add_option("--only", only, "run one claim (its id)");
+  app.add_option("--out", out, "report directory")->capture_default_str();
+  app.add_option("--claims", claims_file, "claims file")->capture_default_str();
+  app.add_option("--theta-e", theta_text, "θe of the predictions (number, numerics, replica)")
+      ->capture_default_str();
+  app.add_flag("--figures-only", figures_only, "only redraw the figures");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "jamscale-verify: error: " << e.what() << '\n';
+    return 2;
+  }
+
+  v::Report report;
+  report.tier = tier;
+  report.theta_e = th::parse_theta_e(theta_text);
+  const auto claims = v::load_claims(claims_file);
+
+  if (!only.empty()) {
+    std::vector<std::string> ids;
+    for (const auto& c : claims) ids.push_back(c.id);
+    const auto it = std::find(ids.begin(), ids.end(), only);
+    if (it == ids.end()) {
+      const std::string near = jamscale::cli::closest_match(only, ids);
+      throw v::VerificationError("--only: no claim '" + only + "' in " + claims_file.string() +
+                                 (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+  }
+
+  fs::create_directories(out / "figures");
+  if (!figures_only) {
+    for (const auto& c : claims) {
+      if (only.empty() || c.id == only) report.rows.push_back(v::evaluate_claim(c, tier, report.theta_e));
+    }
+    if (only.empty()) {
+      for (auto& r : v::paper_check_rows(report.theta_e)) report.rows.push_back(std::move(r));
+    }
+  }
+  // Figures belong to the whole report; a single claim (--only, as ctest runs it) draws none.
+  if (only.empty()) report.figures = v::draw_theory_figures(out, report.theta_e);
+  for (const auto& f : report.figures) {
+    std::cerr << "figure " << f.name << ": " << (f.drawn ? (out / f.png).string() : "NOT DRAWN: " + f.message)
+              << '\n';
+  }
+  if (figures_only) return 0;
+
+  if (only.empty()) {
+    v::write_atomic(out / "verification.json", v::to_json(report).dump(2) + "\n");
+    v::write_atomic(out / "verification.md", v::to_markdown(report));
+  } else {
+    // One claim: its own files, so that a ctest run does not overwrite the full report.
+    v::write_atomic(out / ("claim-" + only + ".json"), v::to_json(report).dump(2) + "\n");
+  }
+  std::cout << v::to_text(report);
+  if (only.empty()) std::cout << "report: " << (out / "verification.md").string() << '\n';
+  if (!only.empty() && report.rows.front().verdict == v::Verdict::kNotRun) return kExitNotRun;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const v::VerificationError& e) {
+    std::cerr << "jamscale-verify: error: " << e.what() << '\n';
+    return 2;
+  } catch (const th::TheoryError& e) {
+    std::cerr << "jamscale-verify: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "jamscale-verify: internal error: " << e.what() << '\n';
+    return 1;
+  }
+}

@@ -1,0 +1,36 @@
+#pragma once
+/// \file claims.hpp
+/// Verification claims as data (verification/claims.toml): each claim is one row of the paper's
+/// Table 1 (or Appendix C, or a relation of the text) with the theory keys that predict it, the
+/// literature row it is compared with, and what measuring it needs.
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace jamscale::verification {
+
+/// Invalid claims file or option: the message names the file, key and value.
+class VerificationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Tier { kQuick, kFull };
+const char* tier_name(Tier tier);
+
+struct Claim {
+  std::string id;
+  std::string relation;
+  std::string paper_ref;
+  std::vector<std::string> predicts;  ///< exponent keys (theory/exponents.hpp)
+  std::string literature;             ///< Table1Row id in paper-checks/literature.tsv, or ""
+  std::string needs;                  ///< shown as the reason while the claim cannot run
+};
+
+/// Reads and validates a claims file: unknown keys, missing keys, wrong types, duplicate ids and
+/// unknown exponent keys are all reported together in one VerificationError.
+std::vector<Claim> load_claims(const std::filesystem::path& file);
+
+}  // namespace jamscale::verification

@@ -1,0 +1,71 @@
+#pragma once
+/// \file report.hpp
+/// The verification report: one row per claim (simulation claims and paper checks), written as
+/// build/report/verification.md (for people) and verification.json (INTERFACE.md § Verification).
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "jamscale/verification/claims.hpp"
+
+namespace jamscale::verification {
+
+enum class Verdict { kConsistent, kTension, kInconsistent, kNotRun };
+const char* verdict_name(Verdict v);
+
+struct ReportRow {
+  std::string id;
+  std::string kind;  ///< "simulation" (a Table 1 / Appendix C claim) or "paper-check"
+  std::string relation;
+  std::string paper_ref;
+  nlohmann::json predicted;  ///< {key: value at θe}
+  std::optional<double> measured;
+  std::optional<double> error;
+  nlohmann::json literature = nlohmann::json::array();
+  double runtime_s = 0.0;
+  Verdict verdict = Verdict::kNotRun;
+  std::string reason;  ///< why not run, or how the verdict was reached
+  nlohmann::json scenes = nlohmann::json::array();
+  nlohmann::json fit_window = nullptr;
+  nlohmann::json extra = nlohmann::json::object();
+};
+
+struct Figure {
+  std::string name;
+  std::filesystem::path png;  ///< relative to the report directory
+  bool drawn = false;
+  std::string message;  ///< caption, or why it was not drawn
+};
+
+struct Report {
+  Tier tier = Tier::kQuick;
+  double theta_e = 0.0;
+  std::vector<ReportRow> rows;
+  std::vector<Figure> figures;
+};
+
+/// Runs one claim at a tier. Claims without a runner are reported not-run with `needs`.
+using ClaimRunner = std::function<ReportRow(const Claim&, Tier)>;
+/// The claims jamscale-verify can measure, by id (empty until an engine lands).
+const std::map<std::string, ClaimRunner>& claim_runners();
+
+/// The row for a claim: its runner's result, or not-run with the reason. Times the runner.
+ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e);
+/// One row per printed number of the paper (paper-checks/paper_numbers.tsv).
+std::vector<ReportRow> paper_check_rows(double theta_e);
+
+nlohmann::json to_json(const Report& report);
+std::string to_markdown(const Report& report);
+/// The table printed on stdout by jamscale-verify.
+std::string to_text(const Report& report);
+
+/// Writes `content` to `path` through a temporary file in the same directory and a rename, so a
+/// reader never sees a half-written file.
+void write_atomic(const std::filesystem::path& path, const std::string& content);
+
+}  // namespace jamscale::verification

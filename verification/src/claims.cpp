@@ -1,0 +1,82 @@
+#include "jamscale/verification/claims.hpp"
+
+#include <set>
+#include <toml++/toml.h>
+
+#include "jamscale/theory/exponents.hpp"
+
+namespace jamscale::verification {
+
+const char* tier_name(Tier tier) { return tier == Tier::kQuick ? "quick" : "full"; }
+
+std::vector<Claim> load_claims(const std::filesystem::path& file) {
+  toml::table doc;
+  try {
+    doc = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw VerificationError(file.string() + ":" + std::to_string(e.source().begin.line) + ": " +
+                            std::string(e.description()));
+  }
+  std::vector<std::string> problems;
+  std::vector<Claim> claims;
+  const toml::array* list = doc["claim"].as_array();
+  if (!list) throw VerificationError(file.string() + ": no [[claim]] tables");
+  for (const auto& [key, value] : doc) {
+    if (key.str() != "claim") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
+  }
+  const std::set<std::string> known{"id", "relation", "paper_ref", "predicts", "literature",
+                                    "needs"};
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const toml::table* t = list->get(i)->as_table();
+    const std::string where = "claim[" + std::to_string(i) + "]";
+    if (!t) {
+      problems.push_back(where + " is not a table");
+      continue;
+    }
+    for (const auto& [key, value] : *t) {
+      if (!known.count(std::string(key.str()))) {
+        problems.push_back(where + ": unknown key '" + std::string(key.str()) + "'");
+      }
+    }
+    Claim c;
+    auto str = [&](const char* key, std::string& out, bool may_be_empty) {
+      auto v = (*t)[key].value<std::string>();
+      if (!v || (!may_be_empty && v->empty())) {
+        problems.push_back(where + ": '" + key + "' must be a" + (may_be_empty ? "" : " non-empty") +
+                           " string");
+      } else {
+        out = *v;
+      }
+    };
+    str("id", c.id, false);
+    str("relation", c.relation, false);
+    str("paper_ref", c.paper_ref, false);
+    str("literature", c.literature, true);
+    str("needs", c.needs, false);
+    if (const toml::array* p = (*t)["predicts"].as_array()) {
+      for (const auto& k : *p) {
+        auto s = k.value<std::string>();
+        if (!s || !theory::find_exponent(*s)) {
+          problems.push_back(where + " (" + c.id + "): 'predicts' names an unknown exponent key");
+        } else {
+          c.predicts.push_back(*s);
+        }
+      }
+    } else {
+      problems.push_back(where + ": 'predicts' must be an array of exponent keys");
+    }
+    if (!c.id.empty() && !ids.insert(c.id).second) {
+      problems.push_back(where + ": duplicate id '" + c.id + "'");
+    }
+    claims.push_back(std::move(c));
+  }
+  if (!problems.empty()) {
+    std::string msg = file.string() + ": " + std::to_string(problems.size()) + " problem(s): ";
+    for (std::size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i];
+    throw VerificationError(msg);
+  }
+  return claims;
+}
+
+}  // namespace jamscale::verification

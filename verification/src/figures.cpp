@@ -1,0 +1,106 @@
+#include "jamscale/verification/figures.hpp"
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+#include "jamscale/theory/exponents.hpp"
+#include "jamscale/theory/paper_values.hpp"
+#include "jamscale/theory/power_balance.hpp"
+#include "jamscale/theory/theta.hpp"
+
+namespace jamscale::verification {
+
+namespace fs = std::filesystem;
+namespace th = jamscale::theory;
+
+namespace {
+
+// Runs one gnuplot script; the PNG is drawn under a temporary name and renamed when complete.
+Figure draw(const std::string& name, const fs::path& report_dir, const fs::path& data_dir,
+            const std::string& caption) {
+  Figure f{name, fs::path("figures") / (name + ".png"), false, caption};
+  const fs::path script = fs::path(JAMSCALE_FIGURES_DIR) / (name + ".gp");
+  const fs::path png = report_dir / f.png;
+  const fs::path tmp = png.parent_path() / ("." + name + ".tmp.png");
+  const std::string cmd = std::string("'") + JAMSCALE_GNUPLOT + "' -e \"datadir='" +
+                          data_dir.string() + "'; out='" + tmp.string() + "'\" '" +
+                          script.string() + "' 2> '" + (data_dir / (name + ".log")).string() +
+                          "'";
+  const int status = std::system(cmd.c_str());
+  std::error_code ec;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !fs::exists(tmp) ||
+      fs::file_size(tmp, ec) == 0) {
+    fs::remove(tmp, ec);
+    f.message = "gnuplot failed on " + script.string() + " (see " +
+                (data_dir / (name + ".log")).string() + ")";
+    return f;
+  }
+  fs::rename(tmp, png);
+  f.drawn = true;
+  return f;
+}
+
+}  // namespace
+
+std::vector<Figure> draw_theory_figures(const fs::path& report_dir, double theta_e) {
+  const fs::path data_dir = report_dir / "figures" / "data";
+  fs::create_directories(data_dir);
+
+  // Exponents against θe, in the paper's sign convention (all positive).
+  std::ostringstream ex;
+  ex << "# exponents of the theory as the paper writes them (jamscale-theory exponents)\n"
+     << "theta_e\tgamma_mu\tgamma_z\tgamma_ell\tell_over_phi\tinv_y_mu\tinv_gamma_phi\talpha_N"
+        "\tlever_vs_dmu\tlever_vs_dz\n";
+  ex.precision(10);
+  for (int i = 0; i <= 200; ++i) {
+    const double t = i / 200.0;
+    ex << t << '\t' << th::gamma_mu(t) << '\t' << th::gamma_z(t) << '\t' << th::gamma_ell(t)
+       << '\t' << -th::ell_vs_dphi(t) << '\t' << th::dz_vs_dphi(t) << '\t'
+       << 1 / th::gamma_phi(t) << '\t' << th::alpha_N(t) << '\t' << -th::lever_vs_dmu(t) << '\t'
+       << -th::lever_vs_dz(t) << '\n';
+  }
+  write_atomic(data_dir / "exponents_vs_theta_e.tsv", ex.str());
+
+  // The printed numbers, one point per distinct (key, value), at θe = 0.44.
+  std::ostringstream pr;
+  pr << "# printed values of paper-checks/paper_numbers.tsv (magnitude), placed at theta_e = 0.44\n"
+     << "theta_e\tprinted\tkey\n";
+  std::set<std::pair<std::string, std::string>> seen;
+  for (const auto& n : th::paper_numbers()) {
+    if (n.key.starts_with("theta_e.") || !th::find_exponent(n.key)->closed_form.depends_on_theta())
+      continue;
+    if (!seen.insert({n.key, n.printed}).second) continue;
+    pr << th::kThetaENumerics << '\t' << std::abs(n.value()) << '\t' << n.key << '\n';
+  }
+  write_atomic(data_dir / "paper_printed.tsv", pr.str());
+
+  // Flow curves of the power balance at three δφ (blocks separated by two blank lines).
+  std::ostringstream fc;
+  fc.precision(10);
+  fc << "# jamscale-theory crossover, theta_e = " << theta_e
+     << ", eta0 = D = rho = C1 = C2 = 1, dimension 2, phi = 0.84\n"
+     << "# strain_rate\tx\teta_over_eta0\tf\tdelta_phi\n";
+  for (double dphi : {0.005, 0.02, 0.08}) {
+    const th::PowerBalance pb({}, th::lever_from_delta_phi(theta_e, dphi));
+    for (int k = 0; k <= 120; ++k) {
+      const double rate = 1e-12 * std::pow(10.0, k / 10.0);
+      fc << rate << '\t' << rate / pb.crossover_rate() << '\t' << pb.viscosity_ratio(rate) << '\t'
+         << pb.viscosity_ratio(rate) / pb.viscous_plateau() << '\t' << dphi << '\n';
+    }
+    fc << "\n\n";
+  }
+  write_atomic(data_dir / "crossover_flow_curves.tsv", fc.str());
+
+  return {draw("theory_exponents", report_dir, data_dir,
+               "exponents against θe; dashed lines at θe = 0.44 and 0.42311, dots: the numbers "
+               "the paper prints"),
+          draw("crossover", report_dir, data_dir,
+               "viscous → inertial crossover of the power balance (Sec. V) at three δφ, and the "
+               "collapse onto f(x) = 1 + x")};
+}
+
+}  // namespace jamscale::verification

@@ -1,0 +1,242 @@
+#include "jamscale/verification/report.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "cli_support.hpp"
+#include "jamscale/theory/exponents.hpp"
+#include "jamscale/theory/paper_values.hpp"
+#include "jamscale/version.hpp"
+
+namespace jamscale::verification {
+
+namespace th = jamscale::theory;
+using nlohmann::json;
+
+const char* verdict_name(Verdict v) {
+  switch (v) {
+    case Verdict::kConsistent: return "consistent";
+    case Verdict::kTension: return "tension";
+    case Verdict::kInconsistent: return "inconsistent";
+    case Verdict::kNotRun: return "not-run";
+  }
+  return "?";
+}
+
+const std::map<std::string, ClaimRunner>& claim_runners() {
+  static const std::map<std::string, ClaimRunner> runners{};
+  return runners;
+}
+
+namespace {
+
+json literature_for(const std::string& row) {
+  json out = json::array();
+  for (const auto& l : th::literature_values()) {
+    if (l.row != row) continue;
+    out.push_back({{"key", l.key}, {"value", l.value * l.sign},
+                   {"error", l.error ? json(*l.error) : json(nullptr)}, {"column", l.column},
+                   {"source", l.source}});
+  }
+  return out;
+}
+
+std::string fmt(const std::optional<double>& x, int sig = 4) {
+  return x ? cli::format_g(*x, sig) : std::string("—");
+}
+
+std::string predicted_cell(const json& predicted) {
+  std::string s;
+  for (const auto& [k, v] : predicted.items()) {
+    s += (s.empty() ? "" : ", ") + k + " = " + cli::format_g(v.get<double>(), 4);
+  }
+  return s;
+}
+
+std::string literature_cell(const json& lit) {
+  std::string s;
+  for (const auto& l : lit) {
+    s += (s.empty() ? "" : ", ") + cli::format_g(l["value"].get<double>(), 3);
+    if (!l["error"].is_null()) s += "±" + cli::format_g(l["error"].get<double>(), 2);
+    s += " [" + l["source"].get<std::string>() + "]";
+  }
+  return s;
+}
+
+}  // namespace
+
+ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e) {
+  const auto start = std::chrono::steady_clock::now();
+  ReportRow row;
+  const auto& runners = claim_runners();
+  if (auto it = runners.find(claim.id); it != runners.end()) {
+    row = it->second(claim, tier);
+  } else {
+    row.verdict = Verdict::kNotRun;
+    row.reason = "not implemented: needs " + claim.needs;
+  }
+  row.id = claim.id;
+  row.kind = "simulation";
+  row.relation = claim.relation;
+  row.paper_ref = claim.paper_ref;
+  row.predicted = json::object();
+  for (const auto& key : claim.predicts) {
+    row.predicted[key] = th::find_exponent(key)->value(theta_e);
+  }
+  if (!claim.literature.empty()) row.literature = literature_for(claim.literature);
+  row.runtime_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row;
+}
+
+std::vector<ReportRow> paper_check_rows(double theta_e) {
+  std::vector<ReportRow> rows;
+  for (const auto& n : th::paper_numbers()) {
+    const auto start = std::chrono::steady_clock::now();
+    ReportRow r;
+    r.id = "paper." + n.id;
+    r.kind = "paper-check";
+    r.paper_ref = n.provenance;
+    const auto* e = th::find_exponent(n.key);
+    r.relation = e ? std::string(e->relation) : n.key;
+    r.predicted = {{n.key, th::paper_quantity(n.key, theta_e)}};
+    r.measured = n.value();
+    r.error = n.tolerance();
+    std::vector<std::string> agrees;
+    json checks = json::array();
+    for (const auto& c : th::check_paper_number(n)) {
+      if (c.agrees) agrees.push_back(c.theta_name);
+      checks.push_back({{"theta_name", c.theta_name}, {"theta_e", c.theta_e},
+                        {"theory", c.theory}, {"agrees", c.agrees}});
+    }
+    r.verdict = agrees.empty() ? Verdict::kInconsistent : Verdict::kConsistent;
+    std::string at;
+    for (const auto& a : agrees) at += (at.empty() ? "" : ", ") + a;
+    r.reason = agrees.empty() ? "printed number is not what the formula gives at any named θe" +
+                                    (n.note.empty() ? std::string() : ": " + n.note)
+                              : "agrees at θe = " + at + (n.note.empty() ? "" : " (" + n.note + ")");
+    if (agrees != n.agrees_at) r.reason += " [CHANGED from the recorded agrees_at]";
+    r.extra = {{"printed", n.printed}, {"agrees_at", agrees}, {"checks", checks}};
+    r.runtime_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+json to_json(const Report& report) {
+  json claims = json::array();
+  for (const auto& r : report.rows) {
+    json j{{"id", r.id},
+           {"kind", r.kind},
+           {"relation", r.relation},
+           {"paper_ref", r.paper_ref},
+           {"predicted", r.predicted},
+           {"measured", r.measured ? json(*r.measured) : json(nullptr)},
+           {"error", r.error ? json(*r.error) : json(nullptr)},
+           {"literature", r.literature},
+           {"runtime_s", r.runtime_s},
+           {"verdict", verdict_name(r.verdict)},
+           {"reason", r.reason},
+           {"scenes", r.scenes},
+           {"fit_window", r.fit_window}};
+    for (const auto& [k, v] : r.extra.items()) j[k] = v;
+    claims.push_back(std::move(j));
+  }
+  json figures = json::array();
+  for (const auto& f : report.figures) {
+    figures.push_back({{"name", f.name}, {"png", f.png.string()}, {"drawn", f.drawn},
+                       {"message", f.message}});
+  }
+  return {{"tier", tier_name(report.tier)},
+          {"theta_e", report.theta_e},
+          {"generated_by",
+           {{"program", "jamscale-verify"},
+            {"version", std::string(version_string())},
+            {"git_commit", std::string(git_commit())}}},
+          {"claims", claims},
+          {"figures", figures}};
+}
+
+std::string to_markdown(const Report& report) {
+  std::ostringstream md;
+  md << "# jamscale verification report (" << tier_name(report.tier) << " tier)\n\n"
+     << "Generated by jamscale-verify " << version_string() << " (" << git_commit()
+     << "). Predictions at θe = " << cli::format_g(report.theta_e) << ".\n\n"
+     << "## Table 1 and Appendix C claims\n\n";
+  cli::TextTable sim{{"id", "relation", "paper", "predicted", "measured", "error", "literature",
+                      "runtime_s", "verdict", "reason"},
+                     {}};
+  cli::TextTable paper{{"id", "relation", "paper", "theory", "printed", "tolerance", "verdict",
+                        "note"},
+                       {}};
+  for (const auto& r : report.rows) {
+    if (r.kind == "simulation") {
+      sim.rows.push_back({r.id, r.relation, r.paper_ref, predicted_cell(r.predicted),
+                          fmt(r.measured), fmt(r.error), literature_cell(r.literature),
+                          cli::format_fixed(r.runtime_s, 3), verdict_name(r.verdict), r.reason});
+    } else {
+      paper.rows.push_back({r.id, r.relation, r.paper_ref, predicted_cell(r.predicted),
+                            fmt(r.measured), fmt(r.error, 2), verdict_name(r.verdict), r.reason});
+    }
+  }
+  sim.print_markdown(md);
+  md << "\n## The paper's printed numbers against the theory module\n\n"
+     << "Theory at θe = " << cli::format_g(report.theta_e)
+     << "; a printed number is consistent when it is reproduced, to half a unit of its last "
+        "digit, at θe = 0.44 (numerics) or θe = 0.42311 (replica).\n\n";
+  paper.print_markdown(md);
+  md << "\n## Figures\n\n";
+  for (const auto& f : report.figures) {
+    if (f.drawn) {
+      md << "- **" << f.name << "**: " << f.message << "\n\n  ![" << f.name << "](" << f.png.string()
+         << ")\n";
+    } else {
+      md << "- **" << f.name << "**: not drawn: " << f.message << "\n";
+    }
+  }
+  return md.str();
+}
+
+std::string to_text(const Report& report) {
+  std::ostringstream out;
+  cli::TextTable t{{"id", "kind", "predicted", "measured", "±", "verdict", "runtime_s"}, {}};
+  int counts[4] = {0, 0, 0, 0};
+  for (const auto& r : report.rows) {
+    t.rows.push_back({r.id, r.kind, predicted_cell(r.predicted), fmt(r.measured), fmt(r.error, 2),
+                      verdict_name(r.verdict), cli::format_fixed(r.runtime_s, 3)});
+    ++counts[static_cast<int>(r.verdict)];
+  }
+  t.print_text(out);
+  out << "\n" << counts[0] << " consistent, " << counts[1] << " tension, " << counts[2]
+      << " inconsistent, " << counts[3] << " not-run\n";
+  for (const auto& r : report.rows) {
+    if (r.verdict == Verdict::kNotRun) out << "  not-run " << r.id << ": " << r.reason << "\n";
+  }
+  for (const auto& r : report.rows) {
+    if (r.verdict == Verdict::kInconsistent) out << "  inconsistent " << r.id << ": " << r.reason << "\n";
+  }
+  return out.str();
+}
+
+void write_atomic(const std::filesystem::path& path, const std::string& content) {
+  const auto tmp = path.parent_path() /
+                   ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw VerificationError("cannot write " + tmp.string());
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace jamscale::verification

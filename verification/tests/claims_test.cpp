@@ -1,0 +1,57 @@
+// The claims file: complete against Table 1, and strict about its own format.
+#include <boost/test/unit_test.hpp>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "jamscale/theory/paper_values.hpp"
+#include "jamscale/verification/claims.hpp"
+
+namespace v = jamscale::verification;
+namespace fs = std::filesystem;
+
+BOOST_AUTO_TEST_SUITE(claims)
+
+BOOST_AUTO_TEST_CASE(every_table1_row_and_appendix_c_is_a_claim) {
+  const auto claims = v::load_claims(JAMSCALE_CLAIMS_FILE);
+  std::set<std::string> ids;
+  for (const auto& c : claims) ids.insert(c.id);
+  for (const auto& row : jamscale::theory::table1_rows()) {
+    BOOST_TEST(ids.count(row.id) == 1u, "Table 1 row " << row.id << " has no claim");
+  }
+  BOOST_TEST(ids.count("appendixC.delta_mu_N") == 1u);
+}
+
+BOOST_AUTO_TEST_CASE(a_malformed_claims_file_is_refused_with_every_problem_listed) {
+  const fs::path file = fs::temp_directory_path() / "jamscale_bad_claims.toml";
+  std::ofstream(file) << "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\n"
+                         "predicts = [\"gama_mu\"]\nliterature = \"\"\nneeds = \"x\"\nnedds = 1\n"
+                         "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\n"
+                         "predicts = [\"gamma_mu\"]\nliterature = \"\"\n";
+  try {
+    v::load_claims(file);
+    BOOST_FAIL("accepted a malformed claims file");
+  } catch (const v::VerificationError& e) {
+    const std::string msg = e.what();
+    BOOST_TEST(msg.find("4 problem(s)") != std::string::npos, msg);
+    BOOST_TEST(msg.find("unknown key 'nedds'") != std::string::npos, msg);
+    BOOST_TEST(msg.find("unknown exponent key") != std::string::npos, msg);
+    BOOST_TEST(msg.find("'needs' must be a non-empty string") != std::string::npos, msg);
+    BOOST_TEST(msg.find("duplicate id 'a'") != std::string::npos, msg);
+  }
+  fs::remove(file);
+}
+
+BOOST_AUTO_TEST_CASE(a_toml_syntax_error_names_the_file_and_line) {
+  const fs::path file = fs::temp_directory_path() / "jamscale_syntax_claims.toml";
+  std::ofstream(file) << "[[claim]]\nid = \"a\nrelation = 3\n";
+  try {
+    v::load_claims(file);
+    BOOST_FAIL("accepted a syntax error");
+  } catch (const v::VerificationError& e) {
+    BOOST_TEST(std::string(e.what()).find(file.string() + ":2") != std::string::npos, e.what());
+  }
+  fs::remove(file);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

@@ -1,0 +1,121 @@
+// jamscale-verify end to end: the report files, their fields, the figures, the exit codes.
+#include <sys/wait.h>
+
+#include <boost/test/unit_test.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "jamscale/theory/paper_values.hpp"
+#include "jamscale/verification/report.hpp"
+
+namespace fs = std::filesystem;
+namespace v = jamscale::verification;
+using nlohmann::json;
+
+namespace {
+
+int run_verify(const std::string& args) {
+  const std::string cmd = std::string(JAMSCALE_VERIFY_EXE) + " " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int data_rows(const fs::path& tsv) {
+  std::ifstream in(tsv);
+  std::string line;
+  int n = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    ++n;
+  }
+  return n;
+}
+
+struct ReportDir {
+  fs::path dir = fs::temp_directory_path() / ("jamscale_report_test_" + std::to_string(::getpid()));
+  ReportDir() { fs::remove_all(dir); }
+  ~ReportDir() { fs::remove_all(dir); }
+};
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(report)
+
+BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
+  ReportDir d;
+  BOOST_REQUIRE(run_verify("--tier quick --out " + d.dir.string()) == 0);
+  const json j = json::parse(slurp(d.dir / "verification.json"));
+  BOOST_TEST(j["tier"] == "quick");
+  BOOST_TEST(j["generated_by"]["version"].is_string());
+  BOOST_TEST(j["generated_by"]["git_commit"].is_string());
+  int simulation = 0, paper = 0;
+  for (const auto& c : j["claims"]) {
+    for (const char* field : {"id", "relation", "paper_ref", "predicted", "measured", "error",
+                              "literature", "runtime_s", "verdict", "scenes", "fit_window"}) {
+      BOOST_TEST(c.contains(field), c["id"] << " lacks " << field);
+    }
+    const std::string verdict = c["verdict"];
+    BOOST_TEST((verdict == "consistent" || verdict == "tension" || verdict == "inconsistent" ||
+                verdict == "not-run"));
+    if (c["kind"] == "simulation") {
+      ++simulation;
+      // No engine exists yet: every simulation claim must say not-run, with its reason.
+      BOOST_TEST(verdict == "not-run", c["id"]);
+      BOOST_TEST(c["reason"].get<std::string>().find("needs") != std::string::npos);
+      BOOST_TEST(c["measured"].is_null());
+    } else {
+      ++paper;
+      const auto* n = jamscale::theory::find_paper_number(c["id"].get<std::string>().substr(6));
+      BOOST_REQUIRE(n);
+      BOOST_TEST((verdict == "inconsistent") == n->agrees_at.empty(), c["id"]);
+    }
+  }
+  BOOST_TEST(simulation >= 12);
+  BOOST_TEST(paper == static_cast<int>(jamscale::theory::paper_numbers().size()));
+  const std::string md = slurp(d.dir / "verification.md");
+  BOOST_TEST(md.find("not-run") != std::string::npos);
+  BOOST_TEST(md.find("](figures/theory_exponents.png)") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(figures_are_drawn_from_the_data_files) {
+  ReportDir d;
+  BOOST_REQUIRE(run_verify("--figures-only --out " + d.dir.string()) == 0);
+  for (const char* name : {"theory_exponents", "crossover"}) {
+    const std::string png = slurp(d.dir / "figures" / (std::string(name) + ".png"));
+    BOOST_TEST(png.size() > 10000u, name << ".png has " << png.size() << " bytes");
+    BOOST_TEST(png.substr(1, 3) == "PNG", name);
+  }
+  BOOST_TEST(data_rows(d.dir / "figures/data/exponents_vs_theta_e.tsv") == 201);
+  BOOST_TEST(data_rows(d.dir / "figures/data/paper_printed.tsv") > 5);
+  // No temporary file is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(d.dir)) {
+    BOOST_TEST(e.path().filename().string().find(".tmp") == std::string::npos, e.path());
+  }
+}
+
+BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
+  ReportDir d;
+  BOOST_TEST(run_verify("--only viscous.gamma_mu --out " + d.dir.string()) == 77);  // not-run
+  BOOST_TEST(run_verify("--only viscous.gama_mu --out " + d.dir.string()) == 2);
+  BOOST_TEST(run_verify("--tier medium --out " + d.dir.string()) == 2);
+  BOOST_TEST(run_verify("--theta-e -3 --out " + d.dir.string()) == 2);
+  BOOST_TEST(run_verify("--claims /no/such/file.toml --out " + d.dir.string()) == 2);
+  BOOST_TEST(run_verify("--version") == 0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
