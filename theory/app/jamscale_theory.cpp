@@ -431,6 +431,8 @@ int run(int argc, char** argv) {
   crossover->add_option("--phi", co.params.packing_fraction,
                         "packing fraction (enters only via the number density)")
       ->capture_default_str();
+  double mass = 0;
+  auto* o_mass = crossover->add_option("--mass", mass, "particle mass M (default ρ π D²/4 or ρ π D³/6)");
   auto* o_dphi = crossover->add_option("--delta-phi", delta_phi, "φ_c − φ, in (0, 1)");
   auto* o_lever = crossover->add_option("--lever", lever, "lever 𝓛 directly (instead of δφ)");
   crossover->add_option("--lever-amplitude", co.lever_amplitude, "A in 𝓛 = A δφ^lever_vs_dphi")
@@ -479,6 +481,7 @@ int run(int argc, char** argv) {
   if (*exponents) run_exponents(theta_from_option(theta_text), format);
   if (*predict) run_predict(theta_from_option(theta_text), relation, values, prefactor, format);
   if (*crossover) {
+    if (*o_mass) co.params.mass = mass;
     if (*o_dphi) co.delta_phi = delta_phi;
     if (*o_lever) co.lever = lever;
     if (*o_rmin) co.rate_min = rate_min;

@@ -52,7 +52,7 @@ PowerBalance::PowerBalance(const PowerBalanceParams& params, double lever)
   require_positive("c2", params.c2);
   require_open_unit("packing_fraction", params.packing_fraction);
   const double v = particle_volume(params.dimension, params.diameter);
-  mass_ = params.density * v;
+  mass_ = params.mass ? require_positive("mass", *params.mass) : params.density * v;
   number_density_ = params.packing_fraction / v;
 }
 

@@ -50,6 +50,17 @@ BOOST_AUTO_TEST_CASE(both_channels_dissipate_equally_at_the_crossover_rate) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(a_given_mass_overrides_the_one_from_the_density) {
+  auto p = params3d();
+  p.mass = 5.0;
+  const th::PowerBalance pb(p, 10.0);
+  BOOST_TEST(pb.mass() == 5.0);
+  BOOST_TEST(pb.crossover_rate() == p.c1 * p.eta0 * p.diameter / (p.c2 * 5.0 * 100.0),
+             tt::tolerance(kRoundOff));
+  p.mass = -1.0;
+  BOOST_CHECK_THROW(th::PowerBalance(p, 10.0), th::TheoryError);
+}
+
 BOOST_AUTO_TEST_CASE(viscosity_from_the_power_balance_is_plateau_times_one_plus_x) {
   const th::PowerBalance pb(params3d(), 12.0);
   for (double x : {1e-6, 1e-2, 0.5, 1.0, 3.0, 1e4}) {

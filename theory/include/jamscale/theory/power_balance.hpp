@@ -16,6 +16,8 @@
 /// O(1) constants (they depend on particle shape, roughness and restitution); their defaults are 1.
 /// 𝓛 is given directly or from δφ as 𝓛 = A δφ^{lever_vs_dphi(θe)} with an amplitude A (default 1).
 
+#include <optional>
+
 namespace jamscale::theory {
 
 /// Inputs of the power balance. All must be finite and positive; dimension is 2 or 3; packing
@@ -28,6 +30,7 @@ struct PowerBalanceParams {
   double c1 = 1.0;                ///< viscous dissipation constant C1 (unknown, O(1))
   double c2 = 1.0;                ///< collisional dissipation constant C2 (unknown, O(1))
   double packing_fraction = 0.84; ///< φ, enters only through the number density n
+  std::optional<double> mass;     ///< particle mass M; default ρ v_d D^d
 };
 
 /// Volume of one particle of diameter D: π D²/4 (2D) or π D³/6 (3D).
@@ -48,7 +51,7 @@ class PowerBalance {
   PowerBalance(const PowerBalanceParams& params, double lever);
 
   double lever() const { return lever_; }
-  double mass() const { return mass_; }                      ///< M = ρ v_d D^d
+  double mass() const { return mass_; }                      ///< M (default ρ v_d D^d)
   double number_density() const { return number_density_; }  ///< n = φ/(v_d D^d)
 
   Dissipation dissipation(double strain_rate) const;
