@@ -1,8 +1,15 @@
-# sim/: the simulators (overdamped-hard, overdamped-soft, inertial-soft, inertial-hard,
-# quasistatic). Depends on nothing else in the repository. The engines arrive with later issues;
-# for now this module provides the link interface of its numerical stack and a test that the
-# stack (Eigen, CHOLMOD with its Modify module, SPQR) is found and works as Debian ships it.
+# sim/: the simulators. Depends on nothing else in the repository (STYLE.md). Engines so far:
+# overdamped-soft. Dimension is a template parameter, D = 2 and 3 instantiated in the .cpp files.
 add_library(jamscale_sim_deps INTERFACE)
 target_link_libraries(jamscale_sim_deps INTERFACE Eigen3::Eigen SuiteSparse::CHOLMOD
                       SuiteSparse::SPQR)
+
+add_library(jamscale_sim STATIC
+  src/particles.cpp
+  src/neighbor_list.cpp
+  src/overdamped_soft.cpp)
+target_include_directories(jamscale_sim PUBLIC include PRIVATE src)
+target_link_libraries(jamscale_sim PUBLIC jamscale_sim_deps)
+add_library(jamscale::sim ALIAS jamscale_sim)
+
 add_subdirectory(tests)

@@ -1,0 +1,98 @@
+#pragma once
+/// \file box.hpp
+/// A periodic Lees–Edwards box under simple shear (INTERFACE.md § Conventions): flow along x,
+/// gradient along y. The image of the box above (below) is shifted along x by +(−) the offset
+/// δ = γ L_y (taken modulo L_x) and moves with ε̇ L_y. Lengths can change (pressure control).
+///
+/// Invariants: lengths > 0; positions handed to wrap() end up in [0, L) componentwise; the offset
+/// is kept in [−L_x/2, L_x/2), so the tilt t = δ/L_y satisfies |t| ≤ L_x/(2 L_y).
+
+#include <cmath>
+#include <stdexcept>
+
+#include "jamscale/sim/vec.hpp"
+
+namespace jamscale::sim {
+
+template <int D>
+class LeesEdwardsBox {
+ public:
+  LeesEdwardsBox() = default;
+  explicit LeesEdwardsBox(const Vec<D>& lengths, double strain = 0.0) : lengths_(lengths) {
+    for (int a = 0; a < D; ++a) {
+      if (!(lengths[a] > 0.0) || !std::isfinite(lengths[a])) {
+        throw std::invalid_argument("LeesEdwardsBox: lengths must be finite and > 0");
+      }
+    }
+    set_strain(strain);
+  }
+
+  const Vec<D>& lengths() const { return lengths_; }
+  double length(int axis) const { return lengths_[axis]; }
+  double volume() const { return lengths_.prod(); }
+  /// Accumulated shear strain γ (unbounded).
+  double strain() const { return strain_; }
+  /// Image offset along x of the box above, in [−L_x/2, L_x/2).
+  double offset() const { return offset_; }
+  /// Tilt t = offset / L_y.
+  double tilt() const { return offset_ / lengths_[kGradient]; }
+
+  void set_strain(double strain) {
+    strain_ = strain;
+    const double lx = lengths_[kFlow];
+    double d = std::fmod(strain * lengths_[kGradient], lx);
+    if (d >= 0.5 * lx) d -= lx;
+    if (d < -0.5 * lx) d += lx;
+    offset_ = d;
+  }
+
+  /// Rescales every length by `factor` (> 0), keeping the strain. Positions are the caller's.
+  void scale(double factor) {
+    lengths_ *= factor;
+    set_strain(strain_);
+  }
+
+  /// Minimum-image separation r_j − r_i given dr = r_j − r_i (unwrapped difference of positions in
+  /// the box): first across the sheared y boundary, then x and z.
+  Vec<D> minimum_image(Vec<D> dr) const {
+    const double ly = lengths_[kGradient];
+    const double ny = std::round(dr[kGradient] / ly);
+    dr[kGradient] -= ny * ly;
+    dr[kFlow] -= ny * offset_;
+    for (int a = 0; a < D; ++a) {
+      if (a == kGradient) continue;
+      dr[a] -= std::round(dr[a] / lengths_[a]) * lengths_[a];
+    }
+    return dr;
+  }
+
+  /// Puts r back into [0, L): crossing the y boundary shifts x by ∓offset (and returns the number
+  /// of crossings, +1 for leaving through the top) so the caller can shift velocities by ∓ε̇ L_y.
+  int wrap(Vec<D>& r) const {
+    const double ly = lengths_[kGradient];
+    const double ny = std::floor(r[kGradient] / ly);
+    r[kGradient] -= ny * ly;
+    r[kFlow] -= ny * offset_;
+    for (int a = 0; a < D; ++a) {
+      if (a == kGradient) continue;
+      r[a] -= std::floor(r[a] / lengths_[a]) * lengths_[a];
+      if (r[a] >= lengths_[a]) r[a] -= lengths_[a];  // round-off at the upper edge
+    }
+    if (r[kGradient] >= ly) r[kGradient] -= ly;
+    return static_cast<int>(ny);
+  }
+
+  /// Affine velocity V_aff(r) = ε̇ y x̂ (y measured from the bottom of the box).
+  Vec<D> affine_velocity(const Vec<D>& r, double shear_rate) const {
+    Vec<D> v = Vec<D>::Zero();
+    v[kFlow] = shear_rate * r[kGradient];
+    return v;
+  }
+
+ private:
+  Vec<D> lengths_ = Vec<D>::Ones();
+  double strain_ = 0.0;
+  double offset_ = 0.0;
+};
+
+}  // namespace jamscale::sim

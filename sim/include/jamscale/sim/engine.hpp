@@ -1,0 +1,82 @@
+#pragma once
+/// \file engine.hpp
+/// The engine seam (STYLE.md): every dynamics engine honours "advance the state to strain T" and
+/// "give me a snapshot with these fields". Expensive fields are computed only when asked for.
+/// Engines are looked up by name in a table (engines.hpp); an unknown name lists the known ones.
+
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "jamscale/sim/box.hpp"
+#include "jamscale/sim/vec.hpp"
+
+namespace jamscale::sim {
+
+/// Why an engine stopped: it never drifts past its limits, it throws this.
+class EngineError : public std::runtime_error {
+ public:
+  enum class Kind { kUnstable, kOverlap, kJammed, kInvalid };
+  EngineError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+/// Snapshot fields (bit mask).
+enum SnapshotField : unsigned {
+  kPositions = 1u << 0,
+  kVelocities = 1u << 1,  ///< total and non-affine velocities
+  kContacts = 1u << 2,    ///< contact list with forces (and the contact stress)
+};
+
+/// A contact: particles i < j, branch vector r_ij = R_j − R_i (minimum image), normal n = r/|r|,
+/// repulsive normal force f > 0.
+template <int D>
+struct Contact {
+  std::uint32_t i, j;
+  Vec<D> branch;
+  double force;
+  double overlap;  ///< d_ij − |r_ij| (≥ 0 for soft contacts)
+};
+
+template <int D>
+struct Snapshot {
+  double strain = 0.0;
+  double time = 0.0;
+  double shear_rate = 0.0;
+  LeesEdwardsBox<D> box;
+  std::vector<double> diameter;
+  VecArray<D> position;            ///< kPositions
+  VecArray<D> velocity;            ///< kVelocities
+  VecArray<D> nonaffine_velocity;  ///< kVelocities: V_i − V_aff(R_i) (and − the dilation flow)
+  std::vector<Contact<D>> contacts;  ///< kContacts
+  double max_overlap = 0.0;          ///< always filled: largest overlap / d_s
+  double drag = 0.0;                 ///< ξ of overdamped engines (0 otherwise)
+  double volume_rate = 0.0;          ///< d ln Ω / dt (pressure control)
+};
+
+template <int D>
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  virtual std::string name() const = 0;
+  /// Advances until the strain equals `target` (≥ strain()). Throws EngineError when the state can
+  /// no longer be advanced honestly; the state is then the last good one.
+  virtual void advance_to_strain(double target) = 0;
+  virtual double strain() const = 0;
+  virtual Snapshot<D> snapshot(unsigned fields) const = 0;
+  /// Engine counters for summary.json (steps, rejected steps, neighbour-list builds, ...).
+  virtual std::map<std::string, double> counters() const = 0;
+  /// The components the engine built (recorded in summary.json).
+  virtual std::vector<std::string> components() const = 0;
+  /// Complete dynamic state, for bit-identical continuation.
+  virtual void save_state(std::ostream& out) const = 0;
+  virtual void load_state(std::istream& in) = 0;
+};
+
+}  // namespace jamscale::sim

@@ -1,0 +1,71 @@
+#pragma once
+/// \file neighbor_list.hpp
+/// A cell list feeding a Verlet list with a skin, correct across the sheared Lees–Edwards boundary
+/// at any strain, and its brute-force O(N²) oracle.
+///
+/// Cells live in sheared fractional coordinates s_x = (x − t y)/L_x, s_y = y/L_y (t the tilt), in
+/// which the Lees–Edwards box is plainly periodic. For a true separation |dr| < r,
+/// |Δs_x L_x| = |dx − t dy| ≤ √(1+t²) |dr|, so cells of width ≥ r √(1+t²) along s_x and ≥ r along
+/// the other axes put every pair within r in neighbouring cells. With fewer than 3 cells along an
+/// axis the list is built from all pairs (reported by uses_cells()).
+///
+/// Rebuild rule: the list holds all pairs closer than cutoff + skin at the last build. A pair's
+/// separation has since changed by at most 2 (u + s) + s + Σ|ΔL_a|, where u is the largest particle
+/// displacement (minimum image of r − r_ref), s = |Δγ| L_y the shift of the sheared images (which
+/// also bounds the error of u for a particle that crossed the y boundary) and ΔL the change of the
+/// box lengths; the list is rebuilt before that bound exceeds the skin.
+///
+/// Pairs are stored sorted, (i, j) with i < j in lexicographic order, so that sums over pairs do
+/// not depend on when the list was built (bit-identical restarts).
+
+#include <cstdint>
+#include <vector>
+
+#include "jamscale/sim/box.hpp"
+#include "jamscale/sim/vec.hpp"
+
+namespace jamscale::sim {
+
+struct Pair {
+  std::uint32_t i, j;  ///< i < j
+  friend bool operator==(const Pair&, const Pair&) = default;
+  friend auto operator<=>(const Pair&, const Pair&) = default;
+};
+
+/// Every pair with minimum-image distance < range (the oracle), sorted.
+template <int D>
+std::vector<Pair> brute_force_pairs(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
+                                    double range);
+
+template <int D>
+class NeighborList {
+ public:
+  /// cutoff: the largest interaction distance (largest contact distance); skin > 0.
+  NeighborList(double cutoff, double skin);
+
+  /// Rebuilds the list if the rebuild rule requires it; returns true if it did.
+  bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
+  /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
+  /// list range (minimum image would be ambiguous).
+  void build(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
+
+  const std::vector<Pair>& pairs() const { return pairs_; }
+  double cutoff() const { return cutoff_; }
+  double skin() const { return skin_; }
+  double range() const { return cutoff_ + skin_; }
+  std::uint64_t builds() const { return builds_; }
+  bool uses_cells() const { return uses_cells_; }
+
+ private:
+  double cutoff_, skin_;
+  std::vector<Pair> pairs_;
+  VecArray<D> reference_;
+  double reference_strain_ = 0.0;
+  Vec<D> reference_lengths_ = Vec<D>::Zero();
+  std::uint64_t builds_ = 0;
+  bool uses_cells_ = false;
+  // Cell storage (reused between builds).
+  std::vector<std::uint32_t> cell_start_, cell_particles_;
+};
+
+}  // namespace jamscale::sim

@@ -1,0 +1,140 @@
+#include "jamscale/sim/neighbor_list.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace jamscale::sim {
+
+template <int D>
+std::vector<Pair> brute_force_pairs(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
+                                    double range) {
+  std::vector<Pair> out;
+  const double r2 = range * range;
+  for (std::uint32_t i = 0; i < position.size(); ++i) {
+    for (std::uint32_t j = i + 1; j < position.size(); ++j) {
+      if (box.minimum_image(position[j] - position[i]).squaredNorm() < r2) out.push_back({i, j});
+    }
+  }
+  return out;
+}
+
+template <int D>
+NeighborList<D>::NeighborList(double cutoff, double skin) : cutoff_(cutoff), skin_(skin) {
+  if (!(cutoff > 0.0) || !(skin > 0.0)) {
+    throw std::invalid_argument("NeighborList: cutoff and skin must be > 0");
+  }
+}
+
+template <int D>
+bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D>& box) {
+  if (builds_ == 0 || reference_.size() != position.size()) {
+    build(position, box);
+    return true;
+  }
+  double u2 = 0.0;
+  for (std::size_t i = 0; i < position.size(); ++i) {
+    u2 = std::max(u2, box.minimum_image(position[i] - reference_[i]).squaredNorm());
+  }
+  const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
+  const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
+  if (2.0 * (std::sqrt(u2) + s) + s + dl > skin_) {
+    build(position, box);
+    return true;
+  }
+  return false;
+}
+
+template <int D>
+void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>& box) {
+  const double r = range();
+  const double t = box.tilt();
+  const double shear_factor = std::sqrt(1.0 + t * t);
+  for (int a = 0; a < D; ++a) {
+    const double usable = box.length(a) / (a == kFlow ? shear_factor : 1.0);
+    if (usable < 2.0 * r) {
+      throw std::invalid_argument("box length " + std::to_string(box.length(a)) + " along axis " +
+                                  std::to_string(a) + " is below twice the neighbour range " +
+                                  std::to_string(r) + " (at tilt " + std::to_string(t) + ")");
+    }
+  }
+  std::array<int, D> n{};
+  bool cells = true;
+  for (int a = 0; a < D; ++a) {
+    n[a] = static_cast<int>(std::floor(box.length(a) / (r * (a == kFlow ? shear_factor : 1.0))));
+    cells = cells && n[a] >= 3;
+  }
+  uses_cells_ = cells;
+  pairs_.clear();
+  if (!cells) {
+    pairs_ = brute_force_pairs<D>(position, box, r);
+  } else {
+    const std::size_t np = position.size();
+    int ncell = 1;
+    for (int a = 0; a < D; ++a) ncell *= n[a];
+    auto cell_coords = [&](const Vec<D>& p) {
+      std::array<int, D> c{};
+      for (int a = 0; a < D; ++a) {
+        double s = a == kFlow ? (p[kFlow] - t * p[kGradient]) / box.length(kFlow)
+                              : p[a] / box.length(a);
+        s -= std::floor(s);
+        c[a] = std::min(static_cast<int>(s * n[a]), n[a] - 1);
+      }
+      return c;
+    };
+    auto cell_index = [&](const std::array<int, D>& c) {
+      int idx = 0;
+      for (int a = D - 1; a >= 0; --a) idx = idx * n[a] + ((c[a] % n[a]) + n[a]) % n[a];
+      return idx;
+    };
+    // Counting sort of particles by cell.
+    std::vector<int> cell_of(np);
+    cell_start_.assign(ncell + 1, 0);
+    for (std::size_t i = 0; i < np; ++i) {
+      cell_of[i] = cell_index(cell_coords(position[i]));
+      ++cell_start_[cell_of[i] + 1];
+    }
+    for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+    cell_particles_.resize(np);
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::uint32_t i = 0; i < np; ++i) cell_particles_[fill[cell_of[i]]++] = i;
+
+    const double r2 = r * r;
+    constexpr int kNeighbours = D == 2 ? 9 : 27;
+    for (std::uint32_t i = 0; i < np; ++i) {
+      const auto ci = cell_coords(position[i]);
+      for (int k = 0; k < kNeighbours; ++k) {
+        std::array<int, D> cj = ci;
+        int code = k;
+        for (int a = 0; a < D; ++a) {
+          cj[a] += code % 3 - 1;
+          code /= 3;
+        }
+        const int c = cell_index(cj);
+        for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
+          const std::uint32_t j = cell_particles_[q];
+          if (j <= i) continue;
+          if (box.minimum_image(position[j] - position[i]).squaredNorm() < r2) {
+            pairs_.push_back({i, j});
+          }
+        }
+      }
+    }
+    std::sort(pairs_.begin(), pairs_.end());
+  }
+  reference_ = position;
+  reference_strain_ = box.strain();
+  reference_lengths_ = box.lengths();
+  ++builds_;
+}
+
+template class NeighborList<2>;
+template class NeighborList<3>;
+template std::vector<Pair> brute_force_pairs<2>(const VecArray<2>&, const LeesEdwardsBox<2>&,
+                                                double);
+template std::vector<Pair> brute_force_pairs<3>(const VecArray<3>&, const LeesEdwardsBox<3>&,
+                                                double);
+
+}  // namespace jamscale::sim

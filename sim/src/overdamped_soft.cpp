@@ -1,0 +1,265 @@
+#include "jamscale/sim/overdamped_soft.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <sstream>
+
+#include "state_io.hpp"
+
+namespace jamscale::sim {
+
+namespace {
+// The smallest step, in units of ξ/k, before the engine declares the state unstable.
+constexpr double kMinStepOverRelaxationTime = 1e-10;
+}  // namespace
+
+template <int D>
+OverdampedSoft<D>::OverdampedSoft(Particles<D> particles, LeesEdwardsBox<D> box,
+                                  const OverdampedSoftParams& params)
+    : particles_(std::move(particles)),
+      box_(box),
+      params_(params),
+      law_{params.stiffness},
+      cutoff_(*std::max_element(particles_.diameter.begin(), particles_.diameter.end())),
+      neighbors_(cutoff_, params.skin) {
+  if (!(params.shear_rate > 0.0)) {
+    throw EngineError(EngineError::Kind::kInvalid, "overdamped-soft: shear rate must be > 0");
+  }
+  // First step: a tenth of the contact relaxation time ξ/k; adapted from there on.
+  dt_ = 0.1 * params_.drag / params_.stiffness;
+  for (auto& r : particles_.position) box_.wrap(r);
+}
+
+template <int D>
+void OverdampedSoft<D>::rates(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
+                              Rates& out) const {
+  const std::size_t n = position.size();
+  out.velocity.assign(n, Vec<D>::Zero());
+  try {
+    neighbors_.update(position, box);
+  } catch (const std::invalid_argument& e) {
+    throw EngineError(EngineError::Kind::kInvalid,
+                      std::string("overdamped-soft: ") + e.what() + ": too few particles for this box");
+  }
+  double virial = 0.0;
+  out.max_overlap = 0.0;
+  const auto& d = particles_.diameter;
+  for (const Pair& p : neighbors_.pairs()) {
+    const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
+    const double contact = 0.5 * (d[p.i] + d[p.j]);
+    const double r2 = r.squaredNorm();
+    if (r2 >= contact * contact) continue;
+    const double dist = std::sqrt(r2);
+    const double overlap = contact - dist;
+    const double f = law_.force(overlap);
+    const Vec<D> fn = (f / dist) * r;  // along n_ij, from i to j
+    out.velocity[p.i] -= fn;           // repulsion pushes i away from j
+    out.velocity[p.j] += fn;
+    virial += f * dist;
+    if (overlap > out.max_overlap) {
+      out.max_overlap = overlap;
+      out.worst_i = p.i;
+      out.worst_j = p.j;
+    }
+  }
+  out.pressure = virial / (D * box.volume());
+  out.volume_rate = params_.pressure_control
+                        ? params_.shear_rate / params_.pressure_relaxation_strain *
+                              (out.pressure / params_.target_pressure - 1.0)
+                        : 0.0;
+  const double dilation = out.volume_rate / D;  // d ln L / dt
+  const double inv_drag = 1.0 / params_.drag;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.velocity[i] *= inv_drag;
+    out.velocity[i] += box.affine_velocity(position[i], params_.shear_rate) + dilation * position[i];
+  }
+}
+
+template <int D>
+bool OverdampedSoft<D>::try_step(double dt) {
+  const std::size_t n = particles_.size();
+  rates(particles_.position, box_, k1_);
+  if (initial_max_overlap_ < 0.0) initial_max_overlap_ = k1_.max_overlap;
+  if (!overlap_limit_armed_ && k1_.max_overlap <= params_.max_overlap) {
+    overlap_limit_armed_ = true;
+    armed_at_strain_ = box_.strain();
+  }
+  if (overlap_limit_armed_ && k1_.max_overlap > params_.max_overlap) {
+    std::ostringstream msg;
+    msg << "overdamped-soft: overlap " << k1_.max_overlap << " d_s of particles " << k1_.worst_i
+        << " and " << k1_.worst_j << " exceeds numerics.max_overlap = " << params_.max_overlap
+        << " at strain " << box_.strain() << " (too dense or too stiff a drive for soft particles)";
+    throw EngineError(EngineError::Kind::kOverlap, msg.str());
+  }
+  LeesEdwardsBox<D> box1 = box_;
+  box1.scale(std::exp(dt * k1_.volume_rate / D));
+  box1.set_strain(box_.strain() + params_.shear_rate * dt);
+  predicted_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) predicted_[i] = particles_.position[i] + dt * k1_.velocity[i];
+  rates(predicted_, box1, k2_);
+  double err2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    err2 = std::max(err2, (k2_.velocity[i] - k1_.velocity[i]).squaredNorm());
+  }
+  const double err = 0.5 * dt * std::sqrt(err2);
+  if (!std::isfinite(err)) {
+    throw EngineError(EngineError::Kind::kUnstable,
+                      "overdamped-soft: non-finite state at strain " + std::to_string(box_.strain()));
+  }
+  const double tol = params_.tolerance;
+  const double factor = err > 0.0 ? std::clamp(0.9 * std::sqrt(tol / err), 0.2, 2.0) : 2.0;
+  if (err > tol) {
+    ++rejected_;
+    dt_ = dt * factor;
+    if (dt_ < kMinStepOverRelaxationTime * params_.drag / params_.stiffness) {
+      throw EngineError(EngineError::Kind::kUnstable,
+                        "overdamped-soft: step fell below 1e-10 xi/k at strain " +
+                            std::to_string(box_.strain()) + " (local error " + std::to_string(err) +
+                            " > tolerance " + std::to_string(tol) + ")");
+    }
+    return false;
+  }
+  // Accept: Heun update of positions, volume and strain.
+  const double vol_rate = 0.5 * (k1_.volume_rate + k2_.volume_rate);
+  const double new_strain = box_.strain() + params_.shear_rate * dt;
+  const double scale = std::exp(dt * vol_rate / D);
+  box_.scale(scale);
+  box_.set_strain(new_strain);
+  for (std::size_t i = 0; i < n; ++i) {
+    particles_.position[i] += 0.5 * dt * (k1_.velocity[i] + k2_.velocity[i]);
+    box_.wrap(particles_.position[i]);
+  }
+  time_ += dt;
+  ++steps_;
+  max_local_error_ = std::max(max_local_error_, err);
+  sum_local_error_ += err;
+  dt_ = dt * factor;
+  return true;
+}
+
+template <int D>
+void OverdampedSoft<D>::advance_to_strain(double target) {
+  while (box_.strain() < target) {
+    const double remaining = (target - box_.strain()) / params_.shear_rate;
+    const double proposal = dt_;
+    const bool last = proposal >= remaining;
+    const bool accepted = try_step(last ? remaining : proposal);
+    if (accepted && last) {
+      box_.set_strain(target);  // land exactly on the target despite round-off in the sum
+      dt_ = std::max(dt_, proposal);  // a truncated last step must not shrink the next proposal
+      break;
+    }
+  }
+}
+
+template <int D>
+Snapshot<D> OverdampedSoft<D>::snapshot(unsigned fields) const {
+  Snapshot<D> s;
+  s.strain = box_.strain();
+  s.time = time_;
+  s.shear_rate = params_.shear_rate;
+  s.box = box_;
+  s.diameter = particles_.diameter;
+  s.drag = params_.drag;
+  Rates r;
+  rates(particles_.position, box_, r);
+  s.max_overlap = r.max_overlap;
+  s.volume_rate = r.volume_rate;
+  if (fields & kPositions) s.position = particles_.position;
+  if (fields & kVelocities) {
+    s.velocity = r.velocity;
+    s.nonaffine_velocity.resize(particles_.size());
+    const double dilation = r.volume_rate / D;
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      s.nonaffine_velocity[i] = r.velocity[i] -
+                                box_.affine_velocity(particles_.position[i], params_.shear_rate) -
+                                dilation * particles_.position[i];
+    }
+  }
+  if (fields & kContacts) {
+    const auto& d = particles_.diameter;
+    for (const Pair& p : neighbors_.pairs()) {
+      const Vec<D> rij = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]);
+      const double contact = 0.5 * (d[p.i] + d[p.j]);
+      const double dist = rij.norm();
+      if (dist >= contact) continue;
+      s.contacts.push_back({p.i, p.j, rij, law_.force(contact - dist), contact - dist});
+    }
+  }
+  return s;
+}
+
+template <int D>
+std::map<std::string, double> OverdampedSoft<D>::counters() const {
+  return {{"steps", double(steps_)},
+          {"rejected_steps", double(rejected_)},
+          {"neighbor_list_builds", double(neighbors_.builds())},
+          {"local_error_max", max_local_error_},
+          {"local_error_sum", sum_local_error_},
+          {"local_error_tolerance", params_.tolerance},
+          {"time", time_},
+          {"initial_max_overlap", initial_max_overlap_},
+          {"overlap_limit_armed_at_strain", armed_at_strain_}};
+}
+
+template <int D>
+std::vector<std::string> OverdampedSoft<D>::components() const {
+  std::vector<std::string> c{"lees-edwards-box", "harmonic-repulsion", "verlet-list",
+                             "heun-euler-adaptive-integrator"};
+  c.push_back(neighbors_.uses_cells() ? "cell-list" : "all-pairs-list");
+  if (params_.pressure_control) c.push_back("isotropic-barostat");
+  return c;
+}
+
+template <int D>
+void OverdampedSoft<D>::save_state(std::ostream& out) const {
+  StateWriter w(out);
+  w.tag("overdamped-soft");
+  w.value(D);
+  w.vec_array<D>(particles_.position);
+  w.vector(particles_.diameter);
+  w.vec<D>(box_.lengths());
+  w.value(box_.strain());
+  w.value(time_);
+  w.value(dt_);
+  w.value(steps_);
+  w.value(rejected_);
+  w.value(max_local_error_);
+  w.value(sum_local_error_);
+  w.value(overlap_limit_armed_);
+  w.value(armed_at_strain_);
+  w.value(initial_max_overlap_);
+}
+
+template <int D>
+void OverdampedSoft<D>::load_state(std::istream& in) {
+  StateReader r(in);
+  r.expect_tag("overdamped-soft");
+  if (r.value<int>() != D) throw EngineError(EngineError::Kind::kInvalid, "checkpoint dimension");
+  r.vec_array<D>(particles_.position);
+  std::vector<double> diam;
+  r.vector(diam);
+  if (diam != particles_.diameter) {
+    throw EngineError(EngineError::Kind::kInvalid, "checkpoint: particle diameters differ from the scene");
+  }
+  const Vec<D> lengths = r.vec<D>();
+  const double strain = r.value<double>();
+  box_ = LeesEdwardsBox<D>(lengths, strain);
+  time_ = r.value<double>();
+  dt_ = r.value<double>();
+  steps_ = r.value<std::uint64_t>();
+  rejected_ = r.value<std::uint64_t>();
+  max_local_error_ = r.value<double>();
+  sum_local_error_ = r.value<double>();
+  overlap_limit_armed_ = r.value<bool>();
+  armed_at_strain_ = r.value<double>();
+  initial_max_overlap_ = r.value<double>();
+  neighbors_.build(particles_.position, box_);
+}
+
+template class OverdampedSoft<2>;
+template class OverdampedSoft<3>;
+
+}  // namespace jamscale::sim

@@ -1,0 +1,139 @@
+// sim core against oracles and hand-computed cases: Lees–Edwards images, counter-based random
+// numbers, particle generation, and the cell/Verlet list against the O(N²) pair finder.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <set>
+
+#include "jamscale/sim/box.hpp"
+#include "jamscale/sim/neighbor_list.hpp"
+#include "jamscale/sim/particles.hpp"
+#include "jamscale/sim/rng.hpp"
+
+namespace sim = jamscale::sim;
+namespace tt = boost::test_tools;
+
+namespace {
+// Exact arithmetic on small binary fractions plus one rounding.
+constexpr double kRoundOff = 1e-12;
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(core)
+
+BOOST_AUTO_TEST_CASE(lees_edwards_image_across_the_top_is_shifted_by_the_offset) {
+  // L = 10, strain 0.25: offset δ = 2.5. Particle i at (1, 9.5), j at (2, 0.5): j's image above
+  // is at (2 + 2.5, 10.5); the minimum image r_ij = (3.5, 1).
+  sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10), 0.25);
+  BOOST_TEST(box.offset() == 2.5, tt::tolerance(kRoundOff));
+  const sim::Vec<2> r = box.minimum_image(sim::Vec<2>(2, 0.5) - sim::Vec<2>(1, 9.5));
+  BOOST_TEST(r[0] == 3.5, tt::tolerance(kRoundOff));
+  BOOST_TEST(r[1] == 1.0, tt::tolerance(kRoundOff));
+}
+
+BOOST_AUTO_TEST_CASE(offset_is_kept_within_half_a_box_at_any_strain) {
+  sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10));
+  for (double g : {0.0, 0.49, 0.51, 1.0, 7.3, -3.2, 1e4 + 0.3}) {
+    box.set_strain(g);
+    BOOST_TEST(box.offset() >= -5.0);
+    BOOST_TEST(box.offset() < 5.0);
+    // Offset ≡ γ L_y modulo L_x.
+    const double k = (g * 10 - box.offset()) / 10;
+    BOOST_TEST(std::abs(k - std::round(k)) < 1e-9);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(wrapping_through_the_top_shifts_x_back_by_the_offset) {
+  sim::LeesEdwardsBox<3> box(sim::Vec<3>(10, 10, 10), 0.25);
+  sim::Vec<3> r(1, 10.5, 3);
+  BOOST_TEST(box.wrap(r) == 1);
+  BOOST_TEST(r[0] == 10 - 1.5, tt::tolerance(kRoundOff));  // 1 − 2.5 + 10
+  BOOST_TEST(r[1] == 0.5, tt::tolerance(kRoundOff));
+  BOOST_TEST(r[2] == 3.0);
+}
+
+BOOST_AUTO_TEST_CASE(counter_rng_depends_only_on_its_keys) {
+  sim::CounterRng a(7, sim::RngStream::kNoise, 3), b(7, sim::RngStream::kNoise, 3);
+  sim::CounterRng other_particle(7, sim::RngStream::kNoise, 4), other_stream(7, sim::RngStream::kDiameters, 3);
+  const auto x = a.next();
+  BOOST_TEST(x == b.next());
+  BOOST_TEST(x != other_particle.next());
+  BOOST_TEST(x != other_stream.next());
+  // Resuming from a stored counter reproduces the sequence.
+  sim::CounterRng c(7, sim::RngStream::kNoise, 3);
+  c.next();
+  const auto second = c.next();
+  sim::CounterRng resumed(7, sim::RngStream::kNoise, 3, 1);
+  BOOST_TEST(resumed.next() == second);
+  // Uniform numbers: mean of 1e5 draws within 5σ (σ = 1/√(12·1e5) ≈ 9e-4) of 1/2.
+  double sum = 0;
+  for (int k = 0; k < 100000; ++k) sum += a.uniform();
+  BOOST_TEST(std::abs(sum / 1e5 - 0.5) < 5 * 9.2e-4);
+}
+
+BOOST_AUTO_TEST_CASE(bidisperse_mixture_is_exactly_half_small) {
+  const auto d = sim::make_diameters(257, sim::Dispersity::kBidisperse, 1.4, 11);
+  int small = 0;
+  for (double x : d) small += x == 1.0;
+  BOOST_TEST(small == 128);
+  BOOST_TEST(sim::make_diameters(257, sim::Dispersity::kBidisperse, 1.4, 11) == d);
+  BOOST_TEST(sim::make_diameters(257, sim::Dispersity::kBidisperse, 1.4, 12) != d);
+}
+
+BOOST_AUTO_TEST_CASE(box_for_packing_fraction_reproduces_phi) {
+  const auto d = sim::make_diameters(100, sim::Dispersity::kPolydisperse, 1.4, 1);
+  const auto box2 = sim::box_for_packing_fraction<2>(d, 0.8);
+  BOOST_TEST(sim::packing_fraction<2>(d, box2) == 0.8, tt::tolerance(kRoundOff));
+  const auto box3 = sim::box_for_packing_fraction<3>(d, 0.6);
+  BOOST_TEST(sim::packing_fraction<3>(d, box3) == 0.6, tt::tolerance(kRoundOff));
+}
+
+template <int D>
+void check_verlet_list_against_brute_force(int n, double phi, std::uint64_t seed) {
+  const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);
+  auto box = sim::box_for_packing_fraction<D>(d, phi);
+  auto p = sim::random_particles<D>(d, box, 1.0, seed);
+  sim::NeighborList<D> list(1.4, 0.5);
+  sim::CounterRng rng(seed, sim::RngStream::kNoise, 0);
+  // Shear through many strains (offset wrapping), jiggle particles, and check the list holds
+  // every pair within the cutoff at every step.
+  for (int step = 0; step < 400; ++step) {
+    box.set_strain(box.strain() + 0.0031);  // 1.24 in all: the offset wraps twice
+    for (auto& r : p.position) {
+      for (int a = 0; a < D; ++a) r[a] += 0.01 * (rng.uniform() - 0.5);
+      box.wrap(r);
+    }
+    list.update(p.position, box);
+    const auto truth = sim::brute_force_pairs<D>(p.position, box, list.cutoff());
+    const std::set<sim::Pair> listed(list.pairs().begin(), list.pairs().end());
+    for (const auto& pr : truth) {
+      BOOST_TEST(listed.count(pr) == 1u, "D=" << D << " step " << step << ": pair (" << pr.i
+                                              << "," << pr.j << ") missing at strain "
+                                              << box.strain());
+    }
+  }
+  BOOST_TEST(list.builds() > 1u);
+  BOOST_TEST(list.builds() < 200u);  // the skin saves rebuilds
+}
+
+BOOST_AUTO_TEST_CASE(verlet_list_contains_every_pair_within_the_cutoff_2d) {
+  check_verlet_list_against_brute_force<2>(250, 0.8, 3);
+}
+
+BOOST_AUTO_TEST_CASE(verlet_list_contains_every_pair_within_the_cutoff_3d) {
+  check_verlet_list_against_brute_force<3>(350, 0.6, 5);
+}
+
+BOOST_AUTO_TEST_CASE(small_boxes_use_all_pairs_and_too_small_boxes_are_refused) {
+  const auto d = sim::make_diameters(10, sim::Dispersity::kMonodisperse, 1.0, 1);
+  const auto box = sim::box_for_packing_fraction<2>(d, 0.55);  // L ≈ 3.78 < 3 cells of 1.3
+  const auto p = sim::random_particles<2>(d, box, 1.0, 1);
+  sim::NeighborList<2> list(1.0, 0.3);
+  list.build(p.position, box);
+  BOOST_TEST(!list.uses_cells());
+  BOOST_TEST(list.pairs() == sim::brute_force_pairs<2>(p.position, box, 1.3));
+  const auto tiny = sim::box_for_packing_fraction<2>(d, 0.9);  // L ≈ 2.95 < 2 × 1.6
+  sim::NeighborList<2> wide(1.0, 0.6);
+  BOOST_CHECK_THROW(wide.build(sim::random_particles<2>(d, tiny, 1.0, 1).position, tiny),
+                    std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
