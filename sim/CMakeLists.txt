@@ -7,9 +7,19 @@ target_link_libraries(jamscale_sim_deps INTERFACE Eigen3::Eigen SuiteSparse::CHO
 add_library(jamscale_sim STATIC
   src/particles.cpp
   src/neighbor_list.cpp
-  src/overdamped_soft.cpp)
+  src/overdamped_soft.cpp
+  src/observables.cpp
+  src/scene.cpp
+  src/engines.cpp)
 target_include_directories(jamscale_sim PUBLIC include PRIVATE src)
-target_link_libraries(jamscale_sim PUBLIC jamscale_sim_deps)
+target_link_libraries(jamscale_sim PUBLIC jamscale_sim_deps nlohmann_json::nlohmann_json
+                      PRIVATE tomlplusplus::tomlplusplus)
 add_library(jamscale::sim ALIAS jamscale_sim)
 
 add_subdirectory(tests)
+
+# jamscale-sim: the scene runner. The binary (not the sim library) links analysis for the block
+# errors of summary.json: the modules stay independent, the application composes them.
+add_executable(jamscale-sim app/jamscale_sim.cpp app/runner.cpp)
+target_link_libraries(jamscale-sim PRIVATE jamscale::sim jamscale::analysis jamscale::version
+                      CLI11::CLI11)

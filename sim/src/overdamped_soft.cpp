@@ -6,7 +6,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "state_io.hpp"
+#include "jamscale/sim/state_io.hpp"
 
 namespace jamscale::sim {
 

@@ -1,5 +1,6 @@
 #pragma once
-// Internal: binary state for checkpoints. Raw IEEE doubles, so a restart is bit-identical.
+/// \file state_io.hpp
+/// Binary state for checkpoints. Raw IEEE doubles, so a restart is bit-identical.
 #include <cstdint>
 #include <istream>
 #include <ostream>

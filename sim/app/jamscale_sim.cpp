@@ -1,0 +1,66 @@
+// jamscale-sim: runs scenes (INTERFACE.md § Scene files).
+//   jamscale-sim run SCENE.toml --out DIR [--resume] [--quiet]
+//   jamscale-sim check SCENE.toml
+// Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
+// output left behind), 3 the engine stopped at one of its limits (the summary says why and what
+// was written is kept), 130 interrupted (checkpoint written; continue with --resume).
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "jamscale/sim/engine.hpp"
+#include "jamscale/sim/scene.hpp"
+#include "jamscale/version.hpp"
+#include "runner.hpp"
+
+namespace sim = jamscale::sim;
+namespace app = jamscale::simapp;
+
+int main(int argc, char** argv) {
+  CLI::App cli{"jamscale-sim: simulations of dense frictionless particle flows.\n\n"
+               "Examples:\n"
+               "  jamscale-sim check scenes/viscous-2d.toml\n"
+               "  jamscale-sim run scenes/viscous-2d.toml --out runs/v2d\n"
+               "  jamscale-sim run scenes/viscous-2d.toml --out runs/v2d --resume",
+               "jamscale-sim"};
+  cli.set_version_flag("--version", std::string("jamscale-sim ") +
+                                        std::string(jamscale::version_string()) + " (" +
+                                        std::string(jamscale::git_commit()) + ")");
+  cli.require_subcommand(1);
+  std::string scene_file, out;
+  app::RunOptions options;
+  auto* run = cli.add_subcommand("run", "run a scene into an output directory");
+  run->add_option("scene", scene_file, "scene file (TOML)")->required();
+  run->add_option("--out", out, "output directory")->required();
+  run->add_flag("--resume", options.resume, "continue an interrupted run from its checkpoint");
+  run->add_flag("--quiet", options.quiet, "no progress line");
+  auto* check = cli.add_subcommand("check", "validate a scene and print it with its defaults");
+  check->add_option("scene", scene_file, "scene file (TOML)")->required();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return cli.exit(e);
+    std::cerr << "jamscale-sim: error: " << e.what() << '\n';
+    return app::kExitBadInput;
+  }
+  try {
+    const sim::Scene scene = sim::load_scene(scene_file);
+    if (*check) {
+      std::cout << scene.to_json().dump(2) << '\n';
+      return 0;
+    }
+    return app::run_scene(scene, out, options);
+  } catch (const sim::SceneError& e) {
+    std::cerr << "jamscale-sim: error: " << e.what() << '\n';
+    return app::kExitBadInput;
+  } catch (const app::RunError& e) {
+    std::cerr << "jamscale-sim: error: " << e.what() << '\n';
+    return app::kExitBadInput;
+  } catch (const sim::EngineError& e) {
+    std::cerr << "jamscale-sim: error: " << e.what() << '\n';
+    return app::kExitEngineFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "jamscale-sim: internal error: " << e.what() << '\n';
+    return 1;
+  }
+}

@@ -1,0 +1,432 @@
+#include "runner.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "jamscale/analysis/blocking.hpp"
+#include "jamscale/sim/engines.hpp"
+#include "jamscale/sim/observables.hpp"
+#include "jamscale/sim/particles.hpp"
+#include "jamscale/sim/state_io.hpp"
+#include "jamscale/version.hpp"
+
+namespace jamscale::simapp {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace jamscale::sim;
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v1";
+
+// Observables that are per-run results (from correlation functions), not per-sample columns.
+bool is_run_level(const std::string& o) {
+  return o == "velocity_decorrelation_strain" || o == "correlation_length";
+}
+
+std::string format_row_value(double x) {
+  std::ostringstream s;
+  s << std::setprecision(17) << x;
+  return s.str();
+}
+
+template <int D>
+void write_xyz(const fs::path& path, const Snapshot<D>& s) {
+  std::ostringstream out;
+  out << std::setprecision(12);
+  const auto& L = s.box.lengths();
+  const double lz = D == 3 ? L[2] : 2.0 * *std::max_element(s.diameter.begin(), s.diameter.end());
+  out << s.position.size() << "\n"
+      << "Lattice=\"" << L[0] << " 0 0 " << s.box.offset() << " " << L[1] << " 0 0 0 " << lz
+      << "\" Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3 Strain=" << s.strain
+      << " Time=" << s.time << " pbc=\"T T T\"\n";
+  for (std::size_t i = 0; i < s.position.size(); ++i) {
+    out << (s.diameter[i] > 1.0 ? "B" : "A");
+    for (int a = 0; a < 3; ++a) out << ' ' << (a < D ? s.position[i][a] : 0.0);
+    out << ' ' << 0.5 * s.diameter[i];
+    for (int a = 0; a < 3; ++a) out << ' ' << (a < D && !s.velocity.empty() ? s.velocity[i][a] : 0.0);
+    out << '\n';
+  }
+  write_atomic(path, out.str());
+}
+
+struct Estimate {
+  double mean, error;
+  std::size_t samples;
+  bool converged;
+};
+
+Estimate block_estimate(const std::vector<double>& x) {
+  if (x.size() < 2) return {x.empty() ? std::nan("") : x[0], std::nan(""), x.size(), false};
+  const auto b = analysis::block_average(x);
+  return {b.mean, b.error, b.samples, b.converged};
+}
+
+// Mean and standard error over the finite per-block values.
+Estimate over_blocks(double overall, const std::vector<double>& per_block) {
+  std::vector<double> v;
+  for (double x : per_block) {
+    if (std::isfinite(x) && x >= 0) v.push_back(x);
+  }
+  double mean = 0, var = 0;
+  for (double x : v) mean += x;
+  if (!v.empty()) mean /= double(v.size());
+  for (double x : v) var += (x - mean) * (x - mean);
+  const double err = v.size() > 1 ? std::sqrt(var / double(v.size() - 1) / double(v.size())) : std::nan("");
+  return {overall, err, v.size(), v.size() > 1};
+}
+
+template <int D>
+class Runner {
+ public:
+  Runner(const Scene& scene, fs::path out, RunOptions options)
+      : scene_(scene), out_(std::move(out)), options_(options) {}
+
+  int run() {
+    prepare_directory();
+    engine_ = make_engine<D>(scene_);
+    total_samples_ = static_cast<std::size_t>(std::llround(scene_.strain / scene_.every));
+    first_averaged_ = static_cast<std::size_t>(std::floor(scene_.transient / scene_.every + 1e-9)) + 1;
+    const std::size_t averaged = total_samples_ >= first_averaged_ ? total_samples_ - first_averaged_ + 1 : 0;
+    if (scene_.wants("velocity_decorrelation_strain")) {
+      const auto lag = static_cast<std::size_t>(std::llround(scene_.correlation_max_strain / scene_.every));
+      vcorr_.emplace(std::max<std::size_t>(lag, 1), scene_.error_blocks, averaged);
+    }
+    if (scene_.wants("correlation_length")) {
+      tcorr_.emplace(scene_.correlation_bin, scene_.correlation_strip, scene_.error_blocks, averaged);
+    }
+    for (const auto& o : scene_.observables) {
+      if (!is_run_level(o)) columns_.push_back(o);
+    }
+    series_.assign(columns_.size(), {});
+    if (options_.resume) {
+      load_checkpoint();
+    } else {
+      start_timeseries();
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const auto start = std::chrono::steady_clock::now();
+    std::string failure;
+    std::string status = "completed";
+    try {
+      while (sample_ < total_samples_) {
+        if (g_signal) {
+          status = "interrupted";
+          break;
+        }
+        const double target = double(sample_ + 1) * scene_.every;
+        engine_->advance_to_strain(target);
+        ++sample_;
+        record_sample();
+        if (engine_->strain() >= last_checkpoint_strain_ + scene_.checkpoint_every - 1e-12) {
+          runtime_before_ += elapsed(start);
+          write_checkpoint();
+          runtime_before_ -= elapsed(start);
+        }
+        progress(start);
+      }
+    } catch (const EngineError& e) {
+      status = "failed";
+      failure = e.what();
+    }
+    if (progress_shown_) std::cerr << "\n";
+    const double runtime = runtime_before_ + elapsed(start);
+    if (status != "failed") {
+      runtime_before_ = runtime;
+      write_checkpoint();
+      runtime_before_ = 0;
+    }
+    write_tables();
+    write_summary(status, failure, runtime);
+    if (status == "failed") {
+      std::cerr << "jamscale-sim: run stopped: " << failure << "\n";
+      return kExitEngineFailure;
+    }
+    if (status == "interrupted") {
+      std::cerr << "jamscale-sim: interrupted at strain " << engine_->strain()
+                << "; continue with --resume\n";
+      return kExitInterrupted;
+    }
+    return kExitCompleted;
+  }
+
+ private:
+  static double elapsed(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  void prepare_directory() {
+    if (options_.resume) {
+      if (!fs::exists(out_ / "checkpoint")) {
+        throw RunError("--resume: no checkpoint in " + out_.string());
+      }
+      return;
+    }
+    if (fs::exists(out_ / "summary.json") || fs::exists(out_ / "checkpoint") ||
+        fs::exists(out_ / "timeseries.tsv")) {
+      throw RunError(out_.string() + " already holds a run: use --resume to continue it, or another --out");
+    }
+    fs::create_directories(out_);
+    if (scene_.snapshot_every > 0) fs::create_directories(out_ / "snapshots");
+  }
+
+  unsigned snapshot_fields() const {
+    unsigned f = kContacts;
+    for (const char* o : {"lever", "nonaffine_velocity", "power_injected", "power_dissipated",
+                          "velocity_decorrelation_strain", "correlation_length"}) {
+      if (scene_.wants(o)) f |= kVelocities;
+    }
+    if (scene_.wants("correlation_length") || scene_.snapshot_every > 0) f |= kPositions | kVelocities;
+    return f;
+  }
+
+  void start_timeseries() {
+    std::ofstream ts(out_ / "timeseries.tsv", std::ios::trunc);
+    ts << "# jamscale-sim " << version_string() << " (" << git_commit() << "), scene '" << scene_.name
+       << "', engine " << scene_.engine << ", " << scene_.dimension << "D, N = " << scene_.particles << "\n"
+       << "# one row per sample, every " << scene_.every << " of strain; rows with strain <= transient = "
+       << scene_.transient << " are left out of the averages in summary.json\n"
+       << "strain\ttime";
+    for (const auto& c : columns_) ts << '\t' << c;
+    ts << '\n';
+    ts.flush();
+    if (!ts) throw RunError("cannot write " + (out_ / "timeseries.tsv").string());
+  }
+
+  void record_sample() {
+    const bool averaged = sample_ >= first_averaged_;
+    const Snapshot<D> s = engine_->snapshot(snapshot_fields());
+    const auto obs = instantaneous_observables<D>(s);
+    std::ofstream ts(out_ / "timeseries.tsv", std::ios::app);
+    ts << format_row_value(s.strain) << '\t' << format_row_value(s.time);
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      const auto it = obs.find(columns_[k]);
+      const double v = it == obs.end() ? std::nan("") : it->second;
+      ts << '\t' << format_row_value(v);
+      if (averaged) series_[k].push_back(v);
+    }
+    ts << '\n';
+    if (averaged) {
+      if (vcorr_) vcorr_->add_sample<D>(s);
+      if (tcorr_) tcorr_->add_sample<D>(s);
+    }
+    if (scene_.snapshot_every > 0 && s.strain >= next_snapshot_strain_ - 1e-12) {
+      std::ostringstream name;
+      name << std::setw(6) << std::setfill('0') << snapshots_ << ".xyz";
+      write_xyz<D>(out_ / "snapshots" / name.str(), s);
+      ++snapshots_;
+      next_snapshot_strain_ += scene_.snapshot_every;
+    }
+  }
+
+  void write_checkpoint() {
+    std::ostringstream out(std::ios::binary);
+    StateWriter w(out);
+    w.tag(kCheckpointMagic);
+    w.tag(scene_.to_json().dump());
+    w.value(static_cast<std::uint64_t>(sample_));
+    w.value(static_cast<std::uint64_t>(fs::file_size(out_ / "timeseries.tsv")));
+    w.value(static_cast<std::uint64_t>(snapshots_));
+    w.value(next_snapshot_strain_);
+    w.value(runtime_before_);
+    w.value(static_cast<std::uint64_t>(series_.size()));
+    for (const auto& s : series_) w.vector(s);
+    w.value(vcorr_.has_value());
+    if (vcorr_) vcorr_->save(out);
+    w.value(tcorr_.has_value());
+    if (tcorr_) tcorr_->save(out);
+    engine_->save_state(out);
+    write_atomic(out_ / "checkpoint", out.str());
+    last_checkpoint_strain_ = engine_->strain();
+  }
+
+  void load_checkpoint() {
+    std::ifstream in(out_ / "checkpoint", std::ios::binary);
+    StateReader r(in);
+    try {
+      r.expect_tag(kCheckpointMagic);
+      const std::string scene_text = [&] {
+        const auto n = r.value<std::uint64_t>();
+        std::string t(n, '\0');
+        in.read(t.data(), static_cast<std::streamsize>(n));
+        return t;
+      }();
+      if (scene_text != scene_.to_json().dump()) {
+        throw RunError("--resume: the checkpoint in " + out_.string() +
+                       " was written by a different scene (compare summary.json's scene)");
+      }
+      sample_ = r.value<std::uint64_t>();
+      const auto ts_size = r.value<std::uint64_t>();
+      snapshots_ = r.value<std::uint64_t>();
+      next_snapshot_strain_ = r.value<double>();
+      runtime_before_ = r.value<double>();
+      const auto ncol = r.value<std::uint64_t>();
+      if (ncol != series_.size()) throw RunError("--resume: checkpoint has a different column set");
+      for (auto& s : series_) r.vector(s);
+      if (r.value<bool>() != vcorr_.has_value()) throw RunError("--resume: checkpoint mismatch");
+      if (vcorr_) vcorr_->load(in);
+      if (r.value<bool>() != tcorr_.has_value()) throw RunError("--resume: checkpoint mismatch");
+      if (tcorr_) tcorr_->load(in);
+      engine_->load_state(in);
+      // Rows written after the checkpoint are written again, identically.
+      fs::resize_file(out_ / "timeseries.tsv", ts_size);
+      last_checkpoint_strain_ = engine_->strain();
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const RunError*>(&e)) throw;
+      throw RunError("--resume: cannot read " + (out_ / "checkpoint").string() + ": " + e.what());
+    }
+  }
+
+  void progress(std::chrono::steady_clock::time_point start) {
+    if (options_.quiet || !isatty(STDERR_FILENO)) return;
+    const double t = elapsed(start);
+    const double done = engine_->strain();
+    const double rate = t > 0 ? (done - start_strain()) / t : 0;
+    const double left = rate > 0 ? (scene_.strain - done) / rate : 0;
+    std::fprintf(stderr, "\rstrain %.4g / %.4g   %.3g strain/s   %.0f s left   ", done,
+                 scene_.strain, rate, left);
+    progress_shown_ = true;
+  }
+  double start_strain() {
+    if (!start_strain_) start_strain_ = engine_->strain() - scene_.every;
+    return *start_strain_;
+  }
+
+  void write_tables() {
+    if (vcorr_) {
+      std::ostringstream t;
+      t << "# C(dgamma) = <V_r(gamma).V_r(gamma+dgamma)>/<|V_r|^2> over pairs in contact at gamma\n"
+        << "# blocks: " << vcorr_->blocks() << " consecutive blocks of time origins\nlag_strain\tC";
+      for (std::size_t b = 0; b < vcorr_->blocks(); ++b) t << "\tC_block" << b;
+      t << '\n';
+      const auto c = vcorr_->correlation();
+      std::vector<std::vector<double>> blocks;
+      for (std::size_t b = 0; b < vcorr_->blocks(); ++b) blocks.push_back(vcorr_->block_correlation(b));
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        t << format_row_value(double(k) * scene_.every) << '\t' << format_row_value(c[k]);
+        for (const auto& bc : blocks) t << '\t' << format_row_value(bc[k]);
+        t << '\n';
+      }
+      write_atomic(out_ / "velocity_correlation.tsv", t.str());
+    }
+    if (tcorr_) {
+      std::ostringstream t;
+      t << "# C_perp(x) = <u_y(R) u_y(R + x e_x)>/<u_y^2>, pairs with |dy| (and |dz|) < "
+        << scene_.correlation_strip << "\nx\tC\n";
+      const auto c = tcorr_->correlation();
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        t << format_row_value((double(k) + 0.5) * tcorr_->bin_width()) << '\t' << format_row_value(c[k]) << '\n';
+      }
+      write_atomic(out_ / "transverse_velocity_correlation.tsv", t.str());
+    }
+  }
+
+  void write_summary(const std::string& status, const std::string& failure, double runtime) {
+    json obs = json::object();
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      const Estimate e = block_estimate(series_[k]);
+      obs[columns_[k]] = {{"mean", e.mean}, {"error", e.error}, {"samples", e.samples},
+                          {"error_converged", e.converged}};
+    }
+    if (vcorr_) {
+      std::vector<double> per_block;
+      for (std::size_t b = 0; b < vcorr_->blocks(); ++b) {
+        const double lag = VelocityCorrelation::crossing(vcorr_->block_correlation(b), scene_.decorrelation_fraction);
+        per_block.push_back(lag >= 0 ? lag * scene_.every : std::nan(""));
+      }
+      const double lag = VelocityCorrelation::crossing(vcorr_->correlation(), scene_.decorrelation_fraction);
+      const Estimate e = over_blocks(lag >= 0 ? lag * scene_.every : std::nan(""), per_block);
+      obs["velocity_decorrelation_strain"] = {{"mean", e.mean}, {"error", e.error}, {"samples", e.samples},
+                                              {"error_converged", e.converged},
+                                              {"definition", "C falls below decorrelation_fraction"}};
+    }
+    if (tcorr_) {
+      std::vector<double> per_block;
+      for (std::size_t b = 0; b < tcorr_->blocks(); ++b) per_block.push_back(tcorr_->first_minimum(tcorr_->block_correlation(b)));
+      const Estimate e = over_blocks(tcorr_->first_minimum(tcorr_->correlation()), per_block);
+      obs["correlation_length"] = {{"mean", e.mean}, {"error", e.error}, {"samples", e.samples},
+                                   {"error_converged", e.converged},
+                                   {"definition", "first minimum of C_perp(x)"}};
+    }
+    json dimensionless = json::object();
+    if (obs.contains("viscous_number")) dimensionless["viscous_number"] = obs["viscous_number"]["mean"];
+    if (scene_.engine == "overdamped-soft" && obs.contains("pressure")) {
+      // Distance from the hard limit: p/k (p d_s/k in 3D; d_s = 1).
+      dimensionless["pressure_over_stiffness"] = obs["pressure"]["mean"].get<double>() / scene_.stiffness;
+    }
+    json events = json::object();
+    for (const auto& [k, v] : engine_->counters()) events[k] = v;
+    std::vector<std::string> components = engine_->components();
+    if (vcorr_) components.push_back("velocity-autocorrelation");
+    if (tcorr_) components.push_back("transverse-velocity-correlation");
+    if (scene_.snapshot_every > 0) components.push_back("xyz-snapshots");
+    components.push_back("block-averaging");
+    json j{{"scene", scene_.to_json()},
+           {"components", components},
+           {"observables", obs},
+           {"dimensionless", dimensionless},
+           {"strain_done", engine_->strain()},
+           {"samples_done", sample_},
+           {"runtime_s", runtime},
+           {"events", events},
+           {"status", status},
+           {"generated_by", {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
+                             {"git_commit", std::string(git_commit())}}}};
+    if (!failure.empty()) j["error"] = failure;
+    write_atomic(out_ / "summary.json", j.dump(2) + "\n");
+  }
+
+  const Scene& scene_;
+  fs::path out_;
+  RunOptions options_;
+  std::unique_ptr<Engine<D>> engine_;
+  std::size_t total_samples_ = 0, first_averaged_ = 1, sample_ = 0, snapshots_ = 0;
+  double next_snapshot_strain_ = 0.0;
+  double last_checkpoint_strain_ = 0.0;
+  double runtime_before_ = 0.0;
+  std::vector<std::string> columns_;
+  std::vector<std::vector<double>> series_;
+  std::optional<VelocityCorrelation> vcorr_;
+  std::optional<TransverseCorrelation> tcorr_;
+  bool progress_shown_ = false;
+  std::optional<double> start_strain_;
+};
+
+}  // namespace
+
+void write_atomic(const fs::path& path, const std::string& content) {
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw RunError("cannot write " + tmp.string());
+    }
+  }
+  fs::rename(tmp, path);
+}
+
+int run_scene(const Scene& scene, const fs::path& out, const RunOptions& options) {
+  if (scene.dimension == 2) return Runner<2>(scene, out, options).run();
+  return Runner<3>(scene, out, options).run();
+}
+
+}  // namespace jamscale::simapp

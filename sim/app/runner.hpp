@@ -1,0 +1,37 @@
+#pragma once
+/// \file runner.hpp
+/// Runs one validated scene into an output directory (INTERFACE.md § Scene files): summary.json,
+/// timeseries.tsv, snapshots/NNNNNN.xyz, checkpoint, and the correlation tables. Survives
+/// interruption: SIGINT/SIGTERM write a checkpoint and an "interrupted" summary; a killed run
+/// continues from its last periodic checkpoint. `--resume` continues bit-identically.
+
+#include <filesystem>
+
+#include "jamscale/sim/scene.hpp"
+
+namespace jamscale::simapp {
+
+/// Exit codes of `jamscale-sim run`.
+inline constexpr int kExitCompleted = 0;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitEngineFailure = 3;
+inline constexpr int kExitInterrupted = 130;
+
+struct RunOptions {
+  bool resume = false;
+  bool quiet = false;
+};
+
+/// Bad usage found by the runner (output directory conflicts, checkpoint mismatch): exit 2.
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs the scene; returns the exit code. Throws RunError for bad usage before any output.
+int run_scene(const sim::Scene& scene, const std::filesystem::path& out, const RunOptions& options);
+
+/// Writes `content` to `path` through a temporary file and a rename.
+void write_atomic(const std::filesystem::path& path, const std::string& content);
+
+}  // namespace jamscale::simapp

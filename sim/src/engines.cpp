@@ -1,0 +1,32 @@
+#include "jamscale/sim/engines.hpp"
+
+#include "jamscale/sim/overdamped_soft.hpp"
+
+namespace jamscale::sim {
+
+template <int D>
+std::unique_ptr<Engine<D>> make_engine(const Scene& scene) {
+  const auto diameters =
+      make_diameters(scene.particles, scene.dispersity, scene.size_ratio, scene.seed);
+  const auto box = box_for_packing_fraction<D>(diameters, scene.packing_fraction);
+  auto particles = random_particles<D>(diameters, box, scene.density, scene.seed);
+  if (scene.engine == "overdamped-soft") {
+    OverdampedSoftParams p;
+    p.drag = scene.drag;
+    p.stiffness = scene.stiffness;
+    p.shear_rate = scene.resolved_shear_rate(mean_diameter(diameters));
+    p.pressure_control = scene.control == Control::kPressure;
+    if (scene.pressure) p.target_pressure = *scene.pressure;
+    p.tolerance = scene.numerics.at("tolerance");
+    p.skin = scene.numerics.at("skin");
+    p.max_overlap = scene.numerics.at("max_overlap");
+    if (p.pressure_control) p.pressure_relaxation_strain = scene.numerics.at("pressure_relaxation_strain");
+    return std::make_unique<OverdampedSoft<D>>(std::move(particles), box, p);
+  }
+  throw EngineError(EngineError::Kind::kInvalid, "engine '" + scene.engine + "' is not implemented");
+}
+
+template std::unique_ptr<Engine<2>> make_engine<2>(const Scene&);
+template std::unique_ptr<Engine<3>> make_engine<3>(const Scene&);
+
+}  // namespace jamscale::sim

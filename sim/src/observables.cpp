@@ -1,0 +1,327 @@
+#include "jamscale/sim/observables.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "jamscale/sim/particles.hpp"
+#include "jamscale/sim/state_io.hpp"
+
+namespace jamscale::sim {
+
+template <int D>
+Mat<D> contact_stress(const std::vector<Contact<D>>& contacts, double volume) {
+  Mat<D> s = Mat<D>::Zero();
+  for (const auto& c : contacts) {
+    const double r = c.branch.norm();
+    s += (c.force / r) * c.branch * c.branch.transpose();  // f r_a n_b, n = r/|r|
+  }
+  return s / volume;
+}
+
+template <int D>
+Coordination<D> coordination(std::size_t n, const std::vector<Contact<D>>& contacts) {
+  Coordination<D> out;
+  std::vector<int> degree(n, 0);
+  std::vector<std::vector<std::uint32_t>> adj(n);
+  for (const auto& c : contacts) {
+    ++degree[c.i];
+    ++degree[c.j];
+    adj[c.i].push_back(c.j);
+    adj[c.j].push_back(c.i);
+  }
+  out.rattler.assign(n, false);
+  std::vector<std::uint32_t> stack;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (degree[i] < D + 1) stack.push_back(i);
+  }
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    if (out.rattler[i]) continue;
+    out.rattler[i] = true;
+    for (std::uint32_t j : adj[i]) {
+      if (!out.rattler[j] && --degree[j] < D + 1) stack.push_back(j);
+    }
+  }
+  std::size_t backbone_particles = 0;
+  for (std::size_t i = 0; i < n; ++i) backbone_particles += !out.rattler[i];
+  for (const auto& c : contacts) out.backbone_contacts += !out.rattler[c.i] && !out.rattler[c.j];
+  out.rattler_fraction = 1.0 - double(backbone_particles) / double(n);
+  out.z = backbone_particles ? 2.0 * double(out.backbone_contacts) / double(backbone_particles) : 0.0;
+  return out;
+}
+
+template <int D>
+std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
+  const std::size_t n = s.diameter.size();
+  const double volume = s.box.volume();
+  const double dmean = mean_diameter(s.diameter);
+  const Mat<D> sigma = contact_stress<D>(s.contacts, volume);
+  const double p = sigma.trace() / D;
+  const double shear = -sigma(kFlow, kGradient);
+  const auto coord = coordination<D>(n, s.contacts);
+  std::map<std::string, double> o;
+  o["pressure"] = p;
+  o["shear_stress"] = shear;
+  o["mu"] = p > 0 ? shear / p : 0.0;
+  o["packing_fraction"] = packing_fraction<D>(s.diameter, s.box);
+  o["coordination"] = coord.z;
+  o["coordination_deficit"] = 2.0 * D - coord.z;
+  o["rattler_fraction"] = coord.rattler_fraction;
+  if (s.drag > 0.0 && p > 0.0) {
+    const double J = s.drag * s.shear_rate / (p * std::pow(dmean, D - 2));
+    o["viscous_number"] = J;
+    o["viscosity"] = o["mu"] / J;
+  }
+  o["max_overlap"] = s.max_overlap;
+  if (s.nonaffine_velocity.empty()) return o;  // velocities not requested
+  double vr2 = 0.0;
+  for (const auto& c : s.contacts) {
+    vr2 += (s.nonaffine_velocity[c.j] - s.nonaffine_velocity[c.i]).squaredNorm();
+  }
+  double u2 = 0.0;
+  for (const auto& u : s.nonaffine_velocity) u2 += u.squaredNorm();
+  const double scale = s.shear_rate * dmean;  // ε̇ D
+  o["lever"] = s.contacts.empty() ? 0.0 : std::sqrt(vr2 / double(s.contacts.size())) / scale;
+  o["nonaffine_velocity"] = std::sqrt(u2 / double(n)) / scale;
+  // Power per particle: injected by the shear and the barostat, dissipated by the drag. For the
+  // overdamped engines dE/dt = injected − dissipated exactly (E the elastic energy).
+  o["power_injected"] = (volume * shear * s.shear_rate - p * volume * s.volume_rate) / double(n);
+  o["power_dissipated"] = s.drag * u2 / double(n);
+  return o;
+}
+
+// --- VelocityCorrelation ------------------------------------------------------------------------
+
+VelocityCorrelation::VelocityCorrelation(std::size_t max_lag, std::size_t blocks,
+                                         std::size_t expected_origins)
+    : max_lag_(max_lag),
+      expected_origins_(std::max<std::size_t>(expected_origins, 1)),
+      num_(blocks, std::vector<double>(max_lag + 1, 0.0)),
+      den_(blocks, std::vector<double>(max_lag + 1, 0.0)) {}
+
+template <int D>
+void VelocityCorrelation::add_sample(const Snapshot<D>& s) {
+  const auto& u = s.nonaffine_velocity;
+  // Correlate the current velocities with every live origin.
+  for (const Origin& o : origins_) {
+    const std::size_t lag = samples_ - o.index;
+    if (lag > max_lag_) continue;
+    const std::size_t block = std::min(o.index * num_.size() / expected_origins_, num_.size() - 1);
+    double num = 0.0, den = 0.0;
+    for (std::size_t k = 0; k < o.i.size(); ++k) {
+      const Vec<D> now = u[o.j[k]] - u[o.i[k]];
+      const Eigen::Map<const Vec<D>> then(&o.vr[k * D]);
+      num += then.dot(now);
+      den += then.squaredNorm();
+    }
+    num_[block][lag] += num;
+    den_[block][lag] += den;
+  }
+  // The current contacts become a new origin (its lag-0 term is added above next time: add now).
+  Origin o{samples_, {}, {}, {}};
+  for (const auto& c : s.contacts) {
+    o.i.push_back(c.i);
+    o.j.push_back(c.j);
+    const Vec<D> vr = u[c.j] - u[c.i];
+    for (int a = 0; a < D; ++a) o.vr.push_back(vr[a]);
+  }
+  const std::size_t block = std::min(samples_ * num_.size() / expected_origins_, num_.size() - 1);
+  double den = 0.0;
+  for (double x : o.vr) den += x * x;
+  num_[block][0] += den;
+  den_[block][0] += den;
+  origins_.push_back(std::move(o));
+  while (!origins_.empty() && samples_ - origins_.front().index >= max_lag_) {
+    origins_.erase(origins_.begin());
+  }
+  ++samples_;
+}
+
+std::vector<double> VelocityCorrelation::correlation() const {
+  std::vector<double> c(max_lag_ + 1, 0.0);
+  for (std::size_t lag = 0; lag <= max_lag_; ++lag) {
+    double num = 0.0, den = 0.0;
+    for (std::size_t b = 0; b < num_.size(); ++b) {
+      num += num_[b][lag];
+      den += den_[b][lag];
+    }
+    c[lag] = den > 0.0 ? num / den : std::nan("");
+  }
+  return c;
+}
+
+std::vector<double> VelocityCorrelation::block_correlation(std::size_t block) const {
+  std::vector<double> c(max_lag_ + 1, 0.0);
+  for (std::size_t lag = 0; lag <= max_lag_; ++lag) {
+    c[lag] = den_[block][lag] > 0.0 ? num_[block][lag] / den_[block][lag] : std::nan("");
+  }
+  return c;
+}
+
+double VelocityCorrelation::crossing(const std::vector<double>& c, double fraction) {
+  for (std::size_t k = 1; k < c.size(); ++k) {
+    if (!std::isfinite(c[k]) || !std::isfinite(c[k - 1])) return -1.0;
+    if (c[k] < fraction) return double(k - 1) + (c[k - 1] - fraction) / (c[k - 1] - c[k]);
+  }
+  return -1.0;
+}
+
+void VelocityCorrelation::save(std::ostream& out) const {
+  StateWriter w(out);
+  w.tag("velocity-correlation");
+  w.value(samples_);
+  w.value(static_cast<std::uint64_t>(origins_.size()));
+  for (const auto& o : origins_) {
+    w.value(o.index);
+    w.value(static_cast<std::uint64_t>(o.i.size()));
+    for (std::size_t k = 0; k < o.i.size(); ++k) {
+      w.value(o.i[k]);
+      w.value(o.j[k]);
+    }
+    w.vector(o.vr);
+  }
+  for (std::size_t b = 0; b < num_.size(); ++b) {
+    w.vector(num_[b]);
+    w.vector(den_[b]);
+  }
+}
+
+void VelocityCorrelation::load(std::istream& in) {
+  StateReader r(in);
+  r.expect_tag("velocity-correlation");
+  samples_ = r.value<std::size_t>();
+  origins_.resize(r.value<std::uint64_t>());
+  for (auto& o : origins_) {
+    o.index = r.value<std::size_t>();
+    const auto m = r.value<std::uint64_t>();
+    o.i.resize(m);
+    o.j.resize(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      o.i[k] = r.value<std::uint32_t>();
+      o.j[k] = r.value<std::uint32_t>();
+    }
+    r.vector(o.vr);
+  }
+  for (std::size_t b = 0; b < num_.size(); ++b) {
+    r.vector(num_[b]);
+    r.vector(den_[b]);
+  }
+}
+
+// --- TransverseCorrelation ----------------------------------------------------------------------
+
+TransverseCorrelation::TransverseCorrelation(double bin_width, double strip, std::size_t blocks,
+                                             std::size_t expected_samples)
+    : bin_width_(bin_width),
+      strip_(strip),
+      expected_samples_(std::max<std::size_t>(expected_samples, 1)),
+      num_(blocks),
+      count_(blocks),
+      norm_(blocks, 0.0),
+      norm_count_(blocks, 0.0) {}
+
+template <int D>
+void TransverseCorrelation::add_sample(const Snapshot<D>& s) {
+  const std::size_t block = std::min(samples_ * num_.size() / expected_samples_, num_.size() - 1);
+  const std::size_t bins = static_cast<std::size_t>(0.5 * s.box.length(kFlow) / bin_width_);
+  auto& num = num_[block];
+  auto& count = count_[block];
+  if (num.size() < bins) {
+    num.resize(bins, 0.0);
+    count.resize(bins, 0.0);
+  }
+  const auto& u = s.nonaffine_velocity;
+  const std::size_t n = u.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    norm_[block] += u[i][kGradient] * u[i][kGradient];
+    norm_count_[block] += 1.0;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Vec<D> r = s.box.minimum_image(s.position[j] - s.position[i]);
+      bool in_strip = std::abs(r[kGradient]) < strip_;
+      for (int a = 2; a < D; ++a) in_strip = in_strip && std::abs(r[a]) < strip_;
+      if (!in_strip) continue;
+      const auto bin = static_cast<std::size_t>(std::abs(r[kFlow]) / bin_width_);
+      if (bin >= bins) continue;
+      num[bin] += u[i][kGradient] * u[j][kGradient];
+      count[bin] += 1.0;
+    }
+  }
+  ++samples_;
+}
+
+std::vector<double> TransverseCorrelation::block_correlation(std::size_t block) const {
+  const auto& num = num_[block];
+  std::vector<double> c(num.size(), std::nan(""));
+  if (norm_count_[block] == 0.0) return c;
+  const double norm = norm_[block] / norm_count_[block];
+  for (std::size_t k = 0; k < num.size(); ++k) {
+    if (count_[block][k] > 0.0) c[k] = num[k] / count_[block][k] / norm;
+  }
+  return c;
+}
+
+std::vector<double> TransverseCorrelation::correlation() const {
+  std::size_t bins = 0;
+  for (const auto& b : num_) bins = std::max(bins, b.size());
+  std::vector<double> num(bins, 0.0), count(bins, 0.0);
+  double norm = 0.0, norm_count = 0.0;
+  for (std::size_t b = 0; b < num_.size(); ++b) {
+    for (std::size_t k = 0; k < num_[b].size(); ++k) {
+      num[k] += num_[b][k];
+      count[k] += count_[b][k];
+    }
+    norm += norm_[b];
+    norm_count += norm_count_[b];
+  }
+  std::vector<double> c(bins, std::nan(""));
+  for (std::size_t k = 0; k < bins; ++k) {
+    if (count[k] > 0.0 && norm > 0.0) c[k] = num[k] / count[k] / (norm / norm_count);
+  }
+  return c;
+}
+
+double TransverseCorrelation::first_minimum(const std::vector<double>& c) const {
+  for (std::size_t k = 1; k + 1 < c.size(); ++k) {
+    if (std::isfinite(c[k]) && c[k] < c[k - 1] && c[k] <= c[k + 1]) {
+      return (double(k) + 0.5) * bin_width_;
+    }
+  }
+  return -1.0;
+}
+
+void TransverseCorrelation::save(std::ostream& out) const {
+  StateWriter w(out);
+  w.tag("transverse-correlation");
+  w.value(samples_);
+  for (std::size_t b = 0; b < num_.size(); ++b) {
+    w.vector(num_[b]);
+    w.vector(count_[b]);
+  }
+  w.vector(norm_);
+  w.vector(norm_count_);
+}
+
+void TransverseCorrelation::load(std::istream& in) {
+  StateReader r(in);
+  r.expect_tag("transverse-correlation");
+  samples_ = r.value<std::size_t>();
+  for (std::size_t b = 0; b < num_.size(); ++b) {
+    r.vector(num_[b]);
+    r.vector(count_[b]);
+  }
+  r.vector(norm_);
+  r.vector(norm_count_);
+}
+
+#define JAMSCALE_INSTANTIATE(D)                                                                \
+  template Mat<D> contact_stress<D>(const std::vector<Contact<D>>&, double);                   \
+  template Coordination<D> coordination<D>(std::size_t, const std::vector<Contact<D>>&);       \
+  template std::map<std::string, double> instantaneous_observables<D>(const Snapshot<D>&);     \
+  template void VelocityCorrelation::add_sample<D>(const Snapshot<D>&);                        \
+  template void TransverseCorrelation::add_sample<D>(const Snapshot<D>&);
+JAMSCALE_INSTANTIATE(2)
+JAMSCALE_INSTANTIATE(3)
+#undef JAMSCALE_INSTANTIATE
+
+}  // namespace jamscale::sim
