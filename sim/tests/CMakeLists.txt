@@ -3,3 +3,13 @@ jamscale_add_boost_test(NAME sim_numerical_stack_test SOURCES numerical_stack_te
 jamscale_add_boost_test(NAME sim_core_test SOURCES core_test.cpp LIBS jamscale::sim LABELS unit)
 jamscale_add_boost_test(NAME sim_overdamped_soft_test SOURCES overdamped_soft_test.cpp
                         LIBS jamscale::sim LABELS unit)
+jamscale_add_boost_test(NAME sim_scene_test SOURCES scene_test.cpp LIBS jamscale::sim LABELS unit)
+jamscale_add_boost_test(NAME sim_observables_test SOURCES observables_test.cpp LIBS jamscale::sim
+                        LABELS unit)
+jamscale_add_boost_test(NAME sim_runner_test SOURCES runner_test.cpp
+                        LIBS jamscale::sim nlohmann_json::nlohmann_json LABELS physics)
+target_compile_definitions(sim_runner_test PRIVATE
+                           JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
+add_dependencies(sim_runner_test jamscale-sim)
+jamscale_add_boost_test(NAME sim_power_balance_test SOURCES power_balance_test.cpp
+                        LIBS jamscale::sim LABELS physics)

@@ -1,0 +1,144 @@
+// jamscale-sim end to end: bad scenes leave nothing behind, a run writes what INTERFACE.md lists,
+// and an interrupted or killed run resumed with --resume ends with the same timeseries.tsv as an
+// uninterrupted one.
+#include <sys/wait.h>
+
+#include <boost/test/unit_test.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kDir = fs::temp_directory_path() / ("jamscale_runner_test_" + std::to_string(::getpid()));
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int sh(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string exe() { return JAMSCALE_SIM_EXE; }
+
+// A 2D scene of a few seconds: p/k = 1e-2 keeps the steps large.
+fs::path write_scene(const std::string& name, const std::string& extra = "") {
+  fs::create_directories(kDir);
+  const fs::path p = kDir / (name + ".toml");
+  std::ofstream(p) << "name = \"" << name << "\"\n[system]\nparticles = 64\nseed = 5\n"
+                   << "[model]\nengine = \"overdamped-soft\"\n"
+                   << "[drive]\ncontrol = \"pressure\"\npressure = 1e-2\nviscous_number = 2e-2\n"
+                   << "strain = 3.0\ntransient = 0.5\n"
+                   << "[measure]\nevery = 0.01\nsnapshot_every = 1.0\n"
+                   << "observables = [\"stress\", \"coordination\", \"lever\", \"power\", "
+                      "\"velocity_decorrelation_strain\", \"correlation_length\"]\n"
+                   << "[numerics]\ncheckpoint_every = 0.05\n"
+                   << extra;
+  return p;
+}
+
+struct Cleanup {
+  ~Cleanup() { fs::remove_all(kDir); }
+} cleanup;
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(runner)
+
+BOOST_AUTO_TEST_CASE(bad_scenes_exit_2_with_one_line_and_leave_no_output) {
+  const struct {
+    std::string from, to, says;
+  } cases[] = {
+      {"seed = 5", "sed = 5", "did you mean 'seed'?"},
+      {"particles = 64", "particles = -3", "particles = -3 is out of range"},
+      {"pressure = 1e-2", "pressure = 1e-2\npacking_fraction = 1.2", "packing_fraction = 1.2"},
+      {"engine = \"overdamped-soft\"", "engine = \"warp-drive\"", "'warp-drive' is unknown"},
+  };
+  for (const auto& c : cases) {
+    std::string text = slurp(write_scene("good"));
+    text.replace(text.find(c.from), c.from.size(), c.to);
+    const fs::path scene = kDir / "bad.toml";
+    std::ofstream(scene) << text;
+    const fs::path out = kDir / "bad-out";
+    const int rc = sh(exe() + " run " + scene.string() + " --out " + out.string() + " 2> " +
+                      (kDir / "err").string());
+    const std::string err = slurp(kDir / "err");
+    BOOST_TEST(rc == 2, c.to);
+    BOOST_TEST(std::count(err.begin(), err.end(), '\n') == 1, err);
+    BOOST_TEST(err.find(c.says) != std::string::npos, err);
+    BOOST_TEST(!fs::exists(out), c.to << " left " << out);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_run_writes_summary_timeseries_snapshots_and_checkpoint) {
+  const fs::path out = kDir / "full";
+  BOOST_REQUIRE(sh(exe() + " run " + write_scene("full").string() + " --out " + out.string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  BOOST_TEST(j["status"] == "completed");
+  BOOST_TEST(j["strain_done"].get<double>() == 3.0);
+  BOOST_TEST(j["runtime_s"].get<double>() > 0.0);
+  BOOST_TEST(j["scene"]["drive"]["viscous_number"].get<double>() == 2e-2);
+  for (const char* o : {"pressure", "shear_stress", "mu", "viscosity", "viscous_number",
+                        "coordination", "lever", "power_injected", "max_overlap",
+                        "velocity_decorrelation_strain", "correlation_length"}) {
+    BOOST_TEST(j["observables"].contains(o), o);
+    BOOST_TEST(j["observables"][o].contains("error"), o);
+  }
+  BOOST_TEST(j["observables"]["pressure"]["samples"].get<int>() == 250);  // (3.0 − 0.5)/0.01
+  // Pressure control holds the mean pressure at the target within a few block errors.
+  const auto& p = j["observables"]["pressure"];
+  BOOST_TEST(std::abs(p["mean"].get<double>() - 1e-2) < 5 * p["error"].get<double>() + 1e-5);
+  BOOST_TEST(!j["observables"].contains("kinetic_energy"));  // not asked for: absent
+  const std::string ts = slurp(out / "timeseries.tsv");
+  BOOST_TEST(std::count(ts.begin(), ts.end(), '\n') == 300 + 3);  // 2 comments, header, 300 rows
+  BOOST_TEST(fs::exists(out / "checkpoint"));
+  BOOST_TEST(fs::exists(out / "snapshots/000002.xyz"));
+  BOOST_TEST(slurp(out / "snapshots/000000.xyz").find("Lattice=\"") != std::string::npos);
+  BOOST_TEST(fs::exists(out / "velocity_correlation.tsv"));
+  // The same seed and build give the same numbers.
+  const fs::path again = kDir / "again";
+  BOOST_REQUIRE(sh(exe() + " run " + write_scene("full").string() + " --out " + again.string() + " --quiet") == 0);
+  BOOST_TEST((slurp(again / "timeseries.tsv") == ts));
+  // A second run into the same directory is refused.
+  BOOST_TEST(sh(exe() + " run " + write_scene("full").string() + " --out " + out.string() + " 2>/dev/null") == 2);
+}
+
+BOOST_AUTO_TEST_CASE(interrupted_and_killed_runs_resume_to_the_same_numbers) {
+  const fs::path scene = write_scene("resume");
+  const fs::path ref = kDir / "ref";
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + ref.string() + " --quiet") == 0);
+  const std::string expected = slurp(ref / "timeseries.tsv");
+  const double full_runtime = nlohmann::json::parse(slurp(ref / "summary.json"))["runtime_s"];
+  const int wait_ms = static_cast<int>(std::max(100.0, 400.0 * full_runtime));  // ~40% through
+  for (const char* sig : {"INT", "TERM", "KILL"}) {
+    const fs::path out = kDir / (std::string("run-") + sig);
+    const std::string cmd = exe() + " run " + scene.string() + " --out " + out.string() +
+                            " --quiet & pid=$!; sleep " + std::to_string(wait_ms / 1000.0) +
+                            "; kill -" + sig + " $pid; wait $pid";
+    const int rc = sh(cmd);
+    if (std::string(sig) != "KILL") {
+      BOOST_TEST(rc == 130, sig);
+      BOOST_TEST(nlohmann::json::parse(slurp(out / "summary.json"))["status"] == "interrupted", sig);
+    }
+    BOOST_REQUIRE_MESSAGE(fs::exists(out / "checkpoint"), sig << ": no checkpoint to resume from");
+    BOOST_TEST(slurp(out / "timeseries.tsv") != expected, sig << ": the run was not interrupted");
+    BOOST_TEST(sh(exe() + " run " + scene.string() + " --out " + out.string() + " --resume --quiet") == 0, sig);
+    BOOST_TEST((slurp(out / "timeseries.tsv") == expected), sig << ": resumed timeseries differs");
+    const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+    BOOST_TEST(summary["status"] == "completed");
+    BOOST_TEST(summary["observables"]["velocity_decorrelation_strain"]["mean"] ==
+                   nlohmann::json::parse(slurp(ref / "summary.json"))["observables"]["velocity_decorrelation_strain"]["mean"],
+               sig);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
