@@ -41,6 +41,7 @@ int run(int argc, char** argv) {
   fs::path claims_file = JAMSCALE_CLAIMS_FILE;
   std::string theta_text = "numerics";
   bool figures_only = false;
+  fs::path runs = JAMSCALE_DEFAULT_RUNS_DIR;
   const std::map<std::string, v::Tier> tiers{{"quick", v::Tier::kQuick}, {"full", v::Tier::kFull}};
   app.add_option("--tier", tier, "quick | full")
       ->transform(CLI::CheckedTransformer(tiers))
@@ -51,6 +52,8 @@ int run(int argc, char** argv) {
   app.add_option("--theta-e", theta_text, "θe of the predictions (number, numerics, replica)")
       ->capture_default_str();
   app.add_flag("--figures-only", figures_only, "only redraw the figures");
+  app.add_option("--runs", runs, "where the campaign runs live (finished runs are reused)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,6 +66,7 @@ int run(int argc, char** argv) {
   report.tier = tier;
   report.theta_e = th::parse_theta_e(theta_text);
   const auto claims = v::load_claims(claims_file);
+  const v::VerifyContext ctx{v::load_campaigns(claims_file), runs, JAMSCALE_SIM_EXE};
 
   if (!only.empty()) {
     std::vector<std::string> ids;
@@ -78,14 +82,19 @@ int run(int argc, char** argv) {
   fs::create_directories(out / "figures");
   if (!figures_only) {
     for (const auto& c : claims) {
-      if (only.empty() || c.id == only) report.rows.push_back(v::evaluate_claim(c, tier, report.theta_e));
+      if (only.empty() || c.id == only) report.rows.push_back(v::evaluate_claim(c, tier, report.theta_e, ctx));
     }
     if (only.empty()) {
       for (auto& r : v::paper_check_rows(report.theta_e)) report.rows.push_back(std::move(r));
     }
   }
   // Figures belong to the whole report; a single claim (--only, as ctest runs it) draws none.
-  if (only.empty()) report.figures = v::draw_theory_figures(out, report.theta_e);
+  if (only.empty()) {
+    report.figures = v::draw_theory_figures(out, report.theta_e);
+    for (const auto& row : report.rows) {
+      if (auto f = v::draw_claim_figure(out, row)) report.figures.push_back(*f);
+    }
+  }
   for (const auto& f : report.figures) {
     std::cerr << "figure " << f.name << ": " << (f.drawn ? (out / f.png).string() : "NOT DRAWN: " + f.message)
               << '\n';

@@ -22,10 +22,12 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
   const toml::array* list = doc["claim"].as_array();
   if (!list) throw VerificationError(file.string() + ": no [[claim]] tables");
   for (const auto& [key, value] : doc) {
-    if (key.str() != "claim") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
+    if (key.str() != "claim" && key.str() != "campaign") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
   }
-  const std::set<std::string> known{"id", "relation", "paper_ref", "predicts", "literature",
-                                    "needs"};
+  const std::set<std::string> known{"id",         "relation", "paper_ref", "predicts",
+                                    "literature", "needs",    "quick",     "full"};
+  const std::set<std::string> known_tier{"campaign", "points", "x",    "y",   "model",
+                                         "measure",  "hard_limit", "band", "note"};
   std::set<std::string> ids;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const toml::table* t = list->get(i)->as_table();
@@ -65,6 +67,51 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       }
     } else {
       problems.push_back(where + ": 'predicts' must be an array of exponent keys");
+    }
+    for (const char* tier_key : {"quick", "full"}) {
+      const toml::table* tt = (*t)[tier_key].as_table();
+      if (!tt) continue;
+      const std::string tw = where + "." + tier_key;
+      for (const auto& [key, value] : *tt) {
+        if (!known_tier.count(std::string(key.str()))) {
+          problems.push_back(tw + ": unknown key '" + std::string(key.str()) + "'");
+        }
+      }
+      ClaimTierSpec spec;
+      auto tstr = [&](const char* key, std::string& out, bool may_be_empty) {
+        auto v = (*tt)[key].value<std::string>();
+        if (!v && may_be_empty) return;
+        if (!v || v->empty()) problems.push_back(tw + ": '" + key + "' must be a non-empty string");
+        else out = *v;
+      };
+      auto tlist = [&](const char* key, std::vector<std::string>& out) {
+        if (const toml::array* a = (*tt)[key].as_array()) {
+          for (const auto& e : *a) {
+            if (auto s = e.value<std::string>()) out.push_back(*s);
+            else problems.push_back(tw + ": '" + key + "' must be an array of strings");
+          }
+        }
+      };
+      tstr("campaign", spec.campaign, false);
+      tstr("x", spec.x, false);
+      tstr("y", spec.y, false);
+      tstr("model", spec.model, false);
+      tstr("measure", spec.measure, false);
+      tstr("band", spec.band, false);
+      tstr("note", spec.note, true);
+      tlist("points", spec.points);
+      tlist("hard_limit", spec.hard_limit);
+      if (spec.points.size() < 3) problems.push_back(tw + ": 'points' needs at least 3 state points");
+      if (!spec.model.empty() && spec.model != "power-law" && spec.model != "critical-free") {
+        problems.push_back(tw + ": model '" + spec.model + "' must be power-law or critical-free");
+      }
+      if (!spec.measure.empty() && spec.measure != "exponent" && spec.measure != "inverse-exponent") {
+        problems.push_back(tw + ": measure '" + spec.measure + "' must be exponent or inverse-exponent");
+      }
+      if (!spec.hard_limit.empty() && spec.hard_limit.size() != 2) {
+        problems.push_back(tw + ": 'hard_limit' names two points: [reference, half p/k]");
+      }
+      c.tiers[std::string(tier_key) == "quick" ? Tier::kQuick : Tier::kFull] = std::move(spec);
     }
     if (!c.id.empty() && !ids.insert(c.id).second) {
       problems.push_back(where + ": duplicate id '" + c.id + "'");

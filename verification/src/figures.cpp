@@ -2,11 +2,13 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <set>
 #include <sstream>
 
+#include "cli_support.hpp"
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
 #include "jamscale/theory/power_balance.hpp"
@@ -19,15 +21,18 @@ namespace th = jamscale::theory;
 
 namespace {
 
-// Runs one gnuplot script; the PNG is drawn under a temporary name and renamed when complete.
+// Runs a gnuplot script with `vars` (gnuplot assignments); the PNG is drawn under a temporary
+// name and renamed when complete.
 Figure draw(const std::string& name, const fs::path& report_dir, const fs::path& data_dir,
-            const std::string& caption) {
+            const std::string& caption, const std::string& script_name = "",
+            const std::string& vars = "") {
   Figure f{name, fs::path("figures") / (name + ".png"), false, caption};
-  const fs::path script = fs::path(JAMSCALE_FIGURES_DIR) / (name + ".gp");
+  const fs::path script =
+      fs::path(JAMSCALE_FIGURES_DIR) / ((script_name.empty() ? name : script_name) + ".gp");
   const fs::path png = report_dir / f.png;
   const fs::path tmp = png.parent_path() / ("." + name + ".tmp.png");
   const std::string cmd = std::string("'") + JAMSCALE_GNUPLOT + "' -e \"datadir='" +
-                          data_dir.string() + "'; out='" + tmp.string() + "'\" '" +
+                          data_dir.string() + "'; out='" + tmp.string() + "'; " + vars + "\" '" +
                           script.string() + "' 2> '" + (data_dir / (name + ".log")).string() +
                           "'";
   const int status = std::system(cmd.c_str());
@@ -101,6 +106,51 @@ std::vector<Figure> draw_theory_figures(const fs::path& report_dir, double theta
           draw("crossover", report_dir, data_dir,
                "viscous → inertial crossover of the power balance (Sec. V) at three δφ, and the "
                "collapse onto f(x) = 1 + x")};
+}
+
+std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const ReportRow& row) {
+  if (!row.measured || !row.extra.contains("fit") || !row.extra.contains("points")) return std::nullopt;
+  const auto& fit = row.extra["fit"];
+  const std::string xname = row.extra["x"], yname = row.extra["y"];
+  const bool critical = !fit["x_c"].is_null();
+  const double xc = critical ? fit["x_c"].get<double>() : 0.0;
+  const fs::path data_dir = report_dir / "figures" / "data";
+  fs::create_directories(data_dir);
+  std::ostringstream t;
+  t.precision(12);
+  t << "# claim " << row.id << ": " << row.relation << "\n# u = "
+    << (critical ? "|" + xname + " - x_c|, x_c = " + std::to_string(xc) : xname) << "\nu\ty\ty_error\n";
+  std::vector<double> us, ys;
+  for (const auto& p : row.extra["points"]) {
+    const double u = std::abs(p[xname].get<double>() - xc);
+    t << u << '\t' << p[yname].get<double>() << '\t' << p[yname + "_error"].get<double>() << '\n';
+    us.push_back(u);
+    ys.push_back(p[yname].get<double>());
+  }
+  const std::string name = "claim_" + row.id;
+  write_atomic(data_dir / (name + ".tsv"), t.str());
+  // Theory line through the geometric centre of the data.
+  double lu = 0, ly = 0;
+  for (std::size_t k = 0; k < us.size(); ++k) {
+    lu += std::log(us[k]);
+    ly += std::log(ys[k]);
+  }
+  const double um = std::exp(lu / us.size()), ym = std::exp(ly / ys.size());
+  double b_theory = row.predicted.begin().value().get<double>();
+  if (row.extra.value("measure", "") == "inverse-exponent") b_theory = 1.0 / b_theory;
+  const auto [umin, umax] = std::minmax_element(us.begin(), us.end());
+  std::ostringstream v;
+  v.precision(12);
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << ": "
+    << "measured " << cli::format_g(*row.measured, 3) << " ± "
+    << cli::format_g(row.error.value_or(0.0), 2) << ", predicted "
+    << cli::format_g(row.predicted.begin().value().get<double>(), 3) << "'; xl='" << (critical ? "|" + xname + " - x_c|" : xname)
+    << "'; yl='" << yname << "'; A=" << fit["amplitude"].get<double>()
+    << "; b=" << fit["exponent"].get<double>() << "; xc=" << xc << "; critical=" << critical
+    << "; bth=" << b_theory << "; xm=" << um << "; ym=" << ym << "; x1=" << *umin << "; x2=" << *umax;
+  return draw(name, report_dir, data_dir,
+              row.relation + ": points, fit over its window, theory exponent (dashed)",
+              "claim_fit", v.str());
 }
 
 }  // namespace jamscale::verification

@@ -10,6 +10,7 @@
 #include "cli_support.hpp"
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
+#include "jamscale/verification/claim_fit.hpp"
 #include "jamscale/version.hpp"
 
 namespace jamscale::verification {
@@ -25,11 +26,6 @@ const char* verdict_name(Verdict v) {
     case Verdict::kNotRun: return "not-run";
   }
   return "?";
-}
-
-const std::map<std::string, ClaimRunner>& claim_runners() {
-  static const std::map<std::string, ClaimRunner> runners{};
-  return runners;
 }
 
 namespace {
@@ -69,15 +65,14 @@ std::string literature_cell(const json& lit) {
 
 }  // namespace
 
-ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e) {
+ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e, const VerifyContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   ReportRow row;
-  const auto& runners = claim_runners();
-  if (auto it = runners.find(claim.id); it != runners.end()) {
-    row = it->second(claim, tier);
+  if (auto it = claim.tiers.find(tier); it != claim.tiers.end()) {
+    row = run_fit_claim(claim, it->second, tier, theta_e, ctx);
   } else {
     row.verdict = Verdict::kNotRun;
-    row.reason = "not implemented: needs " + claim.needs;
+    row.reason = "not implemented at the " + std::string(tier_name(tier)) + " tier: needs " + claim.needs;
   }
   row.id = claim.id;
   row.kind = "simulation";
@@ -88,8 +83,9 @@ ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e) {
     row.predicted[key] = th::find_exponent(key)->value(theta_e);
   }
   if (!claim.literature.empty()) row.literature = literature_for(claim.literature);
-  row.runtime_s =
+  row.extra["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (row.runtime_s == 0.0) row.runtime_s = row.extra["wall_time_s"].get<double>();
   return row;
 }
 

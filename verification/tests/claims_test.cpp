@@ -5,7 +5,9 @@
 #include <set>
 
 #include "jamscale/theory/paper_values.hpp"
+#include "jamscale/verification/campaign.hpp"
 #include "jamscale/verification/claims.hpp"
+#include <algorithm>
 
 namespace v = jamscale::verification;
 namespace fs = std::filesystem;
@@ -20,6 +22,22 @@ BOOST_AUTO_TEST_CASE(every_table1_row_and_appendix_c_is_a_claim) {
     BOOST_TEST(ids.count(row.id) == 1u, "Table 1 row " << row.id << " has no claim");
   }
   BOOST_TEST(ids.count("appendixC.delta_mu_N") == 1u);
+  // Every measured claim names a campaign of the file and points that campaign has.
+  const auto campaigns = v::load_campaigns(JAMSCALE_CLAIMS_FILE);
+  for (const auto& c : claims) {
+    for (const auto& [tier, spec] : c.tiers) {
+      const auto it = campaigns.find(spec.campaign);
+      BOOST_REQUIRE_MESSAGE(it != campaigns.end(), c.id << " names campaign " << spec.campaign);
+      const auto& points = it->second.tiers.at(tier).points;
+      auto has = [&](const std::string& id) {
+        return std::any_of(points.begin(), points.end(), [&](const auto& p) { return p.id == id; });
+      };
+      for (const auto& p : spec.points) BOOST_TEST(has(p), c.id << " names point " << p);
+      for (const auto& p : spec.hard_limit) BOOST_TEST(has(p), c.id << " names point " << p);
+      // Every point's scene is complete: no placeholder is left without a value.
+      for (const auto& p : points) BOOST_CHECK_NO_THROW(v::scene_text(it->second.tiers.at(tier), p));
+    }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(a_malformed_claims_file_is_refused_with_every_problem_listed) {

@@ -46,6 +46,59 @@ int data_rows(const fs::path& tsv) {
   return n;
 }
 
+// A claims file with one claim that cannot run and one measured on a tiny campaign (N = 24, three
+// short state points, seconds): exercises campaign, reuse, fit, verdict and figure end to end.
+fs::path write_test_claims(const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path p = dir / "claims.toml";
+  std::ofstream(p) << R"toml([[campaign]]
+id = "tiny"
+[campaign.quick]
+scene = """
+[system]
+particles = 24
+seed = 2
+[model]
+engine = "overdamped-soft"
+[drive]
+control = "pressure"
+pressure = 1e-2
+viscous_number = {J}
+strain = 0.4
+transient = 0.1
+[measure]
+every = 0.01
+observables = ["stress", "lever"]
+"""
+points = [ { id = "a", J = 0.2 }, { id = "b", J = 0.1 }, { id = "c", J = 0.05 } ]
+
+[[claim]]
+id = "cannot.run"
+relation = "x ∼ y"
+paper_ref = "Table 1"
+predicts = ["gamma_mu"]
+literature = "viscous.gamma_mu"
+needs = "an engine that does not exist"
+
+[[claim]]
+id = "tiny.lever"
+relation = "𝓛 ∼ 𝓙^−1/2"
+paper_ref = "Eq. (2)"
+predicts = ["lever_vs_J"]
+literature = ""
+needs = "x"
+[claim.quick]
+campaign = "tiny"
+points = ["a", "b", "c"]
+x = "viscous_number"
+y = "lever"
+model = "power-law"
+measure = "exponent"
+band = "2 and 3 sigma"
+)toml";
+  return p;
+}
+
 struct ReportDir {
   fs::path dir = fs::temp_directory_path() / ("jamscale_report_test_" + std::to_string(::getpid()));
   ReportDir() { fs::remove_all(dir); }
@@ -58,12 +111,14 @@ BOOST_AUTO_TEST_SUITE(report)
 
 BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   ReportDir d;
-  BOOST_REQUIRE(run_verify("--tier quick --out " + d.dir.string()) == 0);
+  const fs::path claims = write_test_claims(d.dir / "in");
+  const std::string common = " --claims " + claims.string() + " --runs " + (d.dir / "runs").string();
+  BOOST_REQUIRE(run_verify("--tier quick --out " + d.dir.string() + common) == 0);
   const json j = json::parse(slurp(d.dir / "verification.json"));
   BOOST_TEST(j["tier"] == "quick");
   BOOST_TEST(j["generated_by"]["version"].is_string());
   BOOST_TEST(j["generated_by"]["git_commit"].is_string());
-  int simulation = 0, paper = 0;
+  int paper = 0;
   for (const auto& c : j["claims"]) {
     for (const char* field : {"id", "relation", "paper_ref", "predicted", "measured", "error",
                               "literature", "runtime_s", "verdict", "scenes", "fit_window"}) {
@@ -72,12 +127,17 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
     const std::string verdict = c["verdict"];
     BOOST_TEST((verdict == "consistent" || verdict == "tension" || verdict == "inconsistent" ||
                 verdict == "not-run"));
-    if (c["kind"] == "simulation") {
-      ++simulation;
-      // No engine exists yet: every simulation claim must say not-run, with its reason.
-      BOOST_TEST(verdict == "not-run", c["id"]);
-      BOOST_TEST(c["reason"].get<std::string>().find("needs") != std::string::npos);
+    if (c["id"] == "cannot.run") {
+      BOOST_TEST(verdict == "not-run");
+      BOOST_TEST(c["reason"].get<std::string>().find("needs an engine that does not exist") != std::string::npos);
       BOOST_TEST(c["measured"].is_null());
+    } else if (c["id"] == "tiny.lever") {
+      BOOST_TEST(verdict != "not-run");
+      BOOST_TEST(c["measured"].is_number());
+      BOOST_TEST(c["error"].get<double>() > 0.0);
+      BOOST_TEST(c["scenes"].size() == 3u);
+      BOOST_TEST(c["runtime_s"].get<double>() > 0.0);
+      BOOST_TEST(c["fit_window"]["points"] == 3);
     } else {
       ++paper;
       const auto* n = jamscale::theory::find_paper_number(c["id"].get<std::string>().substr(6));
@@ -85,11 +145,18 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
       BOOST_TEST((verdict == "inconsistent") == n->agrees_at.empty(), c["id"]);
     }
   }
-  BOOST_TEST(simulation >= 12);
   BOOST_TEST(paper == static_cast<int>(jamscale::theory::paper_numbers().size()));
   const std::string md = slurp(d.dir / "verification.md");
   BOOST_TEST(md.find("not-run") != std::string::npos);
   BOOST_TEST(md.find("](figures/theory_exponents.png)") != std::string::npos);
+  BOOST_TEST(md.find("](figures/claim_tiny.lever.png)") != std::string::npos);
+  BOOST_TEST(slurp(d.dir / "figures/claim_tiny.lever.png").substr(1, 3) == "PNG");
+  // The claim's figure plots the three state points of its data file.
+  BOOST_TEST(data_rows(d.dir / "figures/data/claim_tiny.lever.tsv") == 3);
+  // A second call reuses the finished runs.
+  BOOST_REQUIRE(run_verify("--tier quick --only tiny.lever --out " + d.dir.string() + common) == 0);
+  const json again = json::parse(slurp(d.dir / "claim-tiny.lever.json"));
+  for (const auto& p : again["claims"][0]["points"]) BOOST_TEST(p["reused"].get<bool>());
 }
 
 BOOST_AUTO_TEST_CASE(figures_are_drawn_from_the_data_files) {
@@ -110,7 +177,8 @@ BOOST_AUTO_TEST_CASE(figures_are_drawn_from_the_data_files) {
 
 BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
   ReportDir d;
-  BOOST_TEST(run_verify("--only viscous.gamma_mu --out " + d.dir.string()) == 77);  // not-run
+  const std::string claims = " --claims " + write_test_claims(d.dir / "in").string();
+  BOOST_TEST(run_verify("--only cannot.run --out " + d.dir.string() + claims) == 77);  // not-run
   BOOST_TEST(run_verify("--only viscous.gama_mu --out " + d.dir.string()) == 2);
   BOOST_TEST(run_verify("--tier medium --out " + d.dir.string()) == 2);
   BOOST_TEST(run_verify("--theta-e -3 --out " + d.dir.string()) == 2);

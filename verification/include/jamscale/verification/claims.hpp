@@ -5,6 +5,7 @@
 /// literature row it is compared with, and what measuring it needs.
 
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -20,6 +21,19 @@ class VerificationError : public std::runtime_error {
 enum class Tier { kQuick, kFull };
 const char* tier_name(Tier tier);
 
+/// How a claim is measured at one tier: a power-law fit of summary observables over the points of
+/// a campaign (campaign.hpp).
+struct ClaimTierSpec {
+  std::string campaign;
+  std::vector<std::string> points;      ///< the campaign points fitted
+  std::string x, y;                     ///< observable names in the points' summary.json
+  std::string model;                    ///< "power-law" (y = A x^b) | "critical-free" (A|x−x_c|^b)
+  std::string measure;                  ///< "exponent" (b) | "inverse-exponent" (1/b)
+  std::vector<std::string> hard_limit;  ///< [reference point, the same at half p/k], or empty
+  std::string band;                     ///< the acceptance rule, with its reason
+  std::string note;                     ///< what this tier can and cannot show
+};
+
 struct Claim {
   std::string id;
   std::string relation;
@@ -27,6 +41,7 @@ struct Claim {
   std::vector<std::string> predicts;  ///< exponent keys (theory/exponents.hpp)
   std::string literature;             ///< Table1Row id in paper-checks/literature.tsv, or ""
   std::string needs;                  ///< shown as the reason while the claim cannot run
+  std::map<Tier, ClaimTierSpec> tiers;  ///< tiers at which the claim is measured
 };
 
 /// Reads and validates a claims file: unknown keys, missing keys, wrong types, duplicate ids and

@@ -3,6 +3,7 @@
 /// Figures of the report: data files written here, drawn by the gnuplot scripts in figures/.
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "jamscale/verification/report.hpp"
@@ -13,5 +14,10 @@ namespace jamscale::verification {
 /// report_dir/figures/{theory_exponents,crossover}.png. A figure gnuplot fails to draw is
 /// returned with drawn = false and the reason (never silently dropped).
 std::vector<Figure> draw_theory_figures(const std::filesystem::path& report_dir, double theta_e);
+
+/// For a measured claim (a row with points and a converged fit): writes
+/// figures/data/claim_<id>.tsv and draws figures/claim_<id>.png (claim_fit.gp): the points with
+/// error bars, the fit over its window and the theory exponent. Rows without a fit get none.
+std::optional<Figure> draw_claim_figure(const std::filesystem::path& report_dir, const ReportRow& row);
 
 }  // namespace jamscale::verification

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "jamscale/verification/campaign.hpp"
 #include "jamscale/verification/claims.hpp"
 
 namespace jamscale::verification {
@@ -49,13 +50,16 @@ struct Report {
   std::vector<Figure> figures;
 };
 
-/// Runs one claim at a tier. Claims without a runner are reported not-run with `needs`.
-using ClaimRunner = std::function<ReportRow(const Claim&, Tier)>;
-/// The claims jamscale-verify can measure, by id (empty until an engine lands).
-const std::map<std::string, ClaimRunner>& claim_runners();
+/// What running claims needs: the campaigns of the claims file, where runs live, jamscale-sim.
+struct VerifyContext {
+  std::map<std::string, Campaign> campaigns;
+  std::filesystem::path runs_dir;
+  std::filesystem::path sim_exe;
+};
 
-/// The row for a claim: its runner's result, or not-run with the reason. Times the runner.
-ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e);
+/// The row for a claim: measured when the claim has a spec for `tier` (claim_fit.hpp), else
+/// not-run with `needs` as the reason. Times the evaluation.
+ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e, const VerifyContext& ctx);
 /// One row per printed number of the paper (paper-checks/paper_numbers.tsv).
 std::vector<ReportRow> paper_check_rows(double theta_e);
 

@@ -1,0 +1,54 @@
+#pragma once
+/// \file campaign.hpp
+/// Campaigns: the state points a tier of the verification runs, as scenes generated from a
+/// template in claims.toml. Points are run with jamscale-sim (two at a time on two cores) into
+/// RUNS/<tier>/<campaign>/<point>/; a finished run whose scene is unchanged is reused, and a
+/// file lock lets several claims (ctest -j) share one campaign.
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "jamscale/verification/claims.hpp"
+
+namespace jamscale::verification {
+
+struct StatePoint {
+  std::string id;
+  std::map<std::string, std::string> values;  ///< substitutions into the scene template
+};
+
+struct CampaignTier {
+  std::string scene_template;  ///< TOML with {name} placeholders
+  std::vector<StatePoint> points;
+};
+
+struct Campaign {
+  std::string id;
+  std::string description;
+  std::map<Tier, CampaignTier> tiers;
+};
+
+/// A finished point: its summary.json and where it ran.
+struct PointResult {
+  std::string id;
+  std::filesystem::path dir;
+  nlohmann::json summary;
+  bool reused = false;
+};
+
+/// Reads the [[campaign]] tables of a claims file (validated like the claims).
+std::map<std::string, Campaign> load_campaigns(const std::filesystem::path& file);
+
+/// The scene text of one point (placeholders substituted; an unknown placeholder is an error).
+std::string scene_text(const CampaignTier& tier, const StatePoint& point);
+
+/// Runs (or reuses) every point of the campaign at `tier`; throws VerificationError naming the
+/// point if a run fails. `sim_exe` is jamscale-sim, `runs_dir` the root of the run directories.
+std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier,
+                                      const std::filesystem::path& runs_dir,
+                                      const std::filesystem::path& sim_exe, int parallel = 2);
+
+}  // namespace jamscale::verification

@@ -1,0 +1,184 @@
+#include "jamscale/verification/claim_fit.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "jamscale/analysis/error.hpp"
+#include "jamscale/analysis/fit_uncertainty.hpp"
+#include "jamscale/analysis/power_law_fit.hpp"
+#include "jamscale/theory/exponents.hpp"
+
+namespace jamscale::verification {
+
+namespace an = jamscale::analysis;
+using nlohmann::json;
+
+namespace {
+
+// Multiples of σ that separate the verdicts (claim_fit.hpp).
+constexpr double kConsistentSigma = 2.0;
+constexpr double kTensionSigma = 3.0;
+
+struct Observed {
+  double mean, error;
+};
+
+Observed observed(const PointResult& p, const std::string& name) {
+  const json& obs = p.summary["observables"];
+  if (!obs.contains(name)) {
+    throw VerificationError("point '" + p.id + "' (" + p.dir.string() + ") has no observable '" + name + "'");
+  }
+  const auto& o = obs[name];
+  const double mean = o["mean"].is_number() ? o["mean"].get<double>() : std::nan("");
+  const double err = o["error"].is_number() ? o["error"].get<double>() : std::nan("");
+  return {mean, err};
+}
+
+const PointResult& find_point(const std::vector<PointResult>& points, const std::string& id) {
+  for (const auto& p : points) {
+    if (p.id == id) return p;
+  }
+  throw VerificationError("claims file names point '" + id + "', which its campaign does not have");
+}
+
+}  // namespace
+
+ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
+                        const VerifyContext& ctx) {
+  ReportRow row;
+  const auto campaign = ctx.campaigns.find(spec.campaign);
+  if (campaign == ctx.campaigns.end()) {
+    throw VerificationError("claim '" + claim.id + "' names campaign '" + spec.campaign + "', which is not defined");
+  }
+  const auto points = run_campaign(campaign->second, tier, ctx.runs_dir, ctx.sim_exe);
+
+  std::vector<double> x, y, sy;
+  json point_rows = json::array();
+  double runtime = 0.0;
+  for (const auto& id : spec.points) {
+    const PointResult& p = find_point(points, id);
+    const Observed ox = observed(p, spec.x), oy = observed(p, spec.y);
+    x.push_back(ox.mean);
+    y.push_back(oy.mean);
+    sy.push_back(oy.error);
+    runtime += p.summary.value("runtime_s", 0.0);
+    point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},
+                          {spec.y, oy.mean}, {spec.y + "_error", oy.error},
+                          {"runtime_s", p.summary.value("runtime_s", 0.0)}, {"reused", p.reused}});
+    row.scenes.push_back((p.dir.parent_path() / (id + ".toml")).string());
+  }
+  row.runtime_s = runtime;
+  row.extra["points"] = point_rows;
+  row.extra["x"] = spec.x;
+  row.extra["y"] = spec.y;
+  row.extra["model"] = spec.model;
+  row.extra["measure"] = spec.measure;
+  row.extra["band"] = spec.band;
+  if (!spec.note.empty()) row.extra["tier_note"] = spec.note;
+
+  // A log–log fit needs y > 0; say which points are not (a finding, e.g. δz < 0 when soft
+  // contacts are compressed beyond the isostatic count).
+  std::string nonpositive;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    if (!(y[k] > 0.0)) {
+      nonpositive += (nonpositive.empty() ? "" : ", ") + spec.points[k] + " (" + spec.y + " = " +
+                     std::to_string(y[k]) + " ± " + std::to_string(sy[k]) + ")";
+    }
+  }
+  if (!nonpositive.empty()) {
+    row.verdict = Verdict::kTension;
+    row.reason = "no measurement: " + spec.y + " is not positive at " + nonpositive +
+                 ", so it is not a power law of " + spec.x + " over these points";
+    return row;
+  }
+  const an::FitData data{x, y, sy, spec.x, spec.y, spec.y + "_error"};
+  const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
+                                                              : an::CriticalPoint::kNone,
+                                std::nullopt};
+  const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
+  std::string problems;
+  an::PowerLawFit fit;
+  try {
+    fit = an::fit_power_law_model(data, model);
+  } catch (const an::AnalysisError& e) {
+    row.verdict = Verdict::kTension;
+    row.reason = std::string("no measurement: the fit could not be made: ") + e.what();
+    return row;
+  }
+  row.fit_window = {{"x", spec.x}, {"x_first", fit.x_first}, {"x_last", fit.x_last},
+                    {"points", fit.points}};
+  row.extra["fit"] = {{"status", std::string(an::to_string(fit.status))},
+                      {"exponent", fit.exponent}, {"exponent_error", fit.exponent_error},
+                      {"amplitude", fit.amplitude}, {"x_c", fit.converged() && model.critical == an::CriticalPoint::kFree ? json(fit.x_c) : json(nullptr)},
+                      {"x_c_error", fit.converged() && model.critical == an::CriticalPoint::kFree ? json(fit.x_c_error) : json(nullptr)},
+                      {"chi2_per_dof", std::isfinite(fit.chi2_per_dof()) ? json(fit.chi2_per_dof()) : json(nullptr)},
+                      {"error_scale", fit.error_scale}};
+  if (!fit.converged()) {
+    row.verdict = Verdict::kTension;
+    row.reason = "no measurement: the fit did not converge (" + std::string(an::to_string(fit.status)) +
+                 "): the " + tier_name(tier) + "-tier points do not determine the exponent";
+    return row;
+  }
+  // Systematic: the exponent's spread over fit windows.
+  double window_sigma = 0.0;
+  try {
+    const an::WindowScan scan = an::scan_fit_windows(data, model);
+    window_sigma = scan.systematic_error;
+    row.extra["window_scan"] = {{"windows", scan.fits.size()}, {"failed", scan.failed},
+                                {"min_points", scan.min_points}, {"exponent_min", scan.exponent_min},
+                                {"exponent_max", scan.exponent_max},
+                                {"systematic_error", scan.systematic_error}};
+  } catch (const an::AnalysisError& e) {
+    row.extra["window_scan"] = {{"error", e.what()}};
+  }
+  double measured = fit.exponent, sigma_fit = fit.exponent_error, sigma_win = window_sigma;
+  if (spec.measure == "inverse-exponent") {
+    measured = 1.0 / fit.exponent;
+    sigma_fit = fit.exponent_error / (fit.exponent * fit.exponent);
+    sigma_win = window_sigma / (fit.exponent * fit.exponent);
+  }
+  const double sigma = std::hypot(sigma_fit, sigma_win);
+  row.measured = measured;
+  row.error = sigma;
+  row.extra["error_fit"] = sigma_fit;
+  row.extra["error_window"] = sigma_win;
+  const double pull = std::abs(measured - predicted) / sigma;
+  row.extra["pull_sigma"] = pull;
+  row.verdict = pull <= kConsistentSigma ? Verdict::kConsistent
+                : pull <= kTensionSigma  ? Verdict::kTension
+                                         : Verdict::kInconsistent;
+  row.reason = "measured " + std::to_string(measured) + " ± " + std::to_string(sigma) +
+               " (fit " + std::to_string(sigma_fit) + ", window " + std::to_string(sigma_win) +
+               ") vs predicted " + std::to_string(predicted) + ": " + std::to_string(pull) + "σ";
+
+  if (spec.hard_limit.size() == 2) {
+    // The hard limit: x and y of the reference point against the same point at half p/k.
+    const PointResult& ref = find_point(points, spec.hard_limit[0]);
+    const PointResult& half = find_point(points, spec.hard_limit[1]);
+    json checks = json::array();
+    bool converged = true;
+    std::string moves;
+    for (const std::string& name : {spec.x, spec.y}) {
+      const Observed a = observed(ref, name), b = observed(half, name);
+      const double shift = b.mean - a.mean;
+      const double shift_sigma = std::hypot(a.error, b.error);
+      const bool ok = std::abs(shift) <= kConsistentSigma * shift_sigma;
+      converged = converged && ok;
+      moves += (moves.empty() ? "" : ", ") + name + " moves by " + std::to_string(shift) + " ± " +
+               std::to_string(shift_sigma) + (ok ? "" : " (more than 2σ)");
+      checks.push_back({{"observable", name}, {"value", a.mean}, {"value_at_half_p_over_k", b.mean},
+                        {"shift", shift}, {"shift_error", shift_sigma},
+                        {"relative_shift", shift / a.mean}, {"converged", ok}});
+    }
+    row.extra["hard_limit"] = {{"reference", spec.hard_limit[0]},
+                               {"half_p_over_k", spec.hard_limit[1]},
+                               {"checks", checks},
+                               {"converged", converged}};
+    if (!converged && row.verdict == Verdict::kConsistent) row.verdict = Verdict::kTension;
+    row.reason += std::string("; hard limit ") + (converged ? "converged" : "NOT converged") +
+                  " at " + spec.hard_limit[0] + " when p/k is halved: " + moves;
+  }
+  return row;
+}
+
+}  // namespace jamscale::verification
