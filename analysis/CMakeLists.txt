@@ -1,6 +1,35 @@
-# analysis/: block averaging, fits, bootstrap (consumes arrays and files, never sim/ types). The
-# library arrives with the simulation-core issue; for now a test that GSL is found and usable.
+# analysis/: block averaging, autocorrelation, power-law fits, bootstrap and window scans, a TSV
+# reader, and jamscale-analyze. Consumes arrays and files, never sim/ types (STYLE.md): it links
+# GSL and the standard-library helpers of jamscale::cli, nothing else of the repository.
 add_library(jamscale_analysis_deps INTERFACE)
 target_link_libraries(jamscale_analysis_deps INTERFACE GSL::gsl)
-jamscale_add_boost_test(NAME analysis_gsl_test SOURCES tests/gsl_test.cpp
-                        LIBS jamscale_analysis_deps LABELS unit)
+
+add_library(jamscale_analysis STATIC
+  src/autocorrelation.cpp
+  src/blocking.cpp
+  src/bootstrap.cpp
+  src/critical_fit.cpp
+  src/fit_points.cpp
+  src/fit_uncertainty.cpp
+  src/gsl_support.cpp
+  src/power_law_fit.cpp
+  src/tsv_table.cpp
+  src/validation.cpp)
+target_include_directories(jamscale_analysis PUBLIC include PRIVATE src)
+# GSL stays private: no GSL type appears in the public headers.
+target_link_libraries(jamscale_analysis PRIVATE jamscale_analysis_deps jamscale::cli)
+add_library(jamscale::analysis ALIAS jamscale_analysis)
+
+add_executable(jamscale-analyze app/jamscale_analyze.cpp app/fit_command.cpp app/series_commands.cpp
+               app/column_set.cpp)
+target_link_libraries(jamscale-analyze PRIVATE jamscale::analysis jamscale::cli jamscale::version
+                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_subdirectory(tests)
+
+# One-way dependencies (STYLE.md): the tool links GSL and the standard-library helpers, none of the
+# simulation stack.
+set(_forbidden "cholmod|spqr|tomlplusplus|boost")
+add_test(NAME analysis_tool_links_no_simulation_library
+         COMMAND sh -c "! ldd \"$<TARGET_FILE:jamscale-analyze>\" | grep -E '${_forbidden}'")
+set_tests_properties(analysis_tool_links_no_simulation_library PROPERTIES LABELS unit)

@@ -20,6 +20,6 @@ add_subdirectory(tests)
 
 # jamscale-sim: the scene runner. The binary (not the sim library) links analysis for the block
 # errors of summary.json: the modules stay independent, the application composes them.
-add_executable(jamscale-sim app/jamscale_sim.cpp app/runner.cpp)
+add_executable(jamscale-sim app/jamscale_sim.cpp app/runner.cpp app/bench.cpp)
 target_link_libraries(jamscale-sim PRIVATE jamscale::sim jamscale::analysis jamscale::version
                       CLI11::CLI11)

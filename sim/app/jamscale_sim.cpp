@@ -1,6 +1,7 @@
 // jamscale-sim: runs scenes (INTERFACE.md § Scene files).
 //   jamscale-sim run SCENE.toml --out DIR [--resume] [--quiet]
 //   jamscale-sim check SCENE.toml
+//   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
 // output left behind), 3 the engine stopped at one of its limits (the summary says why and what
 // was written is kept), 130 interrupted (checkpoint written; continue with --resume).
@@ -11,6 +12,7 @@
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/scene.hpp"
 #include "jamscale/version.hpp"
+#include "bench.hpp"
 #include "runner.hpp"
 
 namespace sim = jamscale::sim;
@@ -36,6 +38,14 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", options.quiet, "no progress line");
   auto* check = cli.add_subcommand("check", "validate a scene and print it with its defaults");
   check->add_option("scene", scene_file, "scene file (TOML)")->required();
+  app::BenchOptions bench_options;
+  auto* bench = cli.add_subcommand("bench", "throughput near jamming (pairs, steps, strain per second)");
+  bench->add_option("--dimension", bench_options.dimension, "2 or 3 (default: both)")
+      ->check(CLI::IsMember({2, 3}));
+  bench->add_option("--particles", bench_options.particles, "N (default 1024 in 2D, 1000 in 3D)")
+      ->check(CLI::Range(16, 10000000));
+  bench->add_option("--seconds", bench_options.seconds, "timed wall time per case")
+      ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -44,6 +54,7 @@ int main(int argc, char** argv) {
     return app::kExitBadInput;
   }
   try {
+    if (*bench) return app::run_bench(bench_options);
     const sim::Scene scene = sim::load_scene(scene_file);
     if (*check) {
       std::cout << scene.to_json().dump(2) << '\n';

@@ -45,6 +45,7 @@ void OverdampedSoft<D>::rates(const VecArray<D>& position, const LeesEdwardsBox<
   }
   double virial = 0.0;
   out.max_overlap = 0.0;
+  pair_evaluations_ += neighbors_.pairs().size();
   const auto& d = particles_.diameter;
   for (const Pair& p : neighbors_.pairs()) {
     const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
@@ -194,6 +195,7 @@ Snapshot<D> OverdampedSoft<D>::snapshot(unsigned fields) const {
 template <int D>
 std::map<std::string, double> OverdampedSoft<D>::counters() const {
   return {{"steps", double(steps_)},
+          {"pair_evaluations", double(pair_evaluations_)},
           {"rejected_steps", double(rejected_)},
           {"neighbor_list_builds", double(neighbors_.builds())},
           {"local_error_max", max_local_error_},

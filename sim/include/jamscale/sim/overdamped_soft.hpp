@@ -79,6 +79,7 @@ class OverdampedSoft final : public Engine<D> {
   double dt_ = 0.0;  ///< proposal for the next step
   // Counters.
   std::uint64_t steps_ = 0, rejected_ = 0;
+  mutable std::uint64_t pair_evaluations_ = 0;  ///< pairs visited by force evaluations
   double max_local_error_ = 0.0;
   double sum_local_error_ = 0.0;
   bool overlap_limit_armed_ = false;
