@@ -21,13 +21,21 @@ target_compile_definitions(jamscale-verify PRIVATE
 # One ctest per claim of the quick tier, labelled `verification`. A claim that cannot run yet
 # exits 77 and is reported by ctest as skipped.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/claims.toml")
-file(STRINGS claims.toml _id_lines REGEX "^id = \"[^\"]+\"")
-foreach(_line IN LISTS _id_lines)
-  string(REGEX REPLACE "^id = \"([^\"]+)\".*" "\\1" _id "${_line}")
-  add_test(NAME verification.${_id}
-           COMMAND jamscale-verify --tier quick --only ${_id}
-                   --out "${CMAKE_BINARY_DIR}/verification-ctest/${_id}")
-  set_tests_properties(verification.${_id} PROPERTIES LABELS verification SKIP_RETURN_CODE 77)
+file(STRINGS claims.toml _lines)
+set(_in_claim FALSE)
+foreach(_line IN LISTS _lines)
+  if(_line MATCHES "^\\[\\[(claim|campaign)\\]\\]")
+    set(_in_claim FALSE)
+    if(CMAKE_MATCH_1 STREQUAL "claim")
+      set(_in_claim TRUE)
+    endif()
+  elseif(_in_claim AND _line MATCHES "^id = \"([^\"]+)\"")
+    set(_id "${CMAKE_MATCH_1}")
+    add_test(NAME verification.${_id}
+             COMMAND jamscale-verify --tier quick --only ${_id}
+                     --out "${CMAKE_BINARY_DIR}/verification-ctest/${_id}")
+    set_tests_properties(verification.${_id} PROPERTIES LABELS verification SKIP_RETURN_CODE 77)
+  endif()
 endforeach()
 
 add_subdirectory(tests)
