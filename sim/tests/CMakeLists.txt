@@ -13,3 +13,11 @@ target_compile_definitions(sim_runner_test PRIVATE
 add_dependencies(sim_runner_test jamscale-sim)
 jamscale_add_boost_test(NAME sim_power_balance_test SOURCES power_balance_test.cpp
                         LIBS jamscale::sim LABELS physics)
+
+# The example scenes shipped in scenes/ stay valid.
+file(GLOB _example_scenes "${PROJECT_SOURCE_DIR}/scenes/*.toml")
+foreach(_scene IN LISTS _example_scenes)
+  get_filename_component(_name "${_scene}" NAME_WE)
+  add_test(NAME sim_example_scene_is_valid.${_name} COMMAND jamscale-sim check "${_scene}")
+  set_tests_properties(sim_example_scene_is_valid.${_name} PROPERTIES LABELS unit)
+endforeach()

@@ -52,7 +52,7 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   }
   const auto points = run_campaign(campaign->second, tier, ctx.runs_dir, ctx.sim_exe);
 
-  std::vector<double> x, y, sy;
+  std::vector<double> x, y, sy, sx;
   json point_rows = json::array();
   double runtime = 0.0;
   for (const auto& id : spec.points) {
@@ -61,6 +61,7 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     x.push_back(ox.mean);
     y.push_back(oy.mean);
     sy.push_back(oy.error);
+    sx.push_back(std::isfinite(ox.error) ? ox.error : 0.0);
     runtime += p.summary.value("runtime_s", 0.0);
     point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},
                           {spec.y, oy.mean}, {spec.y + "_error", oy.error},
@@ -91,20 +92,34 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                  ", so it is not a power law of " + spec.x + " over these points";
     return row;
   }
-  const an::FitData data{x, y, sy, spec.x, spec.y, spec.y + "_error"};
   const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
                                                               : an::CriticalPoint::kNone,
                                 std::nullopt};
   const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
-  std::string problems;
+  // The errors of x enter through the effective variance (Orear, Am. J. Phys. 50, 912 (1982)):
+  // σ_eff² = σ_y² + (b y σ_x / |x − x_c|)², with b and x_c from the previous pass. This matters
+  // for the inverse fits (y = 𝓙, known to 1e-4, against x = μ or φ with the real error bars).
+  constexpr int kEffectiveVariancePasses = 4;
+  std::vector<double> s_eff = sy;
   an::PowerLawFit fit;
   try {
-    fit = an::fit_power_law_model(data, model);
+    for (int pass = 0; pass < kEffectiveVariancePasses; ++pass) {
+      const an::FitData d{x, y, s_eff, spec.x, spec.y, spec.y + "_error"};
+      fit = pass == 0 ? an::fit_power_law_model(d, model)
+                      : an::fit_power_law_model(d, {model.critical, fit.converged() ? std::optional<double>(fit.x_c) : std::nullopt});
+      if (!fit.converged()) break;
+      const double xc = model.critical == an::CriticalPoint::kFree ? fit.x_c : 0.0;
+      for (std::size_t k = 0; k < x.size(); ++k) {
+        const double slope = fit.exponent * y[k] / std::abs(x[k] - xc);  // |dy/dx|
+        s_eff[k] = std::hypot(sy[k], slope * sx[k]);
+      }
+    }
   } catch (const an::AnalysisError& e) {
     row.verdict = Verdict::kTension;
     row.reason = std::string("no measurement: the fit could not be made: ") + e.what();
     return row;
   }
+  row.extra["effective_y_errors"] = s_eff;
   row.fit_window = {{"x", spec.x}, {"x_first", fit.x_first}, {"x_last", fit.x_last},
                     {"points", fit.points}};
   row.extra["fit"] = {{"status", std::string(an::to_string(fit.status))},
@@ -119,6 +134,7 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                  "): the " + tier_name(tier) + "-tier points do not determine the exponent";
     return row;
   }
+  const an::FitData data{x, y, s_eff, spec.x, spec.y, spec.y + "_error"};
   // Systematic: the exponent's spread over fit windows.
   double window_sigma = 0.0;
   try {

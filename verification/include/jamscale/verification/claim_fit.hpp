@@ -4,6 +4,9 @@
 /// error of each point's summary.json), fitted as a power law (jamscale::analysis), the exponent
 /// compared with the theory.
 ///
+/// The errors of x enter by effective variance, σ_eff² = σ_y² + (dy/dx σ_x)², iterated with the
+/// fitted b and x_c (four passes).
+///
 /// Errors and verdict (documented in README § Verification):
 ///   σ_fit  the fit's 1σ exponent error (covariance, scaled up by √(χ²/dof) when the fit is worse
 ///          than the point errors say);
