@@ -3,7 +3,9 @@
 #include <cmath>
 #include <string>
 
+#include "jamscale/analysis/blocking.hpp"
 #include "jamscale/analysis/error.hpp"
+#include "jamscale/analysis/tsv_table.hpp"
 #include "jamscale/analysis/fit_uncertainty.hpp"
 #include "jamscale/analysis/power_law_fit.hpp"
 #include "jamscale/theory/exponents.hpp"
@@ -39,6 +41,75 @@ const PointResult& find_point(const std::vector<PointResult>& points, const std:
     if (p.id == id) return p;
   }
   throw VerificationError("claims file names point '" + id + "', which its campaign does not have");
+}
+
+// Error against run time: the same fit using only the first `fraction` of every point's averaged
+// samples (block mean and error of x and y from timeseries.tsv), so the exponent's error can be
+// read against the simulation time it cost. Only for observables with a column in timeseries.tsv.
+json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>& points,
+                      const an::PowerLawModel& model, const std::vector<double>& fractions) {
+  json out = json::array();
+  std::vector<an::TsvTable> tables;
+  std::vector<double> transients, runtimes;
+  for (const auto& id : spec.points) {
+    const PointResult& p = find_point(points, id);
+    tables.push_back(an::TsvTable::read(p.dir / "timeseries.tsv"));
+    if (!tables.back().has_column(spec.x) || !tables.back().has_column(spec.y)) return out;
+    transients.push_back(p.summary["scene"]["drive"]["transient"].get<double>());
+    runtimes.push_back(p.summary.value("runtime_s", 0.0));
+  }
+  for (double f : fractions) {
+    std::vector<double> x, y, sx, sy;
+    double runtime = 0.0;
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const auto strain = tables[k].column("strain");
+      const auto cx = tables[k].column(spec.x), cy = tables[k].column(spec.y);
+      std::vector<double> vx, vy;
+      for (std::size_t r = 0; r < strain.size(); ++r) {
+        if (strain[r] > transients[k] + 1e-12) {
+          vx.push_back(cx[r]);
+          vy.push_back(cy[r]);
+        }
+      }
+      const auto n = static_cast<std::size_t>(std::ceil(f * double(vx.size())));
+      if (n < 4) return out;
+      vx.resize(n);
+      vy.resize(n);
+      const auto bx = an::block_average(vx), by = an::block_average(vy);
+      x.push_back(bx.mean);
+      sx.push_back(bx.error);
+      y.push_back(by.mean);
+      sy.push_back(by.error);
+      runtime += f * runtimes[k];  // the averaged part dominates; the transient is counted pro rata
+    }
+    json row{{"fraction", f}, {"runtime_s", runtime}};
+    try {
+      std::vector<double> s_eff = sy;
+      an::PowerLawFit fit;
+      for (int pass = 0; pass < 4; ++pass) {
+        fit = an::fit_power_law_model({x, y, s_eff, spec.x, spec.y, ""}, model);
+        if (!fit.converged()) break;
+        const double xc = model.critical == an::CriticalPoint::kFree ? fit.x_c : 0.0;
+        for (std::size_t k = 0; k < x.size(); ++k) {
+          s_eff[k] = std::hypot(sy[k], fit.exponent * y[k] / std::abs(x[k] - xc) * sx[k]);
+        }
+      }
+      row["status"] = std::string(an::to_string(fit.status));
+      double b = fit.exponent, e = fit.exponent_error;
+      if (spec.measure == "inverse-exponent") {
+        e = e / (b * b);
+        b = 1.0 / b;
+      }
+      row["measured"] = fit.converged() ? json(b) : json(nullptr);
+      row["error_fit"] = fit.converged() ? json(e) : json(nullptr);
+    } catch (const an::AnalysisError& err) {
+      row["status"] = err.what();
+      row["measured"] = nullptr;
+      row["error_fit"] = nullptr;
+    }
+    out.push_back(row);
+  }
+  return out;
 }
 
 }  // namespace
@@ -133,6 +204,11 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.reason = "no measurement: the fit did not converge (" + std::string(an::to_string(fit.status)) +
                  "): the " + tier_name(tier) + "-tier points do not determine the exponent";
     return row;
+  }
+  try {
+    row.extra["error_vs_runtime"] = error_vs_runtime(spec, points, model, {0.25, 0.5, 1.0});
+  } catch (const an::AnalysisError& e) {
+    row.extra["error_vs_runtime"] = {{"error", e.what()}};
   }
   const an::FitData data{x, y, s_eff, spec.x, spec.y, spec.y + "_error"};
   // Systematic: the exponent's spread over fit windows.

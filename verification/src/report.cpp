@@ -186,6 +186,21 @@ std::string to_markdown(const Report& report) {
      << "; a printed number is consistent when it is reproduced, to half a unit of its last "
         "digit, at θe = 0.44 (numerics) or θe = 0.42311 (replica).\n\n";
   paper.print_markdown(md);
+  md << "\n## Error against run time\n\n"
+     << "Each measured claim fitted again with only the first 25 % and 50 % of every state point's "
+        "averaged samples (block errors from timeseries.tsv; fit error only, no window scan): how "
+        "the exponent's error shrinks with the simulation time spent. Claims on run-level "
+        "observables (ε_v, ℓ_c) have no per-sample series and are not listed.\n\n";
+  cli::TextTable ert{{"id", "tier", "fraction", "runtime_s", "measured", "error (fit)", "status"}, {}};
+  for (const auto& r : report.rows) {
+    if (!r.extra.contains("error_vs_runtime") || !r.extra["error_vs_runtime"].is_array()) continue;
+    for (const auto& e : r.extra["error_vs_runtime"]) {
+      auto num = [](const json& v, int sig) { return v.is_number() ? cli::format_g(v.get<double>(), sig) : std::string("—"); };
+      ert.rows.push_back({r.id, tier_name(report.tier), num(e["fraction"], 2), num(e["runtime_s"], 4),
+                          num(e["measured"], 4), num(e["error_fit"], 2), e["status"].get<std::string>()});
+    }
+  }
+  ert.print_markdown(md);
   md << "\n## Figures\n\n";
   for (const auto& f : report.figures) {
     if (f.drawn) {
