@@ -46,8 +46,9 @@ if(JAMSCALE_COMPONENTS STREQUAL "all")
   jamscale_boost_test_setup()
 endif()
 
-# One-way dependencies (STYLE.md): theory <- nothing; analysis <- nothing in the repo;
+# One-way dependencies (STYLE.md): cli <- nothing (standard-library helpers); theory <- nothing; analysis <- nothing in the repo;
 # sim <- nothing in the repo; verification <- everything. Enforced by target visibility.
+add_subdirectory(cli)
 add_subdirectory(theory)
 add_subdirectory(paper-checks)
 if(JAMSCALE_COMPONENTS STREQUAL "all")

@@ -13,7 +13,7 @@ add_library(jamscale_sim STATIC
   src/engines.cpp)
 target_include_directories(jamscale_sim PUBLIC include PRIVATE src)
 target_link_libraries(jamscale_sim PUBLIC jamscale_sim_deps nlohmann_json::nlohmann_json
-                      PRIVATE tomlplusplus::tomlplusplus)
+                      PRIVATE tomlplusplus::tomlplusplus jamscale::cli)
 add_library(jamscale::sim ALIAS jamscale_sim)
 
 add_subdirectory(tests)

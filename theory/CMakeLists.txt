@@ -29,11 +29,6 @@ add_library(jamscale_theory STATIC
 target_include_directories(jamscale_theory PUBLIC include PRIVATE src)
 add_library(jamscale::theory ALIAS jamscale_theory)
 
-# Helpers for every command-line tool (standard library only).
-add_library(jamscale_cli STATIC app/cli_support.cpp)
-target_include_directories(jamscale_cli PUBLIC app)
-add_library(jamscale::cli ALIAS jamscale_cli)
-
 add_executable(jamscale-theory app/jamscale_theory.cpp)
 target_link_libraries(jamscale-theory PRIVATE jamscale::theory jamscale::cli jamscale::version
                       CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -135,7 +135,7 @@ std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const Report
     lu += std::log(us[k]);
     ly += std::log(ys[k]);
   }
-  const double um = std::exp(lu / us.size()), ym = std::exp(ly / ys.size());
+  const double um = std::exp(lu / double(us.size())), ym = std::exp(ly / double(ys.size()));
   double b_theory = row.predicted.begin().value().get<double>();
   if (row.extra.value("measure", "") == "inverse-exponent") b_theory = 1.0 / b_theory;
   const auto [umin, umax] = std::minmax_element(us.begin(), us.end());

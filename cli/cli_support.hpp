@@ -32,6 +32,9 @@ std::string format_fixed(double x, int decimals);
 /// Number of displayed characters of a UTF-8 string (combining marks count zero).
 std::size_t display_width(std::string_view s);
 
+/// Levenshtein distance between two strings.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
 /// The candidate closest to `word` within edit distance 3, or "" (for "did you mean" hints).
 std::string closest_match(std::string_view word, std::span<const std::string> candidates);
 
