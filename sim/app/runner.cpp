@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -99,7 +100,8 @@ class Runner {
   int run() {
     prepare_directory();
     engine_ = make_engine<D>(scene_);
-    total_samples_ = static_cast<std::size_t>(std::llround(scene_.strain / scene_.every));
+    // Samples every `every` of strain; a last, shorter interval ends exactly at the total strain.
+    total_samples_ = static_cast<std::size_t>(std::ceil(scene_.strain / scene_.every - 1e-9));
     first_averaged_ = static_cast<std::size_t>(std::floor(scene_.transient / scene_.every + 1e-9)) + 1;
     const std::size_t averaged = total_samples_ >= first_averaged_ ? total_samples_ - first_averaged_ + 1 : 0;
     if (scene_.wants("velocity_decorrelation_strain")) {
@@ -129,14 +131,15 @@ class Runner {
           status = "interrupted";
           break;
         }
-        const double target = double(sample_ + 1) * scene_.every;
+        const double target = std::min(double(sample_ + 1) * scene_.every, scene_.strain);
         engine_->advance_to_strain(target);
         ++sample_;
         record_sample();
         if (engine_->strain() >= last_checkpoint_strain_ + scene_.checkpoint_every - 1e-12) {
-          runtime_before_ += elapsed(start);
+          const double so_far = elapsed(start);
+          runtime_before_ += so_far;  // the checkpoint stores the run time up to here
           write_checkpoint();
-          runtime_before_ -= elapsed(start);
+          runtime_before_ -= so_far;
         }
         progress(start);
       }

@@ -112,6 +112,19 @@ BOOST_AUTO_TEST_CASE(a_run_writes_summary_timeseries_snapshots_and_checkpoint) {
   BOOST_TEST(sh(exe() + " run " + write_scene("full").string() + " --out " + out.string() + " 2>/dev/null") == 2);
 }
 
+BOOST_AUTO_TEST_CASE(a_strain_that_is_not_a_multiple_of_the_interval_ends_exactly) {
+  fs::create_directories(kDir);
+  const fs::path scene = kDir / "odd.toml";
+  std::ofstream(scene) << "[system]\nparticles = 24\n[model]\nengine = \"overdamped-soft\"\n"
+                       << "[drive]\ncontrol = \"pressure\"\npressure = 1e-2\nviscous_number = 0.1\n"
+                       << "strain = 0.105\n[measure]\nevery = 0.01\n";
+  const fs::path out = kDir / "odd";
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + out.string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  BOOST_TEST(j["strain_done"].get<double>() == 0.105);
+  BOOST_TEST(j["samples_done"].get<int>() == 11);  // 0.01 … 0.10, then 0.105
+}
+
 BOOST_AUTO_TEST_CASE(interrupted_and_killed_runs_resume_to_the_same_numbers) {
   const fs::path scene = write_scene("resume");
   const fs::path ref = kDir / "ref";

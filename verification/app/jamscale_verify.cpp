@@ -1,7 +1,8 @@
 // jamscale-verify: runs the verification claims (Table 1, Appendix C) and the paper checks, and
 // writes DIR/verification.md, DIR/verification.json and DIR/figures/ (default DIR build/report).
-// Exit 0 on success; 2 on bad usage; 77 when --only names a claim that cannot be run yet (ctest
-// reports it as skipped, never as passed).
+// Exit 0 on success; 1 when a claim's evaluation failed (a run failed, an observable is missing:
+// the report is still written and says which); 2 on bad usage; 77 when --only names a claim that
+// cannot be run yet (ctest reports it as skipped, never as passed).
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
@@ -109,7 +110,22 @@ int run(int argc, char** argv) {
     v::write_atomic(out / ("claim-" + only + ".json"), v::to_json(report).dump(2) + "\n");
   }
   std::cout << v::to_text(report);
+  // Reused runs made by another build are flagged: their numbers may predate a change of engine.
+  int stale = 0;
+  for (const auto& row : report.rows) {
+    if (!row.extra.contains("points")) continue;
+    for (const auto& p : row.extra["points"]) {
+      stale += p.value("reused", false) && p.value("sim_commit", "") != jamscale::git_commit();
+    }
+  }
+  if (stale) {
+    std::cout << "note: " << stale << " point(s) were reused from runs made by another build of "
+              << "jamscale-sim; delete " << runs.string() << " (or use --runs) to rerun them\n";
+  }
+  bool failed = false;
+  for (const auto& row : report.rows) failed = failed || row.extra.value("evaluation_failed", false);
   if (only.empty()) std::cout << "report: " << (out / "verification.md").string() << '\n';
+  if (failed) return 1;
   if (!only.empty() && report.rows.front().verdict == v::Verdict::kNotRun) return kExitNotRun;
   return 0;
 }

@@ -136,7 +136,8 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     runtime += p.summary.value("runtime_s", 0.0);
     point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},
                           {spec.y, oy.mean}, {spec.y + "_error", oy.error},
-                          {"runtime_s", p.summary.value("runtime_s", 0.0)}, {"reused", p.reused}});
+                          {"runtime_s", p.summary.value("runtime_s", 0.0)}, {"reused", p.reused},
+                          {"sim_commit", p.summary["generated_by"].value("git_commit", "unknown")}});
     row.scenes.push_back((p.dir.parent_path() / (id + ".toml")).string());
   }
   row.runtime_s = runtime;

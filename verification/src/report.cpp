@@ -69,7 +69,16 @@ ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e, const Ve
   const auto start = std::chrono::steady_clock::now();
   ReportRow row;
   if (auto it = claim.tiers.find(tier); it != claim.tiers.end()) {
-    row = run_fit_claim(claim, it->second, tier, theta_e, ctx);
+    try {
+      row = run_fit_claim(claim, it->second, tier, theta_e, ctx);
+    } catch (const std::exception& e) {
+      // The evaluation broke (a run failed, an observable is missing): reported, and
+      // jamscale-verify exits 1 so that the claim's ctest fails.
+      row = ReportRow{};
+      row.verdict = Verdict::kNotRun;
+      row.reason = std::string("evaluation failed: ") + e.what();
+      row.extra["evaluation_failed"] = true;
+    }
   } else {
     row.verdict = Verdict::kNotRun;
     row.reason = "not implemented at the " + std::string(tier_name(tier)) + " tier: needs " + claim.needs;

@@ -184,6 +184,18 @@ BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
   BOOST_TEST(run_verify("--theta-e -3 --out " + d.dir.string()) == 2);
   BOOST_TEST(run_verify("--claims /no/such/file.toml --out " + d.dir.string()) == 2);
   BOOST_TEST(run_verify("--version") == 0);
+  // A claim whose evaluation breaks (here: an observable no run records) exits 1, and the report
+  // says why.
+  std::string broken = slurp(write_test_claims(d.dir / "in2"));
+  const std::string good_y = "y = \"lever\"";
+  broken.replace(broken.find(good_y), good_y.size(), "y = \"lebber\"");
+  std::ofstream(d.dir / "in2/claims.toml") << broken;
+  BOOST_TEST(run_verify("--only tiny.lever --out " + d.dir.string() + " --claims " +
+                        (d.dir / "in2/claims.toml").string() + " --runs " +
+                        (d.dir / "runs").string()) == 1);
+  const json j = json::parse(slurp(d.dir / "claim-tiny.lever.json"));
+  BOOST_TEST(j["claims"][0]["reason"].get<std::string>().find("no observable 'lebber'") !=
+             std::string::npos);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
