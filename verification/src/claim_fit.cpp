@@ -168,6 +168,7 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                                                               : an::CriticalPoint::kNone,
                                 std::nullopt};
   const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
+  row.extra["compared_with"] = {{"key", claim.predicts.front()}, {"value", predicted}};
   // The errors of x enter through the effective variance (Orear, Am. J. Phys. 50, 912 (1982)):
   // σ_eff² = σ_y² + (b y σ_x / |x − x_c|)², with b and x_c from the previous pass. This matters
   // for the inverse fits (y = 𝓙, known to 1e-4, against x = μ or φ with the real error bars).
@@ -214,15 +215,20 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   const an::FitData data{x, y, s_eff, spec.x, spec.y, spec.y + "_error"};
   // Systematic: the exponent's spread over fit windows.
   double window_sigma = 0.0;
+  std::string window_note;
   try {
     const an::WindowScan scan = an::scan_fit_windows(data, model);
     window_sigma = scan.systematic_error;
+    if (scan.fits.size() - scan.failed < 2) {
+      window_note = " (one usable fit window only: no window systematic could be estimated)";
+    }
     row.extra["window_scan"] = {{"windows", scan.fits.size()}, {"failed", scan.failed},
                                 {"min_points", scan.min_points}, {"exponent_min", scan.exponent_min},
                                 {"exponent_max", scan.exponent_max},
                                 {"systematic_error", scan.systematic_error}};
   } catch (const an::AnalysisError& e) {
     row.extra["window_scan"] = {{"error", e.what()}};
+    window_note = " (window scan failed: no window systematic)";
   }
   double measured = fit.exponent, sigma_fit = fit.exponent_error, sigma_win = window_sigma;
   if (spec.measure == "inverse-exponent") {
@@ -242,7 +248,8 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                                          : Verdict::kInconsistent;
   row.reason = "measured " + std::to_string(measured) + " ± " + std::to_string(sigma) +
                " (fit " + std::to_string(sigma_fit) + ", window " + std::to_string(sigma_win) +
-               ") vs predicted " + std::to_string(predicted) + ": " + std::to_string(pull) + "σ";
+               ")" + window_note + " vs predicted " + std::to_string(predicted) + ": " +
+               std::to_string(pull) + "σ";
 
   if (spec.hard_limit.size() == 2) {
     // The hard limit: x and y of the reference point against the same point at half p/k.

@@ -136,7 +136,8 @@ std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const Report
     ly += std::log(ys[k]);
   }
   const double um = std::exp(lu / double(us.size())), ym = std::exp(ly / double(ys.size()));
-  double b_theory = row.predicted.begin().value().get<double>();
+  double b_theory = row.extra["compared_with"]["value"].get<double>();
+  const double b_theory_printed = b_theory;
   if (row.extra.value("measure", "") == "inverse-exponent") b_theory = 1.0 / b_theory;
   const auto [umin, umax] = std::minmax_element(us.begin(), us.end());
   std::ostringstream v;
@@ -144,7 +145,7 @@ std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const Report
   v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << ": "
     << "measured " << cli::format_g(*row.measured, 3) << " ± "
     << cli::format_g(row.error.value_or(0.0), 2) << ", predicted "
-    << cli::format_g(row.predicted.begin().value().get<double>(), 3) << "'; xl='" << (critical ? "|" + xname + " - x_c|" : xname)
+    << cli::format_g(b_theory_printed, 3) << "'; xl='" << (critical ? "|" + xname + " - x_c|" : xname)
     << "'; yl='" << yname << "'; A=" << fit["amplitude"].get<double>()
     << "; b=" << fit["exponent"].get<double>() << "; xc=" << xc << "; critical=" << critical
     << "; bth=" << b_theory << "; xm=" << um << "; ym=" << ym << "; x1=" << *umin << "; x2=" << *umax;
