@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -527,9 +528,10 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
   if (s.particles > 0 && s.packing_fraction > 0 && s.engine == "overdamped-soft") {
     // The box must hold twice the neighbour range (largest diameter + skin) along every axis,
     // with room for the sheared images (factor √(1 + 1/4) at the largest tilt of a square box).
+    // The mean particle volume is the 50:50 one: an estimate for the other dispersities.
     const double mean_volume = s.dimension == 2
-        ? M_PI / 4 * 0.5 * (1 + s.size_ratio * s.size_ratio)
-        : M_PI / 6 * 0.5 * (1 + std::pow(s.size_ratio, 3));
+        ? std::numbers::pi / 4 * 0.5 * (1 + s.size_ratio * s.size_ratio)
+        : std::numbers::pi / 6 * 0.5 * (1 + std::pow(s.size_ratio, 3));
     const double length = std::pow(double(s.particles) * mean_volume / s.packing_fraction, 1.0 / s.dimension);
     const double needed = 2.0 * (s.size_ratio + s.numerics["skin"]) * std::sqrt(1.25);
     if (length < needed) {

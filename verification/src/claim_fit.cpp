@@ -43,6 +43,40 @@ const PointResult& find_point(const std::vector<PointResult>& points, const std:
   throw VerificationError("claims file names point '" + id + "', which its campaign does not have");
 }
 
+// The fit with the errors of x entering by effective variance (Orear, Am. J. Phys. 50, 912
+// (1982)): σ_eff² = σ_y² + (b y σ_x / |x − x_c|)², with b and x_c from the previous pass. This
+// matters for the inverse fits (y = 𝓙, known to 1e-4, against x = μ or φ with real error bars).
+// Throws AnalysisError when the fit cannot be made.
+struct XErrorFit {
+  an::PowerLawFit fit;
+  std::vector<double> sigma_eff;
+};
+XErrorFit fit_with_x_errors(const std::vector<double>& x, const std::vector<double>& y,
+                            const std::vector<double>& sx, const std::vector<double>& sy,
+                            const ClaimTierSpec& spec, const an::PowerLawModel& model) {
+  constexpr int kPasses = 4;  // the effective variance settles in two or three
+  XErrorFit r{{}, sy};
+  for (int pass = 0; pass < kPasses; ++pass) {
+    const an::FitData d{x, y, r.sigma_eff, spec.x, spec.y, spec.y + "_error"};
+    const std::optional<double> guess =
+        pass > 0 && r.fit.converged() ? std::optional<double>(r.fit.x_c) : std::nullopt;
+    r.fit = an::fit_power_law_model(d, {model.critical, guess});
+    if (!r.fit.converged()) break;
+    const double xc = model.critical == an::CriticalPoint::kFree ? r.fit.x_c : 0.0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double slope = r.fit.exponent * y[k] / std::abs(x[k] - xc);  // |dy/dx|
+      r.sigma_eff[k] = std::hypot(sy[k], slope * sx[k]);
+    }
+  }
+  return r;
+}
+
+// The measured quantity and its error from the fitted exponent b (b itself, or 1/b).
+std::pair<double, double> measured_from(const ClaimTierSpec& spec, double b, double error) {
+  if (spec.measure == "inverse-exponent") return {1.0 / b, error / (b * b)};
+  return {b, error};
+}
+
 // Error against run time: the same fit using only the first `fraction` of every point's averaged
 // samples (block mean and error of x and y from timeseries.tsv), so the exponent's error can be
 // read against the simulation time it cost. Only for observables with a column in timeseries.tsv.
@@ -84,22 +118,9 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
     }
     json row{{"fraction", f}, {"runtime_s", runtime}};
     try {
-      std::vector<double> s_eff = sy;
-      an::PowerLawFit fit;
-      for (int pass = 0; pass < 4; ++pass) {
-        fit = an::fit_power_law_model({x, y, s_eff, spec.x, spec.y, ""}, model);
-        if (!fit.converged()) break;
-        const double xc = model.critical == an::CriticalPoint::kFree ? fit.x_c : 0.0;
-        for (std::size_t k = 0; k < x.size(); ++k) {
-          s_eff[k] = std::hypot(sy[k], fit.exponent * y[k] / std::abs(x[k] - xc) * sx[k]);
-        }
-      }
+      const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec, model).fit;
       row["status"] = std::string(an::to_string(fit.status));
-      double b = fit.exponent, e = fit.exponent_error;
-      if (spec.measure == "inverse-exponent") {
-        e = e / (b * b);
-        b = 1.0 / b;
-      }
+      const auto [b, e] = measured_from(spec, fit.exponent, fit.exponent_error);
       row["measured"] = fit.converged() ? json(b) : json(nullptr);
       row["error_fit"] = fit.converged() ? json(e) : json(nullptr);
     } catch (const an::AnalysisError& err) {
@@ -169,24 +190,12 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                                 std::nullopt};
   const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
   row.extra["compared_with"] = {{"key", claim.predicts.front()}, {"value", predicted}};
-  // The errors of x enter through the effective variance (Orear, Am. J. Phys. 50, 912 (1982)):
-  // σ_eff² = σ_y² + (b y σ_x / |x − x_c|)², with b and x_c from the previous pass. This matters
-  // for the inverse fits (y = 𝓙, known to 1e-4, against x = μ or φ with the real error bars).
-  constexpr int kEffectiveVariancePasses = 4;
-  std::vector<double> s_eff = sy;
   an::PowerLawFit fit;
+  std::vector<double> s_eff;
   try {
-    for (int pass = 0; pass < kEffectiveVariancePasses; ++pass) {
-      const an::FitData d{x, y, s_eff, spec.x, spec.y, spec.y + "_error"};
-      fit = pass == 0 ? an::fit_power_law_model(d, model)
-                      : an::fit_power_law_model(d, {model.critical, fit.converged() ? std::optional<double>(fit.x_c) : std::nullopt});
-      if (!fit.converged()) break;
-      const double xc = model.critical == an::CriticalPoint::kFree ? fit.x_c : 0.0;
-      for (std::size_t k = 0; k < x.size(); ++k) {
-        const double slope = fit.exponent * y[k] / std::abs(x[k] - xc);  // |dy/dx|
-        s_eff[k] = std::hypot(sy[k], slope * sx[k]);
-      }
-    }
+    auto r = fit_with_x_errors(x, y, sx, sy, spec, model);
+    fit = r.fit;
+    s_eff = std::move(r.sigma_eff);
   } catch (const an::AnalysisError& e) {
     row.verdict = Verdict::kTension;
     row.reason = std::string("no measurement: the fit could not be made: ") + e.what();
@@ -230,12 +239,8 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.extra["window_scan"] = {{"error", e.what()}};
     window_note = " (window scan failed: no window systematic)";
   }
-  double measured = fit.exponent, sigma_fit = fit.exponent_error, sigma_win = window_sigma;
-  if (spec.measure == "inverse-exponent") {
-    measured = 1.0 / fit.exponent;
-    sigma_fit = fit.exponent_error / (fit.exponent * fit.exponent);
-    sigma_win = window_sigma / (fit.exponent * fit.exponent);
-  }
+  const auto [measured, sigma_fit] = measured_from(spec, fit.exponent, fit.exponent_error);
+  const double sigma_win = measured_from(spec, fit.exponent, window_sigma).second;
   const double sigma = std::hypot(sigma_fit, sigma_win);
   row.measured = measured;
   row.error = sigma;
