@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <ostream>
+#include <stdexcept>
+
+#include <unistd.h>
 
 namespace jamscale::cli {
 namespace {
@@ -26,6 +30,22 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
+}
+
+void write_atomic(const std::filesystem::path& path, const std::string& content) {
+  const auto tmp = path.parent_path() /
+                   ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + tmp.string());
+    }
+  }
+  std::filesystem::rename(tmp, path);
 }
 
 std::size_t display_width(std::string_view s) {

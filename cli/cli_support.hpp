@@ -3,6 +3,7 @@
 /// Small helpers shared by the command-line tools (no dependency beyond the standard library):
 /// aligned text tables that are also written as TSV, number formatting, near-miss suggestions.
 
+#include <filesystem>
 #include <iosfwd>
 #include <span>
 #include <string>
@@ -31,6 +32,11 @@ std::string format_fixed(double x, int decimals);
 
 /// Number of displayed characters of a UTF-8 string (combining marks count zero).
 std::size_t display_width(std::string_view s);
+
+/// Writes `content` to `path` through a temporary file in the same directory and a rename, so a
+/// reader never sees a half-written file. Throws std::runtime_error naming the file on failure
+/// (and leaves no temporary behind).
+void write_atomic(const std::filesystem::path& path, const std::string& content);
 
 /// Levenshtein distance between two strings.
 std::size_t edit_distance(std::string_view a, std::string_view b);

@@ -21,5 +21,5 @@ add_subdirectory(tests)
 # jamscale-sim: the scene runner. The binary (not the sim library) links analysis for the block
 # errors of summary.json: the modules stay independent, the application composes them.
 add_executable(jamscale-sim app/jamscale_sim.cpp app/runner.cpp app/bench.cpp)
-target_link_libraries(jamscale-sim PRIVATE jamscale::sim jamscale::analysis jamscale::version
-                      CLI11::CLI11)
+target_link_libraries(jamscale-sim PRIVATE jamscale::sim jamscale::analysis jamscale::cli
+                      jamscale::version CLI11::CLI11)

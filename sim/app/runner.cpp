@@ -14,6 +14,7 @@
 #include <optional>
 #include <sstream>
 
+#include "cli_support.hpp"
 #include "jamscale/analysis/blocking.hpp"
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observables.hpp"
@@ -26,6 +27,7 @@ namespace jamscale::simapp {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace jamscale::sim;
+using jamscale::cli::write_atomic;
 
 namespace {
 
@@ -411,21 +413,6 @@ class Runner {
 };
 
 }  // namespace
-
-void write_atomic(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw RunError("cannot write " + tmp.string());
-    }
-  }
-  fs::rename(tmp, path);
-}
 
 int run_scene(const Scene& scene, const fs::path& out, const RunOptions& options) {
   if (scene.dimension == 2) return Runner<2>(scene, out, options).run();

@@ -31,7 +31,4 @@ class RunError : public std::runtime_error {
 /// Runs the scene; returns the exit code. Throws RunError for bad usage before any output.
 int run_scene(const sim::Scene& scene, const std::filesystem::path& out, const RunOptions& options);
 
-/// Writes `content` to `path` through a temporary file and a rename.
-void write_atomic(const std::filesystem::path& path, const std::string& content);
-
 }  // namespace jamscale::simapp

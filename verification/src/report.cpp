@@ -1,7 +1,5 @@
 #include "jamscale/verification/report.hpp"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -241,22 +239,6 @@ std::string to_text(const Report& report) {
     if (r.verdict == Verdict::kInconsistent) out << "  inconsistent " << r.id << ": " << r.reason << "\n";
   }
   return out.str();
-}
-
-void write_atomic(const std::filesystem::path& path, const std::string& content) {
-  const auto tmp = path.parent_path() /
-                   ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw VerificationError("cannot write " + tmp.string());
-    }
-  }
-  std::filesystem::rename(tmp, path);
 }
 
 }  // namespace jamscale::verification

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "jamscale/verification/campaign.hpp"
 #include "jamscale/verification/claims.hpp"
 
@@ -68,8 +69,7 @@ std::string to_markdown(const Report& report);
 /// The table printed on stdout by jamscale-verify.
 std::string to_text(const Report& report);
 
-/// Writes `content` to `path` through a temporary file in the same directory and a rename, so a
-/// reader never sees a half-written file.
-void write_atomic(const std::filesystem::path& path, const std::string& content);
+/// Atomic writes: cli::write_atomic (cli/cli_support.hpp).
+using cli::write_atomic;
 
 }  // namespace jamscale::verification
