@@ -12,6 +12,8 @@
 #include <thread>
 #include <toml++/toml.h>
 
+#include "toml_file.hpp"
+
 namespace jamscale::verification {
 
 namespace fs = std::filesystem;
@@ -56,13 +58,7 @@ std::string value_text(const toml::node& n) {
 }  // namespace
 
 std::map<std::string, Campaign> load_campaigns(const fs::path& file) {
-  toml::table doc;
-  try {
-    doc = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw VerificationError(file.string() + ":" + std::to_string(e.source().begin.line) + ": " +
-                            std::string(e.description()));
-  }
+  const toml::table doc = read_toml(file);
   std::map<std::string, Campaign> out;
   const toml::array* list = doc["campaign"].as_array();
   if (!list) return out;

@@ -3,6 +3,8 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "toml_file.hpp"
+
 #include "jamscale/theory/exponents.hpp"
 
 namespace jamscale::verification {
@@ -10,13 +12,7 @@ namespace jamscale::verification {
 const char* tier_name(Tier tier) { return tier == Tier::kQuick ? "quick" : "full"; }
 
 std::vector<Claim> load_claims(const std::filesystem::path& file) {
-  toml::table doc;
-  try {
-    doc = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw VerificationError(file.string() + ":" + std::to_string(e.source().begin.line) + ": " +
-                            std::string(e.description()));
-  }
+  const toml::table doc = read_toml(file);
   std::vector<std::string> problems;
   std::vector<Claim> claims;
   const toml::array* list = doc["claim"].as_array();
