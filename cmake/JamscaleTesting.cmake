@@ -10,6 +10,8 @@ function(jamscale_boost_test_setup)
        "#define BOOST_TEST_MODULE jamscale\n#include <boost/test/unit_test.hpp>\n")
   add_library(jamscale_test_main STATIC "${CMAKE_BINARY_DIR}/generated/boost_test_main.cpp")
   target_link_libraries(jamscale_test_main PUBLIC Boost::unit_test_framework)
+  # jamscale/test_support.hpp: running binaries and reading files in the end-to-end tests.
+  target_include_directories(jamscale_test_main PUBLIC "${CMAKE_CURRENT_FUNCTION_LIST_DIR}/testing")
   target_compile_definitions(jamscale_test_main PUBLIC BOOST_TEST_DYN_LINK)
 endfunction()
 

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "jamscale/analysis/blocking.hpp"
+#include "jamscale/test_support.hpp"
 #include "jamscale/analysis/power_law_fit.hpp"
 #include "synthetic.hpp"
 
@@ -25,10 +26,8 @@ using nlohmann::json;
 
 namespace {
 
-struct Result {
-  int exit_code;
-  std::string out, err;
-};
+using Result = jamscale::testing::CommandResult;
+using jamscale::testing::slurp;
 
 const fs::path& work_dir() {
   static const fs::path dir = [] {
@@ -39,25 +38,12 @@ const fs::path& work_dir() {
   return dir;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Runs the binary in the work directory (so file names in messages are short).
 Result run(const std::string& args) {
-  const fs::path& d = work_dir();
-  const std::string cmd =
-      "cd '" + d.string() + "' && " + JAMSCALE_ANALYZE_EXE + " " + args + " > out.txt 2> err.txt";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(d / "out.txt"), slurp(d / "err.txt")};
+  return jamscale::testing::run_captured(std::string(JAMSCALE_ANALYZE_EXE) + " " + args, work_dir());
 }
 
-int lines(const std::string& s) {
-  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
-}
+int lines(const std::string& s) { return jamscale::testing::count_lines(s); }
 
 std::string g17(double x) {
   char buf[32];

@@ -55,14 +55,7 @@ Series divergence(double a, double b, double x_c, double x0, double x1, int poin
   return s;
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const an::AnalysisError& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
+using jamscale::analysis::testing::message_of;
 
 }  // namespace
 

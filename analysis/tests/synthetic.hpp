@@ -7,7 +7,11 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <functional>
+#include <string>
 #include <vector>
+
+#include "jamscale/analysis/error.hpp"
 
 namespace jamscale::analysis::testing {
 
@@ -59,6 +63,16 @@ inline std::vector<double> ar1(std::size_t n, double rho, std::uint64_t seed) {
 /// The analytic 1σ error of the mean of n samples of the unit-variance AR(1) above.
 inline double ar1_error_of_mean(double rho, std::size_t n) {
   return std::sqrt((1.0 + rho) / ((1.0 - rho) * static_cast<double>(n)));
+}
+
+/// The message of the AnalysisError that `f` throws, or "(no exception)".
+inline std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const AnalysisError& e) {
+    return e.what();
+  }
+  return "(no exception)";
 }
 
 }  // namespace jamscale::analysis::testing

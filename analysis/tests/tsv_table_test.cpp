@@ -12,6 +12,7 @@
 #include <string>
 
 #include "jamscale/analysis/error.hpp"
+#include "synthetic.hpp"
 
 namespace an = jamscale::analysis;
 
@@ -22,14 +23,7 @@ an::TsvTable parse(const std::string& text) {
   return an::TsvTable::parse(in, "run.tsv");
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const an::AnalysisError& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
+using jamscale::analysis::testing::message_of;
 
 }  // namespace
 

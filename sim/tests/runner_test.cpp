@@ -10,23 +10,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "jamscale/test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path kDir = fs::temp_directory_path() / ("jamscale_runner_test_" + std::to_string(::getpid()));
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-int sh(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using jamscale::testing::slurp;
+int sh(const std::string& cmd) { return jamscale::testing::shell(cmd); }
 
 std::string exe() { return JAMSCALE_SIM_EXE; }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "jamscale/test_support.hpp"
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
 
@@ -18,31 +19,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using Result = jamscale::testing::CommandResult;
+using jamscale::testing::count_lines;
 
 Result run(const std::string& args) {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("jamscale_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  const std::string cmd = std::string(JAMSCALE_THEORY_EXE) + " " + args + " > " +
-                          (dir / "out").string() + " 2> " + (dir / "err").string();
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
+  static const fs::path dir = fs::temp_directory_path() / ("jamscale_cli_test_" + std::to_string(::getpid()));
+  return jamscale::testing::run_captured(std::string(JAMSCALE_THEORY_EXE) + " " + args, dir);
 }
 
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lines(const std::string& s) { return count_lines(s); }
 
 // Keys INTERFACE.md § Theory calculator requires of `exponents --format json`.
 const char* const kInterfaceKeys[] = {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "jamscale/test_support.hpp"
 #include "jamscale/theory/paper_values.hpp"
 #include "jamscale/verification/report.hpp"
 
@@ -17,17 +18,10 @@ using nlohmann::json;
 
 namespace {
 
-int run_verify(const std::string& args) {
-  const std::string cmd = std::string(JAMSCALE_VERIFY_EXE) + " " + args + " > /dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using jamscale::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+int run_verify(const std::string& args) {
+  return jamscale::testing::shell(std::string(JAMSCALE_VERIFY_EXE) + " " + args + " > /dev/null 2>&1");
 }
 
 int data_rows(const fs::path& tsv) {
