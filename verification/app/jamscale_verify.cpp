@@ -83,7 +83,15 @@ int run(int argc, char** argv) {
   fs::create_directories(out / "figures");
   if (!figures_only) {
     for (const auto& c : claims) {
-      if (only.empty() || c.id == only) report.rows.push_back(v::evaluate_claim(c, tier, report.theta_e, ctx));
+      if (!only.empty() && c.id != only) continue;
+      for (auto& r : v::evaluate_claim(c, tier, report.theta_e, ctx)) report.rows.push_back(std::move(r));
+      // The full tier also reports the quick-tier measurement of the same claim (error against
+      // run time across tiers); its runs are reused when they exist.
+      if (tier == v::Tier::kFull && c.tiers.count(v::Tier::kFull) && c.tiers.count(v::Tier::kQuick)) {
+        for (auto& r : v::evaluate_claim(c, v::Tier::kQuick, report.theta_e, ctx)) {
+          report.other_tier_rows.push_back(std::move(r));
+        }
+      }
     }
     if (only.empty()) {
       for (auto& r : v::paper_check_rows(report.theta_e)) report.rows.push_back(std::move(r));

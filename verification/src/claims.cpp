@@ -1,5 +1,6 @@
 #include "jamscale/verification/claims.hpp"
 
+#include <algorithm>
 #include <set>
 #include <toml++/toml.h>
 
@@ -22,8 +23,9 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
   }
   const std::set<std::string> known{"id",         "relation", "paper_ref", "predicts",
                                     "literature", "needs",    "quick",     "full"};
-  const std::set<std::string> known_tier{"campaign", "points", "x",    "y",   "model",
-                                         "measure",  "hard_limit", "band", "note"};
+  const std::set<std::string> known_tier{"label",   "size_partner", "campaign", "points",
+                                         "x",       "y",            "model",    "measure",
+                                         "hard_limit", "band",      "note"};
   std::set<std::string> ids;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const toml::table* t = list->get(i)->as_table();
@@ -65,9 +67,19 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       problems.push_back(where + ": 'predicts' must be an array of exponent keys");
     }
     for (const char* tier_key : {"quick", "full"}) {
-      const toml::table* tt = (*t)[tier_key].as_table();
-      if (!tt) continue;
-      const std::string tw = where + "." + tier_key;
+      // One table ([claim.quick]) or an array of them ([[claim.full]]).
+      std::vector<const toml::table*> tables;
+      if (const toml::table* one = (*t)[tier_key].as_table()) tables.push_back(one);
+      if (const toml::array* many = (*t)[tier_key].as_array()) {
+        for (const auto& e : *many) {
+          if (const toml::table* et = e.as_table()) tables.push_back(et);
+          else problems.push_back(where + "." + tier_key + ": an array must hold tables");
+        }
+      }
+      std::vector<ClaimTierSpec>& specs = c.tiers[std::string(tier_key) == "quick" ? Tier::kQuick : Tier::kFull];
+      for (std::size_t m = 0; m < tables.size(); ++m) {
+      const toml::table* tt = tables[m];
+      const std::string tw = where + "." + tier_key + (tables.size() > 1 ? "[" + std::to_string(m) + "]" : "");
       for (const auto& [key, value] : *tt) {
         if (!known_tier.count(std::string(key.str()))) {
           problems.push_back(tw + ": unknown key '" + std::string(key.str()) + "'");
@@ -95,6 +107,11 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       tstr("measure", spec.measure, false);
       tstr("band", spec.band, false);
       tstr("note", spec.note, true);
+      tstr("label", spec.label, true);
+      tstr("size_partner", spec.size_partner, true);
+      if (tables.size() > 1 && spec.label.empty()) {
+        problems.push_back(tw + ": 'label' is needed when a tier has several measurements");
+      }
       tlist("points", spec.points);
       tlist("hard_limit", spec.hard_limit);
       if (spec.points.size() < 3) problems.push_back(tw + ": 'points' needs at least 3 state points");
@@ -107,7 +124,19 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       if (!spec.hard_limit.empty() && spec.hard_limit.size() != 2) {
         problems.push_back(tw + ": 'hard_limit' names two points: [reference, half p/k]");
       }
-      c.tiers[std::string(tier_key) == "quick" ? Tier::kQuick : Tier::kFull] = std::move(spec);
+      specs.push_back(std::move(spec));
+      }
+      for (const auto& spec : specs) {
+        if (spec.size_partner.empty()) continue;
+        const bool found = std::any_of(specs.begin(), specs.end(), [&](const ClaimTierSpec& o) {
+          return o.label == spec.size_partner && &o != &spec;
+        });
+        if (!found) {
+          problems.push_back(where + "." + tier_key + " (" + spec.label + "): 'size_partner' '" +
+                             spec.size_partner + "' is not the label of another measurement of the tier");
+        }
+      }
+      if (specs.empty()) c.tiers.erase(std::string(tier_key) == "quick" ? Tier::kQuick : Tier::kFull);
     }
     if (!c.id.empty() && !ids.insert(c.id).second) {
       problems.push_back(where + ": duplicate id '" + c.id + "'");

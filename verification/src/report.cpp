@@ -63,37 +63,69 @@ std::string literature_cell(const json& lit) {
 
 }  // namespace
 
-ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e, const VerifyContext& ctx) {
-  const auto start = std::chrono::steady_clock::now();
-  ReportRow row;
+void finite_size_check(ReportRow& row, const ReportRow& partner) {
+  if (!row.measured || !row.error || !partner.measured || !partner.error) return;
+  const double shift = *partner.measured - *row.measured;
+  const double sigma = std::hypot(*row.error, *partner.error);
+  const bool converged = std::abs(shift) <= 2.0 * sigma;  // the consistent band of claim_fit.hpp
+  row.extra["finite_size"] = {{"partner", partner.id},          {"partner_measured", *partner.measured},
+                              {"partner_error", *partner.error}, {"shift", shift},
+                              {"shift_error", sigma},           {"converged", converged}};
+  if (!converged && row.verdict == Verdict::kConsistent) row.verdict = Verdict::kTension;
+  row.reason += std::string("; finite size ") + (converged ? "converged" : "NOT converged") +
+                ": " + partner.id + " gives " + cli::format_g(*partner.measured, 4) + " ± " +
+                cli::format_g(*partner.error, 2) + " (shift " + cli::format_g(shift, 3) + " ± " +
+                cli::format_g(sigma, 2) + ")";
+}
+
+std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double theta_e,
+                                      const VerifyContext& ctx) {
+  std::vector<const ClaimTierSpec*> specs;
   if (auto it = claim.tiers.find(tier); it != claim.tiers.end()) {
-    try {
-      row = run_fit_claim(claim, it->second, tier, theta_e, ctx);
-    } catch (const std::exception& e) {
-      // The evaluation broke (a run failed, an observable is missing): reported, and
-      // jamscale-verify exits 1 so that the claim's ctest fails.
-      row = ReportRow{};
+    for (const auto& s : it->second) specs.push_back(&s);
+  }
+  if (specs.empty()) specs.push_back(nullptr);
+  std::vector<ReportRow> rows;
+  for (const ClaimTierSpec* spec : specs) {
+    const auto start = std::chrono::steady_clock::now();
+    ReportRow row;
+    if (spec) {
+      try {
+        row = run_fit_claim(claim, *spec, tier, theta_e, ctx);
+      } catch (const std::exception& e) {
+        // The evaluation broke (a run failed, an observable is missing): reported, and
+        // jamscale-verify exits 1 so that the claim's ctest fails.
+        row = ReportRow{};
+        row.verdict = Verdict::kNotRun;
+        row.reason = std::string("evaluation failed: ") + e.what();
+        row.extra["evaluation_failed"] = true;
+      }
+      if (!spec->label.empty()) row.extra["label"] = spec->label;
+    } else {
       row.verdict = Verdict::kNotRun;
-      row.reason = std::string("evaluation failed: ") + e.what();
-      row.extra["evaluation_failed"] = true;
+      row.reason = "not implemented at the " + std::string(tier_name(tier)) + " tier: needs " + claim.needs;
     }
-  } else {
-    row.verdict = Verdict::kNotRun;
-    row.reason = "not implemented at the " + std::string(tier_name(tier)) + " tier: needs " + claim.needs;
+    row.id = claim.id + (spec && specs.size() > 1 ? "@" + spec->label : "");
+    row.kind = "simulation";
+    row.relation = claim.relation;
+    row.paper_ref = claim.paper_ref;
+    row.predicted = json::object();
+    for (const auto& key : claim.predicts) {
+      row.predicted[key] = th::find_exponent(key)->value(theta_e);
+    }
+    if (!claim.literature.empty()) row.literature = literature_for(claim.literature);
+    row.extra["wall_time_s"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (row.runtime_s == 0.0) row.runtime_s = row.extra["wall_time_s"].get<double>();
+    rows.push_back(std::move(row));
   }
-  row.id = claim.id;
-  row.kind = "simulation";
-  row.relation = claim.relation;
-  row.paper_ref = claim.paper_ref;
-  row.predicted = json::object();
-  for (const auto& key : claim.predicts) {
-    row.predicted[key] = th::find_exponent(key)->value(theta_e);
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    if (!specs[i] || specs[i]->size_partner.empty()) continue;
+    for (std::size_t j = 0; j < specs.size(); ++j) {
+      if (j != i && specs[j]->label == specs[i]->size_partner) finite_size_check(rows[i], rows[j]);
+    }
   }
-  if (!claim.literature.empty()) row.literature = literature_for(claim.literature);
-  row.extra["wall_time_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (row.runtime_s == 0.0) row.runtime_s = row.extra["wall_time_s"].get<double>();
-  return row;
+  return rows;
 }
 
 std::vector<ReportRow> paper_check_rows(double theta_e) {
@@ -150,6 +182,12 @@ json to_json(const Report& report) {
     for (const auto& [k, v] : r.extra.items()) j[k] = v;
     claims.push_back(std::move(j));
   }
+  json other = json::array();
+  for (const auto& r : report.other_tier_rows) {
+    other.push_back({{"id", r.id}, {"measured", r.measured ? json(*r.measured) : json(nullptr)},
+                     {"error", r.error ? json(*r.error) : json(nullptr)}, {"runtime_s", r.runtime_s},
+                     {"verdict", verdict_name(r.verdict)}});
+  }
   json figures = json::array();
   for (const auto& f : report.figures) {
     figures.push_back({{"name", f.name}, {"png", f.png.string()}, {"drawn", f.drawn},
@@ -162,6 +200,7 @@ json to_json(const Report& report) {
             {"version", std::string(version_string())},
             {"git_commit", std::string(git_commit())}}},
           {"claims", claims},
+          {"other_tier", other},
           {"figures", figures}};
 }
 
@@ -208,6 +247,26 @@ std::string to_markdown(const Report& report) {
     }
   }
   ert.print_markdown(md);
+  if (!report.other_tier_rows.empty()) {
+    md << "\n## Error against run time, across tiers\n\n"
+       << "The same exponent measured at each tier: the run time is the sum over the state points "
+          "fitted (the simulation cost of the measurement), the error the total 1σ (fit and window "
+          "spread).\n\n";
+    cli::TextTable across{{"id", "tier", "points", "runtime_s", "measured", "error", "verdict"}, {}};
+    auto add = [&](const ReportRow& r, Tier t) {
+      if (r.kind != "simulation" || r.verdict == Verdict::kNotRun) return;
+      const std::size_t n = r.extra.contains("points") ? r.extra["points"].size() : 0;
+      across.rows.push_back({r.id, tier_name(t), std::to_string(n), cli::format_fixed(r.runtime_s, 0),
+                             fmt(r.measured), fmt(r.error, 2), verdict_name(r.verdict)});
+    };
+    for (const auto& q : report.other_tier_rows) {
+      add(q, report.tier == Tier::kFull ? Tier::kQuick : Tier::kFull);
+      for (const auto& r : report.rows) {
+        if (r.id == q.id || r.id.rfind(q.id + "@", 0) == 0) add(r, report.tier);
+      }
+    }
+    across.print_markdown(md);
+  }
   md << "\n## Figures\n\n";
   for (const auto& f : report.figures) {
     if (f.drawn) {

@@ -25,7 +25,9 @@ BOOST_AUTO_TEST_CASE(every_table1_row_and_appendix_c_is_a_claim) {
   // Every measured claim names a campaign of the file and points that campaign has.
   const auto campaigns = v::load_campaigns(JAMSCALE_CLAIMS_FILE);
   for (const auto& c : claims) {
-    for (const auto& [tier, spec] : c.tiers) {
+    for (const auto& [tier, specs] : c.tiers) {
+      BOOST_TEST(!specs.empty(), c.id << " has an empty tier");
+      for (const auto& spec : specs) {
       const auto it = campaigns.find(spec.campaign);
       BOOST_REQUIRE_MESSAGE(it != campaigns.end(), c.id << " names campaign " << spec.campaign);
       const auto& points = it->second.tiers.at(tier).points;
@@ -36,6 +38,7 @@ BOOST_AUTO_TEST_CASE(every_table1_row_and_appendix_c_is_a_claim) {
       for (const auto& p : spec.hard_limit) BOOST_TEST(has(p), c.id << " names point " << p);
       // Every point's scene is complete: no placeholder is left without a value.
       for (const auto& p : points) BOOST_CHECK_NO_THROW(v::scene_text(it->second.tiers.at(tier), p));
+      }
     }
   }
 }
@@ -56,6 +59,27 @@ BOOST_AUTO_TEST_CASE(a_malformed_claims_file_is_refused_with_every_problem_liste
     BOOST_TEST(msg.find("unknown exponent key") != std::string::npos, msg);
     BOOST_TEST(msg.find("'needs' must be a non-empty string") != std::string::npos, msg);
     BOOST_TEST(msg.find("duplicate id 'a'") != std::string::npos, msg);
+  }
+  fs::remove(file);
+}
+
+BOOST_AUTO_TEST_CASE(several_measurements_of_a_tier_need_labels_and_real_size_partners) {
+  const fs::path file = fs::temp_directory_path() / "jamscale_multi_claims.toml";
+  const std::string spec = "campaign = \"c\"\npoints = [\"a\", \"b\", \"c\"]\nx = \"mu\"\n"
+                           "y = \"viscous_number\"\nmodel = \"power-law\"\nmeasure = \"exponent\"\n"
+                           "band = \"b\"\n";
+  std::ofstream(file) << "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\n"
+                         "predicts = [\"gamma_mu\"]\nliterature = \"\"\nneeds = \"x\"\n"
+                      << "[[claim.full]]\nlabel = \"N1\"\nsize_partner = \"N3\"\n" << spec
+                      << "[[claim.full]]\n" << spec;
+  try {
+    v::load_claims(file);
+    BOOST_FAIL("accepted an unlabelled measurement and a missing size partner");
+  } catch (const v::VerificationError& e) {
+    const std::string msg = e.what();
+    BOOST_TEST(msg.find("2 problem(s)") != std::string::npos, msg);
+    BOOST_TEST(msg.find("claim[0].full[1]: 'label' is needed") != std::string::npos, msg);
+    BOOST_TEST(msg.find("'size_partner' 'N3' is not the label") != std::string::npos, msg);
   }
   fs::remove(file);
 }

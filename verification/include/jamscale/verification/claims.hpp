@@ -24,6 +24,8 @@ const char* tier_name(Tier tier);
 /// How a claim is measured at one tier: a power-law fit of summary observables over the points of
 /// a campaign (campaign.hpp).
 struct ClaimTierSpec {
+  std::string label;  ///< names the measurement when a tier has several (e.g. "2d-N2048"); may be empty
+  std::string size_partner;  ///< label of the same measurement at another N (finite-size check)
   std::string campaign;
   std::vector<std::string> points;      ///< the campaign points fitted
   std::string x, y;                     ///< observable names in the points' summary.json
@@ -41,7 +43,9 @@ struct Claim {
   std::vector<std::string> predicts;  ///< exponent keys (theory/exponents.hpp)
   std::string literature;             ///< Table1Row id in paper-checks/literature.tsv, or ""
   std::string needs;                  ///< shown as the reason while the claim cannot run
-  std::map<Tier, ClaimTierSpec> tiers;  ///< tiers at which the claim is measured
+  /// Tiers at which the claim is measured: one spec ([claim.quick]) or several ([[claim.full]],
+  /// e.g. two system sizes and a second dimension), each giving one report row.
+  std::map<Tier, std::vector<ClaimTierSpec>> tiers;
 };
 
 /// Reads and validates a claims file: unknown keys, missing keys, wrong types, duplicate ids and

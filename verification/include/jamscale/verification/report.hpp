@@ -48,6 +48,9 @@ struct Report {
   Tier tier = Tier::kQuick;
   double theta_e = 0.0;
   std::vector<ReportRow> rows;
+  /// Full tier only: the quick-tier rows of the same claims, for the error-against-run-time
+  /// comparison across tiers (the quick runs are reused, or run if missing).
+  std::vector<ReportRow> other_tier_rows;
   std::vector<Figure> figures;
 };
 
@@ -58,9 +61,15 @@ struct VerifyContext {
   std::filesystem::path sim_exe;
 };
 
-/// The row for a claim: measured when the claim has a spec for `tier` (claim_fit.hpp), else
-/// not-run with `needs` as the reason. Times the evaluation.
-ReportRow evaluate_claim(const Claim& claim, Tier tier, double theta_e, const VerifyContext& ctx);
+/// The rows for a claim: one per measurement the claim has at `tier` (claim_fit.hpp; the id gets
+/// "@label" when there are several), else one not-run row with `needs` as the reason. Rows whose
+/// measurements are size partners are compared (finite_size_check). Times each evaluation.
+std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double theta_e,
+                                      const VerifyContext& ctx);
+/// The finite-size check between two measurements of one exponent at different N: the shift of
+/// the measured value and its 1σ error are recorded in `row.extra["finite_size"]`; a shift beyond
+/// 2σ caps the row's verdict at tension and says so. Rows without a measurement are left alone.
+void finite_size_check(ReportRow& row, const ReportRow& partner);
 /// One row per printed number of the paper (paper-checks/paper_numbers.tsv).
 std::vector<ReportRow> paper_check_rows(double theta_e);
 
