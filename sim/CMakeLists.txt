@@ -10,6 +10,7 @@ add_library(jamscale_sim STATIC
   src/overdamped_soft.cpp
   src/observables.cpp
   src/scene.cpp
+  src/snapshot_io.cpp
   src/engines.cpp)
 target_include_directories(jamscale_sim PUBLIC include PRIVATE src)
 target_link_libraries(jamscale_sim PUBLIC jamscale_sim_deps nlohmann_json::nlohmann_json

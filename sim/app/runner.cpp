@@ -19,6 +19,7 @@
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/particles.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
 #include "jamscale/sim/state_io.hpp"
 #include "jamscale/version.hpp"
 
@@ -34,7 +35,7 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
-constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v1";
+constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v2";
 
 // Observables that are per-run results (from correlation functions), not per-sample columns.
 bool is_run_level(const std::string& o) {
@@ -45,26 +46,6 @@ std::string format_row_value(double x) {
   std::ostringstream s;
   s << std::setprecision(17) << x;
   return s.str();
-}
-
-template <int D>
-void write_xyz(const fs::path& path, const Snapshot<D>& s) {
-  std::ostringstream out;
-  out << std::setprecision(12);
-  const auto& L = s.box.lengths();
-  const double lz = D == 3 ? L[2] : 2.0 * *std::max_element(s.diameter.begin(), s.diameter.end());
-  out << s.position.size() << "\n"
-      << "Lattice=\"" << L[0] << " 0 0 " << s.box.offset() << " " << L[1] << " 0 0 0 " << lz
-      << "\" Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3 Strain=" << s.strain
-      << " Time=" << s.time << " pbc=\"T T T\"\n";
-  for (std::size_t i = 0; i < s.position.size(); ++i) {
-    out << (s.diameter[i] > 1.0 ? "B" : "A");
-    for (int a = 0; a < 3; ++a) out << ' ' << (a < D ? s.position[i][a] : 0.0);
-    out << ' ' << 0.5 * s.diameter[i];
-    for (int a = 0; a < 3; ++a) out << ' ' << (a < D && !s.velocity.empty() ? s.velocity[i][a] : 0.0);
-    out << '\n';
-  }
-  write_atomic(path, out.str());
 }
 
 struct Estimate {
@@ -233,7 +214,7 @@ class Runner {
     if (scene_.snapshot_every > 0 && s.strain >= next_snapshot_strain_ - 1e-12) {
       std::ostringstream name;
       name << std::setw(6) << std::setfill('0') << snapshots_ << ".xyz";
-      write_xyz<D>(out_ / "snapshots" / name.str(), s);
+      write_atomic(out_ / "snapshots" / name.str(), xyz_text<D>(s));
       ++snapshots_;
       next_snapshot_strain_ += scene_.snapshot_every;
     }

@@ -1,20 +1,37 @@
 #include "jamscale/sim/engines.hpp"
 
 #include "jamscale/sim/overdamped_soft.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
 
 namespace jamscale::sim {
 
 template <int D>
 std::unique_ptr<Engine<D>> make_engine(const Scene& scene) {
-  const auto diameters =
-      make_diameters(scene.particles, scene.dispersity, scene.size_ratio, scene.seed);
-  const auto box = box_for_packing_fraction<D>(diameters, scene.packing_fraction);
-  auto particles = random_particles<D>(diameters, box, scene.density, scene.seed);
+  Particles<D> particles;
+  LeesEdwardsBox<D> box;
+  if (scene.initial == "random") {
+    const auto diameters =
+        make_diameters(scene.particles, scene.dispersity, scene.size_ratio, scene.seed);
+    box = box_for_packing_fraction<D>(diameters, scene.packing_fraction);
+    particles = random_particles<D>(diameters, box, scene.density, scene.seed);
+  } else {
+    // A snapshot (validated with the scene): its cell, positions and sizes; masses ρ v_i.
+    const SnapshotState<D> st = read_xyz<D>(scene.initial);
+    box = st.box;
+    particles.resize(st.diameter.size());
+    particles.position = st.position;
+    particles.velocity = st.velocity;
+    particles.diameter = st.diameter;
+    for (std::size_t i = 0; i < st.diameter.size(); ++i) {
+      particles.mass[i] = scene.density * particle_volume<D>(st.diameter[i]);
+    }
+  }
+  const double d_mean = mean_diameter(particles.diameter);
   if (scene.engine == "overdamped-soft") {
     OverdampedSoftParams p;
     p.drag = scene.drag;
     p.stiffness = scene.stiffness;
-    p.shear_rate = scene.resolved_shear_rate(mean_diameter(diameters));
+    p.shear_rate = scene.resolved_shear_rate(d_mean);
     p.pressure_control = scene.control == Control::kPressure;
     if (scene.pressure) p.target_pressure = *scene.pressure;
     p.tolerance = scene.numerics.at("tolerance");

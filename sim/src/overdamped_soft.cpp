@@ -224,6 +224,7 @@ void OverdampedSoft<D>::save_state(std::ostream& out) const {
   w.vector(particles_.diameter);
   w.vec<D>(box_.lengths());
   w.value(box_.strain());
+  w.value(box_.offset_origin());
   w.value(time_);
   w.value(dt_);
   w.value(steps_);
@@ -248,7 +249,8 @@ void OverdampedSoft<D>::load_state(std::istream& in) {
   }
   const Vec<D> lengths = r.vec<D>();
   const double strain = r.value<double>();
-  box_ = LeesEdwardsBox<D>(lengths, strain);
+  const double origin = r.value<double>();
+  box_ = LeesEdwardsBox<D>(lengths, strain, origin);
   time_ = r.value<double>();
   dt_ = r.value<double>();
   steps_ = r.value<std::uint64_t>();

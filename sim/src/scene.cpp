@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "cli_support.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
 
 namespace jamscale::sim {
 
@@ -350,7 +351,47 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
       s.dimension = int(*v);
     }
   }
-  if (auto v = r.integer("system", "particles")) {
+  // `initial` first: a snapshot file fixes the particle count, the sizes and the cell.
+  std::optional<std::size_t> file_particles;
+  std::optional<double> file_phi;
+  if (auto v = r.string("system", "initial"); v && *v != "random") {
+    std::filesystem::path p = *v;
+    if (p.is_relative()) p = file.parent_path() / p;
+    try {
+      std::vector<double> diameters;
+      if (s.dimension == 2) {
+        const auto st = read_xyz<2>(p);
+        diameters = st.diameter;
+        file_phi = sim::packing_fraction<2>(st.diameter, st.box);
+      } else {
+        const auto st = read_xyz<3>(p);
+        diameters = st.diameter;
+        file_phi = sim::packing_fraction<3>(st.diameter, st.box);
+      }
+      file_particles = diameters.size();
+      const auto [lo, hi] = std::minmax_element(diameters.begin(), diameters.end());
+      s.size_ratio = *hi / *lo;
+      s.initial = std::filesystem::absolute(p).lexically_normal().string();
+    } catch (const SnapshotError& e) {
+      r.problem("system", "initial", "= '" + *v + "': " + e.what() +
+                " (accepted: \"random\" or an extended-XYZ snapshot such as jamscale-sim writes; "
+                "to continue a run from its checkpoint use `jamscale-sim run --resume`)");
+    }
+    for (const char* key : {"dispersity", "size_ratio"}) {
+      if (r.has("system", key)) {
+        problems.push_back(std::string("[system] ") + key + " does not apply with initial = a file "
+                           "(the sizes are the file's)");
+      }
+    }
+  }
+  const auto given_particles = r.integer("system", "particles");
+  if (file_particles) {
+    if (given_particles && std::size_t(*given_particles) != *file_particles) {
+      r.problem("system", "particles", "= " + std::to_string(*given_particles) +
+                " but the initial file has " + std::to_string(*file_particles) + " particles");
+    }
+    s.particles = *file_particles;
+  } else if (const auto& v = given_particles) {
     if (*v < 2 || *v > 10'000'000) {
       r.problem("system", "particles", "= " + std::to_string(*v) + " is out of range: accepted [2, 10000000]");
     } else {
@@ -376,11 +417,6 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
   if (auto v = r.integer("system", "seed")) {
     if (*v < 0) r.problem("system", "seed", "= " + std::to_string(*v) + " must be >= 0");
     else s.seed = std::uint64_t(*v);
-  }
-  if (auto v = r.string("system", "initial")) {
-    if (*v != "random") {
-      r.problem("system", "initial", "= '" + *v + "': starting from a file is not implemented in this version; accepted: \"random\"");
-    }
   }
 
   // [model]
@@ -409,7 +445,14 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
   } else if (control && s.control == Control::kPressure && !r.has("drive", "pressure")) {
     problems.push_back("[drive] pressure is required with control = \"pressure\" (a number > 0)");
   }
-  if (auto v = r.number("drive", "packing_fraction")) {
+  if (file_phi) {
+    // The initial state is the file's; a packing fraction given as well must be that one.
+    if (auto v = r.number("drive", "packing_fraction"); v && std::abs(*v - *file_phi) > 1e-9 * *file_phi) {
+      r.problem("drive", "packing_fraction", "= " + fmt(*v) + " but the initial file is at " +
+                fmt(*file_phi) + " (omit the key to take the file's)");
+    }
+    s.packing_fraction = *file_phi;
+  } else if (auto v = r.number("drive", "packing_fraction")) {
     if (r.in_range("drive", "packing_fraction", *v, 0, 1, true, true)) s.packing_fraction = *v;
   } else if (control && s.control == Control::kVolume && !r.has("drive", "packing_fraction")) {
     problems.push_back("[drive] packing_fraction is required with control = \"volume\" (in (0, 1))");
@@ -554,7 +597,8 @@ Scene load_scene(const std::filesystem::path& file) {
 
 nlohmann::json Scene::to_json() const {
   using nlohmann::json;
-  const char* disp = dispersity == Dispersity::kMonodisperse ? "monodisperse"
+  const char* disp = initial != "random"                        ? "file"
+                     : dispersity == Dispersity::kMonodisperse ? "monodisperse"
                      : dispersity == Dispersity::kBidisperse ? "bidisperse"
                                                              : "polydisperse";
   json drive{{"control", control == Control::kPressure ? "pressure" : "volume"},

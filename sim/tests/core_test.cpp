@@ -8,6 +8,10 @@
 #include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/particles.hpp"
 #include "jamscale/sim/rng.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
+
+#include <filesystem>
+#include <fstream>
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
@@ -39,6 +43,81 @@ BOOST_AUTO_TEST_CASE(offset_is_kept_within_half_a_box_at_any_strain) {
     const double k = (g * 10 - box.offset()) / 10;
     BOOST_TEST(std::abs(k - std::round(k)) < 1e-9);
   }
+}
+
+BOOST_AUTO_TEST_CASE(an_offset_origin_carries_a_sheared_cell_to_strain_zero) {
+  // A box started from a snapshot at offset 2.5 behaves as the original box at γ = 0.25 does.
+  sim::LeesEdwardsBox<2> original(sim::Vec<2>(10, 10), 0.25);
+  sim::LeesEdwardsBox<2> restarted(sim::Vec<2>(10, 10), 0.0, original.offset());
+  for (double dg : {0.0, 0.1, 0.33, 1.7}) {
+    original.set_strain(0.25 + dg);
+    restarted.set_strain(dg);
+    BOOST_TEST(restarted.offset() == original.offset(), tt::tolerance(kRoundOff));
+  }
+  // Rescaling (pressure control) scales the origin with the lengths.
+  restarted.set_strain(0.0);
+  restarted.scale(2.0);
+  BOOST_TEST(restarted.offset() == 5.0, tt::tolerance(kRoundOff));
+}
+
+template <int D>
+void snapshot_round_trip() {
+  const auto d = sim::make_diameters(40, sim::Dispersity::kPolydisperse, 1.7, 3);
+  sim::Snapshot<D> s;
+  s.box = sim::box_for_packing_fraction<D>(d, 0.5);
+  s.box.set_strain(0.37);  // a sheared cell: offset ≠ 0
+  const auto p = sim::random_particles<D>(d, s.box, 1.0, 3);
+  s.strain = 0.37;
+  s.diameter = d;
+  s.position = p.position;
+  s.velocity.assign(d.size(), sim::Vec<D>::Constant(0.125));
+  const auto file = std::filesystem::temp_directory_path() / ("jamscale_core_snapshot_" + std::to_string(D) + ".xyz");
+  std::ofstream(file) << sim::xyz_text<D>(s);
+  const auto r = sim::read_xyz<D>(file);
+  std::filesystem::remove(file);
+  // 17 significant digits: every double comes back exactly.
+  BOOST_TEST(r.diameter == d);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    BOOST_TEST((r.position[i] == s.position[i]), "particle " << i);
+    BOOST_TEST((r.velocity[i] == s.velocity[i]), "particle " << i);
+  }
+  BOOST_TEST((r.box.lengths() == s.box.lengths()));
+  BOOST_TEST(r.box.strain() == 0.0);
+  BOOST_TEST(r.box.offset() == s.box.offset());
+  BOOST_TEST(r.strain == 0.37);
+}
+
+BOOST_AUTO_TEST_CASE(a_snapshot_reads_back_bit_for_bit_in_2d_and_3d) {
+  snapshot_round_trip<2>();
+  snapshot_round_trip<3>();
+}
+
+BOOST_AUTO_TEST_CASE(malformed_snapshots_are_refused_with_file_and_line) {
+  const auto file = std::filesystem::temp_directory_path() / "jamscale_core_bad.xyz";
+  const struct {
+    std::string text, says;
+  } cases[] = {
+      {"", ":1: empty file"},
+      {"2\nProperties=pos:R:3:radius:R:1\n", ":2: no Lattice"},
+      {"2\nLattice=\"4 1 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n", "not a Lees-Edwards cell"},
+      {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3\n", "needs pos and radius"},
+      {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n", ":4: file ends after 1 of 2"},
+      {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n2 2 1 0.5\n", ":4: z = 1 in a 2D state"},
+      {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n2 2 0 -1\n", ":4: particle 1 has a size <= 0"},
+      {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 x 0 0.5\n2 2 0 1\n", ":3: column 2 'x' is not a number"},
+  };
+  for (const auto& c : cases) {
+    std::ofstream(file) << c.text;
+    try {
+      sim::read_xyz<2>(file);
+      BOOST_ERROR("accepted: " << c.text);
+    } catch (const sim::SnapshotError& e) {
+      const std::string msg = e.what();
+      BOOST_TEST(msg.find(file.string()) == 0u, msg);
+      BOOST_TEST(msg.find(c.says) != std::string::npos, msg << " (expected '" << c.says << "')");
+    }
+  }
+  std::filesystem::remove(file);
 }
 
 BOOST_AUTO_TEST_CASE(wrapping_through_the_top_shifts_x_back_by_the_offset) {

@@ -105,6 +105,77 @@ BOOST_AUTO_TEST_CASE(a_run_writes_summary_timeseries_snapshots_and_checkpoint) {
   BOOST_TEST(sh(exe() + " run " + write_scene("full").string() + " --out " + out.string() + " 2>/dev/null") == 2);
 }
 
+BOOST_AUTO_TEST_CASE(a_run_starts_from_a_snapshot_in_its_sheared_cell) {
+  // The source: snapshots every 0.75, so snapshot 1 is at strain 0.75 in a sheared cell
+  // (offset −L_x/4).
+  const fs::path src = kDir / "snapsrc";
+  {
+    std::string text = slurp(write_scene("snapsrc"));
+    text.replace(text.find("snapshot_every = 1.0"), 20, "snapshot_every = 0.75");
+    std::ofstream(kDir / "snapsrc.toml") << text;
+  }
+  BOOST_REQUIRE(sh(exe() + " run " + (kDir / "snapsrc.toml").string() + " --out " + src.string() + " --quiet") == 0);
+  const fs::path snap = src / "snapshots/000001.xyz";
+  BOOST_REQUIRE(fs::exists(snap));
+  BOOST_TEST(slurp(snap).find("Strain=0.75") != std::string::npos);
+  auto from_scene = [&](const std::string& name, const std::string& system_extra) {
+    const fs::path p = kDir / (name + ".toml");
+    std::ofstream(p) << "[system]\ninitial = \"snapsrc/snapshots/000001.xyz\"\n" << system_extra
+                     << "[model]\nengine = \"overdamped-soft\"\n"
+                     << "[drive]\ncontrol = \"pressure\"\npressure = 1e-2\nviscous_number = 2e-2\n"
+                     << "strain = 0.2\ntransient = 0.0\n[measure]\nevery = 0.01\n";
+    return p;
+  };
+  const fs::path out = kDir / "from";
+  BOOST_REQUIRE(sh(exe() + " run " + from_scene("from", "").string() + " --out " + out.string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  BOOST_TEST(j["scene"]["system"]["particles"].get<int>() == 64);  // from the file
+  BOOST_TEST(j["scene"]["system"]["dispersity"] == "file");
+  BOOST_TEST(j["scene"]["system"]["initial"].get<std::string>() == fs::absolute(snap).lexically_normal().string());
+  // The run continues the source from its state at strain 0.75: the first rows match the
+  // source's rows at 0.76, 0.77, 0.78 up to the adaptive integrator's local error (1e-9 measured;
+  // 1e-6 allowed). A random start, or a cell without the offset, differs at order one.
+  const auto rows = [](const fs::path& ts) {
+    std::vector<std::vector<double>> out;
+    std::istringstream in(slurp(ts));
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#' || line.rfind("strain", 0) == 0) continue;
+      std::istringstream ls(line);
+      std::vector<double> r;
+      for (double x; ls >> x;) r.push_back(x);
+      out.push_back(r);
+    }
+    return out;
+  };
+  const auto a = rows(out / "timeseries.tsv"), b = rows(src / "timeseries.tsv");
+  BOOST_REQUIRE(a.size() == 20u);
+  for (int k = 0; k < 3; ++k) {
+    const auto& ra = a[k];
+    const auto& rb = b[75 + k];  // source row at strain 0.76 + k/100
+    BOOST_REQUIRE(std::abs(rb[0] - (0.76 + 0.01 * k)) < 1e-9);
+    for (std::size_t c = 2; c < ra.size(); ++c) {  // every observable after strain and time
+      BOOST_TEST(std::abs(ra[c] - rb[c]) <= 1e-6 * std::abs(rb[c]) + 1e-12,
+                 "row " << k << " column " << c << ": " << ra[c] << " vs " << rb[c]);
+    }
+  }
+  // A particle count that contradicts the file, or a size key, is refused before any work.
+  const fs::path bad = kDir / "from_bad";
+  const fs::path err = kDir / "from_bad.err";
+  BOOST_TEST(sh(exe() + " run " + from_scene("from_bad", "particles = 65\nsize_ratio = 2.0\n").string() +
+                " --out " + bad.string() + " 2> " + err.string()) == 2);
+  BOOST_TEST(!fs::exists(bad));
+  const std::string msg = slurp(err);
+  BOOST_TEST(msg.find("particles = 65 but the initial file has 64 particles") != std::string::npos, msg);
+  BOOST_TEST(msg.find("size_ratio does not apply with initial = a file") != std::string::npos, msg);
+  // A file that is not a snapshot names itself and the line.
+  std::ofstream(kDir / "not_a_snapshot.xyz") << "64\nno cell here\n";
+  std::ofstream(kDir / "from_junk.toml") << "[system]\ninitial = \"not_a_snapshot.xyz\"\n[model]\n"
+                                         << "engine = \"overdamped-soft\"\n[drive]\ncontrol = \"volume\"\n"
+                                         << "shear_rate = 1e-3\nstrain = 0.1\n";
+  BOOST_TEST(sh(exe() + " check " + (kDir / "from_junk.toml").string() + " 2> " + err.string()) == 2);
+  BOOST_TEST(slurp(err).find("not_a_snapshot.xyz:2: no Lattice") != std::string::npos, slurp(err));
+}
+
 BOOST_AUTO_TEST_CASE(a_strain_that_is_not_a_multiple_of_the_interval_ends_exactly) {
   fs::create_directories(kDir);
   const fs::path scene = kDir / "odd.toml";

@@ -18,7 +18,11 @@ template <int D>
 class LeesEdwardsBox {
  public:
   LeesEdwardsBox() = default;
-  explicit LeesEdwardsBox(const Vec<D>& lengths, double strain = 0.0) : lengths_(lengths) {
+  /// `offset_origin`: the image offset at strain 0, for a run that starts from a snapshot taken
+  /// in a sheared cell (offset = γ L_y + origin, modulo L_x).
+  explicit LeesEdwardsBox(const Vec<D>& lengths, double strain = 0.0, double offset_origin = 0.0)
+      : lengths_(lengths), offset_origin_(offset_origin) {
+    if (!std::isfinite(offset_origin)) throw std::invalid_argument("LeesEdwardsBox: offset origin must be finite");
     for (int a = 0; a < D; ++a) {
       if (!(lengths[a] > 0.0) || !std::isfinite(lengths[a])) {
         throw std::invalid_argument("LeesEdwardsBox: lengths must be finite and > 0");
@@ -34,13 +38,15 @@ class LeesEdwardsBox {
   double strain() const { return strain_; }
   /// Image offset along x of the box above, in [−L_x/2, L_x/2).
   double offset() const { return offset_; }
+  /// Image offset at strain 0 (0 unless the run started from a sheared snapshot).
+  double offset_origin() const { return offset_origin_; }
   /// Tilt t = offset / L_y.
   double tilt() const { return offset_ / lengths_[kGradient]; }
 
   void set_strain(double strain) {
     strain_ = strain;
     const double lx = lengths_[kFlow];
-    double d = std::fmod(strain * lengths_[kGradient], lx);
+    double d = std::fmod(strain * lengths_[kGradient] + offset_origin_, lx);
     if (d >= 0.5 * lx) d -= lx;
     if (d < -0.5 * lx) d += lx;
     offset_ = d;
@@ -49,6 +55,7 @@ class LeesEdwardsBox {
   /// Rescales every length by `factor` (> 0), keeping the strain. Positions are the caller's.
   void scale(double factor) {
     lengths_ *= factor;
+    offset_origin_ *= factor;
     set_strain(strain_);
   }
 
@@ -92,6 +99,7 @@ class LeesEdwardsBox {
  private:
   Vec<D> lengths_ = Vec<D>::Ones();
   double strain_ = 0.0;
+  double offset_origin_ = 0.0;
   double offset_ = 0.0;
 };
 
