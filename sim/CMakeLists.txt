@@ -8,6 +8,8 @@ add_library(jamscale_sim STATIC
   src/particles.cpp
   src/neighbor_list.cpp
   src/overdamped_soft.cpp
+  src/overdamped_hard.cpp
+  src/contact_solver.cpp
   src/observables.cpp
   src/scene.cpp
   src/snapshot_io.cpp

@@ -127,20 +127,28 @@ class Runner {
         progress(start);
       }
     } catch (const EngineError& e) {
-      status = "failed";
+      // A jammed state (a state of self-stress) is an outcome of the run, not a crash: the last
+      // good state is kept as last_state.xyz for inspection or a restart.
+      status = e.kind() == EngineError::Kind::kJammed ? "jammed" : "failed";
       failure = e.what();
+      try {
+        write_atomic(out_ / "last_state.xyz", xyz_text<D>(engine_->snapshot(kPositions)));
+      } catch (const std::exception&) {
+        // the state itself is what failed: nothing more to save
+      }
     }
     if (progress_shown_) std::cerr << "\n";
     const double runtime = runtime_before_ + elapsed(start);
-    if (status != "failed") {
+    const bool stopped = status == "failed" || status == "jammed";
+    if (!stopped) {
       runtime_before_ = runtime;
       write_checkpoint();
       runtime_before_ = 0;
     }
     write_tables();
     write_summary(status, failure, runtime);
-    if (status == "failed") {
-      std::cerr << "jamscale-sim: run stopped: " << failure << "\n";
+    if (stopped) {
+      std::cerr << "jamscale-sim: run stopped (" << status << "): " << failure << "\n";
       return kExitEngineFailure;
     }
     if (status == "interrupted") {

@@ -1,5 +1,6 @@
 #include "jamscale/sim/engines.hpp"
 
+#include "jamscale/sim/overdamped_hard.hpp"
 #include "jamscale/sim/overdamped_soft.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 
@@ -39,6 +40,29 @@ std::unique_ptr<Engine<D>> make_engine(const Scene& scene) {
     p.max_overlap = scene.numerics.at("max_overlap");
     if (p.pressure_control) p.pressure_relaxation_strain = scene.numerics.at("pressure_relaxation_strain");
     return std::make_unique<OverdampedSoft<D>>(std::move(particles), box, p);
+  }
+  if (scene.engine == "overdamped-hard") {
+    OverdampedHardParams p;
+    p.drag = scene.drag;
+    p.shear_rate = scene.resolved_shear_rate(d_mean);
+    p.pressure_control = scene.control == Control::kPressure;
+    if (scene.pressure) p.target_pressure = *scene.pressure;
+    p.step_displacement = scene.numerics.at("step_displacement");
+    p.contact_gap = scene.numerics.at("contact_gap");
+    p.skin = scene.numerics.at("skin");
+    p.max_overlap = scene.numerics.at("max_overlap");
+    p.solver = scene.solver;
+    // Hard particles start without overlaps: a random (or soft) state is relaxed first.
+    const double left = remove_overlaps<D>(particles, box, 0.1 * p.max_overlap);
+    if (left > 0.1 * p.max_overlap) {
+      throw EngineError(EngineError::Kind::kInvalid,
+                        "overdamped-hard: the initial state keeps an overlap of " + std::to_string(left) +
+                            " d_s after relaxation (jammed or too dense at phi = " +
+                            std::to_string(packing_fraction<D>(particles.diameter, box)) +
+                            "): start from a lower packing fraction or under pressure control");
+    }
+    if (p.pressure_control) p.pressure_relaxation_strain = scene.numerics.at("pressure_relaxation_strain");
+    return std::make_unique<OverdampedHard<D>>(std::move(particles), box, p);
   }
   throw EngineError(EngineError::Kind::kInvalid, "engine '" + scene.engine + "' is not implemented");
 }

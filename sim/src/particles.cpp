@@ -6,6 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/rng.hpp"
 
 namespace jamscale::sim {
@@ -78,12 +79,46 @@ Particles<D> random_particles(const std::vector<double>& diameters, const LeesEd
   return p;
 }
 
+template <int D>
+double remove_overlaps(Particles<D>& particles, const LeesEdwardsBox<D>& box, double tolerance,
+                       int max_iterations) {
+  constexpr double kStep = 0.1;  // × 1/k: below 2/λ_max of the overlap Hessian (λ_max ≤ 2 z)
+  const double cutoff = *std::max_element(particles.diameter.begin(), particles.diameter.end());
+  NeighborList<D> list(cutoff, 0.3);
+  VecArray<D> force(particles.size());
+  double worst = 0.0;
+  for (int it = 0; it < max_iterations; ++it) {
+    list.update(particles.position, box);
+    std::fill(force.begin(), force.end(), Vec<D>::Zero());
+    worst = 0.0;
+    for (const Pair& p : list.pairs()) {
+      const Vec<D> r = box.minimum_image(particles.position[p.j] - particles.position[p.i]);
+      const double contact = 0.5 * (particles.diameter[p.i] + particles.diameter[p.j]);
+      const double dist = r.norm();
+      if (dist >= contact) continue;
+      const double overlap = contact - dist;
+      worst = std::max(worst, overlap);
+      // Overshoot by a tenth so that the descent ends on the far side of contact, not on it.
+      const Vec<D> f = ((overlap + 0.1 * tolerance) / dist) * r;
+      force[p.i] -= f;
+      force[p.j] += f;
+    }
+    if (worst <= tolerance) return worst;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      particles.position[i] += kStep * force[i];
+      box.wrap(particles.position[i]);
+    }
+  }
+  return worst;
+}
+
 #define JAMSCALE_INSTANTIATE(D)                                                              \
   template double particle_volume<D>(double);                                                \
   template double packing_fraction<D>(const std::vector<double>&, const LeesEdwardsBox<D>&); \
   template LeesEdwardsBox<D> box_for_packing_fraction<D>(const std::vector<double>&, double); \
   template Particles<D> random_particles<D>(const std::vector<double>&,                      \
-                                            const LeesEdwardsBox<D>&, double, std::uint64_t);
+                                            const LeesEdwardsBox<D>&, double, std::uint64_t); \
+  template double remove_overlaps<D>(Particles<D>&, const LeesEdwardsBox<D>&, double, int);
 JAMSCALE_INSTANTIATE(2)
 JAMSCALE_INSTANTIATE(3)
 #undef JAMSCALE_INSTANTIATE

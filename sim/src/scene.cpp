@@ -68,9 +68,12 @@ const std::vector<KeySpec>& schema() {
       {"measure", "error_blocks", Type::kInt, {}},
       {"numerics", "checkpoint_every", Type::kFloat, {}},
       {"numerics", "tolerance", Type::kFloat, {"overdamped-soft"}},
-      {"numerics", "skin", Type::kFloat, {"overdamped-soft"}},
-      {"numerics", "max_overlap", Type::kFloat, {"overdamped-soft"}},
-      {"numerics", "pressure_relaxation_strain", Type::kFloat, {"overdamped-soft"}},
+      {"numerics", "skin", Type::kFloat, kOverdamped},
+      {"numerics", "max_overlap", Type::kFloat, kOverdamped},
+      {"numerics", "pressure_relaxation_strain", Type::kFloat, kOverdamped},
+      {"numerics", "step_displacement", Type::kFloat, {"overdamped-hard"}},
+      {"numerics", "contact_gap", Type::kFloat, {"overdamped-hard"}},
+      {"numerics", "solver", Type::kString, {"overdamped-hard"}},
   };
   return s;
 }
@@ -78,6 +81,11 @@ const std::vector<KeySpec>& schema() {
 // Defaults of the overdamped-soft numerics, with their meaning (overdamped_soft.hpp).
 const std::map<std::string, double> kSoftNumerics{
     {"tolerance", 1e-6}, {"skin", 0.3}, {"max_overlap", 0.3}, {"pressure_relaxation_strain", 0.05}};
+// Defaults of the overdamped-hard numerics (overdamped_hard.hpp): the overlap budget of hard
+// particles is 1e-8 d_s (PHYSICS.md §6); a pair closer than 1e-6 d_s is a contact candidate.
+const std::map<std::string, double> kHardNumerics{{"step_displacement", 1e-3}, {"contact_gap", 1e-6},
+                                                  {"skin", 0.3}, {"max_overlap", 1e-8},
+                                                  {"pressure_relaxation_strain", 0.05}};
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
@@ -275,7 +283,11 @@ const std::map<std::string, std::vector<std::string>>& observable_groups() {
 
 const std::vector<EngineInfo>& engine_table() {
   static const std::vector<EngineInfo> t{
-      {"overdamped-hard", false, {}},
+      {"overdamped-hard", true,
+       {"pressure", "shear_stress", "mu", "packing_fraction", "coordination",
+        "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
+        "viscous_number", "power_injected", "power_dissipated", "max_overlap",
+        "velocity_decorrelation_strain", "correlation_length"}},
       {"overdamped-soft", true,
        {"pressure", "shear_stress", "mu", "packing_fraction", "coordination",
         "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
@@ -539,6 +551,33 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
   }
 
   // [numerics]
+  if (s.engine == "overdamped-hard") {
+    s.numerics = kHardNumerics;
+    struct Range { double lo, hi; };
+    const std::map<std::string, Range> ranges{{"step_displacement", {1e-7, 0.1}},
+                                              {"contact_gap", {1e-12, 1e-3}},
+                                              {"skin", {0.01, 2.0}},
+                                              {"max_overlap", {1e-14, 1e-2}},
+                                              {"pressure_relaxation_strain", {1e-4, 10.0}}};
+    for (const auto& [key, range] : ranges) {
+      if (auto v = r.number("numerics", key); v && r.in_range("numerics", key, *v, range.lo, range.hi, false, false)) s.numerics[key] = *v;
+    }
+    if (auto v = r.string("numerics", "solver")) {
+      if (*v != "cholmod" && *v != "dense") {
+        r.problem("numerics", "solver", "= '" + *v + "' is unknown: accepted \"cholmod\", \"dense\"");
+      } else {
+        s.solver = *v;
+      }
+    }
+    if (s.solver == "dense" && s.particles > 2000) {
+      problems.push_back("[numerics] solver = \"dense\" is the reference for small systems: particles = " +
+                         std::to_string(s.particles) + " exceeds its 2000 (use \"cholmod\")");
+    }
+    if (r.has("numerics", "pressure_relaxation_strain") && s.control == Control::kVolume) {
+      problems.push_back("[numerics] pressure_relaxation_strain applies only to control = \"pressure\"");
+    }
+    if (s.control == Control::kVolume) s.numerics.erase("pressure_relaxation_strain");
+  }
   if (s.engine == "overdamped-soft") {
     s.numerics = kSoftNumerics;
     struct Range { double lo, hi; };
@@ -568,7 +607,8 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
                          "\"pressure\" or a packing fraction below phi_J");
     }
   }
-  if (s.particles > 0 && s.packing_fraction > 0 && s.engine == "overdamped-soft") {
+  if (s.particles > 0 && s.packing_fraction > 0 &&
+      (s.engine == "overdamped-soft" || s.engine == "overdamped-hard")) {
     // The box must hold twice the neighbour range (largest diameter + skin) along every axis,
     // with room for the sheared images (factor √(1 + 1/4) at the largest tilt of a square box).
     // The mean particle volume is the 50:50 one: an estimate for the other dispersities.
@@ -614,8 +654,10 @@ nlohmann::json Scene::to_json() const {
     model["drag"] = drag;
     model["stiffness"] = stiffness;
   }
+  if (engine == "overdamped-hard") model["drag"] = drag;
   json num = numerics;
   num["checkpoint_every"] = checkpoint_every;
+  if (engine == "overdamped-hard") num["solver"] = solver;
   return {{"name", name},
           {"system",
            {{"dimension", dimension},

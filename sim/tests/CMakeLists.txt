@@ -21,3 +21,5 @@ foreach(_scene IN LISTS _example_scenes)
   add_test(NAME sim_example_scene_is_valid.${_name} COMMAND jamscale-sim check "${_scene}")
   set_tests_properties(sim_example_scene_is_valid.${_name} PROPERTIES LABELS unit)
 endforeach()
+jamscale_add_boost_test(NAME sim_overdamped_hard_test SOURCES overdamped_hard_test.cpp
+                        LIBS jamscale::sim LABELS unit)

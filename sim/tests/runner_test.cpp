@@ -176,6 +176,58 @@ BOOST_AUTO_TEST_CASE(a_run_starts_from_a_snapshot_in_its_sheared_cell) {
   BOOST_TEST(slurp(err).find("not_a_snapshot.xyz:2: no Lattice") != std::string::npos, slurp(err));
 }
 
+BOOST_AUTO_TEST_CASE(a_hard_particle_run_balances_power_at_every_sample_and_resumes_exactly) {
+  fs::create_directories(kDir);
+  const fs::path scene = kDir / "hard.toml";
+  std::ofstream(scene) << "[system]\nparticles = 64\nseed = 2\n[model]\nengine = \"overdamped-hard\"\n"
+                       << "[drive]\ncontrol = \"volume\"\npacking_fraction = 0.80\nshear_rate = 1.0\n"
+                       << "strain = 0.4\ntransient = 0.1\n[measure]\nevery = 0.01\n"
+                       << "observables = [\"stress\", \"coordination\", \"lever\", \"power\"]\n"
+                       << "[numerics]\ncheckpoint_every = 0.05\n";
+  const fs::path out = kDir / "hard";
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + out.string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  const std::string comps = j["components"].dump();
+  BOOST_TEST(comps.find("hard-contact-solver") != std::string::npos, comps);
+  BOOST_TEST(comps.find("cholmod-contact-factor") != std::string::npos, comps);
+  BOOST_TEST(j["events"]["power_balance_residual_max"].get<double>() <= 1e-9);
+  // Every row of timeseries.tsv: injected = dissipated to 1e-9 relative, overlap ≤ 1e-8.
+  std::istringstream in(slurp(out / "timeseries.tsv"));
+  std::vector<std::string> header;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::vector<std::string> f;
+    for (std::string w; std::getline(ls, w, '\t');) f.push_back(w);
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    auto col = [&](const std::string& name) {
+      const auto it = std::find(header.begin(), header.end(), name);
+      BOOST_REQUIRE(it != header.end());
+      return std::stod(f[std::size_t(it - header.begin())]);
+    };
+    const double inj = col("power_injected"), diss = col("power_dissipated");
+    BOOST_TEST(std::abs(inj - diss) <= 1e-9 * std::abs(inj), "row " << rows << ": " << inj << " vs " << diss);
+    BOOST_TEST(col("max_overlap") <= 1e-8);
+    ++rows;
+  }
+  BOOST_TEST(rows == 40);
+  // Interrupted by a kill and resumed: the same numbers (on a machine fast enough to finish
+  // within the 0.25 s the run is then simply repeated: same seed, same numbers).
+  const fs::path part = kDir / "hard_part";
+  sh("timeout -s KILL 0.25 " + exe() + " run " + scene.string() + " --out " + part.string() + " --quiet");
+  if (fs::exists(part / "checkpoint") && !fs::exists(part / "summary.json")) {
+    BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + part.string() + " --resume --quiet") == 0);
+  } else {
+    fs::remove_all(part);
+    BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + part.string() + " --quiet") == 0);
+  }
+  BOOST_TEST((slurp(part / "timeseries.tsv") == slurp(out / "timeseries.tsv")));
+}
+
 BOOST_AUTO_TEST_CASE(a_strain_that_is_not_a_multiple_of_the_interval_ends_exactly) {
   fs::create_directories(kDir);
   const fs::path scene = kDir / "odd.toml";

@@ -75,6 +75,7 @@ struct Scene {
   std::size_t error_blocks = 8;          ///< blocks for the errors of ε_v and ℓ_c
   // [numerics]: engine-specific, defaults filled in
   std::map<std::string, double> numerics;
+  std::string solver = "cholmod";  ///< overdamped-hard: [numerics] solver
   double checkpoint_every = 0.0;  ///< strain between checkpoints
 
   bool wants(const std::string& observable) const;

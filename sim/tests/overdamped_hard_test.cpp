@@ -1,0 +1,192 @@
+// overdamped-hard (Affine Solvent Model): hand-computed one- and two-contact cases, the sparse
+// (CHOLMOD) solver against the dense reference force by force, exact power balance, the overlap
+// budget, and the limits it names.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "jamscale/sim/overdamped_hard.hpp"
+#include "jamscale/sim/particles.hpp"
+
+namespace sim = jamscale::sim;
+namespace tt = boost::test_tools;
+
+namespace {
+
+// Double round-off through one 2×2 solve.
+constexpr double kRoundOff = 1e-13;
+
+sim::OverdampedHardParams params(double rate, const std::string& solver = "cholmod") {
+  sim::OverdampedHardParams p;
+  p.drag = 2.0;
+  p.shear_rate = rate;
+  p.solver = solver;
+  return p;
+}
+
+// A chain of `n` unit disks touching along the direction at angle `theta`, in a box of side 8.
+sim::OverdampedHard<2> chain(int n, double theta, double rate, const std::string& solver = "cholmod") {
+  sim::Particles<2> p;
+  p.resize(std::size_t(n));
+  const sim::Vec<2> dir(std::cos(theta), std::sin(theta));
+  for (int k = 0; k < n; ++k) p.position[std::size_t(k)] = sim::Vec<2>(4, 4) + (k - 0.5 * (n - 1)) * dir;
+  return sim::OverdampedHard<2>(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), params(rate, solver));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(overdamped_hard)
+
+BOOST_AUTO_TEST_CASE(two_disks_in_the_compressive_quadrant_carry_xi_rate_over_four) {
+  // n at 135°: the affine flow closes the pair at g = ε̇ n_x r_y = −ε̇/2; S Sᵀ/ξ = 2/ξ, so
+  // f = ξ ε̇/4 and U_1 = −U_0 = (f/ξ) n.
+  const double rate = 1e-3, xi = 2.0, theta = 0.75 * std::numbers::pi;
+  for (const char* solver : {"cholmod", "dense"}) {
+    auto e = chain(2, theta, rate, solver);
+    const auto& s = e.solve_now();
+    BOOST_REQUIRE_EQUAL(s.active.size(), 1u);
+    BOOST_TEST(s.force[0] == xi * rate / 4, tt::tolerance(kRoundOff));
+    const sim::Vec<2> n(std::cos(theta), std::sin(theta));
+    BOOST_TEST((s.nonaffine[1] - (rate / 4) * n).norm() < kRoundOff * rate);
+    BOOST_TEST((s.nonaffine[0] + s.nonaffine[1]).norm() < kRoundOff * rate);
+    // Power balance: Ω σ ε̇ = ξ Σ|U|² (= 2 ξ (ε̇/4)² here).
+    const double injected = 64.0 * s.shear_stress * rate;
+    BOOST_TEST(injected == xi * 2 * std::pow(rate / 4, 2), tt::tolerance(kRoundOff));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(two_disks_in_the_extensional_quadrant_separate_without_force) {
+  auto e = chain(2, 0.25 * std::numbers::pi, 1e-3);
+  BOOST_TEST(e.solve_now().active.empty());
+  e.advance_to_strain(0.01);
+  BOOST_TEST(e.solve_now().max_overlap == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(a_chain_of_three_shares_the_load_equally) {
+  // Two contacts along the same 135° normal sharing the middle disk: S Sᵀ/ξ = [[2, −1], [−1, 2]]/ξ
+  // and b = (ε̇/2, ε̇/2), so f = ξ ε̇/2 on both; the middle disk does not move.
+  const double rate = 1e-3, xi = 2.0;
+  auto e = chain(3, 0.75 * std::numbers::pi, rate);
+  const auto& s = e.solve_now();
+  BOOST_REQUIRE_EQUAL(s.active.size(), 2u);
+  BOOST_TEST(s.force[0] == xi * rate / 2, tt::tolerance(kRoundOff));
+  BOOST_TEST(s.force[1] == xi * rate / 2, tt::tolerance(kRoundOff));
+  BOOST_TEST(s.nonaffine[1].norm() < kRoundOff * rate);
+}
+
+BOOST_AUTO_TEST_CASE(a_rotating_pair_opens_when_its_force_reaches_zero) {
+  // The pair rotates with the flow from 135° towards 180°, where g = 0: the force falls to zero
+  // and the contact opens, then the pair separates. Strain to rotate 135° → ~180°: O(1).
+  auto e = chain(2, 0.75 * std::numbers::pi, 1.0);
+  e.advance_to_strain(3.0);
+  const auto c = e.counters();
+  BOOST_TEST(c.at("contacts_opened") >= 1.0);
+  BOOST_TEST(e.solve_now().active.empty());
+  BOOST_TEST(c.at("power_balance_residual_max") <= 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(cholmod_agrees_with_the_dense_reference_force_by_force) {
+  // A flowing 2D state (N = 64, φ = 0.80 after a strain of 0.2): the same configuration solved by
+  // both back ends gives the same active set, and forces and velocities equal to round-off
+  // amplified by the conditioning (1e-9 relative allowed; measured ~1e-13).
+  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
+  auto box = sim::box_for_packing_fraction<2>(d, 0.80);
+  auto p = sim::random_particles<2>(d, box, 1.0, 7);
+  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
+  sim::OverdampedHard<2> sparse(p, box, params(1.0, "cholmod"));
+  sparse.advance_to_strain(0.2);
+  sim::Particles<2> q = p;
+  q.position = sparse.positions();
+  sim::OverdampedHard<2> dense(q, sparse.box(), params(1.0, "dense"));
+  const auto& a = sparse.solve_now();
+  const auto& b = dense.solve_now();
+  BOOST_REQUIRE(a.active.size() > 10u);  // a real network, not a trivial case
+  BOOST_REQUIRE((a.active == b.active));
+  double fmax = 0.0;
+  for (double f : a.force) fmax = std::max(fmax, f);
+  for (std::size_t k = 0; k < a.force.size(); ++k) {
+    BOOST_TEST(std::abs(a.force[k] - b.force[k]) <= 1e-9 * fmax, "contact " << k);
+  }
+  double umax = 0.0;
+  for (const auto& u : a.nonaffine) umax = std::max(umax, u.norm());
+  for (std::size_t i = 0; i < a.nonaffine.size(); ++i) {
+    BOOST_TEST((a.nonaffine[i] - b.nonaffine[i]).norm() <= 1e-9 * umax, "particle " << i);
+  }
+}
+
+template <int D>
+void power_balance_and_overlaps(bool pressure) {
+  const std::size_t n = D == 2 ? 64 : 128;
+  const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, 11);
+  auto box = sim::box_for_packing_fraction<D>(d, D == 2 ? 0.78 : 0.55);
+  auto p = sim::random_particles<D>(d, box, 1.0, 11);
+  BOOST_REQUIRE(sim::remove_overlaps<D>(p, box, 1e-9) <= 1e-9);
+  auto prm = params(1.0);
+  prm.pressure_control = pressure;
+  prm.target_pressure = 10.0;  // J = ξ ε̇/p = 0.2
+  sim::OverdampedHard<D> e(p, box, prm);
+  for (int k = 1; k <= 20; ++k) {
+    e.advance_to_strain(0.01 * k);
+    const auto& s = e.solve_now();
+    BOOST_TEST(s.max_overlap <= prm.max_overlap);
+    for (double f : s.force) BOOST_TEST(f >= 0.0);
+    // Loaded contacts do not move apart or together (ḣ ≥ −tolerance on every touching pair).
+    BOOST_TEST(s.min_active_gap_rate >= -1e-9);
+  }
+  // The identity of every step (injected = dissipated, with the barostat terms under pressure).
+  BOOST_TEST(e.counters().at("power_balance_residual_max") <= 1e-9);
+  BOOST_TEST(e.counters().at("contacts_closed") > 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(power_balance_holds_to_1e_9_and_overlaps_stay_in_budget) {
+  power_balance_and_overlaps<2>(false);
+  power_balance_and_overlaps<2>(true);
+  power_balance_and_overlaps<3>(false);
+}
+
+BOOST_AUTO_TEST_CASE(a_periodic_force_chain_is_reported_as_jammed) {
+  // A close-packed triangular crystal commensurate with the box (4 × 4 unit disks): the contacts
+  // along 120° are compressed by the shear and form straight chains closed through the periodic
+  // box, each carrying a state of self-stress. S Sᵀ is singular: a jammed outcome, not a NaN.
+  sim::Particles<2> p;
+  p.resize(16);
+  const double h = std::sqrt(3.0) / 2;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) p.position[std::size_t(4 * r + c)] = sim::Vec<2>(c + 0.5 * (r % 2), r * h);
+  }
+  for (const char* solver : {"cholmod", "dense"}) {
+    sim::OverdampedHard<2> e(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(4, 4 * h)), params(1.0, solver));
+    try {
+      e.solve_now();
+      BOOST_ERROR(solver << ": solved a state of self-stress");
+    } catch (const sim::EngineError& err) {
+      BOOST_TEST((err.kind() == sim::EngineError::Kind::kJammed), solver << ": " << err.what());
+      BOOST_TEST(std::string(err.what()).find("self-stress") != std::string::npos, err.what());
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_state_above_jamming_cannot_be_relaxed_to_zero_overlap) {
+  // The hard engine never starts on overlaps: above phi_J the relaxation reports what is left.
+  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 5);
+  auto box = sim::box_for_packing_fraction<2>(d, 0.88);
+  auto p = sim::random_particles<2>(d, box, 1.0, 5);
+  BOOST_TEST(sim::remove_overlaps<2>(p, box, 1e-9, 20000) > 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(an_overlap_beyond_the_budget_stops_with_the_pair_named) {
+  sim::Particles<2> p;
+  p.resize(2);
+  p.position[0] = sim::Vec<2>(4, 4);
+  p.position[1] = sim::Vec<2>(4.999, 4);  // overlap 1e-3
+  sim::OverdampedHard<2> e(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), params(1.0));
+  try {
+    e.advance_to_strain(0.01);
+    BOOST_FAIL("ran on an overlap of 1e-3");
+  } catch (const sim::EngineError& err) {
+    BOOST_TEST((err.kind() == sim::EngineError::Kind::kOverlap));
+    BOOST_TEST(std::string(err.what()).find("particles 0 and 1") != std::string::npos, err.what());
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
