@@ -97,6 +97,22 @@ BOOST_AUTO_TEST_CASE(a_key_of_another_engine_is_an_error_naming_its_engines) {
                       "to: inertial-soft, inertial-hard)"));
 }
 
+BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choice) {
+  const std::string hard = replace(kGood, "\"overdamped-soft\"", "\"overdamped-hard\"");
+  const auto s = sim::parse_scene(hard, "scene.toml");
+  BOOST_TEST(s.numerics.at("max_overlap") == 1e-8);
+  BOOST_TEST(s.numerics.at("step_displacement") == 1e-3);
+  BOOST_TEST(s.solver == "cholmod");
+  BOOST_TEST(mentions(problems(hard + "[numerics]\nsolver = \"lu\"\n"), "solver = 'lu' is unknown"));
+  BOOST_TEST(mentions(problems(replace(hard, "particles = 64", "particles = 4000") +
+                               "[numerics]\nsolver = \"dense\"\n"),
+                      "exceeds its 2000"));
+  BOOST_TEST(mentions(problems(hard + "[numerics]\nstep_displacement = 0.5\n"), "step_displacement = 0.5 is out of range"));
+  // A soft-particle key names the engines it belongs to.
+  BOOST_TEST(mentions(problems(replace(hard, "[model]", "[model]\nstiffness = 1.0")),
+                      "stiffness does not apply to engine 'overdamped-hard'"));
+}
+
 BOOST_AUTO_TEST_CASE(inconsistent_drives_are_refused) {
   BOOST_TEST(mentions(problems(replace(kGood, "pressure = 1e-3\n", "")),
                       "[drive] pressure is required with control = \"pressure\""));
