@@ -56,9 +56,8 @@ template <int D>
 Particles<D> random_particles(const std::vector<double>& diameters, const LeesEdwardsBox<D>& box,
                               double density, std::uint64_t seed);
 
-/// Removes the overlaps of a state for hard particles: steepest descent of the harmonic overlap
-/// energy Σ δ²/2 (step 0.1 of the inverse stiffness: stable for up to 20 contacts a particle),
-/// until the largest overlap is ≤ `tolerance` (units of d_s). Below jamming the energy minimum is
+/// Removes the overlaps of a state for hard particles: FIRE minimization of the harmonic overlap
+/// energy Σ δ²/2 until the largest overlap is ≤ `tolerance` (units of d_s). Below jamming the energy minimum is
 /// zero and this converges; returns the largest overlap reached, which exceeds `tolerance` only
 /// when `max_iterations` ran out (a jammed or nearly jammed state: the caller reports it).
 template <int D>
