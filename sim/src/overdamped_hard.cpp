@@ -24,6 +24,15 @@ constexpr double kRateTolerance = 1e-10;
 // kMaxProjections solves (each reuses or refreshes the factor).
 constexpr double kProjectionTolerance = 1e-13;
 constexpr int kMaxProjections = 8;
+// A singular S Sᵀ (a state of self-stress at the fixed box): the regularization of the factor
+// that preconditions conjugate gradients, relative to the diagonal 2/ξ. The Sherman–Morrison
+// cancellation costs ~1e-16/β = 1e-6 relative per application, which the iterations remove.
+constexpr double kSingularRegularization = 1e-10;
+// Conjugate gradients on the force solve: stop when ‖b − A'f‖ ≤ 1e-13 ‖b‖ (a little above the
+// round-off of the residual itself); more than kMaxRefinements iterations on a regularized factor
+// means the closing rates are incompatible with the network: jammed.
+constexpr double kRefinementTolerance = 1e-13;
+constexpr int kMaxRefinements = 40;
 // β of the regularized restoration factor, relative to the diagonal 2/ξ of S Sᵀ/ξ: small enough
 // that a pass still removes all but 1e-9 of a consistent gap error.
 constexpr double kProjectionRegularization = 2e-9;
@@ -134,32 +143,77 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       pairs.push_back(g.touching[t]);
     }
     const std::size_t na = idx.size();
-    const bool same = pairs == factored_;
+    const bool same = pairs == pattern_;
+    pattern_ = pairs;
     factored_ = pairs;
     ++lcp_solves_;
+    double beta = 0.0;
     if (!solver_->factor(contacts, n, params_.drag, same)) {
+      // The active contacts carry a state of self-stress at the fixed box (a contact closing
+      // onto a rigid cluster; under pressure control possibly one the dilation resolves). The
+      // forces are then found with a regularized factor of A = S Sᵀ/ξ as the preconditioner of
+      // conjugate gradients on the exact operator: they converge when the closing rates are
+      // compatible with the network (a transient: the next iteration of the active set drops a
+      // contact) and do not when the flow compresses the self-stressed cluster — jammed.
       factored_.clear();
-      std::ostringstream m;
-      m << "overdamped-hard: the contact network is singular (a state of self-stress: jammed) at strain "
-        << box_.strain() << " with " << na << " force-carrying contacts on " << n
-        << " particles (d N = " << D * n << "), rcond " << solver_->rcond();
-      throw EngineError(EngineError::Kind::kJammed, m.str());
+      beta = kSingularRegularization * 2.0 / params_.drag;
+      solver_->factor(contacts, n, params_.drag, true, beta);
+      ++regularized_solves_;
     }
     b.resize(Eigen::Index(na));
     for (std::size_t k = 0; k < na; ++k) b[Eigen::Index(k)] = -g_aff[idx[k]];
-    solver_->solve(b, y);
-    f = y;
-    if (pc) {
-      // (A + u uᵀ/ξ_Ω) f = −g + u Ω p_t/ξ_Ω, by Sherman–Morrison with u = a.
-      u.resize(Eigen::Index(na));
-      for (std::size_t k = 0; k < na; ++k) u[Eigen::Index(k)] = a[idx[k]];
-      solver_->solve(u, z);
-      const double c = omega * params_.target_pressure / xi_omega;
-      // f = A⁻¹(b + c u) − A⁻¹u (uᵀA⁻¹(b + c u))/(ξ_Ω + uᵀA⁻¹u)
-      const Eigen::VectorXd w = y + c * z;
-      f = w - z * (u.dot(w) / (xi_omega + u.dot(z)));
-      edot = (u.dot(f) - omega * params_.target_pressure) / xi_omega;
+    u.resize(pc ? Eigen::Index(na) : 0);
+    for (std::size_t k = 0; pc && k < na; ++k) u[Eigen::Index(k)] = a[idx[k]];
+    // rhs = −g (+ u Ω p_t/ξ_Ω); operator A' = S Sᵀ/ξ (+ u uᵀ/ξ_Ω), applied exactly from the
+    // normals; P ≈ A'⁻¹ from the factor (Sherman–Morrison for the rank-one dilation term).
+    if (pc) b += (omega * params_.target_pressure / xi_omega) * u;
+    if (pc) solver_->solve(u, z);
+    const double denom = pc ? xi_omega + u.dot(z) : 1.0;
+    auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
+      solver_->solve(r, out);
+      if (pc) out -= z * (u.dot(out) / denom);
+    };
+    auto apply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+      std::fill(U.begin(), U.end(), Vec<D>::Zero());
+      for (std::size_t k = 0; k < na; ++k) {
+        const Vec<D> fn = x[Eigen::Index(k)] * contacts[k].normal;
+        U[contacts[k].j] += fn;
+        U[contacts[k].i] -= fn;
+      }
+      out.resize(Eigen::Index(na));
+      for (std::size_t k = 0; k < na; ++k) {
+        out[Eigen::Index(k)] = contacts[k].normal.dot(U[contacts[k].j] - U[contacts[k].i]) / params_.drag;
+      }
+      if (pc) out += u * (u.dot(x) / xi_omega);
+    };
+    precondition(b, f);
+    // Preconditioned conjugate gradients from f = P b: with the exact factor one or two
+    // iterations polish round-off; with the regularized one they remove the regularization.
+    {
+      const double bnorm = b.norm();
+      Eigen::VectorXd r, zr, pdir, ap;
+      apply(f, ap);
+      r = b - ap;
+      precondition(r, zr);
+      pdir = zr;
+      double rz = r.dot(zr);
+      for (int cg = 0; na > 0 && r.norm() > kRefinementTolerance * bnorm; ++cg) {
+        if (cg == kMaxRefinements) {
+          if (beta > 0.0) throw_jammed(na, n);
+          break;  // exact factor: the solution is as good as the conditioning allows
+        }
+        apply(pdir, ap);
+        const double alpha = rz / pdir.dot(ap);
+        f += alpha * pdir;
+        r -= alpha * ap;
+        precondition(r, zr);
+        const double rz_new = r.dot(zr);
+        pdir = zr + (rz_new / rz) * pdir;
+        rz = rz_new;
+        ++refinements_;
+      }
     }
+    if (pc) edot = (u.dot(f) - omega * params_.target_pressure) / xi_omega;
     // U = Sᵀ f / ξ.
     std::fill(U.begin(), U.end(), Vec<D>::Zero());
     double fmax = 0.0;
@@ -229,6 +283,16 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
 }
 
 template <int D>
+void OverdampedHard<D>::throw_jammed(std::size_t contacts, std::size_t n) const {
+  std::ostringstream m;
+  m << "overdamped-hard: the contact network is singular (a state of self-stress: jammed) at strain "
+    << box_.strain() << " with " << contacts << " force-carrying contacts on " << n
+    << " particles (d N = " << D * n << "), rcond " << solver_->rcond()
+    << (params_.pressure_control ? " (with the box dilation as a degree of freedom)" : "");
+  throw EngineError(EngineError::Kind::kJammed, m.str());
+}
+
+template <int D>
 const typename OverdampedHard<D>::Solution& OverdampedHard<D>::solve_now() const {
   if (!solution_valid_) {
     Geometry g;
@@ -281,15 +345,33 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
     // active ones can close a state of self-stress, which a gap restoration must survive.
     if (pass > 1 || (pairs != factored_ && !regularized)) {
       ++lcp_solves_;
-      solver_->factor(contacts, particles_.size(), params_.drag, pairs == factored_ || regularized,
+      solver_->factor(contacts, particles_.size(), params_.drag, pairs == pattern_,
                       kProjectionRegularization / params_.drag);
+      pattern_ = pairs;
       factored_.clear();  // a regularized factor never serves the forces
       regularized = true;
     }
     ++projections_;
     // (S Sᵀ/ξ) μ = −h, δR = Sᵀ μ/ξ: the smallest displacement that closes the gaps to first order.
+    // Under pressure control the box scale s (log of the lengths) is one more coordinate, with
+    // ∂h_c/∂s = |r_c| and weight κ = N (a unit of s moves every particle): a state of self-stress
+    // of the fixed box, whose gaps no particle displacement can close, is then restored too.
     const Eigen::VectorXd minus_h = -h;
     solver_->solve(minus_h, lambda);
+    if (params_.pressure_control) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(Eigen::Index(np)), zc;
+      for (std::size_t k = 0; k < np; ++k) {
+        const Pair& p = pairs[k];
+        c[Eigen::Index(k)] = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]).norm();
+      }
+      const double w = double(particles_.size()) * params_.drag;  // κ ξ
+      solver_->solve(c, zc);
+      lambda -= zc * (c.dot(lambda) / (w + c.dot(zc)));
+      const double ds = c.dot(lambda) / w;
+      const double factor = std::exp(ds);
+      box_.scale(factor);
+      for (auto& r : particles_.position) r *= factor;
+    }
     for (std::size_t k = 0; k < np; ++k) {
       const Vec<D> dr = (lambda[Eigen::Index(k)] / params_.drag) * contacts[k].normal;
       particles_.position[pairs[k].j] += dr;
@@ -457,6 +539,8 @@ std::map<std::string, double> OverdampedHard<D>::counters() const {
           {"factorizations", double(solver_->factorizations())},
           {"symbolic_analyses", double(solver_->analyses())},
           {"solves", double(solver_->solves())},
+          {"refinements", double(refinements_)},
+          {"regularized_solves", double(regularized_solves_)},
           {"projections", double(projections_)},
           {"largest_gap_restored", max_projection_},
           {"power_balance_residual_max", max_power_residual_},
@@ -491,7 +575,7 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
     w.value(p.j);
   }
   for (std::uint64_t x : {steps_, closing_steps_, projections_, lcp_iterations_, lcp_solves_,
-                          contacts_opened_, contacts_closed_}) {
+                          contacts_opened_, contacts_closed_, refinements_, regularized_solves_}) {
     w.value(x);
   }
   w.value(max_power_residual_);
@@ -520,12 +604,13 @@ void OverdampedHard<D>::load_state(std::istream& in) {
     p.j = r.value<std::uint32_t>();
   }
   for (std::uint64_t* x : {&steps_, &closing_steps_, &projections_, &lcp_iterations_, &lcp_solves_,
-                           &contacts_opened_, &contacts_closed_}) {
+                           &contacts_opened_, &contacts_closed_, &refinements_, &regularized_solves_}) {
     *x = r.value<std::uint64_t>();
   }
   max_power_residual_ = r.value<double>();
   max_projection_ = r.value<double>();
   factored_.clear();
+  pattern_.clear();
   solution_valid_ = false;
   neighbors_.build(particles_.position, box_);
 }

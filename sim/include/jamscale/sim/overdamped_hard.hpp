@@ -101,6 +101,7 @@ class OverdampedHard final : public Engine<D> {
   void project(const std::vector<Pair>& pairs);
   void step(double max_dt);
   [[noreturn]] void fail_overlap(double overlap, std::uint32_t i, std::uint32_t j) const;
+  [[noreturn]] void throw_jammed(std::size_t contacts, std::size_t n) const;
 
   Particles<D> particles_;
   LeesEdwardsBox<D> box_;
@@ -109,13 +110,15 @@ class OverdampedHard final : public Engine<D> {
   mutable NeighborList<D> neighbors_;
   mutable std::unique_ptr<ContactSolver<D>> solver_;
   mutable std::vector<Pair> active_;      ///< warm start, and the pattern of the last factor
-  mutable std::vector<Pair> factored_;    ///< the contacts of the current factor, in order
+  mutable std::vector<Pair> factored_;    ///< the contacts of the current (exact) factor, in order
+  mutable std::vector<Pair> pattern_;     ///< the contacts of the current symbolic analysis
   mutable Solution solution_;
   mutable bool solution_valid_ = false;
   double time_ = 0.0;
   double d_small_ = 1.0;
   // Counters.
   std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0;
+  mutable std::uint64_t regularized_solves_ = 0, refinements_ = 0;
   mutable std::uint64_t lcp_iterations_ = 0, lcp_solves_ = 0, contacts_opened_ = 0, contacts_closed_ = 0;
   double max_power_residual_ = 0.0;
   double max_projection_ = 0.0;
