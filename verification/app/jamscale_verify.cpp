@@ -12,6 +12,7 @@
 #include "cli_support.hpp"
 #include "jamscale/theory/theta.hpp"
 #include "jamscale/verification/claims.hpp"
+#include "jamscale/verification/convergence.hpp"
 #include "jamscale/verification/figures.hpp"
 #include "jamscale/verification/report.hpp"
 #include "jamscale/version.hpp"
@@ -95,6 +96,14 @@ int run(int argc, char** argv) {
     }
     if (only.empty()) {
       for (auto& r : v::paper_check_rows(report.theta_e)) report.rows.push_back(std::move(r));
+      for (const auto& c : v::load_convergence(claims_file)) {
+        if (c.tier != tier && tier != v::Tier::kFull) continue;  // the full report shows both
+        try {
+          report.convergence.push_back(v::evaluate_convergence(c, ctx));
+        } catch (const std::exception& e) {
+          report.convergence.push_back({{"id", c.id}, {"description", c.description}, {"error", e.what()}});
+        }
+      }
     }
   }
   // Figures belong to the whole report; a single claim (--only, as ctest runs it) draws none.

@@ -19,7 +19,7 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
   const toml::array* list = doc["claim"].as_array();
   if (!list) throw VerificationError(file.string() + ": no [[claim]] tables");
   for (const auto& [key, value] : doc) {
-    if (key.str() != "claim" && key.str() != "campaign") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
+    if (key.str() != "claim" && key.str() != "campaign" && key.str() != "convergence") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
   }
   const std::set<std::string> known{"id",         "relation", "paper_ref", "predicts",
                                     "literature", "needs",    "quick",     "full"};
@@ -109,8 +109,9 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       tstr("note", spec.note, true);
       tstr("label", spec.label, true);
       tstr("size_partner", spec.size_partner, true);
-      if (tables.size() > 1 && spec.label.empty()) {
-        problems.push_back(tw + ": 'label' is needed when a tier has several measurements");
+      if (tables.size() > 1 && spec.label.empty() &&
+          std::any_of(specs.begin(), specs.end(), [](const ClaimTierSpec& o) { return o.label.empty(); })) {
+        problems.push_back(tw + ": 'label' is needed when a tier has several measurements (one may go without: it keeps the claim's id)");
       }
       tlist("points", spec.points);
       tlist("hard_limit", spec.hard_limit);

@@ -9,6 +9,7 @@
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
 #include "jamscale/verification/claim_fit.hpp"
+#include "jamscale/verification/convergence.hpp"
 #include "jamscale/version.hpp"
 
 namespace jamscale::verification {
@@ -105,7 +106,7 @@ std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double thet
       row.verdict = Verdict::kNotRun;
       row.reason = "not implemented at the " + std::string(tier_name(tier)) + " tier: needs " + claim.needs;
     }
-    row.id = claim.id + (spec && specs.size() > 1 ? "@" + spec->label : "");
+    row.id = claim.id + (spec && !spec->label.empty() && specs.size() > 1 ? "@" + spec->label : "");
     row.kind = "simulation";
     row.relation = claim.relation;
     row.paper_ref = claim.paper_ref;
@@ -201,6 +202,7 @@ json to_json(const Report& report) {
             {"git_commit", std::string(git_commit())}}},
           {"claims", claims},
           {"other_tier", other},
+          {"convergence", report.convergence},
           {"figures", figures}};
 }
 
@@ -267,6 +269,7 @@ std::string to_markdown(const Report& report) {
     }
     across.print_markdown(md);
   }
+  md << convergence_markdown(report.convergence);
   md << "\n## Figures\n\n";
   for (const auto& f : report.figures) {
     if (f.drawn) {

@@ -7,6 +7,7 @@
 #include "jamscale/theory/paper_values.hpp"
 #include "jamscale/verification/campaign.hpp"
 #include "jamscale/verification/claims.hpp"
+#include "jamscale/verification/convergence.hpp"
 #include <algorithm>
 
 namespace v = jamscale::verification;
@@ -71,15 +72,47 @@ BOOST_AUTO_TEST_CASE(several_measurements_of_a_tier_need_labels_and_real_size_pa
   std::ofstream(file) << "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\n"
                          "predicts = [\"gamma_mu\"]\nliterature = \"\"\nneeds = \"x\"\n"
                       << "[[claim.full]]\nlabel = \"N1\"\nsize_partner = \"N3\"\n" << spec
-                      << "[[claim.full]]\n" << spec;
+                      << "[[claim.full]]\n" << spec << "[[claim.full]]\n" << spec;
   try {
     v::load_claims(file);
-    BOOST_FAIL("accepted an unlabelled measurement and a missing size partner");
+    BOOST_FAIL("accepted two unlabelled measurements and a missing size partner");
   } catch (const v::VerificationError& e) {
     const std::string msg = e.what();
     BOOST_TEST(msg.find("2 problem(s)") != std::string::npos, msg);
-    BOOST_TEST(msg.find("claim[0].full[1]: 'label' is needed") != std::string::npos, msg);
+    // One measurement may go without a label; the second one without is the problem.
+    BOOST_TEST(msg.find("claim[0].full[1]: 'label' is needed") == std::string::npos, msg);
+    BOOST_TEST(msg.find("claim[0].full[2]: 'label' is needed") != std::string::npos, msg);
     BOOST_TEST(msg.find("'size_partner' 'N3' is not the label") != std::string::npos, msg);
+  }
+  fs::remove(file);
+}
+
+BOOST_AUTO_TEST_CASE(convergence_tables_name_real_points_and_bad_ones_are_refused) {
+  const auto campaigns = v::load_campaigns(JAMSCALE_CLAIMS_FILE);
+  const auto conv = v::load_convergence(JAMSCALE_CLAIMS_FILE);
+  BOOST_REQUIRE(!conv.empty());
+  for (const auto& c : conv) {
+    std::vector<v::ConvergenceRun> runs = c.approach;
+    runs.push_back(c.reference);
+    for (const auto& r : runs) {
+      const auto it = campaigns.find(r.campaign);
+      BOOST_REQUIRE_MESSAGE(it != campaigns.end(), c.id << " names campaign " << r.campaign);
+      const auto& pts = it->second.tiers.at(c.tier).points;
+      BOOST_TEST(std::any_of(pts.begin(), pts.end(), [&](const auto& p) { return p.id == r.point; }),
+                 c.id << " names point " << r.point);
+    }
+  }
+  const fs::path file = fs::temp_directory_path() / "jamscale_bad_convergence.toml";
+  std::ofstream(file) << "[[convergence]]\nid = \"x\"\nobservables = [\"mu\"]\nrefrence = 1\n"
+                         "reference = { campaign = \"c\", point = \"p\" }\n"
+                         "approach = [{ campaign = \"c\", point = \"q\" }]\n";
+  try {
+    v::load_convergence(file);
+    BOOST_FAIL("accepted a malformed convergence table");
+  } catch (const v::VerificationError& e) {
+    const std::string msg = e.what();
+    BOOST_TEST(msg.find("unknown key 'refrence'") != std::string::npos, msg);
+    BOOST_TEST(msg.find("'p_over_k' must be > 0") != std::string::npos, msg);
   }
   fs::remove(file);
 }

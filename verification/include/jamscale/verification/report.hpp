@@ -51,6 +51,8 @@ struct Report {
   /// Full tier only: the quick-tier rows of the same claims, for the error-against-run-time
   /// comparison across tiers (the quick runs are reused, or run if missing).
   std::vector<ReportRow> other_tier_rows;
+  /// Hard-limit convergence tables (convergence.hpp), one JSON object each.
+  nlohmann::json convergence = nlohmann::json::array();
   std::vector<Figure> figures;
 };
 
@@ -62,7 +64,7 @@ struct VerifyContext {
 };
 
 /// The rows for a claim: one per measurement the claim has at `tier` (claim_fit.hpp; the id gets
-/// "@label" when there are several), else one not-run row with `needs` as the reason. Rows whose
+/// "@label" when there are several, except for the one measurement without a label), else one not-run row with `needs` as the reason. Rows whose
 /// measurements are size partners are compared (finite_size_check). Times each evaluation.
 std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double theta_e,
                                       const VerifyContext& ctx);
