@@ -1,7 +1,10 @@
 #pragma once
 /// \file bench.hpp
-/// `jamscale-sim bench`: throughput of an engine near jamming (a benchmark, not a test): pair
-/// evaluations, integration steps and strain per second of wall time, after a warm-up.
+/// `jamscale-sim bench`: throughput of an engine near jamming (a benchmark, not a test): steps,
+/// strain per second of wall time and seconds per unit strain after a warm-up; pair evaluations
+/// (soft) or factorizations, symbolic analyses and contact events per unit strain (hard).
+
+#include <string>
 
 namespace jamscale::simapp {
 
@@ -9,6 +12,9 @@ struct BenchOptions {
   int dimension = 0;   ///< 0: both 2D N = 1024 and 3D N = 1000
   int particles = 0;   ///< 0: 1024 (2D) / 1000 (3D)
   double seconds = 10; ///< timed wall time per case
+  std::string engine = "overdamped-soft";  ///< or "overdamped-hard"
+  double viscous_number = 1e-2;
+  double warmup = 0.0;  ///< strain before timing; 0: 0.02 (soft) / 0.1 (hard, compressed from φ = 0.8)
 };
 
 /// Prints one table row per case; returns the exit code.

@@ -2,6 +2,7 @@
 //   jamscale-sim run SCENE.toml --out DIR [--resume] [--quiet]
 //   jamscale-sim check SCENE.toml
 //   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
+//                      [--engine overdamped-soft|overdamped-hard] [--viscous-number J]
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
 // output left behind), 3 the engine stopped at one of its limits (the summary says why and what
 // was written is kept), 130 interrupted (checkpoint written; continue with --resume).
@@ -46,6 +47,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 10000000));
   bench->add_option("--seconds", bench_options.seconds, "timed wall time per case")
       ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
+  bench->add_option("--engine", bench_options.engine, "overdamped-soft | overdamped-hard")
+      ->check(CLI::IsMember({"overdamped-soft", "overdamped-hard"}))->capture_default_str();
+  bench->add_option("--viscous-number", bench_options.viscous_number, "J of the state point")
+      ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  bench->add_option("--warmup", bench_options.warmup, "strain before timing (0: engine default)")
+      ->check(CLI::Range(0.0, 10.0));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

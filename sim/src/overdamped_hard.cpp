@@ -1,6 +1,7 @@
 #include "jamscale/sim/overdamped_hard.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -13,7 +14,7 @@ namespace {
 
 // Active-set iterations per solve, beyond which the complementarity problem counts as not
 // settling (each iteration moves one contact in or out; a few per event are typical).
-constexpr int kMaxLcpIterationsPerContact = 4;
+constexpr int kMaxLcpIterationsPerContact = 10;
 constexpr int kMaxLcpIterationsFloor = 50;
 // Round-off levels of the complementarity conditions, relative to the force and velocity scales
 // of the solution: well above the 1e-16 of double arithmetic times the condition-number growth
@@ -33,9 +34,18 @@ constexpr double kSingularRegularization = 1e-10;
 // means the closing rates are incompatible with the network: jammed.
 constexpr double kRefinementTolerance = 1e-13;
 constexpr int kMaxRefinements = 40;
+constexpr double kJamRateFraction = 1e-3;
 // β of the regularized restoration factor, relative to the diagonal 2/ξ of S Sᵀ/ξ: small enough
 // that a pass still removes all but 1e-9 of a consistent gap error.
 constexpr double kProjectionRegularization = 2e-9;
+
+// A gap restoration that did not converge: the step is retried shorter (step()).
+struct RestoreFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// Shorter retries of a step whose restoration failed (a quarter each: second-order gap errors
+// shrink sixteenfold), before the engine gives up.
+constexpr int kMaxStepRetries = 6;
 
 std::string pair_text(std::uint32_t i, std::uint32_t j) {
   return "particles " + std::to_string(i) + " and " + std::to_string(j);
@@ -126,6 +136,11 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
   double edot = 0.0;
   const int max_iter = kMaxLcpIterationsFloor + kMaxLcpIterationsPerContact * int(nt);
   for (int it = 0;; ++it) {
+    if (it > max_iter && it > 2 * int(nt) + 50) {
+      // Cycling among sets that carry states of self-stress, even with the regularized operator:
+      // the network cannot take the flow at contact.
+      throw_jammed(std::size_t(std::count(on.begin(), on.end(), 1)), n);
+    }
     if (it > max_iter) {
       std::ostringstream m;
       m << "overdamped-hard: the contact forces did not settle after " << max_iter
@@ -148,7 +163,19 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     factored_ = pairs;
     ++lcp_solves_;
     double beta = 0.0;
-    if (!solver_->factor(contacts, n, params_.drag, same)) {
+    bool inconsistent = false;
+    // After 2 nt + 50 iterations the active set is cycling among sets that carry states of
+    // self-stress (where the complementarity problem has no unique solution): from there the
+    // operator itself is regularized, A + β I, positive definite, for which the least-index rule
+    // terminates. The regularization leaves ḣ = −β f on the loaded contacts; the power balance
+    // counter shows what that costs.
+    const bool regularize_lcp = it > 2 * int(nt) + 50;
+    if (regularize_lcp) {
+      factored_.clear();
+      beta = kSingularRegularization * 2.0 / params_.drag;
+      solver_->factor(contacts, n, params_.drag, same, beta);
+      if (it == 2 * int(nt) + 51) ++regularized_lcps_;
+    } else if (!solver_->factor(contacts, n, params_.drag, same)) {
       // The active contacts carry a state of self-stress at the fixed box (a contact closing
       // onto a rigid cluster; under pressure control possibly one the dilation resolves). The
       // forces are then found with a regularized factor of A = S Sᵀ/ξ as the preconditioner of
@@ -185,6 +212,7 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
         out[Eigen::Index(k)] = contacts[k].normal.dot(U[contacts[k].j] - U[contacts[k].i]) / params_.drag;
       }
       if (pc) out += u * (u.dot(x) / xi_omega);
+      if (regularize_lcp) out += beta * x;
     };
     precondition(b, f);
     // Preconditioned conjugate gradients from f = P b: with the exact factor one or two
@@ -199,11 +227,20 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       double rz = r.dot(zr);
       for (int cg = 0; na > 0 && r.norm() > kRefinementTolerance * bnorm; ++cg) {
         if (cg == kMaxRefinements) {
-          if (beta > 0.0) throw_jammed(na, n);
+          // Regularized: the closing rates are incompatible with this set. An intermediate set
+          // of the active-set iteration (a contact joined onto a rigid cluster) is left to the
+          // force check below, which drops the contacts the regularized solution overloads in
+          // tension; a settled set that stays incompatible is jammed.
+          inconsistent = beta > 0.0;
           break;  // exact factor: the solution is as good as the conditioning allows
         }
         apply(pdir, ap);
-        const double alpha = rz / pdir.dot(ap);
+        const double curvature = pdir.dot(ap);
+        if (!(curvature > 0.0) || !std::isfinite(rz)) {  // breakdown: no descent left
+          inconsistent = beta > 0.0;
+          break;
+        }
+        const double alpha = rz / curvature;
         f += alpha * pdir;
         r -= alpha * ap;
         precondition(r, zr);
@@ -213,6 +250,12 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
         ++refinements_;
       }
     }
+    if (!f.allFinite()) {
+      if (beta > 0.0) throw_jammed(na, n);
+      throw EngineError(EngineError::Kind::kUnstable,
+                        "overdamped-hard: non-finite contact forces at strain " + std::to_string(box_.strain()));
+    }
+    if (inconsistent && regularize_lcp) throw_jammed(na, n);
     if (pc) edot = (u.dot(f) - omega * params_.target_pressure) / xi_omega;
     // U = Sᵀ f / ξ.
     std::fill(U.begin(), U.end(), Vec<D>::Zero());
@@ -224,39 +267,64 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       U[c.i] -= fn;
       fmax = std::max(fmax, std::abs(f[Eigen::Index(k)]));
     }
-    // Forces: drop the negative ones (all at the first iteration, then the most negative).
+    // Violations: negative forces on the set, closing rates below zero off it. Pivot rule: at
+    // the first iteration drop every negative force; then drop the most negative force, or else
+    // join the fastest closing pair; after nt iterations switch to Murty's least-index rule (flip
+    // the violated pair of lowest index), which terminates for a positive definite operator
+    // where greedy rules can cycle.
     const double f_tol = kForceTolerance * std::max(fmax, params_.drag * rate * d_small_);
-    std::size_t worst = na;
-    double fmin = -f_tol;
-    for (std::size_t k = 0; k < na; ++k) {
-      if (f[Eigen::Index(k)] < fmin) {
-        fmin = f[Eigen::Index(k)];
-        worst = k;
-        if (it == 0) on[idx[k]] = 0;
-      }
-    }
-    if (worst < na) {
-      on[idx[worst]] = 0;
-      continue;
-    }
-    // Closing rates of the other touching pairs: join the most negative one.
     double umax = 0.0;
     for (const auto& v : U) umax = std::max(umax, v.norm());
     const double v_tol = kRateTolerance * (rate * d_small_ + umax);
-    std::size_t join = nt;
-    double hmin = -v_tol;
+    const bool least_index = it > int(nt);
+    std::size_t drop = nt, join = nt;
+    double fmin = -f_tol, hmin = -v_tol;
+    bool dropped_all = false;
+    for (std::size_t k = 0; k < na; ++k) {
+      const double fk = f[Eigen::Index(k)];
+      if (fk >= -f_tol) continue;
+      if (it == 0) {
+        on[idx[k]] = 0;
+        dropped_all = true;
+      }
+      if (least_index ? idx[k] < drop : fk < fmin) {
+        drop = idx[k];
+        fmin = fk;
+      }
+    }
+    if (dropped_all) continue;
     s.min_active_gap_rate = std::numeric_limits<double>::infinity();
     for (std::size_t t = 0; t < nt; ++t) {
       const Pair& p = g.touching[t];
       const double hdot = normal[t].dot(U[p.j] - U[p.i]) + g_aff[t] + a[t] * edot;
       s.min_active_gap_rate = std::min(s.min_active_gap_rate, hdot);
-      if (on[t] || hdot >= hmin) continue;
-      hmin = hdot;
-      join = t;
+      if (on[t] || hdot >= -v_tol) continue;
+      if (least_index ? t < join : hdot < hmin) {
+        join = t;
+        hmin = hdot;
+      }
+    }
+    if (least_index && drop < nt && join < nt) {
+      (drop < join ? on[drop] : on[join]) ^= 1;
+      continue;
+    }
+    if (drop < nt) {
+      on[drop] = 0;
+      continue;
     }
     if (join < nt) {
       on[join] = 1;
       continue;
+    }
+    if (inconsistent) throw_jammed(na, n);
+    // A regularized set leaves ḣ = −β f on its contacts: small when the closing rates are
+    // compatible with the network; of the order of the rates themselves when they are not (the
+    // forces then grow as 1/β): jammed. 1e-3 of the affine closing rate separates the two by
+    // decades (compatible: β f ≲ 2e-10 ξ⁻¹ f, with f ≲ 1e4 ξ g even at 𝓛 = 1e4).
+    if (regularize_lcp) {
+      double gmax = rate * d_small_;
+      for (std::size_t k = 0; k < na; ++k) gmax = std::max(gmax, std::abs(g_aff[idx[k]]));
+      if (beta * fmax > kJamRateFraction * gmax) throw_jammed(na, n);
     }
     // Settled: record the solution.
     s.active = pairs;
@@ -333,11 +401,19 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
     }
     max_projection_ = std::max(max_projection_, pass == 0 ? hmax : 0.0);
     if (hmax <= kProjectionTolerance) return;
+    if (pass == kMaxProjections - 1 && h.minCoeff() >= -0.1 * params_.max_overlap &&
+        h.maxCoeff() <= 0.5 * params_.contact_gap) {
+      // Pairs whose gaps cannot all close together (a state of self-stress among them): what is
+      // left is within a tenth of the overlap budget and inside the contact window. Counted.
+      ++inexact_restorations_;
+      return;
+    }
     if (pass == kMaxProjections - 1) {
       std::ostringstream m;
       m << "overdamped-hard: restoring " << np << " contacts left a gap error of " << hmax
-        << " d_s after " << kMaxProjections << " passes at strain " << box_.strain();
-      throw EngineError(EngineError::Kind::kUnstable, m.str());
+        << " d_s (gaps from " << h.minCoeff() << " to " << h.maxCoeff() << ") after "
+        << kMaxProjections << " passes at strain " << box_.strain();
+      throw RestoreFailure(m.str());
     }
     // The factor of the step serves while the pairs are the same (its normals are one step old:
     // the iteration then converges linearly, by the rotation of a step per pass). Otherwise the
@@ -428,45 +504,60 @@ void OverdampedHard<D>::step(double max_dt) {
     dt = max_dt;
     closing = false;
   }
-  if (closing) ++closing_steps_;
   (void)dt_accuracy;
-  // Forward Euler: affine shear, non-affine motion and dilation.
+  // Forward Euler: affine shear, non-affine motion and dilation; then the active gaps (and any
+  // overshoot of a landing pair) are restored. A restoration that fails (pairs whose gaps cannot
+  // close together) is retried from the same state with a quarter of the step.
   const std::vector<Pair> before = active_;
-  const double scale = std::exp(dil * dt);
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    Vec<D>& r = particles_.position[i];
-    const Vec<D> v = box_.affine_velocity(r, rate) + s.nonaffine[i];
-    r = scale * r + dt * v;
-  }
   const std::vector<Pair> restore = s.active;
+  const VecArray<D> nonaffine = s.nonaffine;
+  const VecArray<D> position0 = particles_.position;
+  const LeesEdwardsBox<D> box0 = box_;
   solution_valid_ = false;
-  box_.scale(scale);
-  box_.set_strain(box_.strain() + rate * dt);
-  for (auto& r : particles_.position) box_.wrap(r);
+  for (int attempt = 0;; ++attempt) {
+    try {
+      const double scale = std::exp(dil * dt);
+      for (std::size_t i = 0; i < particles_.size(); ++i) {
+        Vec<D>& r = particles_.position[i];
+        const Vec<D> v = box_.affine_velocity(r, rate) + nonaffine[i];
+        r = scale * r + dt * v;
+      }
+      box_.scale(scale);
+      box_.set_strain(box_.strain() + rate * dt);
+      for (auto& r : particles_.position) box_.wrap(r);
+      // A projection can push a third pair into overlap: it joins, and the projection is repeated.
+      std::vector<Pair> pairs = restore;
+      for (int round = 0;; ++round) {
+        Geometry g;
+        geometry(g);
+        std::vector<Pair> joined;  // pairs (sorted) stays searchable while this is filled
+        for (std::size_t t = 0; t < g.touching.size(); ++t) {
+          if (g.gap[t] < -kProjectionTolerance && !std::binary_search(pairs.begin(), pairs.end(), g.touching[t])) {
+            joined.push_back(g.touching[t]);
+          }
+        }
+        const std::size_t added = joined.size();
+        pairs.insert(pairs.end(), joined.begin(), joined.end());
+        std::sort(pairs.begin(), pairs.end());
+        if (round > 0 && added == 0) break;
+        if (round > kMaxProjections) {
+          throw RestoreFailure("overdamped-hard: restoring the contacts keeps creating overlaps at strain " +
+                               std::to_string(box_.strain()));
+        }
+        project(pairs);
+      }
+      break;
+    } catch (const RestoreFailure& e) {
+      if (attempt == kMaxStepRetries) throw EngineError(EngineError::Kind::kUnstable, e.what());
+      particles_.position = position0;
+      box_ = box0;
+      dt *= 0.25;
+      ++retried_steps_;
+    }
+  }
+  if (closing && dt < max_dt) ++closing_steps_;
   time_ += dt;
   ++steps_;
-  // Restore the active gaps (and close any overshoot of a landing pair).
-  // A projection can push a third pair into overlap: it joins, and the projection is repeated.
-  std::vector<Pair> pairs = restore;
-  for (int round = 0;; ++round) {
-    Geometry g;
-    geometry(g);
-    std::size_t added = 0;
-    for (std::size_t t = 0; t < g.touching.size(); ++t) {
-      if (g.gap[t] < -kProjectionTolerance && !std::binary_search(pairs.begin(), pairs.end(), g.touching[t])) {
-        pairs.push_back(g.touching[t]);
-        ++added;
-      }
-    }
-    std::sort(pairs.begin(), pairs.end());
-    if (round > 0 && added == 0) break;
-    if (round > kMaxProjections) {
-      throw EngineError(EngineError::Kind::kUnstable,
-                        "overdamped-hard: restoring the contacts keeps creating overlaps at strain " +
-                            std::to_string(box_.strain()));
-    }
-    project(pairs);
-  }
   if (!std::isfinite(box_.strain()) || !std::isfinite(particles_.position[0][0])) {
     throw EngineError(EngineError::Kind::kUnstable, "overdamped-hard: non-finite state at strain " +
                                                         std::to_string(box_.strain()));
@@ -540,6 +631,9 @@ std::map<std::string, double> OverdampedHard<D>::counters() const {
           {"symbolic_analyses", double(solver_->analyses())},
           {"solves", double(solver_->solves())},
           {"refinements", double(refinements_)},
+          {"inexact_restorations", double(inexact_restorations_)},
+          {"retried_steps", double(retried_steps_)},
+          {"regularized_active_sets", double(regularized_lcps_)},
           {"regularized_solves", double(regularized_solves_)},
           {"projections", double(projections_)},
           {"largest_gap_restored", max_projection_},
@@ -575,7 +669,8 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
     w.value(p.j);
   }
   for (std::uint64_t x : {steps_, closing_steps_, projections_, lcp_iterations_, lcp_solves_,
-                          contacts_opened_, contacts_closed_, refinements_, regularized_solves_}) {
+                          contacts_opened_, contacts_closed_, refinements_, regularized_solves_,
+                          inexact_restorations_, retried_steps_, regularized_lcps_}) {
     w.value(x);
   }
   w.value(max_power_residual_);
@@ -604,7 +699,8 @@ void OverdampedHard<D>::load_state(std::istream& in) {
     p.j = r.value<std::uint32_t>();
   }
   for (std::uint64_t* x : {&steps_, &closing_steps_, &projections_, &lcp_iterations_, &lcp_solves_,
-                           &contacts_opened_, &contacts_closed_, &refinements_, &regularized_solves_}) {
+                           &contacts_opened_, &contacts_closed_, &refinements_, &regularized_solves_,
+                           &inexact_restorations_, &retried_steps_, &regularized_lcps_}) {
     *x = r.value<std::uint64_t>();
   }
   max_power_residual_ = r.value<double>();

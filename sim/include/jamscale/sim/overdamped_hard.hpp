@@ -117,8 +117,9 @@ class OverdampedHard final : public Engine<D> {
   double time_ = 0.0;
   double d_small_ = 1.0;
   // Counters.
-  std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0;
-  mutable std::uint64_t regularized_solves_ = 0, refinements_ = 0;
+  std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0, inexact_restorations_ = 0,
+                retried_steps_ = 0;
+  mutable std::uint64_t regularized_solves_ = 0, refinements_ = 0, regularized_lcps_ = 0;
   mutable std::uint64_t lcp_iterations_ = 0, lcp_solves_ = 0, contacts_opened_ = 0, contacts_closed_ = 0;
   double max_power_residual_ = 0.0;
   double max_projection_ = 0.0;
