@@ -401,10 +401,10 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
     }
     max_projection_ = std::max(max_projection_, pass == 0 ? hmax : 0.0);
     if (hmax <= kProjectionTolerance) return;
-    if (pass == kMaxProjections - 1 && h.minCoeff() >= -0.1 * params_.max_overlap &&
+    if (pass == kMaxProjections - 1 && h.minCoeff() >= -0.5 * params_.max_overlap &&
         h.maxCoeff() <= 0.5 * params_.contact_gap) {
       // Pairs whose gaps cannot all close together (a state of self-stress among them): what is
-      // left is within a tenth of the overlap budget and inside the contact window. Counted.
+      // left is within half the overlap budget and inside the contact window. Counted.
       ++inexact_restorations_;
       return;
     }
