@@ -19,7 +19,8 @@ void bench_case(const BenchOptions& o, int particles) {
                            "\nparticles = " + std::to_string(particles) +
                            "\nseed = 1\n[model]\nengine = \"" + o.engine + "\"\n[drive]\n"
                            "control = \"pressure\"\npressure = " + (hard ? "1.0" : "1e-3") +
-                           "\nviscous_number = " + std::to_string(o.viscous_number) + "\nstrain = 1e6\n";
+                           "\nviscous_number = " + std::to_string(o.viscous_number) + "\nstrain = 1e6\n" +
+                           (hard ? "[numerics]\nfactor = \"" + o.factor + "\"\n" : "");
   const sim::Scene scene = sim::parse_scene(text, "bench");
   auto engine = sim::make_engine<D>(scene);
   engine->advance_to_strain(o.warmup > 0 ? o.warmup : (hard ? 0.1 : 0.02));

@@ -52,6 +52,7 @@ std::unique_ptr<Engine<D>> make_engine(const Scene& scene) {
     p.skin = scene.numerics.at("skin");
     p.max_overlap = scene.numerics.at("max_overlap");
     p.solver = scene.solver;
+    p.factor_reuse = scene.factor_policy == "reuse";
     // Hard particles start without overlaps: a random (or soft) state is relaxed first.
     const double left = remove_overlaps<D>(particles, box, 0.1 * p.max_overlap);
     if (left > 0.1 * p.max_overlap) {

@@ -35,6 +35,9 @@ constexpr double kSingularRegularization = 1e-10;
 constexpr double kRefinementTolerance = 1e-13;
 constexpr int kMaxRefinements = 40;
 constexpr double kJamRateFraction = 1e-3;
+// CG iterations a stale factor (normals one or more steps old) may take before the set is
+// factored afresh: a step rotates the normals by ~step_displacement, so a handful suffice.
+constexpr int kStaleIterations = 8;
 // β of the regularized restoration factor, relative to the diagonal 2/ξ of S Sᵀ/ξ: small enough
 // that a pass still removes all but 1e-9 of a consistent gap error.
 constexpr double kProjectionRegularization = 2e-9;
@@ -158,9 +161,6 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       pairs.push_back(g.touching[t]);
     }
     const std::size_t na = idx.size();
-    const bool same = pairs == pattern_;
-    pattern_ = pairs;
-    factored_ = pairs;
     ++lcp_solves_;
     double beta = 0.0;
     bool inconsistent = false;
@@ -170,23 +170,6 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     // terminates. The regularization leaves ḣ = −β f on the loaded contacts; the power balance
     // counter shows what that costs.
     const bool regularize_lcp = it > 2 * int(nt) + 50;
-    if (regularize_lcp) {
-      factored_.clear();
-      beta = kSingularRegularization * 2.0 / params_.drag;
-      solver_->factor(contacts, n, params_.drag, same, beta);
-      if (it == 2 * int(nt) + 51) ++regularized_lcps_;
-    } else if (!solver_->factor(contacts, n, params_.drag, same)) {
-      // The active contacts carry a state of self-stress at the fixed box (a contact closing
-      // onto a rigid cluster; under pressure control possibly one the dilation resolves). The
-      // forces are then found with a regularized factor of A = S Sᵀ/ξ as the preconditioner of
-      // conjugate gradients on the exact operator: they converge when the closing rates are
-      // compatible with the network (a transient: the next iteration of the active set drops a
-      // contact) and do not when the flow compresses the self-stressed cluster — jammed.
-      factored_.clear();
-      beta = kSingularRegularization * 2.0 / params_.drag;
-      solver_->factor(contacts, n, params_.drag, true, beta);
-      ++regularized_solves_;
-    }
     b.resize(Eigen::Index(na));
     for (std::size_t k = 0; k < na; ++k) b[Eigen::Index(k)] = -g_aff[idx[k]];
     u.resize(pc ? Eigen::Index(na) : 0);
@@ -194,12 +177,6 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     // rhs = −g (+ u Ω p_t/ξ_Ω); operator A' = S Sᵀ/ξ (+ u uᵀ/ξ_Ω), applied exactly from the
     // normals; P ≈ A'⁻¹ from the factor (Sherman–Morrison for the rank-one dilation term).
     if (pc) b += (omega * params_.target_pressure / xi_omega) * u;
-    if (pc) solver_->solve(u, z);
-    const double denom = pc ? xi_omega + u.dot(z) : 1.0;
-    auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
-      solver_->solve(r, out);
-      if (pc) out -= z * (u.dot(out) / denom);
-    };
     auto apply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {
       std::fill(U.begin(), U.end(), Vec<D>::Zero());
       for (std::size_t k = 0; k < na; ++k) {
@@ -214,10 +191,51 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       if (pc) out += u * (u.dot(x) / xi_omega);
       if (regularize_lcp) out += beta * x;
     };
-    precondition(b, f);
-    // Preconditioned conjugate gradients from f = P b: with the exact factor one or two
-    // iterations polish round-off; with the regularized one they remove the regularization.
-    {
+    // Between events the previous factor (same contacts, normals a step old) preconditions CG
+    // on the exact operator instead of a numeric refactorization (numerics.factor_reuse); when
+    // it needs more than kStaleIterations iterations the set is factored afresh.
+    const bool reuse = params_.factor_reuse && !regularize_lcp && factor_exact_ && pairs == factored_;
+    for (int attempt = reuse ? 0 : 1; attempt < 2; ++attempt) {
+      if (attempt == 1) {
+        const bool same = pairs == pattern_;
+        pattern_ = pairs;
+        factored_ = pairs;
+        factor_exact_ = true;
+        if (regularize_lcp) {
+          factored_.clear();
+          factor_exact_ = false;
+          beta = kSingularRegularization * 2.0 / params_.drag;
+          solver_->factor(contacts, n, params_.drag, same, beta);
+          if (it == 2 * int(nt) + 51) ++regularized_lcps_;
+        } else if (!solver_->factor(contacts, n, params_.drag, same)) {
+          // The active contacts carry a state of self-stress at the fixed box (a contact closing
+          // onto a rigid cluster; under pressure control possibly one the dilation resolves).
+          // The forces are then found with a regularized factor of A = S Sᵀ/ξ as the
+          // preconditioner of conjugate gradients on the exact operator: they converge when the
+          // closing rates are compatible with the network (a transient: the next iteration of
+          // the active set drops a contact) and do not when the flow compresses the
+          // self-stressed cluster — jammed.
+          factored_.clear();
+          factor_exact_ = false;
+          beta = kSingularRegularization * 2.0 / params_.drag;
+          solver_->factor(contacts, n, params_.drag, true, beta);
+          ++regularized_solves_;
+        }
+      } else {
+        ++stale_factor_solves_;
+      }
+      if (pc) solver_->solve(u, z);
+      const double denom = pc ? xi_omega + u.dot(z) : 1.0;
+      auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
+        solver_->solve(r, out);
+        if (pc) out -= z * (u.dot(out) / denom);
+      };
+      precondition(b, f);
+      // Preconditioned conjugate gradients from f = P b: with a fresh exact factor one or two
+      // iterations polish round-off; with a stale one they absorb a step's rotation of the
+      // normals; with a regularized one they remove the regularization.
+      const int max_cg = attempt == 0 ? kStaleIterations : kMaxRefinements;
+      bool converged = true;
       const double bnorm = b.norm();
       Eigen::VectorXd r, zr, pdir, ap;
       apply(f, ap);
@@ -226,18 +244,20 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       pdir = zr;
       double rz = r.dot(zr);
       for (int cg = 0; na > 0 && r.norm() > kRefinementTolerance * bnorm; ++cg) {
-        if (cg == kMaxRefinements) {
+        if (cg == max_cg) {
           // Regularized: the closing rates are incompatible with this set. An intermediate set
           // of the active-set iteration (a contact joined onto a rigid cluster) is left to the
           // force check below, which drops the contacts the regularized solution overloads in
           // tension; a settled set that stays incompatible is jammed.
           inconsistent = beta > 0.0;
+          converged = false;
           break;  // exact factor: the solution is as good as the conditioning allows
         }
         apply(pdir, ap);
         const double curvature = pdir.dot(ap);
         if (!(curvature > 0.0) || !std::isfinite(rz)) {  // breakdown: no descent left
           inconsistent = beta > 0.0;
+          converged = false;
           break;
         }
         const double alpha = rz / curvature;
@@ -249,6 +269,8 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
         rz = rz_new;
         ++refinements_;
       }
+      if (converged || attempt == 1) break;
+      ++stale_factor_failures_;
     }
     if (!f.allFinite()) {
       if (beta > 0.0) throw_jammed(na, n);
@@ -425,6 +447,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
                       kProjectionRegularization / params_.drag);
       pattern_ = pairs;
       factored_.clear();  // a regularized factor never serves the forces
+      factor_exact_ = false;
       regularized = true;
     }
     ++projections_;
@@ -631,6 +654,8 @@ std::map<std::string, double> OverdampedHard<D>::counters() const {
           {"symbolic_analyses", double(solver_->analyses())},
           {"solves", double(solver_->solves())},
           {"refinements", double(refinements_)},
+          {"stale_factor_solves", double(stale_factor_solves_)},
+          {"stale_factor_failures", double(stale_factor_failures_)},
           {"inexact_restorations", double(inexact_restorations_)},
           {"retried_steps", double(retried_steps_)},
           {"regularized_active_sets", double(regularized_lcps_)},
@@ -670,7 +695,8 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
   }
   for (std::uint64_t x : {steps_, closing_steps_, projections_, lcp_iterations_, lcp_solves_,
                           contacts_opened_, contacts_closed_, refinements_, regularized_solves_,
-                          inexact_restorations_, retried_steps_, regularized_lcps_}) {
+                          inexact_restorations_, retried_steps_, regularized_lcps_,
+                          stale_factor_solves_, stale_factor_failures_}) {
     w.value(x);
   }
   w.value(max_power_residual_);
@@ -700,13 +726,15 @@ void OverdampedHard<D>::load_state(std::istream& in) {
   }
   for (std::uint64_t* x : {&steps_, &closing_steps_, &projections_, &lcp_iterations_, &lcp_solves_,
                            &contacts_opened_, &contacts_closed_, &refinements_, &regularized_solves_,
-                           &inexact_restorations_, &retried_steps_, &regularized_lcps_}) {
+                           &inexact_restorations_, &retried_steps_, &regularized_lcps_,
+                           &stale_factor_solves_, &stale_factor_failures_}) {
     *x = r.value<std::uint64_t>();
   }
   max_power_residual_ = r.value<double>();
   max_projection_ = r.value<double>();
   factored_.clear();
   pattern_.clear();
+  factor_exact_ = false;
   solution_valid_ = false;
   neighbors_.build(particles_.position, box_);
 }

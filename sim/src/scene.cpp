@@ -74,6 +74,7 @@ const std::vector<KeySpec>& schema() {
       {"numerics", "step_displacement", Type::kFloat, {"overdamped-hard"}},
       {"numerics", "contact_gap", Type::kFloat, {"overdamped-hard"}},
       {"numerics", "solver", Type::kString, {"overdamped-hard"}},
+      {"numerics", "factor", Type::kString, {"overdamped-hard"}},
   };
   return s;
 }
@@ -569,6 +570,13 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
         s.solver = *v;
       }
     }
+    if (auto v = r.string("numerics", "factor")) {
+      if (*v != "reuse" && *v != "fresh") {
+        r.problem("numerics", "factor", "= '" + *v + "' is unknown: accepted \"reuse\" (CG on the previous factor between events), \"fresh\" (refactor every solve)");
+      } else {
+        s.factor_policy = *v;
+      }
+    }
     if (s.solver == "dense" && s.particles > 2000) {
       problems.push_back("[numerics] solver = \"dense\" is the reference for small systems: particles = " +
                          std::to_string(s.particles) + " exceeds its 2000 (use \"cholmod\")");
@@ -657,7 +665,10 @@ nlohmann::json Scene::to_json() const {
   if (engine == "overdamped-hard") model["drag"] = drag;
   json num = numerics;
   num["checkpoint_every"] = checkpoint_every;
-  if (engine == "overdamped-hard") num["solver"] = solver;
+  if (engine == "overdamped-hard") {
+    num["solver"] = solver;
+    num["factor"] = factor_policy;
+  }
   return {{"name", name},
           {"system",
            {{"dimension", dimension},

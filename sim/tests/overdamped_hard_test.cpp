@@ -114,6 +114,28 @@ BOOST_AUTO_TEST_CASE(cholmod_agrees_with_the_dense_reference_force_by_force) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(a_stale_factor_with_cg_follows_the_same_trajectory_as_fresh_factors) {
+  // numerics.factor = "reuse" preconditions CG with the previous factor between events; the
+  // solution is the same to the CG tolerance (1e-13 of the residual), so over a strain of 0.02
+  // (a few hundred steps) the positions agree to 1e-8 d_s, far below any physical scale.
+  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
+  auto box = sim::box_for_packing_fraction<2>(d, 0.80);
+  auto p = sim::random_particles<2>(d, box, 1.0, 7);
+  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
+  auto fresh_p = params(1.0);
+  auto reuse_p = params(1.0);
+  reuse_p.factor_reuse = true;
+  sim::OverdampedHard<2> fresh(p, box, fresh_p), reuse(p, box, reuse_p);
+  fresh.advance_to_strain(0.02);
+  reuse.advance_to_strain(0.02);
+  BOOST_TEST(reuse.counters().at("stale_factor_solves") > 0.0);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    worst = std::max(worst, fresh.box().minimum_image(fresh.positions()[i] - reuse.positions()[i]).norm());
+  }
+  BOOST_TEST(worst < 1e-8);
+}
+
 template <int D>
 void power_balance_and_overlaps(bool pressure) {
   const std::size_t n = D == 2 ? 64 : 128;
