@@ -54,7 +54,15 @@ struct Estimate {
   bool converged;
 };
 
-Estimate block_estimate(const std::vector<double>& x) {
+// Block mean and error over the finite samples: a ratio such as μ = σ/p or 𝓙 is undefined
+// (NaN) at an instant without contacts, and such instants are left out and counted.
+Estimate block_estimate(const std::vector<double>& all, std::size_t* undefined = nullptr) {
+  std::vector<double> x;
+  x.reserve(all.size());
+  for (double v : all) {
+    if (std::isfinite(v)) x.push_back(v);
+  }
+  if (undefined) *undefined = all.size() - x.size();
   if (x.size() < 2) return {x.empty() ? std::nan("") : x[0], std::nan(""), x.size(), false};
   const auto b = analysis::block_average(x);
   return {b.mean, b.error, b.samples, b.converged};
@@ -333,9 +341,12 @@ class Runner {
   void write_summary(const std::string& status, const std::string& failure, double runtime) {
     json obs = json::object();
     for (std::size_t k = 0; k < columns_.size(); ++k) {
-      const Estimate e = block_estimate(series_[k]);
-      obs[columns_[k]] = {{"mean", e.mean}, {"error", e.error}, {"samples", e.samples},
-                          {"error_converged", e.converged}};
+      std::size_t undefined = 0;
+      const Estimate e = block_estimate(series_[k], &undefined);
+      obs[columns_[k]] = {{"mean", std::isfinite(e.mean) ? json(e.mean) : json(nullptr)},
+                          {"error", std::isfinite(e.error) ? json(e.error) : json(nullptr)},
+                          {"samples", e.samples}, {"error_converged", e.converged}};
+      if (undefined) obs[columns_[k]]["undefined_samples"] = undefined;
     }
     if (vcorr_) {
       std::vector<double> per_block;

@@ -136,16 +136,16 @@ BOOST_AUTO_TEST_CASE(a_run_starts_from_a_snapshot_in_its_sheared_cell) {
   // source's rows at 0.76, 0.77, 0.78 up to the adaptive integrator's local error (1e-9 measured;
   // 1e-6 allowed). A random start, or a cell without the offset, differs at order one.
   const auto rows = [](const fs::path& ts) {
-    std::vector<std::vector<double>> out;
+    std::vector<std::vector<double>> table;
     std::istringstream in(slurp(ts));
     for (std::string line; std::getline(in, line);) {
       if (line.empty() || line[0] == '#' || line.rfind("strain", 0) == 0) continue;
       std::istringstream ls(line);
       std::vector<double> r;
       for (double x; ls >> x;) r.push_back(x);
-      out.push_back(r);
+      table.push_back(r);
     }
-    return out;
+    return table;
   };
   const auto a = rows(out / "timeseries.tsv"), b = rows(src / "timeseries.tsv");
   BOOST_REQUIRE(a.size() == 20u);
@@ -226,6 +226,28 @@ BOOST_AUTO_TEST_CASE(a_hard_particle_run_balances_power_at_every_sample_and_resu
     BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + part.string() + " --quiet") == 0);
   }
   BOOST_TEST((slurp(part / "timeseries.tsv") == slurp(out / "timeseries.tsv")));
+}
+
+BOOST_AUTO_TEST_CASE(hard_particles_restart_from_a_snapshot_with_a_tiny_overlap_and_take_wide_mixtures) {
+  fs::create_directories(kDir);
+  // Two disks overlapping by 1e-4 in a snapshot: relaxed below the overlap budget, then sheared.
+  std::ofstream(kDir / "overlap.xyz") << "2\nLattice=\"8 0 0 0 8 0 0 0 2\" Properties=species:S:1:pos:R:3:radius:R:1\n"
+                                      << "A 4 4 0 0.5\nA 4.9999 4.0 0 0.5\n";
+  std::ofstream(kDir / "overlap.toml") << "[system]\ninitial = \"overlap.xyz\"\n[model]\nengine = \"overdamped-hard\"\n"
+                                       << "[drive]\ncontrol = \"volume\"\nshear_rate = 1.0\nstrain = 0.05\n"
+                                       << "[measure]\nevery = 0.01\n";
+  BOOST_REQUIRE(sh(exe() + " run " + (kDir / "overlap.toml").string() + " --out " + (kDir / "overlap").string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(kDir / "overlap" / "summary.json"));
+  BOOST_TEST(j["observables"]["max_overlap"]["mean"].get<double>() <= 1e-8);
+  // A wide polydisperse mixture (sizes 1 … 3) at constant volume.
+  std::ofstream(kDir / "poly.toml") << "[system]\nparticles = 96\ndispersity = \"polydisperse\"\nsize_ratio = 3.0\nseed = 4\n"
+                                    << "[model]\nengine = \"overdamped-hard\"\n[drive]\ncontrol = \"volume\"\n"
+                                    << "packing_fraction = 0.70\nshear_rate = 1.0\nstrain = 0.05\n[measure]\nevery = 0.01\n"
+                                    << "observables = [\"stress\", \"power\"]\n";
+  BOOST_REQUIRE(sh(exe() + " run " + (kDir / "poly.toml").string() + " --out " + (kDir / "poly").string() + " --quiet") == 0);
+  const auto k = nlohmann::json::parse(slurp(kDir / "poly" / "summary.json"));
+  BOOST_TEST(k["events"]["power_balance_residual_max"].get<double>() <= 1e-9);
+  BOOST_TEST(k["observables"]["max_overlap"]["mean"].get<double>() <= 1e-8);
 }
 
 BOOST_AUTO_TEST_CASE(a_strain_that_is_not_a_multiple_of_the_interval_ends_exactly) {
