@@ -39,7 +39,7 @@ constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v2";
 
 // Observables that are per-run results (from correlation functions), not per-sample columns.
 bool is_run_level(const std::string& o) {
-  return o == "velocity_decorrelation_strain" || o == "correlation_length";
+  return o == "velocity_decorrelation_strain" || o == "correlation_length" || o == "lever_rate_exponent";
 }
 
 std::string format_row_value(double x) {
@@ -101,6 +101,10 @@ class Runner {
     }
     if (scene_.wants("correlation_length")) {
       tcorr_.emplace(scene_.correlation_bin, scene_.correlation_strip, scene_.error_blocks, averaged);
+    }
+    if (scene_.wants("lever_rate_exponent")) {
+      lever_rate_.emplace();
+      engine_->enable_lever_trace();
     }
     for (const auto& o : scene_.observables) {
       if (!is_run_level(o)) columns_.push_back(o);
@@ -223,6 +227,11 @@ class Runner {
       if (averaged) series_[k].push_back(v);
     }
     ts << '\n';
+    if (lever_rate_) {
+      // The trace of the steps up to this sample; after the transient only.
+      const auto trace = engine_->take_lever_trace();
+      if (averaged) lever_rate_->add(trace);
+    }
     if (averaged) {
       if (vcorr_) vcorr_->add_sample<D>(s);
       if (tcorr_) tcorr_->add_sample<D>(s);
@@ -252,6 +261,8 @@ class Runner {
     if (vcorr_) vcorr_->save(out);
     w.value(tcorr_.has_value());
     if (tcorr_) tcorr_->save(out);
+    w.value(lever_rate_.has_value());
+    if (lever_rate_) lever_rate_->save(out);
     engine_->save_state(out);
     write_atomic(out_ / "checkpoint", out.str());
     last_checkpoint_strain_ = engine_->strain();
@@ -284,6 +295,8 @@ class Runner {
       if (vcorr_) vcorr_->load(in);
       if (r.value<bool>() != tcorr_.has_value()) throw RunError("--resume: checkpoint mismatch");
       if (tcorr_) tcorr_->load(in);
+      if (r.value<bool>() != lever_rate_.has_value()) throw RunError("--resume: checkpoint mismatch");
+      if (lever_rate_) lever_rate_->load(in);
       engine_->load_state(in);
       // Rows written after the checkpoint are written again, identically.
       fs::resize_file(out_ / "timeseries.tsv", ts_size);
@@ -326,6 +339,17 @@ class Runner {
       }
       write_atomic(out_ / "velocity_correlation.tsv", t.str());
     }
+    if (lever_rate_) {
+      std::ostringstream t;
+      t << "# -dL/dgamma between collisions against L (rms non-affine velocity / (rate <d>)), "
+           "binned in log L; a bin enters the fitted exponent with count >= 20 and a positive mean\n"
+        << "lever\tminus_dlever_dstrain\terror\tcount\n";
+      for (const auto& b : lever_rate_->bins()) {
+        t << format_row_value(b.lever) << '\t' << format_row_value(b.rate) << '\t'
+          << format_row_value(b.rate_error) << '\t' << b.count << '\n';
+      }
+      write_atomic(out_ / "lever_rate.tsv", t.str());
+    }
     if (tcorr_) {
       std::ostringstream t;
       t << "# C_perp(x) = <u_y(R) u_y(R + x e_x)>/<u_y^2>, pairs with |dy| (and |dz|) < "
@@ -360,6 +384,13 @@ class Runner {
                                               {"error_converged", e.converged},
                                               {"definition", "C falls below decorrelation_fraction"}};
     }
+    if (lever_rate_) {
+      const auto fit = lever_rate_->exponent();
+      obs["lever_rate_exponent"] = {{"mean", std::isfinite(fit.exponent) ? json(fit.exponent) : json(nullptr)},
+                                    {"error", std::isfinite(fit.error) ? json(fit.error) : json(nullptr)},
+                                    {"samples", fit.bins}, {"rates", lever_rate_->segments_rates()},
+                                    {"error_converged", false}};
+    }
     if (tcorr_) {
       std::vector<double> per_block;
       for (std::size_t b = 0; b < tcorr_->blocks(); ++b) per_block.push_back(tcorr_->first_minimum(tcorr_->block_correlation(b)));
@@ -379,6 +410,7 @@ class Runner {
     std::vector<std::string> components = engine_->components();
     if (vcorr_) components.push_back("velocity-autocorrelation");
     if (tcorr_) components.push_back("transverse-velocity-correlation");
+    if (lever_rate_) components.push_back("lever-rate-histogram");
     if (scene_.snapshot_every > 0) components.push_back("xyz-snapshots");
     components.push_back("block-averaging");
     json j{{"scene", scene_.to_json()},
@@ -407,6 +439,7 @@ class Runner {
   std::vector<std::string> columns_;
   std::vector<std::vector<double>> series_;
   std::optional<VelocityCorrelation> vcorr_;
+  std::optional<LeverRateHistogram> lever_rate_;
   std::optional<TransverseCorrelation> tcorr_;
   bool progress_shown_ = false;
   std::optional<double> start_strain_;

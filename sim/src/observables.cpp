@@ -314,6 +314,89 @@ void TransverseCorrelation::load(std::istream& in) {
   r.vector(norm_count_);
 }
 
+void LeverRateHistogram::add(const std::vector<LeverTracePoint>& trace) {
+  for (const auto& p : trace) {
+    if (have_last_ && !p.after_closing && p.strain > last_.strain && p.lever > 0 && last_.lever > 0) {
+      const double rate = (p.lever - last_.lever) / (p.strain - last_.strain);
+      const double lever = std::sqrt(p.lever * last_.lever);
+      const int bin = static_cast<int>(std::floor(std::log10(lever) * per_decade_));
+      auto& b = sums_[bin];
+      b[0] += 1.0;
+      b[1] += -rate;
+      b[2] += rate * rate;
+      ++rates_;
+    }
+    last_ = p;
+    have_last_ = true;
+  }
+}
+
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::bins() const {
+  std::vector<Bin> out;
+  for (const auto& [bin, b] : sums_) {
+    const double n = b[0], mean = b[1] / n;
+    const double var = n > 1 ? std::max(0.0, (b[2] - n * mean * mean) / (n - 1)) : std::nan("");
+    out.push_back({std::pow(10.0, (bin + 0.5) / per_decade_), mean, std::sqrt(var / n), std::size_t(n)});
+  }
+  return out;
+}
+
+LeverRateHistogram::Fit LeverRateHistogram::exponent() const {
+  // Weighted least squares of y = log10⟨−d𝓛/dγ⟩ against x = log10 𝓛, σ_y = σ/(⟨⟩ ln 10).
+  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  Fit f;
+  for (const auto& b : bins()) {
+    if (b.count < min_count_ || !(b.rate > 0) || !(b.rate_error > 0)) continue;
+    const double x = std::log10(b.lever), y = std::log10(b.rate);
+    const double sig = b.rate_error / (b.rate * std::log(10.0));
+    const double w = 1.0 / (sig * sig);
+    sw += w;
+    sx += w * x;
+    sy += w * y;
+    sxx += w * x * x;
+    sxy += w * x * y;
+    ++f.bins;
+  }
+  if (f.bins < 3) return f;
+  const double det = sw * sxx - sx * sx;
+  if (!(det > 0)) return f;
+  f.exponent = (sw * sxy - sx * sy) / det;
+  f.error = std::sqrt(sw / det);
+  return f;
+}
+
+void LeverRateHistogram::save(std::ostream& out) const {
+  StateWriter w(out);
+  w.tag("lever-rate");
+  w.value(static_cast<std::uint64_t>(sums_.size()));
+  for (const auto& [bin, b] : sums_) {
+    w.value(bin);
+    for (double x : b) w.value(x);
+  }
+  w.value(static_cast<std::uint64_t>(rates_));
+  w.value(have_last_);
+  w.value(last_.strain);
+  w.value(last_.lever);
+  w.value(last_.after_closing);
+}
+
+void LeverRateHistogram::load(std::istream& in) {
+  StateReader r(in);
+  r.expect_tag("lever-rate");
+  sums_.clear();
+  const auto n = r.value<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const int bin = r.value<int>();
+    auto& b = sums_[bin];
+    for (double& x : b) x = r.value<double>();
+  }
+  rates_ = r.value<std::uint64_t>();
+  have_last_ = r.value<bool>();
+  last_.strain = r.value<double>();
+  last_.lever = r.value<double>();
+  last_.after_closing = r.value<bool>();
+}
+
 #define JAMSCALE_INSTANTIATE(D)                                                                \
   template Mat<D> contact_stress<D>(const std::vector<Contact<D>>&, double);                   \
   template Coordination<D> coordination<D>(std::size_t, const std::vector<Contact<D>>&);       \

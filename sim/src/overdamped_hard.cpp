@@ -72,6 +72,7 @@ OverdampedHard<D>::OverdampedHard(Particles<D> particles, LeesEdwardsBox<D> box,
     throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: target pressure must be > 0");
   }
   d_small_ = *std::min_element(particles_.diameter.begin(), particles_.diameter.end());
+  d_mean_ = mean_diameter(particles_.diameter);
   for (auto& r : particles_.position) box_.wrap(r);
   try {
     neighbors_.build(particles_.position, box_);
@@ -501,6 +502,13 @@ void OverdampedHard<D>::step(double max_dt) {
     const double scale = std::max(std::abs(inj), std::abs(diss));
     if (scale > 0) max_power_residual_ = std::max(max_power_residual_, std::abs(inj - diss) / scale);
   }
+  if (trace_on_) {
+    double u2 = 0.0;
+    for (const auto& v : s.nonaffine) u2 += v.squaredNorm();
+    trace_.push_back({box_.strain(), std::sqrt(u2 / double(particles_.size())) / (rate * d_mean_),
+                      closed_since_trace_});
+    closed_since_trace_ = false;
+  }
   // The step: accuracy rule, first closing, target.
   double umax = 0.0;
   for (const auto& v : s.nonaffine) umax = std::max(umax, v.norm());
@@ -593,6 +601,7 @@ void OverdampedHard<D>::step(double max_dt) {
   diff.clear();
   std::set_difference(next.active.begin(), next.active.end(), before.begin(), before.end(), std::back_inserter(diff));
   contacts_closed_ += diff.size();
+  if (!diff.empty()) closed_since_trace_ = true;
 }
 
 template <int D>
@@ -701,6 +710,7 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
   }
   w.value(max_power_residual_);
   w.value(max_projection_);
+  w.value(closed_since_trace_);
 }
 
 template <int D>
@@ -732,6 +742,7 @@ void OverdampedHard<D>::load_state(std::istream& in) {
   }
   max_power_residual_ = r.value<double>();
   max_projection_ = r.value<double>();
+  closed_since_trace_ = r.value<bool>();
   factored_.clear();
   pattern_.clear();
   factor_exact_ = false;

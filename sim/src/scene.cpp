@@ -267,7 +267,7 @@ const std::vector<std::string>& observable_names() {
       "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
       "viscous_number", "inertial_number", "power_injected", "power_dissipated", "kinetic_energy",
       "granular_temperature", "collision_rate", "max_overlap", "velocity_decorrelation_strain",
-      "correlation_length"};
+      "correlation_length", "lever_rate_exponent"};
   return n;
 }
 
@@ -288,7 +288,7 @@ const std::vector<EngineInfo>& engine_table() {
        {"pressure", "shear_stress", "mu", "packing_fraction", "coordination",
         "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
         "viscous_number", "power_injected", "power_dissipated", "max_overlap",
-        "velocity_decorrelation_strain", "correlation_length"}},
+        "velocity_decorrelation_strain", "correlation_length", "lever_rate_exponent"}},
       {"overdamped-soft", true,
        {"pressure", "shear_stress", "mu", "packing_fraction", "coordination",
         "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",

@@ -185,6 +185,46 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                  ", so it is not a power law of " + spec.x + " over these points";
     return row;
   }
+  if (spec.model == "mean") {
+    // Each point measured the exponent itself (e.g. lever_rate_exponent, fitted within the run):
+    // their weighted mean, the error scaled up by √(χ²/dof) when the points scatter more than
+    // their errors say.
+    const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
+    row.extra["compared_with"] = {{"key", claim.predicts.front()}, {"value", predicted}};
+    double sw = 0, swy = 0;
+    std::size_t used = 0;
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      if (!std::isfinite(y[k]) || !(sy[k] > 0)) continue;
+      sw += 1.0 / (sy[k] * sy[k]);
+      swy += y[k] / (sy[k] * sy[k]);
+      ++used;
+    }
+    if (used == 0) {
+      row.verdict = Verdict::kTension;
+      row.reason = "no measurement: no point has a finite " + spec.y + " with an error";
+      return row;
+    }
+    const double mean = swy / sw;
+    double chi2 = 0;
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      if (std::isfinite(y[k]) && sy[k] > 0) chi2 += std::pow((y[k] - mean) / sy[k], 2);
+    }
+    const double scale = used > 1 ? std::max(1.0, std::sqrt(chi2 / double(used - 1))) : 1.0;
+    const double sigma = scale / std::sqrt(sw);
+    row.measured = mean;
+    row.error = sigma;
+    row.extra["error_scale"] = scale;
+    row.extra["points_used"] = used;
+    const double pull = std::abs(mean - predicted) / sigma;
+    row.extra["pull_sigma"] = pull;
+    row.verdict = pull <= kConsistentSigma ? Verdict::kConsistent
+                  : pull <= kTensionSigma  ? Verdict::kTension
+                                           : Verdict::kInconsistent;
+    row.reason = "weighted mean of " + std::to_string(used) + " points: " + std::to_string(mean) +
+                 " ± " + std::to_string(sigma) + " (scatter scale " + std::to_string(scale) +
+                 ") vs predicted " + std::to_string(predicted) + ": " + std::to_string(pull) + "σ";
+    return row;
+  }
   const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
                                                               : an::CriticalPoint::kNone,
                                 std::nullopt};

@@ -115,9 +115,11 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       }
       tlist("points", spec.points);
       tlist("hard_limit", spec.hard_limit);
-      if (spec.points.size() < 3) problems.push_back(tw + ": 'points' needs at least 3 state points");
-      if (!spec.model.empty() && spec.model != "power-law" && spec.model != "critical-free") {
-        problems.push_back(tw + ": model '" + spec.model + "' must be power-law or critical-free");
+      if (spec.points.size() < (spec.model == "mean" ? 1u : 3u)) {
+        problems.push_back(tw + ": 'points' needs at least 3 state points (1 for model = mean)");
+      }
+      if (!spec.model.empty() && spec.model != "power-law" && spec.model != "critical-free" && spec.model != "mean") {
+        problems.push_back(tw + ": model '" + spec.model + "' must be power-law, critical-free or mean");
       }
       if (!spec.measure.empty() && spec.measure != "exponent" && spec.measure != "inverse-exponent") {
         problems.push_back(tw + ": measure '" + spec.measure + "' must be exponent or inverse-exponent");

@@ -60,6 +60,15 @@ struct Snapshot {
   double volume_rate = 0.0;          ///< d ln Ω / dt (pressure control)
 };
 
+/// One point of the lever trace (engines with contact events): the lever from the rms
+/// non-affine velocity, 𝓛 = √⟨|U|²⟩/(ε̇ ⟨d⟩), at a step, and whether a contact was created since
+/// the previous point (a collision ends a collision-free segment of 𝓛(γ)).
+struct LeverTracePoint {
+  double strain;
+  double lever;
+  bool after_closing;
+};
+
 template <int D>
 class Engine {
  public:
@@ -74,6 +83,10 @@ class Engine {
   virtual std::map<std::string, double> counters() const = 0;
   /// The components the engine built (recorded in summary.json).
   virtual std::vector<std::string> components() const = 0;
+  /// The lever at every step (for d𝓛/dγ between collisions, paper Eq. (20)); engines without
+  /// contact events record nothing. take_lever_trace() hands over and clears what was recorded.
+  virtual void enable_lever_trace() {}
+  virtual std::vector<LeverTracePoint> take_lever_trace() { return {}; }
   /// Complete dynamic state, for bit-identical continuation.
   virtual void save_state(std::ostream& out) const = 0;
   virtual void load_state(std::istream& in) = 0;

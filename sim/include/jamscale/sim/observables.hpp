@@ -7,6 +7,8 @@
 #include <map>
 #include <string>
 #include <vector>
+#include <cmath>
+#include <array>
 
 #include "jamscale/sim/engine.hpp"
 
@@ -90,6 +92,40 @@ class TransverseCorrelation {
   std::size_t samples_ = 0;
   std::vector<std::vector<double>> num_, count_;  ///< [block][bin]
   std::vector<double> norm_, norm_count_;         ///< [block]: Σ u_y², N
+};
+
+/// −d𝓛/dγ against 𝓛 between collisions (paper Eq. (20), d𝓛/dγ ∼ −𝓛³; Fig. 6b): consecutive
+/// trace points of one collision-free segment give a finite-difference rate at the geometric mean
+/// lever; rates are binned in log 𝓛 (`bins_per_decade`), each bin keeping n, Σ(−rate), Σ rate².
+/// exponent() fits log⟨−d𝓛/dγ⟩ against log 𝓛 over the bins with at least `min_count` rates and a
+/// positive mean (weighted least squares, weights from each bin's standard error).
+class LeverRateHistogram {
+ public:
+  explicit LeverRateHistogram(int bins_per_decade = 8, std::size_t min_count = 20)
+      : per_decade_(bins_per_decade), min_count_(min_count) {}
+  void add(const std::vector<LeverTracePoint>& trace);
+  struct Bin {
+    double lever;  ///< geometric centre
+    double rate, rate_error;  ///< mean of −d𝓛/dγ and its standard error
+    std::size_t count;
+  };
+  std::vector<Bin> bins() const;
+  struct Fit {
+    double exponent = std::nan(""), error = std::nan("");
+    std::size_t bins = 0;
+  };
+  Fit exponent() const;
+  std::size_t segments_rates() const { return rates_; }
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+ private:
+  int per_decade_;
+  std::size_t min_count_;
+  std::map<int, std::array<double, 3>> sums_;  ///< bin → {n, Σ(−rate), Σ rate²}
+  std::size_t rates_ = 0;
+  bool have_last_ = false;
+  LeverTracePoint last_{};
 };
 
 }  // namespace jamscale::sim

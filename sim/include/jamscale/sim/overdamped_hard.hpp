@@ -33,6 +33,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
 
 #include "jamscale/sim/contact_solver.hpp"
 #include "jamscale/sim/engine.hpp"
@@ -68,6 +69,8 @@ class OverdampedHard final : public Engine<D> {
   std::vector<std::string> components() const override;
   void save_state(std::ostream& out) const override;
   void load_state(std::istream& in) override;
+  void enable_lever_trace() override { trace_on_ = true; }
+  std::vector<LeverTracePoint> take_lever_trace() override { return std::exchange(trace_, {}); }
 
   const LeesEdwardsBox<D>& box() const { return box_; }
   const VecArray<D>& positions() const { return particles_.position; }
@@ -117,6 +120,10 @@ class OverdampedHard final : public Engine<D> {
   mutable bool solution_valid_ = false;
   double time_ = 0.0;
   double d_small_ = 1.0;
+  double d_mean_ = 1.0;
+  bool trace_on_ = false;
+  bool closed_since_trace_ = false;  ///< a contact was created since the last trace point
+  std::vector<LeverTracePoint> trace_;
   // Counters.
   std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0, inexact_restorations_ = 0,
                 retried_steps_ = 0;

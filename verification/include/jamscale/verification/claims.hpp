@@ -29,7 +29,7 @@ struct ClaimTierSpec {
   std::string campaign;
   std::vector<std::string> points;      ///< the campaign points fitted
   std::string x, y;                     ///< observable names in the points' summary.json
-  std::string model;                    ///< "power-law" (y = A x^b) | "critical-free" (A|x−x_c|^b)
+  std::string model;                    ///< "power-law" (y = A x^b) | "critical-free" (A|x−x_c|^b) | "mean" (y itself is the exponent)
   std::string measure;                  ///< "exponent" (b) | "inverse-exponent" (1/b)
   std::vector<std::string> hard_limit;  ///< [reference point, the same at half p/k], or empty
   std::string band;                     ///< the acceptance rule, with its reason
