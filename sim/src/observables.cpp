@@ -324,6 +324,7 @@ void LeverRateHistogram::add(const std::vector<LeverTracePoint>& trace) {
       b[0] += 1.0;
       b[1] += -rate;
       b[2] += rate * rate;
+      b[3] += lever;
       ++rates_;
     }
     last_ = p;
@@ -336,7 +337,8 @@ std::vector<LeverRateHistogram::Bin> LeverRateHistogram::bins() const {
   for (const auto& [bin, b] : sums_) {
     const double n = b[0], mean = b[1] / n;
     const double var = n > 1 ? std::max(0.0, (b[2] - n * mean * mean) / (n - 1)) : std::nan("");
-    out.push_back({std::pow(10.0, (bin + 0.5) / per_decade_), mean, std::sqrt(var / n), std::size_t(n)});
+    (void)bin;
+    out.push_back({b[3] / n, mean, std::sqrt(var / n), std::size_t(n)});
   }
   return out;
 }

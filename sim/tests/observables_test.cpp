@@ -66,4 +66,28 @@ BOOST_AUTO_TEST_CASE(decorrelation_crossing_interpolates_linearly) {
   BOOST_TEST(sim::VelocityCorrelation::crossing({1.0, 0.9, 0.8}, 0.5) < 0.0);
 }
 
+BOOST_AUTO_TEST_CASE(lever_rate_histogram_recovers_the_cube_law_and_ignores_collisions) {
+  // Segments of dL/dγ = −c L³ exactly, L(γ) = (L0⁻² + 2cγ)^(−1/2), each started by a collision
+  // that resets L upward (after_closing = true: the jump itself must not enter). The fitted
+  // exponent is 3 up to the finite-difference error of the geometric-mean lever (≪ 0.01 here).
+  const double c = 0.05, dg = 1e-4;
+  std::vector<sim::LeverTracePoint> trace;
+  double g = 0;
+  for (int seg = 0; seg < 200; ++seg) {
+    const double l0 = 2.0 + 8.0 * ((seg * 37) % 100) / 100.0;  // 2 … 10
+    for (int k = 0; k < 300; ++k) {
+      const double l = 1.0 / std::sqrt(1.0 / (l0 * l0) + 2 * c * k * dg);
+      trace.push_back({g, l, k == 0});
+      g += dg;
+    }
+  }
+  sim::LeverRateHistogram h;
+  h.add(trace);
+  const auto fit = h.exponent();
+  BOOST_TEST(fit.bins >= 3u);
+  BOOST_TEST(std::abs(fit.exponent - 3.0) < 0.01, fit.exponent);
+  // A histogram fed with the jumps counted would see huge negative rates at the collisions.
+  for (const auto& b : h.bins()) BOOST_TEST(b.rate > 0.0);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

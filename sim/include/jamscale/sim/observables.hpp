@@ -96,7 +96,8 @@ class TransverseCorrelation {
 
 /// −d𝓛/dγ against 𝓛 between collisions (paper Eq. (20), d𝓛/dγ ∼ −𝓛³; Fig. 6b): consecutive
 /// trace points of one collision-free segment give a finite-difference rate at the geometric mean
-/// lever; rates are binned in log 𝓛 (`bins_per_decade`), each bin keeping n, Σ(−rate), Σ rate².
+/// lever; rates are binned in log 𝓛 (`bins_per_decade`), each bin keeping n, Σ(−rate), Σ rate²
+/// and Σ 𝓛 (the bin's lever is the mean of its samples, not its centre: no binning bias).
 /// exponent() fits log⟨−d𝓛/dγ⟩ against log 𝓛 over the bins with at least `min_count` rates and a
 /// positive mean (weighted least squares, weights from each bin's standard error).
 class LeverRateHistogram {
@@ -105,7 +106,7 @@ class LeverRateHistogram {
       : per_decade_(bins_per_decade), min_count_(min_count) {}
   void add(const std::vector<LeverTracePoint>& trace);
   struct Bin {
-    double lever;  ///< geometric centre
+    double lever;  ///< mean lever of the bin's rates
     double rate, rate_error;  ///< mean of −d𝓛/dγ and its standard error
     std::size_t count;
   };
@@ -122,7 +123,7 @@ class LeverRateHistogram {
  private:
   int per_decade_;
   std::size_t min_count_;
-  std::map<int, std::array<double, 3>> sums_;  ///< bin → {n, Σ(−rate), Σ rate²}
+  std::map<int, std::array<double, 4>> sums_;  ///< bin → {n, Σ(−rate), Σ rate², Σ 𝓛}
   std::size_t rates_ = 0;
   bool have_last_ = false;
   LeverTracePoint last_{};
