@@ -689,13 +689,7 @@ std::vector<std::string> OverdampedHard<D>::components() const {
 template <int D>
 void OverdampedHard<D>::save_state(std::ostream& out) const {
   StateWriter w(out);
-  w.tag("overdamped-hard");
-  w.value(D);
-  w.vec_array<D>(particles_.position);
-  w.vector(particles_.diameter);
-  w.vec<D>(box_.lengths());
-  w.value(box_.strain());
-  w.value(box_.offset_origin());
+  write_configuration<D>(w, "overdamped-hard", particles_.position, particles_.diameter, box_);
   w.value(time_);
   w.value(static_cast<std::uint64_t>(active_.size()));
   for (const Pair& p : active_) {
@@ -716,18 +710,11 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
 template <int D>
 void OverdampedHard<D>::load_state(std::istream& in) {
   StateReader r(in);
-  r.expect_tag("overdamped-hard");
-  if (r.value<int>() != D) throw EngineError(EngineError::Kind::kInvalid, "checkpoint dimension");
-  r.vec_array<D>(particles_.position);
-  std::vector<double> diam;
-  r.vector(diam);
-  if (diam != particles_.diameter) {
-    throw EngineError(EngineError::Kind::kInvalid, "checkpoint: particle diameters differ from the scene");
+  try {
+    read_configuration<D>(r, "overdamped-hard", particles_.position, particles_.diameter, box_);
+  } catch (const std::runtime_error& e) {
+    throw EngineError(EngineError::Kind::kInvalid, e.what());
   }
-  const Vec<D> lengths = r.vec<D>();
-  const double strain = r.value<double>();
-  const double origin = r.value<double>();
-  box_ = LeesEdwardsBox<D>(lengths, strain, origin);
   time_ = r.value<double>();
   active_.resize(r.value<std::uint64_t>());
   for (Pair& p : active_) {

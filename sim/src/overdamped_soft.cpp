@@ -218,13 +218,7 @@ std::vector<std::string> OverdampedSoft<D>::components() const {
 template <int D>
 void OverdampedSoft<D>::save_state(std::ostream& out) const {
   StateWriter w(out);
-  w.tag("overdamped-soft");
-  w.value(D);
-  w.vec_array<D>(particles_.position);
-  w.vector(particles_.diameter);
-  w.vec<D>(box_.lengths());
-  w.value(box_.strain());
-  w.value(box_.offset_origin());
+  write_configuration<D>(w, "overdamped-soft", particles_.position, particles_.diameter, box_);
   w.value(time_);
   w.value(dt_);
   w.value(steps_);
@@ -239,18 +233,11 @@ void OverdampedSoft<D>::save_state(std::ostream& out) const {
 template <int D>
 void OverdampedSoft<D>::load_state(std::istream& in) {
   StateReader r(in);
-  r.expect_tag("overdamped-soft");
-  if (r.value<int>() != D) throw EngineError(EngineError::Kind::kInvalid, "checkpoint dimension");
-  r.vec_array<D>(particles_.position);
-  std::vector<double> diam;
-  r.vector(diam);
-  if (diam != particles_.diameter) {
-    throw EngineError(EngineError::Kind::kInvalid, "checkpoint: particle diameters differ from the scene");
+  try {
+    read_configuration<D>(r, "overdamped-soft", particles_.position, particles_.diameter, box_);
+  } catch (const std::runtime_error& e) {
+    throw EngineError(EngineError::Kind::kInvalid, e.what());
   }
-  const Vec<D> lengths = r.vec<D>();
-  const double strain = r.value<double>();
-  const double origin = r.value<double>();
-  box_ = LeesEdwardsBox<D>(lengths, strain, origin);
   time_ = r.value<double>();
   dt_ = r.value<double>();
   steps_ = r.value<std::uint64_t>();

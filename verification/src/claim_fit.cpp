@@ -21,6 +21,14 @@ namespace {
 constexpr double kConsistentSigma = 2.0;
 constexpr double kTensionSigma = 3.0;
 
+// The verdict of a measurement |measured − predicted| / σ = pull, recorded in the row.
+void set_verdict(ReportRow& row, double pull) {
+  row.extra["pull_sigma"] = pull;
+  row.verdict = pull <= kConsistentSigma ? Verdict::kConsistent
+                : pull <= kTensionSigma  ? Verdict::kTension
+                                         : Verdict::kInconsistent;
+}
+
 struct Observed {
   double mean, error;
 };
@@ -216,10 +224,7 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.extra["error_scale"] = scale;
     row.extra["points_used"] = used;
     const double pull = std::abs(mean - predicted) / sigma;
-    row.extra["pull_sigma"] = pull;
-    row.verdict = pull <= kConsistentSigma ? Verdict::kConsistent
-                  : pull <= kTensionSigma  ? Verdict::kTension
-                                           : Verdict::kInconsistent;
+    set_verdict(row, pull);
     row.reason = "weighted mean of " + std::to_string(used) + " points: " + std::to_string(mean) +
                  " ± " + std::to_string(sigma) + " (scatter scale " + std::to_string(scale) +
                  ") vs predicted " + std::to_string(predicted) + ": " + std::to_string(pull) + "σ";
@@ -287,10 +292,7 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   row.extra["error_fit"] = sigma_fit;
   row.extra["error_window"] = sigma_win;
   const double pull = std::abs(measured - predicted) / sigma;
-  row.extra["pull_sigma"] = pull;
-  row.verdict = pull <= kConsistentSigma ? Verdict::kConsistent
-                : pull <= kTensionSigma  ? Verdict::kTension
-                                         : Verdict::kInconsistent;
+  set_verdict(row, pull);
   row.reason = "measured " + std::to_string(measured) + " ± " + std::to_string(sigma) +
                " (fit " + std::to_string(sigma_fit) + ", window " + std::to_string(sigma_win) +
                ")" + window_note + " vs predicted " + std::to_string(predicted) + ": " +

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "jamscale/sim/box.hpp"
 #include "jamscale/sim/vec.hpp"
 
 namespace jamscale::sim {
@@ -82,5 +83,36 @@ class StateReader {
  private:
   std::istream& in_;
 };
+
+/// The part of an engine's checkpoint every engine shares: a tag, the dimension, positions,
+/// diameters and the box (lengths, strain, offset origin).
+template <int D>
+void write_configuration(StateWriter& w, const std::string& engine, const VecArray<D>& position,
+                         const std::vector<double>& diameter, const LeesEdwardsBox<D>& box) {
+  w.tag(engine);
+  w.value(D);
+  w.vec_array<D>(position);
+  w.vector(diameter);
+  w.vec<D>(box.lengths());
+  w.value(box.strain());
+  w.value(box.offset_origin());
+}
+
+/// Reads what write_configuration wrote; throws std::runtime_error when the tag, the dimension
+/// or the diameters (those of the scene, `diameter`) do not match.
+template <int D>
+void read_configuration(StateReader& r, const std::string& engine, VecArray<D>& position,
+                        const std::vector<double>& diameter, LeesEdwardsBox<D>& box) {
+  r.expect_tag(engine);
+  if (r.value<int>() != D) throw std::runtime_error("checkpoint: dimension differs from the scene");
+  r.vec_array<D>(position);
+  std::vector<double> diam;
+  r.vector(diam);
+  if (diam != diameter) throw std::runtime_error("checkpoint: particle diameters differ from the scene");
+  const Vec<D> lengths = r.vec<D>();
+  const double strain = r.value<double>();
+  const double origin = r.value<double>();
+  box = LeesEdwardsBox<D>(lengths, strain, origin);
+}
 
 }  // namespace jamscale::sim
