@@ -1,7 +1,6 @@
 #include "jamscale/sim/overdamped_hard.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -513,7 +512,6 @@ void OverdampedHard<D>::step(double max_dt) {
   double umax = 0.0;
   for (const auto& v : s.nonaffine) umax = std::max(umax, v.norm());
   double dt = params_.step_displacement * d_small_ / (umax + rate * cutoff_ + std::abs(s.volume_rate) * cutoff_);
-  const double dt_accuracy = dt;
   const auto& d = particles_.diameter;
   const double dil = s.volume_rate / D;
   bool closing = false;
@@ -535,7 +533,6 @@ void OverdampedHard<D>::step(double max_dt) {
     dt = max_dt;
     closing = false;
   }
-  (void)dt_accuracy;
   // Forward Euler: affine shear, non-affine motion and dilation; then the active gaps (and any
   // overshoot of a landing pair) are restored. A restoration that fails (pairs whose gaps cannot
   // close together) is retried from the same state with a quarter of the step.
