@@ -27,9 +27,17 @@
 /// reached zero. Power balance at every instant (constant volume): Ω σ ε̇ = ξ Σ|U|² to solver
 /// precision; with the barostat, + ξ_Ω ė² + p_t Ω ė.
 ///
-/// Limits (EngineError): an overlap above numerics.max_overlap d_s (named pair); a singular
-/// contact network (kJammed: a state of self-stress, at constant volume the jammed outcome); an
-/// active set that does not settle; a non-finite state.
+/// Every force solve is polished by conjugate gradients on the exact operator, preconditioned by
+/// the factor (numerics.factor = "reuse": by the previous factor between events). A state of
+/// self-stress at the fixed box (S Sᵀ singular) is solved with a regularized factor as the
+/// preconditioner; an active set that cycles switches to Murty's least-index rule and then to
+/// the regularized operator A + βI (counted: regularized_active_sets); a step whose gap
+/// restoration fails is retried with a quarter of the step.
+///
+/// Limits (EngineError): an overlap above numerics.max_overlap d_s (named pair); a network whose
+/// closing rates stay incompatible with it (kJammed: at constant volume the jammed outcome); an
+/// active set that does not settle; a restoration that fails after the retries; a non-finite
+/// state.
 
 #include <cstdint>
 #include <memory>
