@@ -178,21 +178,6 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   row.extra["band"] = spec.band;
   if (!spec.note.empty()) row.extra["tier_note"] = spec.note;
 
-  // A log–log fit needs y > 0; say which points are not (a finding, e.g. δz < 0 when soft
-  // contacts are compressed beyond the isostatic count).
-  std::string nonpositive;
-  for (std::size_t k = 0; k < y.size(); ++k) {
-    if (!(y[k] > 0.0)) {
-      nonpositive += (nonpositive.empty() ? "" : ", ") + spec.points[k] + " (" + spec.y + " = " +
-                     std::to_string(y[k]) + " ± " + std::to_string(sy[k]) + ")";
-    }
-  }
-  if (!nonpositive.empty()) {
-    row.verdict = Verdict::kTension;
-    row.reason = "no measurement: " + spec.y + " is not positive at " + nonpositive +
-                 ", so it is not a power law of " + spec.x + " over these points";
-    return row;
-  }
   if (spec.model == "mean") {
     // Each point measured the exponent itself (e.g. lever_rate_exponent, fitted within the run):
     // their weighted mean, the error scaled up by √(χ²/dof) when the points scatter more than
@@ -228,6 +213,21 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.reason = "weighted mean of " + std::to_string(used) + " points: " + std::to_string(mean) +
                  " ± " + std::to_string(sigma) + " (scatter scale " + std::to_string(scale) +
                  ") vs predicted " + std::to_string(predicted) + ": " + std::to_string(pull) + "σ";
+    return row;
+  }
+  // A log–log fit needs y > 0; say which points are not (a finding, e.g. δz < 0 when soft
+  // contacts are compressed beyond the isostatic count).
+  std::string nonpositive;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    if (!(y[k] > 0.0)) {
+      nonpositive += (nonpositive.empty() ? "" : ", ") + spec.points[k] + " (" + spec.y + " = " +
+                     std::to_string(y[k]) + " ± " + std::to_string(sy[k]) + ")";
+    }
+  }
+  if (!nonpositive.empty()) {
+    row.verdict = Verdict::kTension;
+    row.reason = "no measurement: " + spec.y + " is not positive at " + nonpositive +
+                 ", so it is not a power law of " + spec.x + " over these points";
     return row;
   }
   const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree

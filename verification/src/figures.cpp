@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <set>
 #include <sstream>
+#include <fstream>
 
 #include "cli_support.hpp"
 #include "jamscale/theory/exponents.hpp"
@@ -108,7 +109,64 @@ std::vector<Figure> draw_theory_figures(const fs::path& report_dir, double theta
                "collapse onto f(x) = 1 + x")};
 }
 
+namespace {
+
+// The lever-rate claim (model = mean of per-run slopes): the binned −d𝓛/dγ of every point, read
+// from the lever_rate.tsv next to each point's scene, bins with at least 20 rates (as fitted).
+std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const ReportRow& row) {
+  const fs::path data_dir = report_dir / "figures" / "data";
+  fs::create_directories(data_dir);
+  std::ostringstream t;
+  t.precision(12);
+  t << "# claim " << row.id << ": " << row.relation << "\n";
+  std::string names;
+  int blocks = 0;
+  double lx = 0, ly = 0, xmin = INFINITY, xmax = 0;
+  int n = 0;
+  for (const auto& scene : row.scenes) {
+    fs::path dir = scene.get<std::string>();
+    dir.replace_extension();
+    std::ifstream in(dir / "lever_rate.tsv");
+    if (!in) continue;
+    t << "# " << dir.filename().string() << "\n";
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#' || line.rfind("lever", 0) == 0) continue;
+      std::istringstream ls(line);
+      double l, r, e, c;
+      if (!(ls >> l >> r >> e >> c) || c < 20 || !(r > 0)) continue;
+      t << l << '\t' << r << '\t' << e << '\t' << c << '\n';
+      lx += std::log(l);
+      ly += std::log(r);
+      xmin = std::min(xmin, l);
+      xmax = std::max(xmax, l);
+      ++n;
+    }
+    t << "\n\n";
+    names += (names.empty() ? "" : " ") + dir.filename().string();
+    ++blocks;
+  }
+  if (n == 0) return std::nullopt;
+  const std::string name = "claim_" + row.id;
+  write_atomic(data_dir / (name + ".tsv"), t.str());
+  std::ostringstream v;
+  v.precision(12);
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << ": measured "
+    << cli::format_g(*row.measured, 3) << " ± " << cli::format_g(row.error.value_or(0.0), 2)
+    << ", predicted 3'; n=" << blocks << "; xm=" << std::exp(lx / n) << "; ym=" << std::exp(ly / n)
+    << "; x1=" << xmin << "; x2=" << xmax << "; names='" << names << "'";
+  return draw(name, report_dir, data_dir,
+              row.relation + ": −d𝓛/dγ of collision-free segments against 𝓛, per state point, and "
+              "the theory slope 3 (dashed)",
+              "lever_rate", v.str());
+}
+
+}  // namespace
+
 std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const ReportRow& row) {
+  if (row.measured && row.extra.value("model", "") == "mean" &&
+      row.extra.value("y", "") == "lever_rate_exponent") {
+    return draw_lever_rate_figure(report_dir, row);
+  }
   if (!row.measured || !row.extra.contains("fit") || !row.extra.contains("points")) return std::nullopt;
   const auto& fit = row.extra["fit"];
   const std::string xname = row.extra["x"], yname = row.extra["y"];

@@ -89,6 +89,43 @@ y = "lever"
 model = "power-law"
 measure = "exponent"
 band = "2 and 3 sigma"
+
+[[campaign]]
+id = "tinyhard"
+[campaign.quick]
+scene = """
+[system]
+particles = 64
+seed = 2
+[model]
+engine = "overdamped-hard"
+[drive]
+control = "volume"
+packing_fraction = {phi}
+shear_rate = 1.0
+strain = 0.3
+transient = 0.05
+[measure]
+every = 0.01
+observables = ["stress", "lever", "lever_rate_exponent"]
+"""
+points = [ { id = "p1", phi = 0.81 }, { id = "p2", phi = 0.815 } ]
+
+[[claim]]
+id = "tiny.lever_rate"
+relation = "d𝓛/dγ ∼ −𝓛^3"
+paper_ref = "Eq. (20)"
+predicts = ["dlever_dgamma_power"]
+literature = ""
+needs = "x"
+[claim.quick]
+campaign = "tinyhard"
+points = ["p1", "p2"]
+x = "viscous_number"
+y = "lever_rate_exponent"
+model = "mean"
+measure = "exponent"
+band = "2 and 3 sigma"
 )toml";
   return p;
 }
@@ -132,6 +169,10 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
       BOOST_TEST(c["scenes"].size() == 3u);
       BOOST_TEST(c["runtime_s"].get<double>() > 0.0);
       BOOST_TEST(c["fit_window"]["points"] == 3);
+    } else if (c["id"] == "tiny.lever_rate") {
+      // A mean of the per-run slopes of −d𝓛/dγ against 𝓛 (hard engine, constant volume).
+      BOOST_TEST(c["measured"].is_number(), c["reason"]);
+      BOOST_TEST(c["points_used"] == 2);
     } else {
       ++paper;
       const auto* n = jamscale::theory::find_paper_number(c["id"].get<std::string>().substr(6));
@@ -147,6 +188,9 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   BOOST_TEST(slurp(d.dir / "figures/claim_tiny.lever.png").substr(1, 3) == "PNG");
   // The claim's figure plots the three state points of its data file.
   BOOST_TEST(data_rows(d.dir / "figures/data/claim_tiny.lever.tsv") == 3);
+  // The lever-rate claim (a mean of per-run slopes) draws the binned rates of its runs.
+  BOOST_TEST(slurp(d.dir / "figures/claim_tiny.lever_rate.png").substr(1, 3) == "PNG");
+  BOOST_TEST(data_rows(d.dir / "figures/data/claim_tiny.lever_rate.tsv") >= 3);
   // A second call reuses the finished runs.
   BOOST_REQUIRE(run_verify("--tier quick --only tiny.lever --out " + d.dir.string() + common) == 0);
   const json again = json::parse(slurp(d.dir / "claim-tiny.lever.json"));
