@@ -112,6 +112,9 @@ int run(int argc, char** argv) {
     for (const auto& row : report.rows) {
       if (auto f = v::draw_claim_figure(out, row)) report.figures.push_back(*f);
     }
+    for (const auto& table : report.convergence) {
+      if (auto f = v::draw_convergence_figure(out, table)) report.figures.push_back(*f);
+    }
   }
   for (const auto& f : report.figures) {
     std::cerr << "figure " << f.name << ": " << (f.drawn ? (out / f.png).string() : "NOT DRAWN: " + f.message)

@@ -212,4 +212,41 @@ std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const Report
               "claim_fit", v.str());
 }
 
+std::optional<Figure> draw_convergence_figure(const fs::path& report_dir, const nlohmann::json& table) {
+  if (!table.contains("rows")) return std::nullopt;
+  const fs::path data_dir = report_dir / "figures" / "data";
+  fs::create_directories(data_dir);
+  std::ostringstream t;
+  t.precision(12);
+  t << "# hard-limit convergence " << table["id"].get<std::string>()
+    << ": runtime_s, relative error sqrt(error^2 + deviation^2)/|hard|, p_over_k (0: hard)\n";
+  std::string names, current;
+  int blocks = 0;
+  double hard = 0.0;
+  for (const auto& r : table["rows"]) {
+    const std::string obs = r["observable"].get<std::string>();
+    if (obs != current) {
+      if (blocks) t << "\n\n";
+      t << "# " << obs << "\n";
+      names += (names.empty() ? "" : " ") + obs;
+      current = obs;
+      ++blocks;
+    }
+    if (r["p_over_k"].get<double>() == 0.0) hard = r["mean"].get<double>();
+    if (hard == 0.0) continue;
+    t << r["runtime_s"].get<double>() << '\t' << r["total_error"].get<double>() / std::abs(hard) << '\t'
+      << r["p_over_k"].get<double>() << '\n';
+  }
+  if (!blocks) return std::nullopt;
+  const std::string name = "convergence_" + table["id"].get<std::string>();
+  write_atomic(data_dir / (name + ".tsv"), t.str());
+  std::ostringstream v;
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << table["id"].get<std::string>()
+    << ": error against run time'; n=" << blocks << "; names='" << names << "'";
+  return draw(name, report_dir, data_dir,
+              table["id"].get<std::string>() + ": the soft engine's total error (statistical and its "
+              "distance from the hard value) against its run time, beside the hard engine's",
+              "convergence", v.str());
+}
+
 }  // namespace jamscale::verification

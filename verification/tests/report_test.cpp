@@ -126,6 +126,13 @@ y = "lever_rate_exponent"
 model = "mean"
 measure = "exponent"
 band = "2 and 3 sigma"
+
+[[convergence]]
+id = "tiny_limit"
+description = "machinery only: a soft run against a hard one"
+observables = ["mu"]
+reference = { campaign = "tinyhard", point = "p1" }
+approach = [ { campaign = "tiny", point = "a", p_over_k = 1e-2 } ]
 )toml";
   return p;
 }
@@ -188,6 +195,17 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   BOOST_TEST(slurp(d.dir / "figures/claim_tiny.lever.png").substr(1, 3) == "PNG");
   // The claim's figure plots the three state points of its data file.
   BOOST_TEST(data_rows(d.dir / "figures/data/claim_tiny.lever.tsv") == 3);
+  // The convergence table and its error-against-run-time figure, from the two runs' summaries.
+  BOOST_TEST(md.find("### tiny_limit") != std::string::npos);
+  BOOST_TEST(j["convergence"].size() == 1u);
+  BOOST_TEST(slurp(d.dir / "figures/convergence_tiny_limit.png").substr(1, 3) == "PNG");
+  {
+    // The figure's data: one row per run (hard, then soft), no header line.
+    std::ifstream in(d.dir / "figures/data/convergence_tiny_limit.tsv");
+    int rows = 0;
+    for (std::string line; std::getline(in, line);) rows += !line.empty() && line[0] != '#';
+    BOOST_TEST(rows == 2);
+  }
   // The lever-rate claim (a mean of per-run slopes) draws the binned rates of its runs.
   BOOST_TEST(slurp(d.dir / "figures/claim_tiny.lever_rate.png").substr(1, 3) == "PNG");
   BOOST_TEST(data_rows(d.dir / "figures/data/claim_tiny.lever_rate.tsv") >= 3);

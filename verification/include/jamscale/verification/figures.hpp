@@ -3,6 +3,7 @@
 /// Figures of the report: data files written here, drawn by the gnuplot scripts in figures/.
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <vector>
 
@@ -19,5 +20,9 @@ std::vector<Figure> draw_theory_figures(const std::filesystem::path& report_dir,
 /// figures/data/claim_<id>.tsv and draws figures/claim_<id>.png (claim_fit.gp): the points with
 /// error bars, the fit over its window and the theory exponent. Rows without a fit get none.
 std::optional<Figure> draw_claim_figure(const std::filesystem::path& report_dir, const ReportRow& row);
+
+/// The error-against-run-time figure of one hard-limit convergence table (convergence.hpp).
+std::optional<Figure> draw_convergence_figure(const std::filesystem::path& report_dir,
+                                              const nlohmann::json& table);
 
 }  // namespace jamscale::verification
