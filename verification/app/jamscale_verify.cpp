@@ -82,6 +82,7 @@ int run(int argc, char** argv) {
   }
 
   fs::create_directories(out / "figures");
+  bool convergence_failed = false;
   if (!figures_only) {
     for (const auto& c : claims) {
       if (!only.empty() && c.id != only) continue;
@@ -101,7 +102,9 @@ int run(int argc, char** argv) {
         try {
           report.convergence.push_back(v::evaluate_convergence(c, ctx));
         } catch (const std::exception& e) {
+          // Reported in the table, and the exit code says an evaluation failed (as for claims).
           report.convergence.push_back({{"id", c.id}, {"description", c.description}, {"error", e.what()}});
+          convergence_failed = true;
         }
       }
     }
@@ -142,7 +145,7 @@ int run(int argc, char** argv) {
     std::cout << "note: " << stale << " point(s) were reused from runs made by another build of "
               << "jamscale-sim; delete " << runs.string() << " (or use --runs) to rerun them\n";
   }
-  bool failed = false;
+  bool failed = convergence_failed;
   for (const auto& row : report.rows) failed = failed || row.extra.value("evaluation_failed", false);
   if (only.empty()) std::cout << "report: " << (out / "verification.md").string() << '\n';
   if (failed) return 1;
