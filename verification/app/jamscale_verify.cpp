@@ -1,6 +1,6 @@
 // jamscale-verify: runs the verification claims (Table 1, Appendix C) and the paper checks, and
 // writes DIR/verification.md, DIR/verification.json and DIR/figures/ (default DIR build/report).
-// Exit 0 on success; 1 when a claim's evaluation failed (a run failed, an observable is missing:
+// Exit 0 on success; 1 when a claim's or a convergence table's evaluation failed (a run failed, an observable is missing:
 // the report is still written and says which); 2 on bad usage; 77 when --only names a claim that
 // cannot be run yet (ctest reports it as skipped, never as passed).
 
