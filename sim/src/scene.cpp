@@ -79,14 +79,25 @@ const std::vector<KeySpec>& schema() {
   return s;
 }
 
-// Defaults of the overdamped-soft numerics, with their meaning (overdamped_soft.hpp).
-const std::map<std::string, double> kSoftNumerics{
-    {"tolerance", 1e-6}, {"skin", 0.3}, {"max_overlap", 0.3}, {"pressure_relaxation_strain", 0.05}};
-// Defaults of the overdamped-hard numerics (overdamped_hard.hpp): the overlap budget of hard
+// The [numerics] numbers of each engine: default and accepted range, with their meaning in the
+// engine's header (overdamped_soft.hpp, overdamped_hard.hpp). The overlap budget of hard
 // particles is 1e-8 d_s (PHYSICS.md §6); a pair closer than 1e-6 d_s is a contact candidate.
-const std::map<std::string, double> kHardNumerics{{"step_displacement", 1e-3}, {"contact_gap", 1e-6},
-                                                  {"skin", 0.3}, {"max_overlap", 1e-8},
-                                                  {"pressure_relaxation_strain", 0.05}};
+struct NumericKey {
+  double value, lo, hi;
+};
+const std::map<std::string, std::map<std::string, NumericKey>> kEngineNumerics{
+    {"overdamped-soft",
+     {{"tolerance", {1e-6, 1e-14, 1e-2}},
+      {"skin", {0.3, 0.01, 2.0}},
+      {"max_overlap", {0.3, 1e-6, 0.9}},
+      {"pressure_relaxation_strain", {0.05, 1e-4, 10.0}}}},
+    {"overdamped-hard",
+     {{"step_displacement", {1e-3, 1e-7, 0.1}},
+      {"contact_gap", {1e-6, 1e-12, 1e-3}},
+      {"skin", {0.3, 0.01, 2.0}},
+      {"max_overlap", {1e-8, 1e-14, 1e-2}},
+      {"pressure_relaxation_strain", {0.05, 1e-4, 10.0}}}},
+};
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
@@ -552,54 +563,39 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
   }
 
   // [numerics]
-  if (s.engine == "overdamped-hard") {
-    s.numerics = kHardNumerics;
-    struct Range { double lo, hi; };
-    const std::map<std::string, Range> ranges{{"step_displacement", {1e-7, 0.1}},
-                                              {"contact_gap", {1e-12, 1e-3}},
-                                              {"skin", {0.01, 2.0}},
-                                              {"max_overlap", {1e-14, 1e-2}},
-                                              {"pressure_relaxation_strain", {1e-4, 10.0}}};
-    for (const auto& [key, range] : ranges) {
-      if (auto v = r.number("numerics", key); v && r.in_range("numerics", key, *v, range.lo, range.hi, false, false)) s.numerics[key] = *v;
-    }
-    if (auto v = r.string("numerics", "solver")) {
-      if (*v != "cholmod" && *v != "dense") {
-        r.problem("numerics", "solver", "= '" + *v + "' is unknown: accepted \"cholmod\", \"dense\"");
-      } else {
-        s.solver = *v;
-      }
-    }
-    if (auto v = r.string("numerics", "factor")) {
-      if (*v != "reuse" && *v != "fresh") {
-        r.problem("numerics", "factor", "= '" + *v + "' is unknown: accepted \"reuse\" (CG on the previous factor between events), \"fresh\" (refactor every solve)");
-      } else {
-        s.factor_policy = *v;
-      }
-    }
-    if (s.solver == "dense" && s.particles > 2000) {
-      problems.push_back("[numerics] solver = \"dense\" is the reference for small systems: particles = " +
-                         std::to_string(s.particles) + " exceeds its 2000 (use \"cholmod\")");
+  if (const auto spec = kEngineNumerics.find(s.engine); spec != kEngineNumerics.end()) {
+    for (const auto& [key, k] : spec->second) {
+      s.numerics[key] = k.value;
+      if (auto v = r.number("numerics", key); v && r.in_range("numerics", key, *v, k.lo, k.hi, false, false)) s.numerics[key] = *v;
     }
     if (r.has("numerics", "pressure_relaxation_strain") && s.control == Control::kVolume) {
       problems.push_back("[numerics] pressure_relaxation_strain applies only to control = \"pressure\"");
     }
     if (s.control == Control::kVolume) s.numerics.erase("pressure_relaxation_strain");
   }
-  if (s.engine == "overdamped-soft") {
-    s.numerics = kSoftNumerics;
-    struct Range { double lo, hi; };
-    const std::map<std::string, Range> ranges{{"tolerance", {1e-14, 1e-2}},
-                                              {"skin", {0.01, 2.0}},
-                                              {"max_overlap", {1e-6, 0.9}},
-                                              {"pressure_relaxation_strain", {1e-4, 10.0}}};
-    for (const auto& [key, range] : ranges) {
-      if (auto v = r.number("numerics", key); v && r.in_range("numerics", key, *v, range.lo, range.hi, false, false)) s.numerics[key] = *v;
+  if (s.engine == "overdamped-hard") {
+    // The string choices: `key` must be one of `accepted` (each with its meaning).
+    auto choice = [&](const char* key, const std::vector<std::pair<std::string, std::string>>& accepted,
+                      std::string& out) {
+      const auto v = r.string("numerics", key);
+      if (!v) return;
+      std::string list;
+      for (const auto& [name, meaning] : accepted) {
+        if (*v == name) {
+          out = *v;
+          return;
+        }
+        list += (list.empty() ? "" : ", ") + ("\"" + name + "\"") + (meaning.empty() ? "" : " (" + meaning + ")");
+      }
+      r.problem("numerics", key, "= '" + *v + "' is unknown: accepted " + list);
+    };
+    choice("solver", {{"cholmod", ""}, {"dense", ""}}, s.solver);
+    choice("factor", {{"reuse", "CG on the previous factor between events"}, {"fresh", "refactor every solve"}},
+           s.factor_policy);
+    if (s.solver == "dense" && s.particles > 2000) {
+      problems.push_back("[numerics] solver = \"dense\" is the reference for small systems: particles = " +
+                         std::to_string(s.particles) + " exceeds its 2000 (use \"cholmod\")");
     }
-    if (r.has("numerics", "pressure_relaxation_strain") && s.control == Control::kVolume) {
-      problems.push_back("[numerics] pressure_relaxation_strain applies only to control = \"pressure\"");
-    }
-    if (s.control == Control::kVolume) s.numerics.erase("pressure_relaxation_strain");
   }
   s.checkpoint_every = std::max(s.every, s.strain / 20);
   if (auto v = r.number("numerics", "checkpoint_every"); v && r.in_range("numerics", "checkpoint_every", *v, s.every, INFINITY, false, true)) s.checkpoint_every = *v;

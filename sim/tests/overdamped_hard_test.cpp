@@ -152,7 +152,8 @@ void power_balance_and_overlaps(bool pressure) {
     const auto& s = e.solve_now();
     BOOST_TEST(s.max_overlap <= prm.max_overlap);
     for (double f : s.force) BOOST_TEST(f >= 0.0);
-    // Loaded contacts do not move apart or together (ḣ ≥ −tolerance on every touching pair).
+    // Loaded contacts do not move apart or together: ḣ ≥ −1e-9 on every touching pair (the
+    // solver's rate tolerance is 1e-10 of ε̇ d_s + max|U|, here ~1e-9 with ε̇ = 1).
     BOOST_TEST(s.min_active_gap_rate >= -1e-9);
   }
   // The identity of every step (injected = dissipated, with the barostat terms under pressure).
