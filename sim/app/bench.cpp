@@ -44,8 +44,9 @@ void bench_case(const BenchOptions& o, int particles) {
               D == 2 ? "2D" : "3D", particles, o.viscous_number, elapsed, steps / elapsed,
               strain / elapsed, elapsed / strain, steps / strain);
   if (hard) {
-    std::printf(" %-12.4g %-12.4g %-12.4g\n", per_strain("contacts_closed", strain),
-                per_strain("factorizations", strain), per_strain("symbolic_analyses", strain));
+    std::printf(" %-12.4g %-12.4g %-12.4g %-12.4g\n", per_strain("contacts_closed", strain),
+                per_strain("factorizations", strain), per_strain("row_updates", strain),
+                per_strain("symbolic_analyses", strain));
   } else {
     std::printf(" %-12.4g\n", per_strain("pair_evaluations", strain));
   }
@@ -59,7 +60,7 @@ int run_bench(const BenchOptions& o) {
               hard ? "" : " (p/k = 1e-3)");
   std::printf("%-15s %-3s %-6s %-8s %-8s %-10s %-10s %-10s %-10s %s\n", "engine", "dim", "N", "J",
               "wall_s", "steps/s", "strain/s", "s/strain", "steps/str",
-              hard ? "closings/str factor/str    analyses/str" : "pair_evals/strain");
+              hard ? "closings/str factor/str    updates/str  analyses/str" : "pair_evals/strain");
   if (o.dimension == 0 || o.dimension == 2) bench_case<2>(o, o.particles ? o.particles : 1024);
   if (o.dimension == 0 || o.dimension == 3) bench_case<3>(o, o.particles ? o.particles : 1000);
   return 0;

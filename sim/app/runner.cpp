@@ -35,7 +35,7 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
-constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v2";
+constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v3";
 
 // Observables that are per-run results (from correlation functions), not per-sample columns.
 bool is_run_level(const std::string& o) {
@@ -263,6 +263,7 @@ class Runner {
     if (tcorr_) tcorr_->save(out);
     w.value(lever_rate_.has_value());
     if (lever_rate_) lever_rate_->save(out);
+    engine_->restart_point();
     engine_->save_state(out);
     write_atomic(out_ / "checkpoint", out.str());
     last_checkpoint_strain_ = engine_->strain();

@@ -3,19 +3,30 @@
 #include <cholmod.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace jamscale::sim {
 
 namespace {
 
+std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
+  return (std::uint64_t(std::min(i, j)) << 32) | std::max(i, j);
+}
+
 template <int D>
 class DenseSolver final : public ContactSolver<D> {
  public:
   std::string name() const override { return "dense"; }
+  void set_pattern(const std::vector<Pair>&, std::size_t) override {}
   bool factor(const std::vector<SolverContact<D>>& contacts, std::size_t n, double drag,
-              bool, double regularization) override {
+              double regularization) override {
+    n_ = n;
+    drag_ = drag;
+    beta_ = regularization;
     const auto nc = static_cast<Eigen::Index>(contacts.size());
     Eigen::MatrixXd s = Eigen::MatrixXd::Zero(nc, Eigen::Index(D * n));
     for (Eigen::Index c = 0; c < nc; ++c) {
@@ -27,7 +38,6 @@ class DenseSolver final : public ContactSolver<D> {
     }
     const Eigen::MatrixXd a = s * s.transpose() / drag + regularization * Eigen::MatrixXd::Identity(nc, nc);
     ++this->factorizations_;
-    ++this->analyses_;
     llt_.compute(a);
     if (nc == 0) {
       rcond_ = 1.0;
@@ -37,22 +47,31 @@ class DenseSolver final : public ContactSolver<D> {
       rcond_ = 0.0;
       return false;
     }
-    // CHOLMOD's estimate: (min diag L / max diag L)².
+    // The square of the diagonal ratio of L: the min D / max D of the sparse back end's LDLᵀ.
     const Eigen::VectorXd d = Eigen::MatrixXd(llt_.matrixL()).diagonal();
     rcond_ = std::pow(d.minCoeff() / d.maxCoeff(), 2);
     return regularization > 0.0 || rcond_ >= kSingularRcond;
   }
+  bool update(const std::vector<SolverContact<D>>& contacts) override {
+    return factor(contacts, n_, drag_, beta_);  // the reference refactors
+  }
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
     ++this->solves_;
+    if (b.size() != llt_.rows()) throw std::logic_error("contact solver: solve of the wrong size");
     x = b.size() ? Eigen::VectorXd(llt_.solve(b)) : Eigen::VectorXd();
   }
   double rcond() const override { return rcond_; }
 
  private:
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  double rcond_ = 1.0;
+  std::size_t n_ = 0;
+  double drag_ = 1.0, beta_ = 0.0, rcond_ = 1.0;
 };
 
+// CHOLMOD on a fixed pattern of candidate pairs. The factored matrix is ξ A = S Sᵀ + βξ I on the
+// active candidates and the identity on the others, in candidate order; CHOLMOD permutes it
+// (AMD on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify module can change a
+// row at a time. Row k of the permuted factor belongs to candidate Perm[k].
 template <int D>
 class CholmodSolver final : public ContactSolver<D> {
  public:
@@ -61,10 +80,15 @@ class CholmodSolver final : public ContactSolver<D> {
     c_.print = 0;
     c_.error_handler = nullptr;
     c_.quick_return_if_not_posdef = 1;
+    c_.supernodal = CHOLMOD_SIMPLICIAL;  // row additions and deletions need a simplicial factor
+    c_.final_ll = 0;                     // LDLᵀ
   }
   ~CholmodSolver() override {
     if (factor_) cholmod_free_factor(&factor_, &c_);
-    if (s_) cholmod_free_sparse(&s_, &c_);
+    if (symbolic_) cholmod_free_factor(&symbolic_, &c_);
+    for (cholmod_dense** d : {&b_, &x_, &y_, &e_}) {
+      if (*d) cholmod_free_dense(d, &c_);
+    }
     cholmod_finish(&c_);
   }
   CholmodSolver(const CholmodSolver&) = delete;
@@ -72,84 +96,276 @@ class CholmodSolver final : public ContactSolver<D> {
 
   std::string name() const override { return "cholmod"; }
 
+  void set_pattern(const std::vector<Pair>& pairs, std::size_t n) override {
+    pattern_ = pairs;
+    std::sort(pattern_.begin(), pattern_.end());
+    pattern_.erase(std::unique(pattern_.begin(), pattern_.end()), pattern_.end());
+    n_ = n;
+    analyze();
+  }
+
   bool factor(const std::vector<SolverContact<D>>& contacts, std::size_t n, double drag,
-              bool same_pattern, double regularization) override {
-    nc_ = contacts.size();
-    if (nc_ == 0) {
+              double regularization) override {
+    drag_ = drag;
+    beta_ = regularization;
+    cover(contacts, n);
+    const std::size_t np = pattern_.size();
+    std::fill(in_.begin(), in_.end(), 0);
+    for (auto& l : incident_) l.clear();
+    order_.clear();
+    for (const auto& ct : contacts) {
+      const int c = index_.at(pair_key(ct.i, ct.j));
+      if (in_[std::size_t(c)]) throw std::logic_error("contact solver: a contact is listed twice");
+      enter(c, ct.normal);
+    }
+    valid_ = false;
+    if (np == 0) {
       rcond_ = 1.0;
       return true;
     }
-    // Sᵀ/√ξ as a (dN × N_c) column-compressed matrix: column c holds ∓n_c/√ξ at the rows of i
-    // and j. CHOLMOD factors F Fᵀ for an unsymmetric F, so F = S/√ξ (N_c × dN) is what it
-    // needs; it is stored as the transpose of that column-compressed Sᵀ (cholmod_transpose).
-    const double w = 1.0 / std::sqrt(drag);
-    cholmod_sparse* st = cholmod_allocate_sparse(D * n, nc_, 2 * D * nc_, 1, 1, 0, CHOLMOD_REAL, &c_);
-    auto* p = static_cast<int*>(st->p);
-    auto* r = static_cast<int*>(st->i);
-    auto* x = static_cast<double*>(st->x);
+    // Lower triangle of ξ A in candidate order: column c holds the diagonal and the candidates
+    // d > c that share a particle with it.
+    const double diag = 2.0 + beta_ * drag_;
+    std::size_t nnz = np;
+    for (const auto& l : incident_) nnz += l.size() * l.size();
+    cholmod_sparse* m = cholmod_allocate_sparse(np, np, nnz, 0, 1, -1, CHOLMOD_REAL, &c_);
+    if (!m) throw std::runtime_error("cholmod: out of memory building S Sᵀ");
+    auto* p = static_cast<int*>(m->p);
+    auto* r = static_cast<int*>(m->i);
+    auto* x = static_cast<double*>(m->x);
     std::size_t k = 0;
-    for (std::size_t c = 0; c < nc_; ++c) {
+    for (std::size_t c = 0; c < np; ++c) {
       p[c] = int(k);
-      const auto& ct = contacts[c];
-      const bool i_first = ct.i < ct.j;
-      for (int pass = 0; pass < 2; ++pass) {
-        const bool is_i = (pass == 0) == i_first;
-        const std::uint32_t q = is_i ? ct.i : ct.j;
-        for (int a = 0; a < D; ++a) {
-          r[k] = int(D * q + a);
-          x[k] = (is_i ? -w : w) * ct.normal[a];
-          ++k;
+      r[k] = int(c);
+      x[k++] = in_[c] ? diag : 1.0;
+      if (!in_[c]) continue;
+      for (const std::uint32_t q : {pattern_[c].i, pattern_[c].j}) {
+        for (const int d : incident_[q]) {
+          if (std::size_t(d) <= c) continue;
+          r[k] = d;
+          x[k++] = coupling(int(c), d, q);
         }
       }
     }
-    p[nc_] = int(k);
-    if (s_) cholmod_free_sparse(&s_, &c_);
-    s_ = cholmod_transpose(st, 1, &c_);  // F = S/√ξ, N_c × dN
-    cholmod_free_sparse(&st, &c_);
-    if (!s_) throw std::runtime_error("cholmod: out of memory building S");
-    if (!same_pattern || !factor_) {
-      if (factor_) cholmod_free_factor(&factor_, &c_);
-      factor_ = cholmod_analyze(s_, &c_);
-      ++this->analyses_;
-      if (!factor_) throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c_.status) + ")");
-    }
+    p[np] = int(k);
+    // A numeric factor of this analysis is refactored in place (rowfac overwrites its entries;
+    // columns that row additions have grown keep their room): no allocation per factorization.
+    if (!factor_) factor_ = cholmod_copy_factor(symbolic_, &c_);
+    if (!factor_) throw std::runtime_error("cholmod: out of memory copying the analysis");
     ++this->factorizations_;
-    double beta[2] = {regularization, 0.0};
-    cholmod_factorize_p(s_, beta, nullptr, 0, factor_, &c_);
+    cholmod_factorize(m, factor_, &c_);
+    cholmod_free_sparse(&m, &c_);
     if (c_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n) {
       rcond_ = 0.0;
       return false;
     }
     if (c_.status < CHOLMOD_OK) throw std::runtime_error("cholmod_factorize failed (status " + std::to_string(c_.status) + ")");
-    rcond_ = cholmod_rcond(factor_, &c_);
-    return regularization > 0.0 || rcond_ >= kSingularRcond;
+    if (factor_->is_super || factor_->is_ll) throw std::logic_error("cholmod: expected a simplicial LDLᵀ factor");
+    valid_ = true;
+    return finish();
+  }
+
+  bool update(const std::vector<SolverContact<D>>& contacts) override {
+    if (!valid_) return factor(contacts, n_, drag_, beta_);
+    std::vector<int> next(contacts.size());
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const auto it = index_.find(pair_key(contacts[k].i, contacts[k].j));
+      if (it == index_.end()) return factor(contacts, n_, drag_, beta_);  // extends the pattern
+      next[k] = it->second;
+    }
+    ++stamp_;
+    for (const int c : next) wanted_[std::size_t(c)] = stamp_;
+    for (const int c : order_) {
+      if (wanted_[std::size_t(c)] == stamp_) continue;
+      if (!cholmod_rowdel(std::size_t(position_[std::size_t(c)]), nullptr, factor_, &c_)) {
+        throw std::runtime_error("cholmod_rowdel failed (status " + std::to_string(c_.status) + ")");
+      }
+      ++this->row_updates_;
+      leave(c);
+    }
+    const double diag = 2.0 + beta_ * drag_;
+    const std::size_t np = pattern_.size();
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const int c = next[k];
+      if (in_[std::size_t(c)]) continue;
+      // Column c of ξ A against the candidates already in the factor, in permuted indices.
+      const Pair& pc = pattern_[std::size_t(c)];
+      const std::size_t cnt = 1 + incident_[pc.i].size() + incident_[pc.j].size();
+      cholmod_sparse* col = cholmod_allocate_sparse(np, 1, cnt, 0, 1, 0, CHOLMOD_REAL, &c_);
+      if (!col) throw std::runtime_error("cholmod: out of memory building a row");
+      auto* r = static_cast<int*>(col->i);
+      auto* x = static_cast<double*>(col->x);
+      normal_[std::size_t(c)] = contacts[k].normal;
+      std::size_t e = 0;
+      r[e] = position_[std::size_t(c)];
+      x[e++] = diag;
+      for (const std::uint32_t q : {pc.i, pc.j}) {
+        for (const int d : incident_[q]) {
+          r[e] = position_[std::size_t(d)];
+          x[e++] = coupling(c, d, q);
+        }
+      }
+      static_cast<int*>(col->p)[0] = 0;
+      static_cast<int*>(col->p)[1] = int(e);
+      const int ok = cholmod_rowadd(std::size_t(position_[std::size_t(c)]), col, factor_, &c_);
+      cholmod_free_sparse(&col, &c_);
+      if (!ok && c_.status != CHOLMOD_NOT_POSDEF) {
+        throw std::runtime_error("cholmod_rowadd failed (status " + std::to_string(c_.status) + ")");
+      }
+      ++this->row_updates_;
+      enter(c, contacts[k].normal);
+      if (!ok) {  // not positive definite: a state of self-stress closed
+        valid_ = false;
+        order_ = next;
+        rcond_ = 0.0;
+        return false;
+      }
+    }
+    order_ = next;
+    return finish();
   }
 
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
     ++this->solves_;
+    if (std::size_t(b.size()) != order_.size() || (!order_.empty() && !valid_)) {
+      throw std::logic_error("contact solver: solve of " + std::to_string(b.size()) + " contacts with " +
+                             (valid_ ? "a factor of " + std::to_string(order_.size()) : std::string("no valid factor")));
+    }
     x.resize(b.size());
-    if (nc_ == 0) return;
-    cholmod_dense bd{};
-    bd.nrow = nc_;
-    bd.ncol = 1;
-    bd.nzmax = nc_;
-    bd.d = nc_;
-    bd.x = const_cast<double*>(b.data());
-    bd.xtype = CHOLMOD_REAL;
-    bd.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* xd = cholmod_solve(CHOLMOD_A, factor_, &bd, &c_);
-    if (!xd) throw std::runtime_error("cholmod_solve failed (status " + std::to_string(c_.status) + ")");
-    std::copy_n(static_cast<const double*>(xd->x), nc_, x.data());
-    cholmod_free_dense(&xd, &c_);
+    if (order_.empty()) return;
+    auto* bx = static_cast<double*>(b_->x);
+    std::fill_n(bx, pattern_.size(), 0.0);
+    for (std::size_t k = 0; k < order_.size(); ++k) bx[order_[k]] = b[Eigen::Index(k)];
+    if (!cholmod_solve2(CHOLMOD_A, factor_, b_, nullptr, &x_, nullptr, &y_, &e_, &c_)) {
+      throw std::runtime_error("cholmod_solve failed (status " + std::to_string(c_.status) + ")");
+    }
+    const auto* xx = static_cast<const double*>(x_->x);
+    for (std::size_t k = 0; k < order_.size(); ++k) x[Eigen::Index(k)] = drag_ * xx[order_[k]];  // A⁻¹ = ξ (ξA)⁻¹
   }
   double rcond() const override { return rcond_; }
 
  private:
+  // Makes the pattern hold every contact (and the particle count n): missing pairs are added
+  // and the pattern analysed again.
+  void cover(const std::vector<SolverContact<D>>& contacts, std::size_t n) {
+    std::vector<Pair> missing;
+    for (const auto& ct : contacts) {
+      if (n != n_ || !index_.count(pair_key(ct.i, ct.j))) missing.push_back({std::min(ct.i, ct.j), std::max(ct.i, ct.j)});
+    }
+    if (missing.empty() && symbolic_) return;
+    if (n != n_) pattern_.clear();
+    pattern_.insert(pattern_.end(), missing.begin(), missing.end());
+    set_pattern(pattern_, n);
+  }
+
+  void analyze() {
+    const std::size_t np = pattern_.size();
+    index_.clear();
+    index_.reserve(np);
+    for (std::size_t c = 0; c < np; ++c) {
+      if (pattern_[c].j >= n_) throw std::invalid_argument("contact solver: a pair names a particle beyond n");
+      index_.emplace(pair_key(pattern_[c].i, pattern_[c].j), int(c));
+    }
+    std::vector<std::vector<int>> all(n_);
+    for (std::size_t c = 0; c < np; ++c) {
+      all[pattern_[c].i].push_back(int(c));
+      all[pattern_[c].j].push_back(int(c));
+    }
+    if (factor_) cholmod_free_factor(&factor_, &c_);
+    if (symbolic_) cholmod_free_factor(&symbolic_, &c_);
+    valid_ = false;
+    in_.assign(np, 0);
+    wanted_.assign(np, 0);
+    normal_.assign(np, Vec<D>::Zero());
+    incident_.assign(n_, {});
+    order_.clear();
+    position_.assign(np, 0);
+    if (b_) cholmod_free_dense(&b_, &c_);
+    if (np == 0) return;
+    b_ = cholmod_zeros(np, 1, CHOLMOD_REAL, &c_);
+    std::size_t nnz = np;
+    for (const auto& l : all) nnz += l.size() * l.size();
+    cholmod_sparse* m = cholmod_allocate_sparse(np, np, nnz, 1, 1, -1, CHOLMOD_PATTERN, &c_);
+    if (!m || !b_) throw std::runtime_error("cholmod: out of memory building the pattern");
+    auto* p = static_cast<int*>(m->p);
+    auto* r = static_cast<int*>(m->i);
+    std::size_t k = 0;
+    std::vector<int> rows;
+    for (std::size_t c = 0; c < np; ++c) {
+      p[c] = int(k);
+      rows.assign(1, int(c));
+      for (const std::uint32_t q : {pattern_[c].i, pattern_[c].j}) {
+        for (const int d : all[q]) {
+          if (std::size_t(d) > c) rows.push_back(d);
+        }
+      }
+      std::sort(rows.begin(), rows.end());
+      for (const int d : rows) r[k++] = d;
+    }
+    p[np] = int(k);
+    symbolic_ = cholmod_analyze(m, &c_);
+    cholmod_free_sparse(&m, &c_);
+    ++this->analyses_;
+    if (!symbolic_) throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c_.status) + ")");
+    const auto* perm = static_cast<const int*>(symbolic_->Perm);
+    for (std::size_t q = 0; q < np; ++q) position_[std::size_t(perm[q])] = int(q);
+  }
+
+  void enter(int c, const Vec<D>& normal) {
+    in_[std::size_t(c)] = 1;
+    normal_[std::size_t(c)] = normal;
+    incident_[pattern_[std::size_t(c)].i].push_back(c);
+    incident_[pattern_[std::size_t(c)].j].push_back(c);
+    order_.push_back(c);  // factor() builds the order this way; update() overwrites it
+  }
+  void leave(int c) {
+    in_[std::size_t(c)] = 0;
+    for (const std::uint32_t q : {pattern_[std::size_t(c)].i, pattern_[std::size_t(c)].j}) {
+      auto& l = incident_[q];
+      l.erase(std::find(l.begin(), l.end(), c));
+    }
+  }
+  // (S Sᵀ)_cd of two candidates sharing particle q: (±n_c)·(±n_d), + where q is the pair's j.
+  double coupling(int c, int d, std::uint32_t q) const {
+    const double sc = pattern_[std::size_t(c)].j == q ? 1.0 : -1.0;
+    const double sd = pattern_[std::size_t(d)].j == q ? 1.0 : -1.0;
+    return sc * sd * normal_[std::size_t(c)].dot(normal_[std::size_t(d)]);
+  }
+  // rcond = min D / max D over the active pivots; false when singular.
+  bool finish() {
+    const auto* lp = static_cast<const int*>(factor_->p);
+    const auto* lx = static_cast<const double*>(factor_->x);
+    double dmin = std::numeric_limits<double>::infinity(), dmax = 0.0;
+    for (const int c : order_) {
+      const double d = lx[lp[position_[std::size_t(c)]]];
+      dmin = std::min(dmin, d);
+      dmax = std::max(dmax, d);
+    }
+    if (order_.empty()) {
+      rcond_ = 1.0;
+    } else {
+      rcond_ = (dmin > 0.0 && std::isfinite(dmax)) ? dmin / dmax : 0.0;
+    }
+    if (!(rcond_ > 0.0)) valid_ = false;  // an indefinite factor serves no solve or update
+    return beta_ > 0.0 ? valid_ : rcond_ >= kSingularRcond;
+  }
+
   cholmod_common c_{};
-  cholmod_sparse* s_ = nullptr;
-  cholmod_factor* factor_ = nullptr;
-  std::size_t nc_ = 0;
-  double rcond_ = 1.0;
+  std::vector<Pair> pattern_;
+  std::unordered_map<std::uint64_t, int> index_;
+  std::size_t n_ = 0;
+  cholmod_factor* symbolic_ = nullptr;  // the analysis of the pattern, kept pristine
+  cholmod_factor* factor_ = nullptr;    // the numeric LDLᵀ
+  bool valid_ = false;                  // factor_ is a positive definite factor of in_
+  std::vector<int> position_;           // candidate → row of the permuted factor
+  std::vector<char> in_;                // candidate is in the factor
+  std::vector<Vec<D>> normal_;          // its normal as factored
+  std::vector<std::vector<int>> incident_;  // particle → candidates in the factor
+  std::vector<int> order_;              // solve()'s k → candidate
+  std::vector<std::uint64_t> wanted_;
+  std::uint64_t stamp_ = 0;
+  cholmod_dense *b_ = nullptr, *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  double drag_ = 1.0, beta_ = 0.0, rcond_ = 1.0;
 };
 
 }  // namespace

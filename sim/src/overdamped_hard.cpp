@@ -32,6 +32,7 @@ constexpr double kSingularRegularization = 1e-10;
 // round-off of the residual itself); more than kMaxRefinements iterations on a regularized factor
 // means the closing rates are incompatible with the network: jammed.
 constexpr double kRefinementTolerance = 1e-13;
+constexpr double kPowerTolerance = 1e-12;  // two decades below the 1e-9 the power balance promises
 constexpr int kMaxRefinements = 40;
 constexpr double kJamRateFraction = 1e-3;
 // CG iterations a stale factor (normals one or more steps old) may take before the set is
@@ -40,6 +41,10 @@ constexpr int kStaleIterations = 8;
 // β of the regularized restoration factor, relative to the diagonal 2/ξ of S Sᵀ/ξ: small enough
 // that a pass still removes all but 1e-9 of a consistent gap error.
 constexpr double kProjectionRegularization = 2e-9;
+// The solver's pattern: the pairs with gaps below this (units of d_s) when it is set. Wide enough
+// that a pair takes many steps (step_displacement ≈ 1e-3) to cross it and close, so analyses are
+// rare against events; narrow enough that the pattern adds little fill beyond the contacts.
+constexpr double kPatternWindow = 0.1;
 
 // A gap restoration that did not converge: the step is retried shorter (step()).
 struct RestoreFailure : std::runtime_error {
@@ -51,6 +56,60 @@ constexpr int kMaxStepRetries = 6;
 
 std::string pair_text(std::uint32_t i, std::uint32_t j) {
   return "particles " + std::to_string(i) + " and " + std::to_string(j);
+}
+
+// out = (S Sᵀ/ξ) x on these contacts, exactly from their normals (U: workspace, one per particle).
+template <int D>
+void apply_contact_operator(const std::vector<SolverContact<D>>& contacts, double drag, VecArray<D>& U,
+                            const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  std::fill(U.begin(), U.end(), Vec<D>::Zero());
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const Vec<D> fn = x[Eigen::Index(k)] * contacts[k].normal;
+    U[contacts[k].j] += fn;
+    U[contacts[k].i] -= fn;
+  }
+  out.resize(Eigen::Index(contacts.size()));
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    out[Eigen::Index(k)] = contacts[k].normal.dot(U[contacts[k].j] - U[contacts[k].i]) / drag;
+  }
+}
+
+enum class CgOutcome { kConverged, kIterationLimit, kBreakdown };
+
+// Preconditioned conjugate gradients on a symmetric positive (semi)definite operator, from the
+// given x. Converged when ‖b − A x‖ ≤ max(kRefinementTolerance ‖b‖, `residual`) and, for
+// `power`, the residual's share of x·b, |x·r| ≤ kPowerTolerance |x·b| (for the forces x·b is the
+// dissipation: near jamming x·b ≪ |x||b|, so the first criterion alone would leave the power
+// balance at 1e-13 √κ). `iterations` counts the iterations taken.
+template <class Apply, class Precondition>
+CgOutcome conjugate_gradients(const Apply& apply, const Precondition& precondition, const Eigen::VectorXd& b,
+                              Eigen::VectorXd& x, int max_iterations, std::uint64_t& iterations,
+                              double residual = 0.0, bool power = true) {
+  if (b.size() == 0) return CgOutcome::kConverged;
+  const double target = std::max(kRefinementTolerance * b.norm(), residual);
+  Eigen::VectorXd r, z, p, ap;
+  apply(x, ap);
+  r = b - ap;
+  precondition(r, z);
+  p = z;
+  double rz = r.dot(z);
+  for (int it = 0;; ++it) {
+    if (r.norm() <= target && (!power || std::abs(x.dot(r)) <= kPowerTolerance * std::abs(x.dot(b)))) {
+      return CgOutcome::kConverged;
+    }
+    if (it == max_iterations) return CgOutcome::kIterationLimit;
+    apply(p, ap);
+    const double curvature = p.dot(ap);
+    if (!(curvature > 0.0) || !std::isfinite(rz)) return CgOutcome::kBreakdown;  // no descent left
+    const double alpha = rz / curvature;
+    x += alpha * p;
+    r -= alpha * ap;
+    precondition(r, z);
+    const double rz_new = r.dot(z);
+    p = z + (rz_new / rz) * p;
+    rz = rz_new;
+    ++iterations;
+  }
 }
 
 }  // namespace
@@ -85,8 +144,10 @@ template <int D>
 void OverdampedHard<D>::geometry(Geometry& g) const {
   neighbors_.update(particles_.position, box_);
   g.touching.clear();
+  g.near.clear();
   g.r.clear();
   g.gap.clear();
+  const double window = std::max(kPatternWindow * d_small_, 2.0 * params_.contact_gap);
   g.min_gap = std::numeric_limits<double>::infinity();
   const auto& d = particles_.diameter;
   for (const Pair& p : neighbors_.pairs()) {
@@ -97,10 +158,22 @@ void OverdampedHard<D>::geometry(Geometry& g) const {
       g.worst_i = p.i;
       g.worst_j = p.j;
     }
+    if (h < window) g.near.push_back(p);
     if (h < params_.contact_gap) {
       g.touching.push_back(p);
       g.r.push_back(r);
       g.gap.push_back(h);
+    }
+  }
+  // The solver's pattern must hold every touching pair; when one has come from beyond the window
+  // the pattern is set again to the pairs now within it (one symbolic analysis).
+  for (const Pair& p : g.touching) {
+    if (!std::binary_search(pattern_.begin(), pattern_.end(), p)) {
+      pattern_ = g.near;
+      solver_->set_pattern(pattern_, particles_.size());  // drops the factor
+      factored_.clear();
+      factor_exact_ = false;
+      break;
     }
   }
 }
@@ -109,6 +182,8 @@ template <int D>
 void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
   const std::size_t n = particles_.size();
   const std::size_t nt = g.touching.size();
+  const std::uint64_t serial = ++solve_serial_;
+  const bool restored = std::exchange(restored_factor_, false);  // the restoration's factor is here
   const double rate = params_.shear_rate;
   const double omega = box_.volume();
   const bool pc = params_.pressure_control;
@@ -178,51 +253,56 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     // normals; P ≈ A'⁻¹ from the factor (Sherman–Morrison for the rank-one dilation term).
     if (pc) b += (omega * params_.target_pressure / xi_omega) * u;
     auto apply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {
-      std::fill(U.begin(), U.end(), Vec<D>::Zero());
-      for (std::size_t k = 0; k < na; ++k) {
-        const Vec<D> fn = x[Eigen::Index(k)] * contacts[k].normal;
-        U[contacts[k].j] += fn;
-        U[contacts[k].i] -= fn;
-      }
-      out.resize(Eigen::Index(na));
-      for (std::size_t k = 0; k < na; ++k) {
-        out[Eigen::Index(k)] = contacts[k].normal.dot(U[contacts[k].j] - U[contacts[k].i]) / params_.drag;
-      }
+      apply_contact_operator<D>(contacts, params_.drag, U, x, out);
       if (pc) out += u * (u.dot(x) / xi_omega);
       if (regularize_lcp) out += beta * x;
     };
-    // Between events the previous factor (same contacts, normals a step old) preconditions CG
-    // on the exact operator instead of a numeric refactorization (numerics.factor_reuse); when
-    // it needs more than kStaleIterations iterations the set is factored afresh.
-    const bool reuse = params_.factor_reuse && !regularize_lcp && factor_exact_ && pairs == factored_;
+    // The factor: within this solve, the first set is factored afresh from this instant's normals
+    // and every later set is reached from it by row deletions and additions (an active-set
+    // iteration moves one contact). The factor the gap restoration left (of this configuration
+    // to within the restoration tolerance) preconditions CG on the exact operator instead, moved
+    // to this set the same way; so does, with numerics.factor_reuse, the factor of an earlier
+    // instant (normals a step or more old). When CG then needs more than kStaleIterations
+    // iterations the set is factored afresh.
+    const bool reuse = (params_.factor_reuse || restored) && !regularize_lcp && factor_exact_ && factor_serial_ != serial;
     for (int attempt = reuse ? 0 : 1; attempt < 2; ++attempt) {
-      if (attempt == 1) {
-        const bool same = pairs == pattern_;
-        pattern_ = pairs;
+      if (attempt == 0) {
+        if (pairs != factored_ && !solver_->update(contacts)) {
+          factored_.clear();
+          factor_exact_ = false;
+          continue;
+        }
+        factored_ = pairs;
+        ++stale_factor_solves_;
+      } else {
+        const bool current = factor_exact_ && factor_serial_ == serial;
+        bool ok = true;
+        if (regularize_lcp) {
+          ok = false;
+          if (it == 2 * int(nt) + 51) ++regularized_lcps_;
+        } else if (current) {
+          ok = pairs == factored_ || solver_->update(contacts);
+        } else {
+          ok = solver_->factor(contacts, n, params_.drag);
+          factor_serial_ = serial;
+        }
         factored_ = pairs;
         factor_exact_ = true;
-        if (regularize_lcp) {
+        if (!ok) {
+          // Regularized (after cycling), or the active contacts carry a state of self-stress at
+          // the fixed box (a contact closing onto a rigid cluster; under pressure control
+          // possibly one the dilation resolves). The forces are then found with a regularized
+          // factor of A = S Sᵀ/ξ as the preconditioner of conjugate gradients on the exact
+          // operator (or on the regularized one, after cycling): they converge when the closing
+          // rates are compatible with the network (a transient: the next iteration of the active
+          // set drops a contact) and do not when the flow compresses the self-stressed cluster —
+          // jammed.
           factored_.clear();
           factor_exact_ = false;
           beta = kSingularRegularization * 2.0 / params_.drag;
-          solver_->factor(contacts, n, params_.drag, same, beta);
-          if (it == 2 * int(nt) + 51) ++regularized_lcps_;
-        } else if (!solver_->factor(contacts, n, params_.drag, same)) {
-          // The active contacts carry a state of self-stress at the fixed box (a contact closing
-          // onto a rigid cluster; under pressure control possibly one the dilation resolves).
-          // The forces are then found with a regularized factor of A = S Sᵀ/ξ as the
-          // preconditioner of conjugate gradients on the exact operator: they converge when the
-          // closing rates are compatible with the network (a transient: the next iteration of
-          // the active set drops a contact) and do not when the flow compresses the
-          // self-stressed cluster — jammed.
-          factored_.clear();
-          factor_exact_ = false;
-          beta = kSingularRegularization * 2.0 / params_.drag;
-          solver_->factor(contacts, n, params_.drag, true, beta);
-          ++regularized_solves_;
+          solver_->factor(contacts, n, params_.drag, beta);
+          if (!regularize_lcp) ++regularized_solves_;
         }
-      } else {
-        ++stale_factor_solves_;
       }
       if (pc) solver_->solve(u, z);
       const double denom = pc ? xi_omega + u.dot(z) : 1.0;
@@ -235,40 +315,14 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       // iterations polish round-off; with a stale one they absorb a step's rotation of the
       // normals; with a regularized one they remove the regularization.
       const int max_cg = attempt == 0 ? kStaleIterations : kMaxRefinements;
-      bool converged = true;
-      const double bnorm = b.norm();
-      Eigen::VectorXd r, zr, pdir, ap;
-      apply(f, ap);
-      r = b - ap;
-      precondition(r, zr);
-      pdir = zr;
-      double rz = r.dot(zr);
-      for (int cg = 0; na > 0 && r.norm() > kRefinementTolerance * bnorm; ++cg) {
-        if (cg == max_cg) {
-          // Regularized: the closing rates are incompatible with this set. An intermediate set
-          // of the active-set iteration (a contact joined onto a rigid cluster) is left to the
-          // force check below, which drops the contacts the regularized solution overloads in
-          // tension; a settled set that stays incompatible is jammed.
-          inconsistent = beta > 0.0;
-          converged = false;
-          break;  // exact factor: the solution is as good as the conditioning allows
-        }
-        apply(pdir, ap);
-        const double curvature = pdir.dot(ap);
-        if (!(curvature > 0.0) || !std::isfinite(rz)) {  // breakdown: no descent left
-          inconsistent = beta > 0.0;
-          converged = false;
-          break;
-        }
-        const double alpha = rz / curvature;
-        f += alpha * pdir;
-        r -= alpha * ap;
-        precondition(r, zr);
-        const double rz_new = r.dot(zr);
-        pdir = zr + (rz_new / rz) * pdir;
-        rz = rz_new;
-        ++refinements_;
-      }
+      // Not converging: with a regularized factor the closing rates are incompatible with this
+      // set. An intermediate set of the active-set iteration (a contact joined onto a rigid
+      // cluster) is left to the force check below, which drops the contacts the regularized
+      // solution overloads in tension; a settled set that stays incompatible is jammed. With an
+      // exact factor the solution is as good as the conditioning allows.
+      const bool converged =
+          conjugate_gradients(apply, precondition, b, f, max_cg, refinements_) == CgOutcome::kConverged;
+      if (!converged) inconsistent = beta > 0.0;
       if (converged || attempt == 1) break;
       ++stale_factor_failures_;
     }
@@ -410,6 +464,9 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
   const auto& d = particles_.diameter;
   std::vector<SolverContact<D>> contacts(np);
   bool regularized = false;  // the solver holds a regularized factor of `pairs`
+  bool fresh = false;        // the solver holds an exact factor of `pairs` from this restoration
+  restored_factor_ = false;
+  VecArray<D> work(particles_.size());
   Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
   for (int pass = 0; pass < kMaxProjections; ++pass) {
     double hmax = 0.0;
@@ -422,7 +479,10 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
       contacts[k] = {p.i, p.j, r / len};
     }
     max_projection_ = std::max(max_projection_, pass == 0 ? hmax : 0.0);
-    if (hmax <= kProjectionTolerance) return;
+    if (hmax <= kProjectionTolerance) {
+      restored_factor_ = fresh;
+      return;
+    }
     if (pass == kMaxProjections - 1 && h.minCoeff() >= -0.5 * params_.max_overlap &&
         h.maxCoeff() <= 0.5 * params_.contact_gap) {
       // Pairs whose gaps cannot all close together (a state of self-stress among them): what is
@@ -437,35 +497,86 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
         << kMaxProjections << " passes at strain " << box_.strain();
       throw RestoreFailure(m.str());
     }
-    // The factor of the step serves while the pairs are the same (its normals are one step old:
-    // the iteration then converges linearly, by the rotation of a step per pass). Otherwise the
-    // pairs are factored afresh with a small regularization: an overlapping pair joined to the
-    // active ones can close a state of self-stress, which a gap restoration must survive.
-    if (pass > 1 || (pairs != factored_ && !regularized)) {
-      ++lcp_solves_;
-      solver_->factor(contacts, particles_.size(), params_.drag, pairs == pattern_,
-                      kProjectionRegularization / params_.drag);
-      pattern_ = pairs;
+    // (S Sᵀ/ξ) λ = −h, δR = Sᵀ λ/ξ: the smallest displacement that closes the gaps to first order.
+    // Under pressure control the box scale s (log of the lengths) is one more coordinate, with
+    // ∂h_c/∂s = |r_c| and weight κ = N (a unit of s moves every particle), which adds c cᵀ/(κξ),
+    // c_c = |r_c|, to the operator: a state of self-stress of the fixed box, whose gaps no
+    // particle displacement can close, is then restored too.
+    //
+    // The factor: the step's (normals a step old; the pairs that joined, overshooting landings,
+    // enter it by row additions) preconditions CG on this configuration's exact operator, a
+    // Newton step without a factorization. If none is held, or CG needs more than
+    // kStaleIterations iterations, the pairs are factored afresh. A singular set (an overlapping
+    // pair joined onto the active ones can close a state of self-stress, which a restoration must
+    // survive), and every pass from the fourth, take a small regularization and a direct solve
+    // instead (the least-squares displacement).
+    if (pairs != factored_ && factor_exact_ && !regularized) {
+      factor_serial_ = 0;  // its rows are of mixed age now
+      if (solver_->update(contacts)) {
+        factored_ = pairs;
+      } else {
+        factored_.clear();
+        factor_exact_ = false;
+      }
+    }
+    const bool pc = params_.pressure_control;
+    Eigen::VectorXd c(pc ? Eigen::Index(np) : 0), zc;
+    for (std::size_t k = 0; pc && k < np; ++k) {
+      const Pair& p = pairs[k];
+      c[Eigen::Index(k)] = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]).norm();
+    }
+    const double w = double(particles_.size()) * params_.drag;  // κ ξ
+    double denom = 1.0;
+    auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
+      solver_->solve(r, out);
+      if (pc) out -= zc * (c.dot(out) / denom);
+    };
+    auto apply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+      apply_contact_operator<D>(contacts, params_.drag, work, x, out);
+      if (pc) out += c * (c.dot(x) / w);
+    };
+    const Eigen::VectorXd minus_h = -h;
+    bool regularize = pass >= 3 || regularized;
+    bool solved = false;
+    for (int attempt = 0; attempt < 2 && !regularize && !solved; ++attempt) {
+      if (attempt == 1 || !factor_exact_ || pairs != factored_) {
+        ++restoration_factorizations_;
+        if (!solver_->factor(contacts, particles_.size(), params_.drag)) {
+          regularize = true;
+          break;
+        }
+        factored_ = pairs;
+        factor_exact_ = true;
+        factor_serial_ = 0;
+        fresh = true;
+      }
+      if (pc) {
+        solver_->solve(c, zc);
+        denom = w + c.dot(zc);
+      }
+      precondition(minus_h, lambda);
+      // An inexact Newton step: solved to the size of the gap error the step itself leaves (the
+      // curvature term h²/d_s), and to a tenth of the tolerance on the last pass.
+      const double residual = std::max(0.1 * kProjectionTolerance, hmax * hmax / d_small_);
+      solved = conjugate_gradients(apply, precondition, minus_h, lambda, fresh ? kMaxRefinements : kStaleIterations,
+                                   refinements_, residual, false) == CgOutcome::kConverged ||
+               fresh;  // a fresh exact factor: as good as the conditioning allows
+    }
+    if (regularize) {
+      ++restoration_factorizations_;
+      solver_->factor(contacts, particles_.size(), params_.drag, kProjectionRegularization / params_.drag);
       factored_.clear();  // a regularized factor never serves the forces
       factor_exact_ = false;
       regularized = true;
+      fresh = false;
+      if (pc) {
+        solver_->solve(c, zc);
+        denom = w + c.dot(zc);
+      }
+      precondition(minus_h, lambda);
     }
     ++projections_;
-    // (S Sᵀ/ξ) μ = −h, δR = Sᵀ μ/ξ: the smallest displacement that closes the gaps to first order.
-    // Under pressure control the box scale s (log of the lengths) is one more coordinate, with
-    // ∂h_c/∂s = |r_c| and weight κ = N (a unit of s moves every particle): a state of self-stress
-    // of the fixed box, whose gaps no particle displacement can close, is then restored too.
-    const Eigen::VectorXd minus_h = -h;
-    solver_->solve(minus_h, lambda);
-    if (params_.pressure_control) {
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(Eigen::Index(np)), zc;
-      for (std::size_t k = 0; k < np; ++k) {
-        const Pair& p = pairs[k];
-        c[Eigen::Index(k)] = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]).norm();
-      }
-      const double w = double(particles_.size()) * params_.drag;  // κ ξ
-      solver_->solve(c, zc);
-      lambda -= zc * (c.dot(lambda) / (w + c.dot(zc)));
+    if (pc) {
       const double ds = c.dot(lambda) / w;
       const double factor = std::exp(ds);
       box_.scale(factor);
@@ -489,16 +600,21 @@ void OverdampedHard<D>::step(double max_dt) {
   if (s.max_overlap > params_.max_overlap) fail_overlap(s.max_overlap, s.worst_i, s.worst_j);
   const double rate = params_.shear_rate;
   const double omega = box_.volume();
-  // Power balance of this instant (constant volume: Ω σ ε̇ = ξ Σ|U|²).
+  // Power balance of this instant (constant volume: Ω σ ε̇ = ξ Σ|U|²; under pressure control the
+  // barostat adds ξ_Ω ė² + p_t Ω ė). Relative to the largest of its terms: while the box compacts
+  // p_t Ω ė < 0 cancels most of the rest, and the cancelling sum is no scale for round-off.
   {
     double diss = 0.0;
     for (const auto& v : s.nonaffine) diss += params_.drag * v.squaredNorm();
-    double inj = omega * s.shear_stress * rate;
+    const double inj = omega * s.shear_stress * rate;
+    double scale = std::max(std::abs(inj), diss);
     if (params_.pressure_control) {
       const double xi_omega = omega * params_.target_pressure * params_.pressure_relaxation_strain / rate;
-      diss += xi_omega * s.volume_rate * s.volume_rate + params_.target_pressure * omega * s.volume_rate;
+      const double damping = xi_omega * s.volume_rate * s.volume_rate;
+      const double work = params_.target_pressure * omega * s.volume_rate;
+      diss += damping + work;
+      scale = std::max({scale, damping, std::abs(work)});
     }
-    const double scale = std::max(std::abs(inj), std::abs(diss));
     if (scale > 0) max_power_residual_ = std::max(max_power_residual_, std::abs(inj - diss) / scale);
   }
   if (trace_on_) {
@@ -658,6 +774,8 @@ std::map<std::string, double> OverdampedHard<D>::counters() const {
           {"active_set_iterations", double(lcp_iterations_)},
           {"factorizations", double(solver_->factorizations())},
           {"symbolic_analyses", double(solver_->analyses())},
+          {"row_updates", double(solver_->row_updates())},
+          {"restoration_factorizations", double(restoration_factorizations_)},
           {"solves", double(solver_->solves())},
           {"refinements", double(refinements_)},
           {"stale_factor_solves", double(stale_factor_solves_)},
@@ -688,20 +806,34 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
   StateWriter w(out);
   write_configuration<D>(w, "overdamped-hard", particles_.position, particles_.diameter, box_);
   w.value(time_);
-  w.value(static_cast<std::uint64_t>(active_.size()));
-  for (const Pair& p : active_) {
-    w.value(p.i);
-    w.value(p.j);
+  // The warm start of the next solve and the solver's pattern: after restart_point() the run
+  // continues from exactly these, resumed or not.
+  for (const auto* list : {&active_, &pattern_}) {
+    w.value(static_cast<std::uint64_t>(list->size()));
+    for (const Pair& p : *list) {
+      w.value(p.i);
+      w.value(p.j);
+    }
   }
   for (std::uint64_t x : {steps_, closing_steps_, projections_, lcp_iterations_, lcp_solves_,
                           contacts_opened_, contacts_closed_, refinements_, regularized_solves_,
                           inexact_restorations_, retried_steps_, regularized_lcps_,
-                          stale_factor_solves_, stale_factor_failures_}) {
+                          stale_factor_solves_, stale_factor_failures_, restoration_factorizations_}) {
     w.value(x);
   }
   w.value(max_power_residual_);
   w.value(max_projection_);
   w.value(closed_since_trace_);
+}
+
+template <int D>
+void OverdampedHard<D>::restart_point() {
+  solution_valid_ = false;
+  factored_.clear();
+  factor_exact_ = false;
+  factor_serial_ = 0;
+  restored_factor_ = false;
+  if (!pattern_.empty()) solver_->set_pattern(pattern_, particles_.size());
 }
 
 template <int D>
@@ -713,25 +845,29 @@ void OverdampedHard<D>::load_state(std::istream& in) {
     throw EngineError(EngineError::Kind::kInvalid, e.what());
   }
   time_ = r.value<double>();
-  active_.resize(r.value<std::uint64_t>());
-  for (Pair& p : active_) {
-    p.i = r.value<std::uint32_t>();
-    p.j = r.value<std::uint32_t>();
+  for (auto* list : {&active_, &pattern_}) {
+    list->resize(r.value<std::uint64_t>());
+    for (Pair& p : *list) {
+      p.i = r.value<std::uint32_t>();
+      p.j = r.value<std::uint32_t>();
+      if (p.i >= p.j || p.j >= particles_.size()) {
+        throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: checkpoint names pair " +
+                                                           pair_text(p.i, p.j) + " of " +
+                                                           std::to_string(particles_.size()));
+      }
+    }
   }
   for (std::uint64_t* x : {&steps_, &closing_steps_, &projections_, &lcp_iterations_, &lcp_solves_,
                            &contacts_opened_, &contacts_closed_, &refinements_, &regularized_solves_,
                            &inexact_restorations_, &retried_steps_, &regularized_lcps_,
-                           &stale_factor_solves_, &stale_factor_failures_}) {
+                           &stale_factor_solves_, &stale_factor_failures_, &restoration_factorizations_}) {
     *x = r.value<std::uint64_t>();
   }
   max_power_residual_ = r.value<double>();
   max_projection_ = r.value<double>();
   closed_since_trace_ = r.value<bool>();
-  factored_.clear();
-  pattern_.clear();
-  factor_exact_ = false;
-  solution_valid_ = false;
   neighbors_.build(particles_.position, box_);
+  restart_point();
 }
 
 template class OverdampedHard<2>;

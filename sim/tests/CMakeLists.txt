@@ -23,3 +23,5 @@ foreach(_scene IN LISTS _example_scenes)
 endforeach()
 jamscale_add_boost_test(NAME sim_overdamped_hard_test SOURCES overdamped_hard_test.cpp
                         LIBS jamscale::sim LABELS unit)
+jamscale_add_boost_test(NAME sim_contact_solver_test SOURCES contact_solver_test.cpp
+                        LIBS jamscale::sim LABELS unit)

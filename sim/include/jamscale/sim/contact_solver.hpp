@@ -3,18 +3,27 @@
 /// The linear algebra of the hard-particle engine (overdamped_hard.hpp): for a set of active
 /// contacts c = (i, j, n_c) it factors the contact-space operator
 ///
-///     A = S Sᵀ / ξ          (S δR)_c = n_c·(δR_j − δR_i),  n_c from i to j
+///     A = S Sᵀ / ξ + β I      (S δR)_c = n_c·(δR_j − δR_i),  n_c from i to j
 ///
 /// and solves A x = b. S Sᵀ is the "contact stiffness" of the network: positive definite while the
-/// active contacts are independent (no state of self-stress), singular when they are not.
+/// active contacts are independent (no state of self-stress), singular when they are not. β ≥ 0
+/// is an optional regularization.
 ///
-/// Two back ends with one interface: CHOLMOD (sparse; factors S Sᵀ from S itself, keeping the
-/// symbolic analysis while the contact set is unchanged) and a dense Eigen LLᵀ for small systems,
-/// the reference the tests hold the sparse path to.
+/// Two back ends with one interface:
+///  - CHOLMOD (sparse). The operator lives on a fixed *pattern* of candidate pairs (the pairs
+///    near contact, set_pattern()): the inactive candidates carry identity rows, so one symbolic
+///    analysis (AMD ordering, elimination tree) serves every active set inside the pattern. The
+///    factor is a simplicial LDLᵀ; factor() computes it numerically afresh, update() moves it to
+///    another active set by CHOLMOD's row deletions and additions (the Modify module: a rank-2
+///    change per contact instead of a refactorization). A contact outside the pattern extends it
+///    (one more analysis, counted).
+///  - dense Eigen LLᵀ for small systems, the reference the tests hold the sparse path to
+///    (update() refactors).
 ///
-/// Singularity: a factorization that is not positive definite, or whose reciprocal condition
-/// estimate (CHOLMOD's rcond, Eigen's from the diagonal of L) is below `kSingularRcond`, is
-/// reported (factor() returns false): the caller decides (the engine reports a jammed state).
+/// Singularity: a factorization or update that is not positive definite, or whose reciprocal
+/// condition estimate (min D / max D over the active pivots of LDLᵀ; for the dense LLᵀ the square
+/// of the diagonal ratio, the same quantity) is below `kSingularRcond`, is reported (false): the
+/// caller decides (the engine regularizes, or reports a jammed state).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -22,11 +31,12 @@
 #include <string>
 #include <vector>
 
+#include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/vec.hpp"
 
 namespace jamscale::sim {
 
-/// An active contact for the solver: particles i, j and the unit normal from i to j.
+/// An active contact for the solver: particles i < j and the unit normal from i to j.
 template <int D>
 struct SolverContact {
   std::uint32_t i, j;
@@ -42,23 +52,28 @@ class ContactSolver {
  public:
   virtual ~ContactSolver() = default;
   virtual std::string name() const = 0;
-  /// Factors A for these contacts (particles 0 … n−1). `same_pattern`: the contacts are the same
-  /// pairs in the same order as at the last call (only the normals moved), so a sparse back end
-  /// can keep its symbolic analysis. Returns false when A is singular (see above).
-  /// `regularization` β adds β I to A (positive definite then even with a state of
-  /// self-stress; used to restore gaps, never for the forces).
+  /// Candidate pairs (sorted, i < j) among n particles: every contact of the following calls
+  /// should be one of them. A sparse back end analyses their pattern once here.
+  virtual void set_pattern(const std::vector<Pair>& pairs, std::size_t n) = 0;
+  /// Factors A for these contacts (particles 0 … n−1), in this order (the order of solve()'s
+  /// vectors). Returns false when A is singular (see above).
   virtual bool factor(const std::vector<SolverContact<D>>& contacts, std::size_t n, double drag,
-                      bool same_pattern, double regularization = 0.0) = 0;
-  /// x = A⁻¹ b with the last factor.
+                      double regularization = 0.0) = 0;
+  /// Moves the factor to another contact set, with the drag and β of the last factor(): the
+  /// contacts it keeps keep the normals they were factored with, the new ones enter with theirs.
+  /// The order of `contacts` becomes the order of solve(). Returns false when singular.
+  virtual bool update(const std::vector<SolverContact<D>>& contacts) = 0;
+  /// x = A⁻¹ b with the current factor.
   virtual void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
-  /// Reciprocal condition estimate of the last factor.
+  /// Reciprocal condition estimate of the current factor.
   virtual double rcond() const = 0;
   std::uint64_t analyses() const { return analyses_; }
   std::uint64_t factorizations() const { return factorizations_; }
+  std::uint64_t row_updates() const { return row_updates_; }
   std::uint64_t solves() const { return solves_; }
 
  protected:
-  std::uint64_t analyses_ = 0, factorizations_ = 0, solves_ = 0;
+  std::uint64_t analyses_ = 0, factorizations_ = 0, row_updates_ = 0, solves_ = 0;
 };
 
 /// "cholmod" or "dense".

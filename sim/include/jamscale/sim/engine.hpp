@@ -87,7 +87,11 @@ class Engine {
   /// contact events record nothing. take_lever_trace() hands over and clears what was recorded.
   virtual void enable_lever_trace() {}
   virtual std::vector<LeverTracePoint> take_lever_trace() { return {}; }
-  /// Complete dynamic state, for bit-identical continuation.
+  /// Drops what save_state() does not hold (solver caches: a factor, a held solution), so that
+  /// the run continues with the same numbers whether or not it is resumed from the state saved
+  /// next. The runner calls it just before save_state().
+  virtual void restart_point() {}
+  /// Complete dynamic state, for bit-identical continuation (after restart_point()).
   virtual void save_state(std::ostream& out) const = 0;
   virtual void load_state(std::istream& in) = 0;
 };

@@ -77,6 +77,7 @@ class OverdampedHard final : public Engine<D> {
   std::vector<std::string> components() const override;
   void save_state(std::ostream& out) const override;
   void load_state(std::istream& in) override;
+  void restart_point() override;
   void enable_lever_trace() override { trace_on_ = true; }
   std::vector<LeverTracePoint> take_lever_trace() override { return std::exchange(trace_, {}); }
 
@@ -101,6 +102,7 @@ class OverdampedHard final : public Engine<D> {
  private:
   struct Geometry {
     std::vector<Pair> touching;        ///< pairs with gap < contact_gap
+    std::vector<Pair> near;            ///< pairs within the solver's pattern window
     std::vector<Vec<D>> r;             ///< branch vectors of `touching`
     std::vector<double> gap;           ///< gaps of `touching`
     double min_gap = 0.0;              ///< over all listed pairs
@@ -123,7 +125,10 @@ class OverdampedHard final : public Engine<D> {
   mutable std::unique_ptr<ContactSolver<D>> solver_;
   mutable std::vector<Pair> active_;      ///< warm start, and the pattern of the last factor
   mutable std::vector<Pair> factored_;    ///< the contacts of the current (exact) factor, in order
-  mutable std::vector<Pair> pattern_;     ///< the contacts of the current symbolic analysis
+  mutable std::vector<Pair> pattern_;     ///< the solver's candidate pairs (its symbolic analysis)
+  mutable std::uint64_t solve_serial_ = 0;   ///< counts solves
+  mutable std::uint64_t factor_serial_ = 0;  ///< the solve whose normals the whole factor carries
+  mutable bool restored_factor_ = false;  ///< the factor is the gap restoration's, of this configuration
   mutable Solution solution_;
   mutable bool solution_valid_ = false;
   double time_ = 0.0;
@@ -134,7 +139,7 @@ class OverdampedHard final : public Engine<D> {
   std::vector<LeverTracePoint> trace_;
   // Counters.
   std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0, inexact_restorations_ = 0,
-                retried_steps_ = 0;
+                retried_steps_ = 0, restoration_factorizations_ = 0;
   mutable std::uint64_t regularized_solves_ = 0, refinements_ = 0, regularized_lcps_ = 0;
   mutable std::uint64_t stale_factor_solves_ = 0, stale_factor_failures_ = 0;
   mutable bool factor_exact_ = false;  ///< the factor is of S Sᵀ/ξ (unregularized) for factored_

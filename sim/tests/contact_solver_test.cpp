@@ -1,0 +1,131 @@
+// The contact-space solver: CHOLMOD's pattern factor, moved between contact sets by row additions
+// and deletions, against the dense reference, solve by solve; singular sets are reported.
+#include <boost/test/unit_test.hpp>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "jamscale/sim/contact_solver.hpp"
+
+namespace sim = jamscale::sim;
+
+namespace {
+
+// A random network on n particles: every candidate pair gets a random unit normal. Tree-like
+// (at most two contacts per new particle), so every subset is free of states of self-stress.
+struct Network {
+  std::vector<sim::Pair> pairs;
+  std::vector<sim::Vec<2>> normal;
+};
+
+Network network(std::uint32_t n, std::mt19937_64& rng) {
+  Network w;
+  std::uniform_real_distribution<double> angle(0.0, 6.283185307179586);
+  for (std::uint32_t j = 1; j < n; ++j) {
+    std::uniform_int_distribution<std::uint32_t> pick(0, j - 1);
+    const std::uint32_t a = pick(rng), b = pick(rng);
+    for (std::uint32_t i : {a, b}) {
+      if (std::find(w.pairs.begin(), w.pairs.end(), sim::Pair{i, j}) != w.pairs.end()) continue;
+      w.pairs.push_back({i, j});
+    }
+  }
+  std::sort(w.pairs.begin(), w.pairs.end());
+  for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+    const double t = angle(rng);
+    w.normal.emplace_back(std::cos(t), std::sin(t));
+  }
+  return w;
+}
+
+std::vector<sim::SolverContact<2>> subset(const Network& w, const std::vector<char>& on,
+                                          std::mt19937_64& rng) {
+  std::vector<sim::SolverContact<2>> c;
+  for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+    if (on[k]) c.push_back({w.pairs[k].i, w.pairs[k].j, w.normal[k]});
+  }
+  std::shuffle(c.begin(), c.end(), rng);  // solve() follows the order given
+  return c;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(contact_solver)
+
+BOOST_AUTO_TEST_CASE(row_updates_agree_with_the_dense_reference_at_every_set) {
+  std::mt19937_64 rng(7);
+  const std::uint32_t n = 60;
+  Network w = network(n, rng);
+  auto sparse = sim::make_contact_solver<2>("cholmod");
+  auto dense = sim::make_contact_solver<2>("dense");
+  sparse->set_pattern(w.pairs, n);
+  std::vector<char> on(w.pairs.size(), 0);
+  std::bernoulli_distribution half(0.5);
+  for (auto& x : on) x = half(rng);
+  const double drag = 2.0;
+  auto contacts = subset(w, on, rng);
+  BOOST_REQUIRE(sparse->factor(contacts, n, drag));
+  std::uniform_int_distribution<std::size_t> any(0, w.pairs.size() - 1);
+  for (int round = 0; round < 40; ++round) {
+    BOOST_REQUIRE(dense->factor(contacts, n, drag));
+    Eigen::VectorXd b = Eigen::VectorXd::Random(Eigen::Index(contacts.size())), xs, xd;
+    sparse->solve(b, xs);
+    dense->solve(b, xd);
+    // Round-off through a factor of condition ~1e3 (a random tree network): 1e-10 relative.
+    BOOST_TEST((xs - xd).norm() <= 1e-10 * xd.norm(), "round " << round << ": " << (xs - xd).norm());
+    // Next set: flip one to three candidates (deletions and additions).
+    const int flips = 1 + round % 3;
+    for (int f = 0; f < flips; ++f) on[any(rng)] ^= 1;
+    if (round % 8 == 7) {
+      // Every eighth set: all normals rotate (the next instant) and the set is factored afresh
+      // in the factor that the row updates have reshaped.
+      for (auto& v : w.normal) v = Eigen::Rotation2Dd(0.01 * round) * v;
+      contacts = subset(w, on, rng);
+      BOOST_REQUIRE(sparse->factor(contacts, n, drag));
+    } else {
+      contacts = subset(w, on, rng);
+      BOOST_REQUIRE(sparse->update(contacts));
+    }
+  }
+  BOOST_TEST(sparse->analyses() == 1u);
+  BOOST_TEST(sparse->factorizations() == 6u);
+  BOOST_TEST(sparse->row_updates() >= 40u);
+}
+
+BOOST_AUTO_TEST_CASE(a_contact_outside_the_pattern_extends_it) {
+  std::mt19937_64 rng(3);
+  const Network w = network(20, rng);
+  auto sparse = sim::make_contact_solver<2>("cholmod");
+  std::vector<sim::Pair> part(w.pairs.begin(), w.pairs.begin() + 5);
+  sparse->set_pattern(part, 20);
+  std::vector<char> on(w.pairs.size(), 1);
+  const auto contacts = subset(w, on, rng);
+  BOOST_REQUIRE(sparse->update(contacts));  // no factor yet: factors, extending the pattern
+  BOOST_TEST(sparse->analyses() == 2u);
+  auto dense = sim::make_contact_solver<2>("dense");
+  BOOST_REQUIRE(dense->factor(contacts, 20, 1.0));
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(Eigen::Index(contacts.size()));
+  Eigen::VectorXd xs, xd;
+  sparse->solve(b, xs);
+  dense->solve(b, xd);
+  BOOST_TEST((xs - xd).norm() <= 1e-10 * xd.norm());
+}
+
+BOOST_AUTO_TEST_CASE(a_row_addition_that_closes_a_state_of_self_stress_is_reported_singular) {
+  // Three collinear disks 0–1–2 with contacts 0-1 and 1-2 along x: adding 0-2 along x closes a
+  // state of self-stress (S Sᵀ of the three is singular).
+  const std::vector<sim::Pair> pairs{{0, 1}, {0, 2}, {1, 2}};
+  const sim::Vec<2> x(1.0, 0.0);
+  for (const std::string kind : {"cholmod", "dense"}) {
+    auto s = sim::make_contact_solver<2>(kind);
+    s->set_pattern(pairs, 3);
+    BOOST_REQUIRE(s->factor({{0, 1, x}, {1, 2, x}}, 3, 1.0));
+    BOOST_TEST(!s->update({{0, 1, x}, {1, 2, x}, {0, 2, x}}), kind);
+    BOOST_TEST(s->rcond() < sim::kSingularRcond, kind);
+    // Regularized, the same set factors (the engine's fallback).
+    BOOST_TEST(s->factor({{0, 1, x}, {1, 2, x}, {0, 2, x}}, 3, 1.0, 1e-8), kind);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
