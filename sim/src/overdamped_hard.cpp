@@ -41,6 +41,13 @@ constexpr int kStaleIterations = 8;
 // β of the regularized restoration factor, relative to the diagonal 2/ξ of S Sᵀ/ξ: small enough
 // that a pass still removes all but 1e-9 of a consistent gap error.
 constexpr double kProjectionRegularization = 2e-9;
+// A restoration treats an exact factor with a reciprocal condition below this as singular and
+// takes the regularized one: a Newton step through a nearly singular S Sᵀ amplifies the gap error
+// along the near state of self-stress by up to 1/√rcond (measured at 𝓙 = 1e-5, N = 256: with
+// rcond 1.7e-13 the gap error grew to 1.5e-4 and then 2.6e-3 d_s, and a later step gave
+// displacements of 1e19), while the regularized solve leaves that component in place.
+// 1e-8 sits a decade above the regularization, where the two solves no longer differ.
+constexpr double kRestorationRcond = 1e-11;
 // The solver's pattern: the pairs with gaps below this (units of d_s) when it is set. Wide enough
 // that a pair takes many steps (step_displacement ≈ 1e-3) to cross it and close, so analyses are
 // rare against events; narrow enough that the pattern adds little fill beyond the contacts.
@@ -458,23 +465,33 @@ void OverdampedHard<D>::fail_overlap(double overlap, std::uint32_t i, std::uint3
 }
 
 template <int D>
-void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
+void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vector<std::pair<Pair, double>>& held) {
   const std::size_t np = pairs.size();
   if (np == 0) return;
   const auto& d = particles_.diameter;
   std::vector<SolverContact<D>> contacts(np);
   bool regularized = false;  // the solver holds a regularized factor of `pairs`
   bool fresh = false;        // the solver holds an exact factor of `pairs` from this restoration
+  bool diverged = false;     // a pass made the gap error grow
+  double previous_hmax = 0.0;
   restored_factor_ = false;
   VecArray<D> work(particles_.size());
   Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
+  // The target gap of each pair: the gap it was held at (a loaded contact keeps its gap, ḣ = 0;
+  // one that landed inside the contact window stays there), zero for the rest (overlaps).
+  std::vector<double> target(np, 0.0);
+  for (std::size_t k = 0; k < np; ++k) {
+    const auto it = std::lower_bound(held.begin(), held.end(), pairs[k],
+                                     [](const std::pair<Pair, double>& a, const Pair& b) { return a.first < b; });
+    if (it != held.end() && it->first == pairs[k]) target[k] = std::clamp(it->second, 0.0, 0.5 * params_.contact_gap);
+  }
   for (int pass = 0; pass < kMaxProjections; ++pass) {
     double hmax = 0.0;
     for (std::size_t k = 0; k < np; ++k) {
       const Pair& p = pairs[k];
       const Vec<D> r = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]);
       const double len = r.norm();
-      h[Eigen::Index(k)] = len - 0.5 * (d[p.i] + d[p.j]);
+      h[Eigen::Index(k)] = len - 0.5 * (d[p.i] + d[p.j]) - target[k];
       hmax = std::max(hmax, std::abs(h[Eigen::Index(k)]));
       contacts[k] = {p.i, p.j, r / len};
     }
@@ -483,8 +500,13 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
       restored_factor_ = fresh;
       return;
     }
-    if (pass == kMaxProjections - 1 && h.minCoeff() >= -0.5 * params_.max_overlap &&
-        h.maxCoeff() <= 0.5 * params_.contact_gap) {
+    // A pass that made the error grow (a nearly singular set the rcond test let through): the
+    // rest of the restoration is regularized.
+    if (pass > 0 && hmax > previous_hmax && !regularized) diverged = true;
+    previous_hmax = hmax;
+    const Eigen::VectorXd gap = h + Eigen::Map<const Eigen::VectorXd>(target.data(), Eigen::Index(np));
+    if (pass == kMaxProjections - 1 && gap.minCoeff() >= -params_.max_overlap &&
+        gap.maxCoeff() <= params_.contact_gap) {
       // Pairs whose gaps cannot all close together (a state of self-stress among them): what is
       // left is within half the overlap budget and inside the contact window. Counted.
       ++inexact_restorations_;
@@ -493,7 +515,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
     if (pass == kMaxProjections - 1) {
       std::ostringstream m;
       m << "overdamped-hard: restoring " << np << " contacts left a gap error of " << hmax
-        << " d_s (gaps from " << h.minCoeff() << " to " << h.maxCoeff() << ") after "
+        << " d_s (errors from " << h.minCoeff() << " to " << h.maxCoeff() << ") after "
         << kMaxProjections << " passes at strain " << box_.strain();
       throw RestoreFailure(m.str());
     }
@@ -536,12 +558,12 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
       if (pc) out += c * (c.dot(x) / w);
     };
     const Eigen::VectorXd minus_h = -h;
-    bool regularize = pass >= 3 || regularized;
+    bool regularize = pass >= 3 || regularized || diverged;
     bool solved = false;
     for (int attempt = 0; attempt < 2 && !regularize && !solved; ++attempt) {
       if (attempt == 1 || !factor_exact_ || pairs != factored_) {
         ++restoration_factorizations_;
-        if (!solver_->factor(contacts, particles_.size(), params_.drag)) {
+        if (!solver_->factor(contacts, particles_.size(), params_.drag) || solver_->rcond() < kRestorationRcond) {
           regularize = true;
           break;
         }
@@ -576,6 +598,10 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs) {
       precondition(minus_h, lambda);
     }
     ++projections_;
+    if (!lambda.allFinite()) {
+      throw RestoreFailure("overdamped-hard: the restoration of " + std::to_string(np) +
+                           " contacts gave non-finite displacements at strain " + std::to_string(box_.strain()));
+    }
     if (pc) {
       const double ds = c.dot(lambda) / w;
       const double factor = std::exp(ds);
@@ -654,6 +680,11 @@ void OverdampedHard<D>::step(double max_dt) {
   // close together) is retried from the same state with a quarter of the step.
   const std::vector<Pair> before = active_;
   const std::vector<Pair> restore = s.active;
+  std::vector<std::pair<Pair, double>> held(restore.size());  // sorted, as s.active
+  for (std::size_t k = 0; k < restore.size(); ++k) {
+    const Pair& p = restore[k];
+    held[k] = {p, s.branch[k].norm() - 0.5 * (particles_.diameter[p.i] + particles_.diameter[p.j])};
+  }
   const VecArray<D> nonaffine = s.nonaffine;
   const VecArray<D> position0 = particles_.position;
   const LeesEdwardsBox<D> box0 = box_;
@@ -688,7 +719,7 @@ void OverdampedHard<D>::step(double max_dt) {
           throw RestoreFailure("overdamped-hard: restoring the contacts keeps creating overlaps at strain " +
                                std::to_string(box_.strain()));
         }
-        project(pairs);
+        project(pairs, held);
       }
       break;
     } catch (const RestoreFailure& e) {
