@@ -508,7 +508,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
     if (pass == kMaxProjections - 1 && gap.minCoeff() >= -params_.max_overlap &&
         gap.maxCoeff() <= params_.contact_gap) {
       // Pairs whose gaps cannot all close together (a state of self-stress among them): what is
-      // left is within half the overlap budget and inside the contact window. Counted.
+      // left is within the overlap budget and inside the contact window. Counted.
       ++inexact_restorations_;
       return;
     }

@@ -74,6 +74,26 @@ BOOST_AUTO_TEST_CASE(a_chain_of_three_shares_the_load_equally) {
   BOOST_TEST(s.nonaffine[1].norm() < kRoundOff * rate);
 }
 
+BOOST_AUTO_TEST_CASE(a_rattler_beside_a_loaded_chain_carries_no_force_and_follows_the_flow) {
+  // The 3-chain of the case above plus a fourth disk at (1, 1), far from it: the rattler has no
+  // row in the factor, no force and no non-affine velocity; the chain's forces are unchanged.
+  const double rate = 1e-3, xi = 2.0, theta = 0.75 * std::numbers::pi;
+  for (const char* solver : {"cholmod", "dense"}) {
+    sim::Particles<2> p;
+    p.resize(4);
+    const sim::Vec<2> dir(std::cos(theta), std::sin(theta));
+    for (int k = 0; k < 3; ++k) p.position[std::size_t(k)] = sim::Vec<2>(4, 4) + (k - 1.0) * dir;
+    p.position[3] = sim::Vec<2>(1, 1);
+    sim::OverdampedHard<2> e(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), params(rate, solver));
+    const auto& s = e.solve_now();
+    BOOST_REQUIRE_EQUAL(s.active.size(), 2u);
+    for (double f : s.force) BOOST_TEST(f == xi * rate / 2, tt::tolerance(kRoundOff));
+    BOOST_TEST(s.nonaffine[3].norm() == 0.0);
+    e.advance_to_strain(0.01);
+    BOOST_TEST(e.counters().at("power_balance_residual_max") <= 1e-12);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(a_rotating_pair_opens_when_its_force_reaches_zero) {
   // The pair rotates with the flow from 135° towards 180°, where g = 0: the force falls to zero
   // and the contact opens, then the pair separates. Strain to rotate 135° → ~180°: O(1).

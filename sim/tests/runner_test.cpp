@@ -228,6 +228,49 @@ BOOST_AUTO_TEST_CASE(a_hard_particle_run_balances_power_at_every_sample_and_resu
   BOOST_TEST((slurp(part / "timeseries.tsv") == slurp(out / "timeseries.tsv")));
 }
 
+BOOST_AUTO_TEST_CASE(a_nearly_isostatic_hard_flow_at_j_1e_5_balances_power_and_keeps_its_overlap_budget) {
+  // 𝓙 = 1e-5 under pressure control, N = 256, from the random state: the network is within a
+  // few percent of isostatic and passes through fixed-box states of self-stress all the time
+  // (regularized solves); the run completes with injected = dissipated to 1e-9 and overlaps within
+  // the 1e-8 budget at every sample (measured: 1.0e-11, z = 3.99; 7 s). The engine before the
+  // restorations returned contacts to their held gaps stopped here at strain 0.004.
+  fs::create_directories(kDir);
+  const fs::path scene = kDir / "isostatic.toml";
+  std::ofstream(scene) << "[system]\nparticles = 256\nseed = 1\n[model]\nengine = \"overdamped-hard\"\n"
+                       << "[drive]\ncontrol = \"pressure\"\npressure = 1.0\nviscous_number = 1e-5\n"
+                       << "strain = 0.02\ntransient = 0.005\n[measure]\nevery = 0.001\n"
+                       << "observables = [\"stress\", \"coordination\", \"power\"]\n";
+  const fs::path out = kDir / "isostatic";
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + out.string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  BOOST_TEST(j["status"].get<std::string>() == "completed");
+  BOOST_TEST(j["events"]["power_balance_residual_max"].get<double>() <= 1e-9);
+  BOOST_TEST(j["events"]["regularized_solves"].get<double>() > 0.0);  // states of self-stress met
+  // 2D isostatic z = 4 (less rattlers): within 5 % of it (measured 3.99).
+  BOOST_TEST(j["observables"]["coordination"]["mean"].get<double>() > 3.8);
+  std::istringstream in(slurp(out / "timeseries.tsv"));
+  std::vector<std::string> header;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::vector<std::string> f;
+    for (std::string w; std::getline(ls, w, '\t');) f.push_back(w);
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    auto col = [&](const std::string& name) {
+      const auto it = std::find(header.begin(), header.end(), name);
+      BOOST_REQUIRE(it != header.end());
+      return std::stod(f[std::size_t(it - header.begin())]);
+    };
+    BOOST_TEST(col("max_overlap") <= 1e-8, "row " << rows);
+    ++rows;
+  }
+  BOOST_TEST(rows == 20);  // every sample of the run, the transient included
+}
+
 BOOST_AUTO_TEST_CASE(hard_particles_restart_from_a_snapshot_with_a_tiny_overlap_and_take_wide_mixtures) {
   fs::create_directories(kDir);
   // Two disks overlapping by 1e-4 in a snapshot: relaxed below the overlap budget, then sheared.
