@@ -45,8 +45,10 @@ constexpr double kProjectionRegularization = 2e-9;
 // takes the regularized one: a Newton step through a nearly singular S Sᵀ amplifies the gap error
 // along the near state of self-stress by up to 1/√rcond (measured at 𝓙 = 1e-5, N = 256: with
 // rcond 1.7e-13 the gap error grew to 1.5e-4 and then 2.6e-3 d_s, and a later step gave
-// displacements of 1e19), while the regularized solve leaves that component in place.
-// 1e-8 sits a decade above the regularization, where the two solves no longer differ.
+// displacements of 1e19), while the regularized solve leaves that component in place. The
+// nearly singular factors met there had rcond 1e-13 … 1e-12; above 1e-11 the amplification is
+// at most ~3e5 on gap errors ≤ 1e-9 d_s, and a pass that still makes the error grow switches to
+// the regularized factor (below).
 constexpr double kRestorationRcond = 1e-11;
 // The solver's pattern: the pairs with gaps below this (units of d_s) when it is set. Wide enough
 // that a pair takes many steps (step_displacement ≈ 1e-3) to cross it and close, so analyses are
@@ -478,12 +480,16 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
   VecArray<D> work(particles_.size());
   Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
   // The target gap of each pair: the gap it was held at (a loaded contact keeps its gap, ḣ = 0;
-  // one that landed inside the contact window stays there), zero for the rest (overlaps).
+  // one that landed inside the contact window stays there; one an inexact restoration left
+  // overlapping by up to half the budget stays so, since pulling it shut through a state of
+  // self-stress is what cannot be done), zero for the rest (new overlaps). Measured at 𝓙 = 1e-5,
+  // N = 256: with overlaps pulled to zero, inexact restorations random-walked past the budget
+  // (−1.4e-8 at strain 0.0097); held, none was needed to strain 0.03 and overlaps averaged 7e-10.
   std::vector<double> target(np, 0.0);
   for (std::size_t k = 0; k < np; ++k) {
     const auto it = std::lower_bound(held.begin(), held.end(), pairs[k],
                                      [](const std::pair<Pair, double>& a, const Pair& b) { return a.first < b; });
-    if (it != held.end() && it->first == pairs[k]) target[k] = std::clamp(it->second, 0.0, 0.5 * params_.contact_gap);
+    if (it != held.end() && it->first == pairs[k]) target[k] = std::clamp(it->second, -0.5 * params_.max_overlap, 0.5 * params_.contact_gap);
   }
   for (int pass = 0; pass < kMaxProjections; ++pass) {
     double hmax = 0.0;

@@ -112,7 +112,8 @@ class OverdampedHard final : public Engine<D> {
   /// Solves the complementarity problem on g.touching, starting from `active_` (warm start).
   void solve_lcp(const Geometry& g, Solution& s) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
-  /// pair; the contacts' gaps at the start of the step, clamped to [0, contact_gap/2]) or to zero
+  /// pair; the contacts' gaps at the start of the step, clamped to [−max_overlap/2,
+  /// contact_gap/2]) or to zero
   /// for pairs not listed (a few solves).
   void project(const std::vector<Pair>& pairs, const std::vector<std::pair<Pair, double>>& held);
   void step(double max_dt);
