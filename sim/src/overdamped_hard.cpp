@@ -274,8 +274,18 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     // instant (normals a step or more old). When CG then needs more than kStaleIterations
     // iterations the set is factored afresh.
     const bool reuse = (params_.factor_reuse || restored) && !regularize_lcp && factor_exact_ && factor_serial_ != serial;
-    for (int attempt = reuse ? 0 : 1; attempt < 2; ++attempt) {
-      if (attempt == 0) {
+    for (int attempt = reuse ? 0 : 1; attempt < 3; ++attempt) {
+      if (attempt == 2) {
+        // An exact factor whose CG did not converge (rcond near kSingularRcond: round-off
+        // amplified by the conditioning; measured at 𝓙 = 1e-4, where 6 of 60000 samples had
+        // power errors up to 23 % before this fallback): the set is solved as a singular one.
+        factored_.clear();
+        factor_exact_ = false;
+        beta = kSingularRegularization * 2.0 / params_.drag;
+        solver_->factor(contacts, n, params_.drag, beta);
+        ++regularized_solves_;
+        ++exact_cg_failures_;
+      } else if (attempt == 0) {
         if (pairs != factored_ && !solver_->update(contacts)) {
           factored_.clear();
           factor_exact_ = false;
@@ -332,8 +342,8 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       const bool converged =
           conjugate_gradients(apply, precondition, b, f, max_cg, refinements_) == CgOutcome::kConverged;
       if (!converged) inconsistent = beta > 0.0;
-      if (converged || attempt == 1) break;
-      ++stale_factor_failures_;
+      if (converged || attempt == 2 || (attempt == 1 && (beta > 0.0 || regularize_lcp))) break;
+      if (attempt == 0) ++stale_factor_failures_;
     }
     if (!f.allFinite()) {
       if (beta > 0.0) throw_jammed(na, n);
@@ -813,6 +823,7 @@ std::map<std::string, double> OverdampedHard<D>::counters() const {
           {"symbolic_analyses", double(solver_->analyses())},
           {"row_updates", double(solver_->row_updates())},
           {"restoration_factorizations", double(restoration_factorizations_)},
+          {"exact_factor_cg_failures", double(exact_cg_failures_)},
           {"solves", double(solver_->solves())},
           {"refinements", double(refinements_)},
           {"stale_factor_solves", double(stale_factor_solves_)},
@@ -855,7 +866,8 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
   for (std::uint64_t x : {steps_, closing_steps_, projections_, lcp_iterations_, lcp_solves_,
                           contacts_opened_, contacts_closed_, refinements_, regularized_solves_,
                           inexact_restorations_, retried_steps_, regularized_lcps_,
-                          stale_factor_solves_, stale_factor_failures_, restoration_factorizations_}) {
+                          stale_factor_solves_, stale_factor_failures_, restoration_factorizations_,
+                          exact_cg_failures_}) {
     w.value(x);
   }
   w.value(max_power_residual_);
@@ -897,7 +909,8 @@ void OverdampedHard<D>::load_state(std::istream& in) {
   for (std::uint64_t* x : {&steps_, &closing_steps_, &projections_, &lcp_iterations_, &lcp_solves_,
                            &contacts_opened_, &contacts_closed_, &refinements_, &regularized_solves_,
                            &inexact_restorations_, &retried_steps_, &regularized_lcps_,
-                           &stale_factor_solves_, &stale_factor_failures_, &restoration_factorizations_}) {
+                           &stale_factor_solves_, &stale_factor_failures_, &restoration_factorizations_,
+                           &exact_cg_failures_}) {
     *x = r.value<std::uint64_t>();
   }
   max_power_residual_ = r.value<double>();

@@ -144,7 +144,7 @@ class OverdampedHard final : public Engine<D> {
   std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0, inexact_restorations_ = 0,
                 retried_steps_ = 0, restoration_factorizations_ = 0;
   mutable std::uint64_t regularized_solves_ = 0, refinements_ = 0, regularized_lcps_ = 0;
-  mutable std::uint64_t stale_factor_solves_ = 0, stale_factor_failures_ = 0;
+  mutable std::uint64_t stale_factor_solves_ = 0, stale_factor_failures_ = 0, exact_cg_failures_ = 0;
   mutable bool factor_exact_ = false;  ///< the factor is of S Sᵀ/ξ (unregularized) for factored_
   mutable std::uint64_t lcp_iterations_ = 0, lcp_solves_ = 0, contacts_opened_ = 0, contacts_closed_ = 0;
   double max_power_residual_ = 0.0;
