@@ -105,6 +105,29 @@ BOOST_AUTO_TEST_CASE(a_rotating_pair_opens_when_its_force_reaches_zero) {
   BOOST_TEST(c.at("power_balance_residual_max") <= 1e-12);
 }
 
+BOOST_AUTO_TEST_CASE(a_pair_encounter_follows_the_exact_two_body_solution) {
+  // The dilute limit is a sequence of such encounters. In contact, the pair turns with the
+  // tangential part of the affine flow, dθ/dγ = −sin²θ, so cot θ = cot θ₀ + γ; the force is
+  // f = −ξ ε̇ d cos θ sin θ / 2 and vanishes at θ = 90°: from θ₀ = 135° the contact opens at
+  // γ = 1 exactly, with f(γ) = (ξ ε̇ d / 2)(1 − γ)/(1 + (1 − γ)²) before. Forward Euler with
+  // step_displacement = 1e-3 is first order: 2e-3 on cot θ (absolute) and on f/f₀ leaves it a
+  // margin of a few (measured below 3e-4 on cot θ).
+  const double rate = 1.0, xi = 2.0;
+  auto e = chain(2, 0.75 * std::numbers::pi, rate);
+  for (const double gamma : {0.25, 0.5, 0.75, 0.9}) {
+    e.advance_to_strain(gamma);
+    const auto& s = e.solve_now();
+    BOOST_REQUIRE_EQUAL(s.active.size(), 1u);
+    const sim::Vec<2> r = e.box().minimum_image(e.positions()[1] - e.positions()[0]);
+    BOOST_TEST(std::abs(r[0] / r[1] - (gamma - 1.0)) <= 2e-3, "cot θ at γ = " << gamma << ": " << r[0] / r[1]);
+    const double exact = 0.5 * xi * rate * (1.0 - gamma) / (1.0 + (1.0 - gamma) * (1.0 - gamma));
+    BOOST_TEST(std::abs(s.force[0] - exact) <= 2e-3 * xi * rate / 4, "f at γ = " << gamma);
+  }
+  e.advance_to_strain(1.01);
+  BOOST_TEST(e.solve_now().active.empty());
+  BOOST_TEST(e.counters().at("contacts_opened") == 1.0);
+}
+
 BOOST_AUTO_TEST_CASE(cholmod_agrees_with_the_dense_reference_force_by_force) {
   // A flowing 2D state (N = 64, φ = 0.80 after a strain of 0.2): the same configuration solved by
   // both back ends gives the same active set, and forces and velocities equal to round-off
