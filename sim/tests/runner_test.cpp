@@ -43,6 +43,33 @@ struct Cleanup {
   ~Cleanup() { fs::remove_all(kDir); }
 } cleanup;
 
+// Calls check(col, row) for every data row of a timeseries.tsv, col(name) giving that row's value
+// of a column; returns the number of rows.
+template <class Check>
+int for_each_row(const fs::path& tsv, const Check& check) {
+  std::istringstream in(slurp(tsv));
+  std::vector<std::string> header;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::vector<std::string> f;
+    for (std::string w; std::getline(ls, w, '\t');) f.push_back(w);
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    auto col = [&](const std::string& name) {
+      const auto it = std::find(header.begin(), header.end(), name);
+      BOOST_REQUIRE(it != header.end());
+      return std::stod(f[std::size_t(it - header.begin())]);
+    };
+    check(col, rows);
+    ++rows;
+  }
+  return rows;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(runner)
@@ -192,28 +219,11 @@ BOOST_AUTO_TEST_CASE(a_hard_particle_run_balances_power_at_every_sample_and_resu
   BOOST_TEST(comps.find("cholmod-contact-factor") != std::string::npos, comps);
   BOOST_TEST(j["events"]["power_balance_residual_max"].get<double>() <= 1e-9);
   // Every row of timeseries.tsv: injected = dissipated to 1e-9 relative, overlap ≤ 1e-8.
-  std::istringstream in(slurp(out / "timeseries.tsv"));
-  std::vector<std::string> header;
-  int rows = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::vector<std::string> f;
-    for (std::string w; std::getline(ls, w, '\t');) f.push_back(w);
-    if (header.empty()) {
-      header = f;
-      continue;
-    }
-    auto col = [&](const std::string& name) {
-      const auto it = std::find(header.begin(), header.end(), name);
-      BOOST_REQUIRE(it != header.end());
-      return std::stod(f[std::size_t(it - header.begin())]);
-    };
+  const int rows = for_each_row(out / "timeseries.tsv", [](const auto& col, int row) {
     const double inj = col("power_injected"), diss = col("power_dissipated");
-    BOOST_TEST(std::abs(inj - diss) <= 1e-9 * std::abs(inj), "row " << rows << ": " << inj << " vs " << diss);
+    BOOST_TEST(std::abs(inj - diss) <= 1e-9 * std::abs(inj), "row " << row << ": " << inj << " vs " << diss);
     BOOST_TEST(col("max_overlap") <= 1e-8);
-    ++rows;
-  }
+  });
   BOOST_TEST(rows == 40);
   // Interrupted by a kill and resumed: the same numbers (on a machine fast enough to finish
   // within the 0.25 s the run is then simply repeated: same seed, same numbers).
@@ -248,26 +258,9 @@ BOOST_AUTO_TEST_CASE(a_nearly_isostatic_hard_flow_at_j_1e_5_balances_power_and_k
   BOOST_TEST(j["events"]["regularized_solves"].get<double>() > 0.0);  // states of self-stress met
   // 2D isostatic z = 4 (less rattlers): within 5 % of it (measured 3.99).
   BOOST_TEST(j["observables"]["coordination"]["mean"].get<double>() > 3.8);
-  std::istringstream in(slurp(out / "timeseries.tsv"));
-  std::vector<std::string> header;
-  int rows = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::vector<std::string> f;
-    for (std::string w; std::getline(ls, w, '\t');) f.push_back(w);
-    if (header.empty()) {
-      header = f;
-      continue;
-    }
-    auto col = [&](const std::string& name) {
-      const auto it = std::find(header.begin(), header.end(), name);
-      BOOST_REQUIRE(it != header.end());
-      return std::stod(f[std::size_t(it - header.begin())]);
-    };
-    BOOST_TEST(col("max_overlap") <= 1e-8, "row " << rows);
-    ++rows;
-  }
+  const int rows = for_each_row(out / "timeseries.tsv", [](const auto& col, int row) {
+    BOOST_TEST(col("max_overlap") <= 1e-8, "row " << row);
+  });
   BOOST_TEST(rows == 20);  // every sample of the run, the transient included
 }
 
