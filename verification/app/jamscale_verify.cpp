@@ -114,6 +114,10 @@ int run(int argc, char** argv) {
     report.figures = v::draw_theory_figures(out, report.theta_e);
     for (const auto& row : report.rows) {
       if (auto f = v::draw_claim_figure(out, row)) report.figures.push_back(*f);
+      if (row.extra.is_object() && row.extra.value("y", "") == "velocity_decorrelation_strain" &&
+          row.extra.value("x", "") == "lever") {
+        if (auto f = v::draw_correlation_collapse_figure(out, row)) report.figures.push_back(*f);
+      }
     }
     for (const auto& table : report.convergence) {
       if (auto f = v::draw_convergence_figure(out, table)) report.figures.push_back(*f);

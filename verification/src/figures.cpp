@@ -162,6 +162,59 @@ std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const R
 
 }  // namespace
 
+// The collapse of C(Δγ) against Δγ 𝓛² (paper Fig. 6c,d) for a claim on ε_v against 𝓛: each
+// state point's velocity_correlation.tsv, scaled by its mean lever from summary.json.
+std::optional<Figure> draw_correlation_collapse_figure(const fs::path& report_dir, const ReportRow& row) {
+  const fs::path data_dir = report_dir / "figures" / "data";
+  fs::create_directories(data_dir);
+  std::ostringstream t;
+  t.precision(12);
+  t << "# claim " << row.id << ": " << row.relation << "\n# per state point: lag_strain, C, lag_strain * L^2\n";
+  std::string names, spread;
+  double fraction = std::exp(-1.0), lo = INFINITY, hi = 0.0;
+  int blocks = 0;
+  for (const auto& scene : row.scenes) {
+    fs::path dir = scene.get<std::string>();
+    dir.replace_extension();
+    std::ifstream in(dir / "velocity_correlation.tsv"), sj(dir / "summary.json");
+    if (!in || !sj) continue;
+    const auto summary = nlohmann::json::parse(sj, nullptr, false);
+    if (summary.is_discarded() || !summary.contains("observables") || !summary["observables"].contains("lever")) continue;
+    const double lever = summary["observables"]["lever"].value("mean", 0.0);
+    if (!(lever > 0)) continue;
+    if (summary.contains("scene")) fraction = summary["scene"]["measure"].value("decorrelation_fraction", fraction);
+    t << "# " << dir.filename().string() << ": L = " << lever << "\n";
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#' || line.rfind("lag", 0) == 0) continue;
+      std::istringstream ls(line);
+      double lag, c;
+      if (!(ls >> lag >> c)) continue;
+      t << lag << '\t' << c << '\t' << lag * lever * lever << '\n';
+    }
+    t << "\n\n";
+    if (const auto& ev = summary["observables"]["velocity_decorrelation_strain"]; ev.is_object()) {
+      const double x = ev.value("mean", 0.0) * lever * lever;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    names += (names.empty() ? "" : " ") + dir.filename().string();
+    ++blocks;
+  }
+  if (blocks < 2) return std::nullopt;
+  const std::string name = "collapse_" + row.id;
+  write_atomic(data_dir / (name + ".tsv"), t.str());
+  std::ostringstream v;
+  v.precision(12);
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id
+    << ": C(lag) and C(lag L^2); eps_v L^2 from " << cli::format_g(lo, 3) << " to " << cli::format_g(hi, 3)
+    << "'; n=" << blocks << "; names='" << names << "'; frac=" << fraction;
+  return draw(name, report_dir, data_dir,
+              row.relation + ": the relative-velocity autocorrelation C against the strain lag and "
+              "against lag·𝓛² (paper Fig. 6c,d), per state point; ε_v 𝓛² spans " + cli::format_g(lo, 3) +
+              " … " + cli::format_g(hi, 3) + " across them",
+              "correlation_collapse", v.str());
+}
+
 std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const ReportRow& row) {
   if (row.measured && row.extra.value("model", "") == "mean" &&
       row.extra.value("y", "") == "lever_rate_exponent") {

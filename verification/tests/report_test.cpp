@@ -10,6 +10,7 @@
 
 #include "jamscale/test_support.hpp"
 #include "jamscale/theory/paper_values.hpp"
+#include "jamscale/verification/figures.hpp"
 #include "jamscale/verification/report.hpp"
 
 namespace fs = std::filesystem;
@@ -229,6 +230,55 @@ BOOST_AUTO_TEST_CASE(figures_are_drawn_from_the_data_files) {
   for (const auto& e : fs::recursive_directory_iterator(d.dir)) {
     BOOST_TEST(e.path().filename().string().find(".tmp") == std::string::npos, e.path());
   }
+}
+
+BOOST_AUTO_TEST_CASE(the_correlation_collapse_scales_each_lag_by_its_lever_squared) {
+  // Two state points with C = exp(−lag 𝓛²) and 𝓛 = 2 and 4: in the figure's data the third
+  // column is lag·𝓛², so both series reach C = e⁻¹ at lag·𝓛² = 1, and the caption gives the
+  // spread of ε_v 𝓛² (0.9 and 1.1 here, from the summaries).
+  ReportDir d;
+  v::ReportRow row;
+  row.id = "tiny.eps_v";
+  row.relation = "ε_v ∼ 𝓛^x";
+  row.extra = {{"x", "lever"}, {"y", "velocity_decorrelation_strain"}};
+  const double levers[] = {2.0, 4.0}, eps_l2[] = {0.9, 1.1};
+  for (int k = 0; k < 2; ++k) {
+    const fs::path run = d.dir / "runs" / ("P" + std::to_string(k));
+    fs::create_directories(run);
+    std::ofstream(run.string() + ".toml") << "name = \"P\"\n";
+    std::ofstream c(run / "velocity_correlation.tsv");
+    c.precision(17);
+    c << "# C\nlag_strain\tC\n";
+    for (int i = 0; i <= 20; ++i) {
+      const double lag = 0.1 * i / (levers[k] * levers[k]);
+      c << lag << '\t' << std::exp(-lag * levers[k] * levers[k]) << '\n';
+    }
+    const json summary = {{"observables",
+                           {{"lever", {{"mean", levers[k]}, {"error", 0.1}}},
+                            {"velocity_decorrelation_strain", {{"mean", eps_l2[k] / (levers[k] * levers[k])}}}}},
+                          {"scene", {{"measure", {{"decorrelation_fraction", std::exp(-1.0)}}}}}};
+    std::ofstream(run / "summary.json") << summary.dump();
+    row.scenes.push_back(run.string() + ".toml");
+  }
+  const auto fig = v::draw_correlation_collapse_figure(d.dir, row);
+  BOOST_REQUIRE(fig.has_value());
+  BOOST_TEST(fig->drawn, fig->message);
+  BOOST_TEST(slurp(d.dir / fig->png).substr(1, 3) == "PNG");
+  BOOST_TEST(fig->message.find("0.9 … 1.1") != std::string::npos, fig->message);
+  std::ifstream in(d.dir / "figures/data/collapse_tiny.eps_v.tsv");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    double lag, c, scaled;
+    BOOST_REQUIRE(bool(ls >> lag >> c >> scaled));
+    BOOST_TEST(c == std::exp(-scaled), boost::test_tools::tolerance(1e-9));
+    ++rows;
+  }
+  BOOST_TEST(rows == 42);
+  // One state point is no collapse.
+  row.scenes.erase(row.scenes.begin());
+  BOOST_TEST(!v::draw_correlation_collapse_figure(d.dir, row).has_value());
 }
 
 BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {

@@ -21,6 +21,11 @@ std::vector<Figure> draw_theory_figures(const std::filesystem::path& report_dir,
 /// error bars, the fit over its window and the theory exponent. Rows without a fit get none.
 std::optional<Figure> draw_claim_figure(const std::filesystem::path& report_dir, const ReportRow& row);
 
+/// For a claim on ε_v against 𝓛 (y = velocity_decorrelation_strain, x = lever) with two or more
+/// state points: figures/collapse_<id>.png, C(Δγ) against Δγ and against Δγ 𝓛² (paper Fig. 6c,d)
+/// from each point's velocity_correlation.tsv and mean lever (correlation_collapse.gp).
+std::optional<Figure> draw_correlation_collapse_figure(const std::filesystem::path& report_dir, const ReportRow& row);
+
 /// The error-against-run-time figure of one hard-limit convergence table (convergence.hpp).
 std::optional<Figure> draw_convergence_figure(const std::filesystem::path& report_dir,
                                               const nlohmann::json& table);
