@@ -53,7 +53,10 @@ constexpr double kRestorationRcond = 1e-11;
 // The solver's pattern: the pairs with gaps below this (units of d_s) when it is set. Wide enough
 // that a pair takes many steps (step_displacement ≈ 1e-3) to cross it and close, so analyses are
 // rare against events; narrow enough that the pattern adds little fill beyond the contacts.
-constexpr double kPatternWindow = 0.1;
+// Measured at N = 256, 𝓙 = 1e-3 (about 500 contacts): 0.1 gives 610 candidates, nnz(L) 12.6e3,
+// 200 analyses per strain and 37 s/strain; 0.03 gives 547, 9.3e3, 1000 and 34 s/strain; 0.01
+// gives 525, 8.5e3, 2400 and 34 s/strain.
+constexpr double kPatternWindow = 0.03;
 
 // A gap restoration that did not converge: the step is retried shorter (step()).
 struct RestoreFailure : std::runtime_error {
@@ -489,17 +492,21 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
   restored_factor_ = false;
   VecArray<D> work(particles_.size());
   Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
-  // The target gap of each pair: the gap it was held at (a loaded contact keeps its gap, ḣ = 0;
-  // one that landed inside the contact window stays there; one an inexact restoration left
-  // overlapping by up to half the budget stays so, since pulling it shut through a state of
-  // self-stress is what cannot be done), zero for the rest (new overlaps). Measured at 𝓙 = 1e-5,
-  // N = 256: with overlaps pulled to zero, inexact restorations random-walked past the budget
-  // (−1.4e-8 at strain 0.0097); held, none was needed to strain 0.03 and overlaps averaged 7e-10.
+  // The target gap of each pair: the gap it was held at (a loaded contact keeps its gap, ḣ = 0,
+  // wherever in the contact window it joined; one an inexact restoration left overlapping by up
+  // to half the budget stays so, since pulling it shut through a state of self-stress is what
+  // cannot be done), zero for the rest (new overlaps). Measured at 𝓙 = 1e-5, N = 256: with
+  // overlaps pulled to zero, inexact restorations random-walked past the budget (−1.4e-8 at
+  // strain 0.0097); held, none was needed to strain 0.03 and overlaps averaged 7e-10. Measured at
+  // 𝓙 = 1e-3, N = 256, step_displacement = 3e-3: with held gaps capped at contact_gap/2, a pair
+  // that joined at a gap of 8e-7 was pulled 3e-7 shut through a nearly rigid network, which
+  // pushed a third pair 3e-8 into overlap along a state of self-stress, at every retry down to
+  // steps of 1e-7 (the run stopped at strain 0.95); uncapped, the run went on.
   std::vector<double> target(np, 0.0);
   for (std::size_t k = 0; k < np; ++k) {
     const auto it = std::lower_bound(held.begin(), held.end(), pairs[k],
                                      [](const std::pair<Pair, double>& a, const Pair& b) { return a.first < b; });
-    if (it != held.end() && it->first == pairs[k]) target[k] = std::clamp(it->second, -0.5 * params_.max_overlap, 0.5 * params_.contact_gap);
+    if (it != held.end() && it->first == pairs[k]) target[k] = std::clamp(it->second, -0.5 * params_.max_overlap, params_.contact_gap);
   }
   for (int pass = 0; pass < kMaxProjections; ++pass) {
     double hmax = 0.0;
@@ -705,6 +712,7 @@ void OverdampedHard<D>::step(double max_dt) {
   const VecArray<D> position0 = particles_.position;
   const LeesEdwardsBox<D> box0 = box_;
   solution_valid_ = false;
+  Geometry g;  // of the configuration the step ends in: the next solve's
   for (int attempt = 0;; ++attempt) {
     try {
       const double scale = std::exp(dil * dt);
@@ -719,7 +727,6 @@ void OverdampedHard<D>::step(double max_dt) {
       // A projection can push a third pair into overlap: it joins, and the projection is repeated.
       std::vector<Pair> pairs = restore;
       for (int round = 0;; ++round) {
-        Geometry g;
         geometry(g);
         std::vector<Pair> joined;  // pairs (sorted) stays searchable while this is filled
         for (std::size_t t = 0; t < g.touching.size(); ++t) {
@@ -753,8 +760,12 @@ void OverdampedHard<D>::step(double max_dt) {
     throw EngineError(EngineError::Kind::kUnstable, "overdamped-hard: non-finite state at strain " +
                                                         std::to_string(box_.strain()));
   }
-  // Events: the active set of the next solve against this one.
-  const Solution& next = solve_now();
+  // Events: the active set of the next solve (from the last geometry of the step, the
+  // configuration it ends in) against this one.
+  solve_lcp(g, solution_);
+  active_ = solution_.active;
+  solution_valid_ = true;
+  const Solution& next = solution_;
   std::vector<Pair> diff;
   std::set_difference(before.begin(), before.end(), next.active.begin(), next.active.end(), std::back_inserter(diff));
   contacts_opened_ += diff.size();

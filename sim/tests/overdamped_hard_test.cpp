@@ -105,6 +105,28 @@ BOOST_AUTO_TEST_CASE(a_rotating_pair_opens_when_its_force_reaches_zero) {
   BOOST_TEST(c.at("power_balance_residual_max") <= 1e-12);
 }
 
+BOOST_AUTO_TEST_CASE(a_contact_keeps_the_gap_it_joined_at_anywhere_in_the_contact_window) {
+  // A pair 8e-7 apart (inside contact_gap = 1e-6, above the landing gap contact_gap/2) in the
+  // compressive quadrant is a loaded contact; over the steps it stays at 8e-7 to the restoration
+  // tolerance. Pulling it to contact_gap/2 instead (the rule before) moved it 3e-7 shut, and in a
+  // nearly rigid network that pushed a third pair into overlap along a state of self-stress
+  // (N = 1024, 𝓙 = 1e-3 stopped at strain 0.021 so).
+  sim::Particles<2> p;
+  p.resize(2);
+  const sim::Vec<2> n(-std::sqrt(0.5), std::sqrt(0.5));  // 135°
+  const double gap = 8e-7;
+  p.position[0] = sim::Vec<2>(4, 4) - 0.5 * (1.0 + gap) * n;
+  p.position[1] = sim::Vec<2>(4, 4) + 0.5 * (1.0 + gap) * n;
+  sim::OverdampedHard<2> e(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), params(1.0));
+  BOOST_REQUIRE_EQUAL(e.solve_now().active.size(), 1u);
+  for (const double gamma : {1e-3, 0.01, 0.1}) {
+    e.advance_to_strain(gamma);
+    BOOST_REQUIRE_EQUAL(e.solve_now().active.size(), 1u);
+    const double h = e.box().minimum_image(e.positions()[1] - e.positions()[0]).norm() - 1.0;
+    BOOST_TEST(std::abs(h - gap) <= 1e-12, "gap at γ = " << gamma << ": " << h);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(a_pair_encounter_follows_the_exact_two_body_solution) {
   // The dilute limit is a sequence of such encounters. In contact, the pair turns with the
   // tangential part of the affine flow, dθ/dγ = −sin²θ, so cot θ = cot θ₀ + γ; the force is

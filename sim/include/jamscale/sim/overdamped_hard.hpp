@@ -113,8 +113,7 @@ class OverdampedHard final : public Engine<D> {
   void solve_lcp(const Geometry& g, Solution& s) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
   /// pair; the contacts' gaps at the start of the step, clamped to [−max_overlap/2,
-  /// contact_gap/2]) or to zero
-  /// for pairs not listed (a few solves).
+  /// contact_gap]) or to zero for pairs not listed (a few solves).
   void project(const std::vector<Pair>& pairs, const std::vector<std::pair<Pair, double>>& held);
   void step(double max_dt);
   [[noreturn]] void fail_overlap(double overlap, std::uint32_t i, std::uint32_t j) const;
