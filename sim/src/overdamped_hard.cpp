@@ -503,10 +503,11 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
   // pushed a third pair 3e-8 into overlap along a state of self-stress, at every retry down to
   // steps of 1e-7 (the run stopped at strain 0.95); uncapped, the run went on.
   std::vector<double> target(np, 0.0);
-  for (std::size_t k = 0; k < np; ++k) {
-    const auto it = std::lower_bound(held.begin(), held.end(), pairs[k],
-                                     [](const std::pair<Pair, double>& a, const Pair& b) { return a.first < b; });
-    if (it != held.end() && it->first == pairs[k]) target[k] = std::clamp(it->second, -0.5 * params_.max_overlap, params_.contact_gap);
+  for (std::size_t k = 0, q = 0; k < np && q < held.size(); ++k) {  // both sorted: a merge
+    while (q < held.size() && held[q].first < pairs[k]) ++q;
+    if (q < held.size() && held[q].first == pairs[k]) {
+      target[k] = std::clamp(held[q].second, -0.5 * params_.max_overlap, params_.contact_gap);
+    }
   }
   for (int pass = 0; pass < kMaxProjections; ++pass) {
     double hmax = 0.0;

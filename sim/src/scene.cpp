@@ -92,7 +92,7 @@ const std::map<std::string, std::map<std::string, NumericKey>> kEngineNumerics{
       {"max_overlap", {0.3, 1e-6, 0.9}},
       {"pressure_relaxation_strain", {0.05, 1e-4, 10.0}}}},
     {"overdamped-hard",
-     {{"step_displacement", {1e-3, 1e-7, 0.1}},
+     {{"step_displacement", {3e-3, 1e-7, 0.1}},
       {"contact_gap", {1e-6, 1e-12, 1e-3}},
       {"skin", {0.3, 0.01, 2.0}},
       {"max_overlap", {1e-8, 1e-14, 1e-2}},

@@ -24,13 +24,17 @@ sim::OverdampedHardParams params(double rate, const std::string& solver = "cholm
   return p;
 }
 
-// A chain of `n` unit disks touching along the direction at angle `theta`, in a box of side 8.
-sim::OverdampedHard<2> chain(int n, double theta, double rate, const std::string& solver = "cholmod") {
+// A chain of `n` unit disks touching along the direction at angle `theta`, in a box of side 8
+// (step_displacement: the engine's default unless given).
+sim::OverdampedHard<2> chain(int n, double theta, double rate, const std::string& solver = "cholmod",
+                             double step_displacement = 0.0) {
   sim::Particles<2> p;
   p.resize(std::size_t(n));
   const sim::Vec<2> dir(std::cos(theta), std::sin(theta));
   for (int k = 0; k < n; ++k) p.position[std::size_t(k)] = sim::Vec<2>(4, 4) + (k - 0.5 * (n - 1)) * dir;
-  return sim::OverdampedHard<2>(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), params(rate, solver));
+  auto prm = params(rate, solver);
+  if (step_displacement > 0.0) prm.step_displacement = step_displacement;
+  return sim::OverdampedHard<2>(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), prm);
 }
 
 }  // namespace
@@ -133,9 +137,10 @@ BOOST_AUTO_TEST_CASE(a_pair_encounter_follows_the_exact_two_body_solution) {
   // f = −ξ ε̇ d cos θ sin θ / 2 and vanishes at θ = 90°: from θ₀ = 135° the contact opens at
   // γ = 1 exactly, with f(γ) = (ξ ε̇ d / 2)(1 − γ)/(1 + (1 − γ)²) before. Forward Euler with
   // step_displacement = 1e-3 is first order: 2e-3 on cot θ (absolute) and on f/f₀ leaves it a
-  // margin of a few (measured below 3e-4 on cot θ).
+  // margin of a few (measured below 3e-4 on cot θ; at the default 3e-3 the errors are 8.5e-4 on
+  // cot θ and 1.6e-3 on f/f₀, first order indeed).
   const double rate = 1.0, xi = 2.0;
-  auto e = chain(2, 0.75 * std::numbers::pi, rate);
+  auto e = chain(2, 0.75 * std::numbers::pi, rate, "cholmod", 1e-3);
   for (const double gamma : {0.25, 0.5, 0.75, 0.9}) {
     e.advance_to_strain(gamma);
     const auto& s = e.solve_now();

@@ -101,7 +101,7 @@ BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choi
   const std::string hard = replace(kGood, "\"overdamped-soft\"", "\"overdamped-hard\"");
   const auto s = sim::parse_scene(hard, "scene.toml");
   BOOST_TEST(s.numerics.at("max_overlap") == 1e-8);
-  BOOST_TEST(s.numerics.at("step_displacement") == 1e-3);
+  BOOST_TEST(s.numerics.at("step_displacement") == 3e-3);
   BOOST_TEST(s.solver == "cholmod");
   BOOST_TEST(mentions(problems(hard + "[numerics]\nsolver = \"lu\"\n"), "solver = 'lu' is unknown"));
   BOOST_TEST(mentions(problems(replace(hard, "particles = 64", "particles = 4000") +

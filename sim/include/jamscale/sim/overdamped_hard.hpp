@@ -56,7 +56,7 @@ struct OverdampedHardParams {
   bool pressure_control = false;
   double target_pressure = 0.0;              ///< p_t (pressure control)
   double pressure_relaxation_strain = 0.05;  ///< Δγ_p
-  double step_displacement = 1e-3;  ///< largest non-affine displacement per step, units of d_s
+  double step_displacement = 3e-3;  ///< largest non-affine displacement per step, units of d_s
   double contact_gap = 1e-6;        ///< pairs closer than this are candidates for contact
   double max_overlap = 1e-8;        ///< stop above this overlap (units of d_s)
   double skin = 0.3;                ///< Verlet skin, units of d_s
