@@ -51,8 +51,9 @@ constexpr double kProjectionRegularization = 2e-9;
 // the regularized factor (below).
 constexpr double kRestorationRcond = 1e-11;
 // The solver's pattern: the pairs with gaps below this (units of d_s) when it is set. Wide enough
-// that a pair takes many steps (step_displacement ≈ 1e-3) to cross it and close, so analyses are
-// rare against events; narrow enough that the pattern adds little fill beyond the contacts.
+// that a pair takes several steps to cross it and close (a step moves a particle by at most
+// step_displacement = 3e-3 non-affinely), so analyses are rare against events; narrow enough that
+// the pattern adds little fill beyond the contacts.
 // Measured at N = 256, 𝓙 = 1e-3 (about 500 contacts): 0.1 gives 610 candidates, nnz(L) 12.6e3,
 // 200 analyses per strain and 37 s/strain; 0.03 gives 547, 9.3e3, 1000 and 34 s/strain; 0.01
 // gives 525, 8.5e3, 2400 and 34 s/strain.
