@@ -111,14 +111,20 @@ std::vector<Figure> draw_theory_figures(const fs::path& report_dir, double theta
 
 namespace {
 
+// figures/data (created), and `t` set to 12 digits under a first line naming the claim.
+fs::path start_claim_data(const fs::path& report_dir, const ReportRow& row, std::ostringstream& t) {
+  const fs::path data_dir = report_dir / "figures" / "data";
+  fs::create_directories(data_dir);
+  t.precision(12);
+  t << "# claim " << row.id << ": " << row.relation << "\n";
+  return data_dir;
+}
+
 // The lever-rate claim (model = mean of per-run slopes): the binned −d𝓛/dγ of every point, read
 // from the lever_rate.tsv next to each point's scene, bins with at least 20 rates (as fitted).
 std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const ReportRow& row) {
-  const fs::path data_dir = report_dir / "figures" / "data";
-  fs::create_directories(data_dir);
   std::ostringstream t;
-  t.precision(12);
-  t << "# claim " << row.id << ": " << row.relation << "\n";
+  const fs::path data_dir = start_claim_data(report_dir, row, t);
   std::string names;
   int blocks = 0;
   double lx = 0, ly = 0, xmin = INFINITY, xmax = 0;
@@ -165,12 +171,10 @@ std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const R
 // The collapse of C(Δγ) against Δγ 𝓛² (paper Fig. 6c,d) for a claim on ε_v against 𝓛: each
 // state point's velocity_correlation.tsv, scaled by its mean lever from summary.json.
 std::optional<Figure> draw_correlation_collapse_figure(const fs::path& report_dir, const ReportRow& row) {
-  const fs::path data_dir = report_dir / "figures" / "data";
-  fs::create_directories(data_dir);
   std::ostringstream t;
-  t.precision(12);
-  t << "# claim " << row.id << ": " << row.relation << "\n# per state point: lag_strain, C, lag_strain * L^2\n";
-  std::string names, spread;
+  const fs::path data_dir = start_claim_data(report_dir, row, t);
+  t << "# per state point: lag_strain, C, lag_strain * L^2\n";
+  std::string names;
   double fraction = std::exp(-1.0), lo = INFINITY, hi = 0.0;
   int blocks = 0;
   for (const auto& scene : row.scenes) {
@@ -225,11 +229,9 @@ std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const Report
   const std::string xname = row.extra["x"], yname = row.extra["y"];
   const bool critical = !fit["x_c"].is_null();
   const double xc = critical ? fit["x_c"].get<double>() : 0.0;
-  const fs::path data_dir = report_dir / "figures" / "data";
-  fs::create_directories(data_dir);
   std::ostringstream t;
-  t.precision(12);
-  t << "# claim " << row.id << ": " << row.relation << "\n# u = "
+  const fs::path data_dir = start_claim_data(report_dir, row, t);
+  t << "# u = "
     << (critical ? "|" + xname + " - x_c|, x_c = " + std::to_string(xc) : xname) << "\nu\ty\ty_error\n";
   std::vector<double> us, ys;
   for (const auto& p : row.extra["points"]) {
