@@ -169,10 +169,11 @@ BOOST_AUTO_TEST_CASE(a_dilute_suspension_has_the_stress_of_independent_pair_enco
   // 1.01 at N = 4096). Here N = 2048, φ = 0.03 (N φ = 61), 30 strains after 2. Runner runs of
   // this state, seeds 1 and 2: σ/pred 0.99 and 0.95, p/pred 1.01 and 0.97 (±0.03 each, blocks of
   // 2 strains), μ 0.772 and 0.771 (±0.005; π/4 − μ = 0.013 is the O(φ) shift, it grows to 0.06 at
-  // φ = 0.2), closings/pred 1.04 and 0.98 (±0.03); this test measures p 1.006, σ 0.989, μ 0.772,
-  // closings 1.000, contacts 0.989 of the pair values. The tolerances are those spreads plus 3σ:
-  // 10 % on the magnitudes, 3 % on μ. A wrong force law (f independent of θ gives μ = 2/π), a
-  // wrong drag factor or a missed Lees–Edwards image fails them.
+  // φ = 0.2), closings/pred 1.04 and 0.98 (±0.03); this test measures p 1.006, σ 0.990, μ 0.772,
+  // closings 1.000, contacts 0.989 of the pair values (at the default step, 3e-3). The
+  // tolerances are those spreads plus 3σ: 10 % on the magnitudes, 3 % on μ. A wrong force law
+  // (f independent of θ gives μ = 2/π), a wrong drag factor or a missed Lees–Edwards image fails
+  // them.
   const std::size_t n = 2048;
   const double phi = 0.03, rate = 1.0, xi = 2.0;
   const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, 1);
