@@ -464,10 +464,16 @@ const typename OverdampedHard<D>::Solution& OverdampedHard<D>::solve_now() const
   if (!solution_valid_) {
     Geometry g;
     geometry(g);
-    solve_lcp(g, solution_);
-    active_ = solution_.active;
-    solution_valid_ = true;
+    solve_at(g);
   }
+  return solution_;
+}
+
+template <int D>
+const typename OverdampedHard<D>::Solution& OverdampedHard<D>::solve_at(const Geometry& g) const {
+  solve_lcp(g, solution_);
+  active_ = solution_.active;
+  solution_valid_ = true;
   return solution_;
 }
 
@@ -764,10 +770,7 @@ void OverdampedHard<D>::step(double max_dt) {
   }
   // Events: the active set of the next solve (from the last geometry of the step, the
   // configuration it ends in) against this one.
-  solve_lcp(g, solution_);
-  active_ = solution_.active;
-  solution_valid_ = true;
-  const Solution& next = solution_;
+  const Solution& next = solve_at(g);
   std::vector<Pair> diff;
   std::set_difference(before.begin(), before.end(), next.active.begin(), next.active.end(), std::back_inserter(diff));
   contacts_opened_ += diff.size();

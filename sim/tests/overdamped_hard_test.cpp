@@ -127,6 +127,7 @@ BOOST_AUTO_TEST_CASE(a_contact_keeps_the_gap_it_joined_at_anywhere_in_the_contac
     e.advance_to_strain(gamma);
     BOOST_REQUIRE_EQUAL(e.solve_now().active.size(), 1u);
     const double h = e.box().minimum_image(e.positions()[1] - e.positions()[0]).norm() - 1.0;
+    // 1e-12: ten times the restoration's gap tolerance (kProjectionTolerance = 1e-13).
     BOOST_TEST(std::abs(h - gap) <= 1e-12, "gap at γ = " << gamma << ": " << h);
   }
 }
@@ -167,7 +168,7 @@ BOOST_AUTO_TEST_CASE(a_dilute_suspension_has_the_stress_of_independent_pair_enco
   // at |Δy| = d_ij and meets again only if third bodies have moved it, so N φ ≫ 1 is needed
   // (measured at φ = 0.02: stress/prediction 0.83 at N = 256, 0.91–0.97 at N = 1024 for two seeds,
   // 1.01 at N = 4096). Here N = 2048, φ = 0.03 (N φ = 61), 30 strains after 2. Runner runs of
-  // this state, seeds 1 and 2: σ/pred 0.99 and 0.95, p/pred 1.01 and 0.97 (±0.03 each, blocks of
+  // this state (step_displacement 1e-3), seeds 1 and 2: σ/pred 0.99 and 0.95, p/pred 1.01 and 0.97 (±0.03 each, blocks of
   // 2 strains), μ 0.772 and 0.771 (±0.005; π/4 − μ = 0.013 is the O(φ) shift, it grows to 0.06 at
   // φ = 0.2), closings/pred 1.04 and 0.98 (±0.03); this test measures p 1.006, σ 0.990, μ 0.772,
   // closings 1.000, contacts 0.989 of the pair values (at the default step, 3e-3). The

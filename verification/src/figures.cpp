@@ -205,17 +205,17 @@ std::optional<Figure> draw_correlation_collapse_figure(const fs::path& report_di
     ++blocks;
   }
   if (blocks < 2) return std::nullopt;
+  const std::string spread = hi > 0.0 ? cli::format_g(lo, 3) + " … " + cli::format_g(hi, 3) : "unmeasured";
   const std::string name = "collapse_" + row.id;
   write_atomic(data_dir / (name + ".tsv"), t.str());
   std::ostringstream v;
   v.precision(12);
   v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id
-    << ": C(lag) and C(lag L^2); eps_v L^2 from " << cli::format_g(lo, 3) << " to " << cli::format_g(hi, 3)
+    << ": C(lag) and C(lag L^2); eps_v L^2 spans " << spread
     << "'; n=" << blocks << "; names='" << names << "'; frac=" << fraction;
   return draw(name, report_dir, data_dir,
               row.relation + ": the relative-velocity autocorrelation C against the strain lag and "
-              "against lag·𝓛² (paper Fig. 6c,d), per state point; ε_v 𝓛² spans " + cli::format_g(lo, 3) +
-              " … " + cli::format_g(hi, 3) + " across them",
+              "against lag·𝓛² (paper Fig. 6c,d), per state point; ε_v 𝓛² spans " + spread + " across them",
               "correlation_collapse", v.str());
 }
 

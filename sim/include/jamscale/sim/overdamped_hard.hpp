@@ -111,6 +111,8 @@ class OverdampedHard final : public Engine<D> {
   void geometry(Geometry& g) const;
   /// Solves the complementarity problem on g.touching, starting from `active_` (warm start).
   void solve_lcp(const Geometry& g, Solution& s) const;
+  /// solve_lcp at `g` (the current configuration's geometry) into the held solution.
+  const Solution& solve_at(const Geometry& g) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
   /// pair; the contacts' gaps at the start of the step, clamped to [−max_overlap/2,
   /// contact_gap]) or to zero for pairs not listed (a few solves).
