@@ -82,6 +82,14 @@ class CholmodSolver final : public ContactSolver<D> {
     c_.quick_return_if_not_posdef = 1;
     c_.supernodal = CHOLMOD_SIMPLICIAL;  // row additions and deletions need a simplicial factor
     c_.final_ll = 0;                     // LDLᵀ
+    // The ordering: AMD and METIS nested dissection are both tried at each analysis and the one
+    // with the smaller factor kept. Measured (nnz(L), flops of a factorization): 2D N = 256,
+    // 𝓙 = 1e-3, 547 candidates: AMD 9.3e3, 2.4e5; METIS 1.0e4, 2.7e5. 3D N = 250, 𝓙 = 1e-2, 861
+    // candidates: AMD 6.7e4, 8.9e6; METIS 5.7e4 … 5.9e4, 5.8e6 … 6.3e6 (85 s per strain instead
+    // of 122). 3D N = 1000, 2882 candidates: AMD 3.6e5, 1.1e8; METIS 2.7e5, 5.3e7.
+    c_.nmethods = 2;
+    c_.method[0].ordering = CHOLMOD_AMD;
+    c_.method[1].ordering = CHOLMOD_METIS;
   }
   ~CholmodSolver() override {
     if (factor_) cholmod_free_factor(&factor_, &c_);
