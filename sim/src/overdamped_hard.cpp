@@ -35,6 +35,15 @@ constexpr double kRefinementTolerance = 1e-13;
 constexpr double kPowerTolerance = 1e-12;  // two decades below the 1e-9 the power balance promises
 constexpr int kMaxRefinements = 40;
 constexpr double kJamRateFraction = 1e-3;
+// A violation of the unpolished forces P b that counts as clear, relative to the force and rate
+// scales of the tolerances above: the active set pivots on it without polishing first. P b is
+// wrong by about 1e-16/rcond relative, so 1e-6 leaves a margin of 1e3 down to rcond = 1e-7;
+// below, a pivot taken on round-off costs an iteration, and after nt iterations every pivot is
+// taken on polished forces. Measured at N = 256, 𝓙 = 1e-3, 0.3 strain: pivoting on every
+// violation of P b led into sets carrying states of self-stress 100 times more often and into
+// two cycling episodes; with this margin the run took the same pivots as with polished forces
+// throughout (every counter equal) with 16.3 instead of 19.9 solves per step.
+constexpr double kClearViolation = 1e-6;
 // CG iterations a stale factor (normals one or more steps old) may take before the set is
 // factored afresh: a step rotates the normals by ~step_displacement, so a handful suffice.
 constexpr int kStaleIterations = 8;
@@ -226,6 +235,7 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
   VecArray<D> U(n);
   double edot = 0.0;
   const int max_iter = kMaxLcpIterationsFloor + kMaxLcpIterationsPerContact * int(nt);
+  bool exact_cg_failed = false;  // the last set's exact factor did not polish: solve it regularized
   for (int it = 0;; ++it) {
     if (it > max_iter && it > 2 * int(nt) + 50) {
       // Cycling among sets that carry states of self-stress, even with the regularized operator:
@@ -278,7 +288,17 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     // instant (normals a step or more old). When CG then needs more than kStaleIterations
     // iterations the set is factored afresh.
     const bool reuse = (params_.factor_reuse || restored) && !regularize_lcp && factor_exact_ && factor_serial_ != serial;
-    for (int attempt = reuse ? 0 : 1; attempt < 3; ++attempt) {
+    double denom = 1.0;
+    auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
+      solver_->solve(r, out);
+      if (pc) out -= z * (u.dot(out) / denom);
+    };
+    // With a fresh exact factor, f = P b is exact but for round-off: the pivots are chosen on it
+    // and conjugate gradients polish it once the set looks settled (below), which saves their
+    // solves on every intermediate set.
+    bool polished = true;
+    const int first_attempt = std::exchange(exact_cg_failed, false) ? 2 : reuse ? 0 : 1;
+    for (int attempt = first_attempt; attempt < 3; ++attempt) {
       if (attempt == 2) {
         // An exact factor whose CG did not converge (rcond near kSingularRcond: round-off
         // amplified by the conditioning; measured at 𝓙 = 1e-4, where 6 of 60000 samples had
@@ -328,15 +348,14 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
         }
       }
       if (pc) solver_->solve(u, z);
-      const double denom = pc ? xi_omega + u.dot(z) : 1.0;
-      auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
-        solver_->solve(r, out);
-        if (pc) out -= z * (u.dot(out) / denom);
-      };
+      denom = pc ? xi_omega + u.dot(z) : 1.0;
       precondition(b, f);
-      // Preconditioned conjugate gradients from f = P b: with a fresh exact factor one or two
-      // iterations polish round-off; with a stale one they absorb a step's rotation of the
-      // normals; with a regularized one they remove the regularization.
+      if (attempt == 1 && !(beta > 0.0) && !regularize_lcp) {
+        polished = false;
+        break;
+      }
+      // Preconditioned conjugate gradients from f = P b: with a stale factor they absorb a step's
+      // rotation of the normals; with a regularized one they remove the regularization.
       const int max_cg = attempt == 0 ? kStaleIterations : kMaxRefinements;
       // Not converging: with a regularized factor the closing rates are incompatible with this
       // set. An intermediate set of the active-set iteration (a contact joined onto a rigid
@@ -349,60 +368,83 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       if (converged || attempt == 2 || (attempt == 1 && (beta > 0.0 || regularize_lcp))) break;
       if (attempt == 0) ++stale_factor_failures_;
     }
-    if (!f.allFinite()) {
-      if (beta > 0.0) throw_jammed(na, n);
-      throw EngineError(EngineError::Kind::kUnstable,
-                        "overdamped-hard: non-finite contact forces at strain " + std::to_string(box_.strain()));
-    }
-    if (inconsistent && regularize_lcp) throw_jammed(na, n);
-    if (pc) edot = (u.dot(f) - omega * params_.target_pressure) / xi_omega;
-    // U = Sᵀ f / ξ.
-    std::fill(U.begin(), U.end(), Vec<D>::Zero());
-    double fmax = 0.0;
-    for (std::size_t k = 0; k < na; ++k) {
-      const auto& c = contacts[k];
-      const Vec<D> fn = (f[Eigen::Index(k)] / params_.drag) * c.normal;
-      U[c.j] += fn;
-      U[c.i] -= fn;
-      fmax = std::max(fmax, std::abs(f[Eigen::Index(k)]));
-    }
-    // Violations: negative forces on the set, closing rates below zero off it. Pivot rule: at
-    // the first iteration drop every negative force; then drop the most negative force, or else
-    // join the fastest closing pair; after nt iterations switch to Murty's least-index rule (flip
-    // the violated pair of lowest index), which terminates for a positive definite operator
-    // where greedy rules can cycle.
-    const double f_tol = kForceTolerance * std::max(fmax, params_.drag * rate * d_small_);
-    double umax = 0.0;
-    for (const auto& v : U) umax = std::max(umax, v.norm());
-    const double v_tol = kRateTolerance * (rate * d_small_ + umax);
+    // The violations of f, once more after polishing: negative forces on the set, closing rates
+    // below zero off it. Pivot rule: at the first iteration drop every negative force; then drop
+    // the most negative force, or else join the fastest closing pair; after nt iterations switch
+    // to Murty's least-index rule (flip the violated pair of lowest index), which terminates for
+    // a positive definite operator where greedy rules can cycle.
     const bool least_index = it > int(nt);
     std::size_t drop = nt, join = nt;
-    double fmin = -f_tol, hmin = -v_tol;
-    bool dropped_all = false;
-    for (std::size_t k = 0; k < na; ++k) {
-      const double fk = f[Eigen::Index(k)];
-      if (fk >= -f_tol) continue;
-      if (it == 0) {
-        on[idx[k]] = 0;
+    bool dropped_all = false, retry = false;
+    double fmax = 0.0;
+    for (;;) {
+      if (!f.allFinite()) {
+        if (beta > 0.0) throw_jammed(na, n);
+        throw EngineError(EngineError::Kind::kUnstable,
+                          "overdamped-hard: non-finite contact forces at strain " + std::to_string(box_.strain()));
+      }
+      if (inconsistent && regularize_lcp) throw_jammed(na, n);
+      if (pc) edot = (u.dot(f) - omega * params_.target_pressure) / xi_omega;
+      // U = Sᵀ f / ξ.
+      std::fill(U.begin(), U.end(), Vec<D>::Zero());
+      fmax = 0.0;
+      for (std::size_t k = 0; k < na; ++k) {
+        const auto& c = contacts[k];
+        const Vec<D> fn = (f[Eigen::Index(k)] / params_.drag) * c.normal;
+        U[c.j] += fn;
+        U[c.i] -= fn;
+        fmax = std::max(fmax, std::abs(f[Eigen::Index(k)]));
+      }
+      const double f_tol = kForceTolerance * std::max(fmax, params_.drag * rate * d_small_);
+      double umax = 0.0;
+      for (const auto& v : U) umax = std::max(umax, v.norm());
+      const double v_tol = kRateTolerance * (rate * d_small_ + umax);
+      drop = join = nt;
+      double fmin = -f_tol, hmin = -v_tol, fmarginal = 0.0;
+      for (std::size_t k = 0; k < na; ++k) {
+        const double fk = f[Eigen::Index(k)];
+        if (fk >= -f_tol) continue;
+        fmarginal = std::max(fmarginal, fk);  // the least negative of the negative forces
+        if (least_index ? idx[k] < drop : fk < fmin) {
+          drop = idx[k];
+          fmin = fk;
+        }
+      }
+      if (it == 0 && drop < nt && (polished || fmarginal < -kClearViolation * f_tol / kForceTolerance)) {
+        for (std::size_t k = 0; k < na; ++k) {
+          if (f[Eigen::Index(k)] < -f_tol) on[idx[k]] = 0;
+        }
         dropped_all = true;
+        break;
       }
-      if (least_index ? idx[k] < drop : fk < fmin) {
-        drop = idx[k];
-        fmin = fk;
+      s.min_active_gap_rate = std::numeric_limits<double>::infinity();
+      for (std::size_t t = 0; t < nt; ++t) {
+        const Pair& p = g.touching[t];
+        const double hdot = normal[t].dot(U[p.j] - U[p.i]) + g_aff[t] + a[t] * edot;
+        s.min_active_gap_rate = std::min(s.min_active_gap_rate, hdot);
+        if (on[t] || hdot >= -v_tol) continue;
+        if (least_index ? t < join : hdot < hmin) {
+          join = t;
+          hmin = hdot;
+        }
+      }
+      if (polished) break;
+      // Pivots on P b only where they are clear: a violation far beyond the round-off of P b
+      // (the landing pair's closing rate, a force gone clearly negative). A marginal one, or a
+      // set that looks settled, is polished by conjugate gradients first and checked again.
+      if (!least_index && it > 0 && drop < nt && fmin < -kClearViolation * f_tol / kForceTolerance) break;
+      if (!least_index && drop == nt && join < nt && hmin < -kClearViolation * v_tol / kRateTolerance) break;
+      // An exact factor whose CG does not converge (rcond near kSingularRcond: round-off
+      // amplified by the conditioning) sends the set back to be solved as a singular one
+      // (attempt 2 above).
+      polished = true;
+      if (conjugate_gradients(apply, precondition, b, f, kMaxRefinements, refinements_) != CgOutcome::kConverged) {
+        exact_cg_failed = true;
+        retry = true;
+        break;
       }
     }
-    if (dropped_all) continue;
-    s.min_active_gap_rate = std::numeric_limits<double>::infinity();
-    for (std::size_t t = 0; t < nt; ++t) {
-      const Pair& p = g.touching[t];
-      const double hdot = normal[t].dot(U[p.j] - U[p.i]) + g_aff[t] + a[t] * edot;
-      s.min_active_gap_rate = std::min(s.min_active_gap_rate, hdot);
-      if (on[t] || hdot >= -v_tol) continue;
-      if (least_index ? t < join : hdot < hmin) {
-        join = t;
-        hmin = hdot;
-      }
-    }
+    if (retry || dropped_all) continue;
     if (least_index && drop < nt && join < nt) {
       (drop < join ? on[drop] : on[join]) ^= 1;
       continue;
