@@ -72,6 +72,9 @@ class DenseSolver final : public ContactSolver<D> {
 // active candidates and the identity on the others, in candidate order; CHOLMOD permutes it
 // (AMD on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify module can change a
 // row at a time. Row k of the permuted factor belongs to candidate Perm[k].
+// See CholmodSolver::analyze().
+constexpr double kTryNestedDissection = 35.0;
+
 template <int D>
 class CholmodSolver final : public ContactSolver<D> {
  public:
@@ -82,14 +85,8 @@ class CholmodSolver final : public ContactSolver<D> {
     c_.quick_return_if_not_posdef = 1;
     c_.supernodal = CHOLMOD_SIMPLICIAL;  // row additions and deletions need a simplicial factor
     c_.final_ll = 0;                     // LDLᵀ
-    // The ordering: AMD and METIS nested dissection are both tried at each analysis and the one
-    // with the smaller factor kept. Measured (nnz(L), flops of a factorization): 2D N = 256,
-    // 𝓙 = 1e-3, 547 candidates: AMD 9.3e3, 2.4e5; METIS 1.0e4, 2.7e5. 3D N = 250, 𝓙 = 1e-2, 861
-    // candidates: AMD 6.7e4, 8.9e6; METIS 5.7e4 … 5.9e4, 5.8e6 … 6.3e6 (85 s per strain instead
-    // of 122). 3D N = 1000, 2882 candidates: AMD 3.6e5, 1.1e8; METIS 2.7e5, 5.3e7.
-    c_.nmethods = 2;
+    c_.nmethods = 1;  // the ordering: analyze() below
     c_.method[0].ordering = CHOLMOD_AMD;
-    c_.method[1].ordering = CHOLMOD_METIS;
   }
   ~CholmodSolver() override {
     if (factor_) cholmod_free_factor(&factor_, &c_);
@@ -311,10 +308,26 @@ class CholmodSolver final : public ContactSolver<D> {
       for (const int d : rows) r[k++] = d;
     }
     p[np] = int(k);
+    // The ordering: AMD, and METIS nested dissection as well where AMD's factor is dense (more
+    // than kTryNestedDissection flops of a factorization per entry of L), the one whose
+    // factorization takes fewer flops kept. Measured (flops per factorization, AMD against
+    // METIS): 2D N = 256, 𝓙 = 1e-3, 550 candidates: 2.5e5 … 2.8e5 against 2.5e5 … 3.0e5, 27 flops
+    // per entry (METIS not worth its analysis there: 1.5 ms each, 3.6 % of the run); 2D N = 1024,
+    // 𝓙 = 1e-2, 2200: 2.0e6 against 1.7e6, 45 per entry; 2D N = 2048: 5.0e6 … 6.3e6 against
+    // 3.9e6 … 4.2e6; 3D N = 250, 860: 8.8e6 … 9.5e6 against 5.8e6 … 6.3e6, 133 per entry (85
+    // against 122 s per strain); 3D N = 1000, 2900: 1.1e8 against 5.3e7.
     symbolic_ = cholmod_analyze(m, &c_);
-    cholmod_free_sparse(&m, &c_);
     ++this->analyses_;
     if (!symbolic_) throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c_.status) + ")");
+    if (c_.fl > kTryNestedDissection * c_.lnz) {
+      const double fl_amd = c_.fl;
+      c_.method[0].ordering = CHOLMOD_METIS;
+      cholmod_factor* nd = cholmod_analyze(m, &c_);
+      c_.method[0].ordering = CHOLMOD_AMD;
+      if (nd && c_.fl < fl_amd) std::swap(nd, symbolic_);
+      if (nd) cholmod_free_factor(&nd, &c_);
+    }
+    cholmod_free_sparse(&m, &c_);
     const auto* perm = static_cast<const int*>(symbolic_->Perm);
     for (std::size_t q = 0; q < np; ++q) position_[std::size_t(perm[q])] = int(q);
   }
