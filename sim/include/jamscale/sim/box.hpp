@@ -14,6 +14,21 @@
 
 namespace jamscale::sim {
 
+namespace box_detail {
+// std::round and std::floor without the libm call that baseline x86-64 (no SSE4.1 rounding
+// instruction) makes of them: they sit in the innermost pair loops of every engine. Exact for
+// |x| < 2^62, far beyond the few box lengths the arguments here span; round(x) differs from
+// std::round only where x + 0.5 rounds up in floating point (x = 0.5 − 2⁻⁵⁴: a pair exactly
+// half a box apart, whose image is either).
+inline double round_nearest(double x) {
+  return static_cast<double>(static_cast<long long>(x >= 0.0 ? x + 0.5 : x - 0.5));
+}
+inline double round_down(double x) {
+  const double t = static_cast<double>(static_cast<long long>(x));
+  return t > x ? t - 1.0 : t;
+}
+}  // namespace box_detail
+
 template <int D>
 class LeesEdwardsBox {
  public:
@@ -63,12 +78,12 @@ class LeesEdwardsBox {
   /// the box): first across the sheared y boundary, then x and z.
   Vec<D> minimum_image(Vec<D> dr) const {
     const double ly = lengths_[kGradient];
-    const double ny = std::round(dr[kGradient] / ly);
+    const double ny = box_detail::round_nearest(dr[kGradient] / ly);
     dr[kGradient] -= ny * ly;
     dr[kFlow] -= ny * offset_;
     for (int a = 0; a < D; ++a) {
       if (a == kGradient) continue;
-      dr[a] -= std::round(dr[a] / lengths_[a]) * lengths_[a];
+      dr[a] -= box_detail::round_nearest(dr[a] / lengths_[a]) * lengths_[a];
     }
     return dr;
   }
@@ -77,12 +92,12 @@ class LeesEdwardsBox {
   /// of crossings, +1 for leaving through the top) so the caller can shift velocities by ∓ε̇ L_y.
   int wrap(Vec<D>& r) const {
     const double ly = lengths_[kGradient];
-    const double ny = std::floor(r[kGradient] / ly);
+    const double ny = box_detail::round_down(r[kGradient] / ly);
     r[kGradient] -= ny * ly;
     r[kFlow] -= ny * offset_;
     for (int a = 0; a < D; ++a) {
       if (a == kGradient) continue;
-      r[a] -= std::floor(r[a] / lengths_[a]) * lengths_[a];
+      r[a] -= box_detail::round_down(r[a] / lengths_[a]) * lengths_[a];
       if (r[a] >= lengths_[a]) r[a] -= lengths_[a];  // round-off at the upper edge
     }
     if (r[kGradient] >= ly) r[kGradient] -= ly;
