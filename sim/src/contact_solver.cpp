@@ -60,6 +60,10 @@ class DenseSolver final : public ContactSolver<D> {
     if (b.size() != llt_.rows()) throw std::logic_error("contact solver: solve of the wrong size");
     x = b.size() ? Eigen::VectorXd(llt_.solve(b)) : Eigen::VectorXd();
   }
+  void solve2(const Eigen::VectorXd& b1, const Eigen::VectorXd& b2, Eigen::VectorXd& x1, Eigen::VectorXd& x2) override {
+    solve(b1, x1);
+    solve(b2, x2);
+  }
   double rcond() const override { return rcond_; }
 
  private:
@@ -91,7 +95,7 @@ class CholmodSolver final : public ContactSolver<D> {
   ~CholmodSolver() override {
     if (factor_) cholmod_free_factor(&factor_, &c_);
     if (symbolic_) cholmod_free_factor(&symbolic_, &c_);
-    for (cholmod_dense** d : {&b_, &x_, &y_, &e_}) {
+    for (cholmod_dense** d : {&b_, &x_, &y_, &e_, &b2_, &x2_, &y2_, &e2_}) {
       if (*d) cholmod_free_dense(d, &c_);
     }
     cholmod_finish(&c_);
@@ -247,6 +251,31 @@ class CholmodSolver final : public ContactSolver<D> {
     const auto* xx = static_cast<const double*>(x_->x);
     for (std::size_t k = 0; k < order_.size(); ++k) x[Eigen::Index(k)] = drag_ * xx[order_[k]];  // A⁻¹ = ξ (ξA)⁻¹
   }
+  void solve2(const Eigen::VectorXd& b1, const Eigen::VectorXd& b2, Eigen::VectorXd& x1, Eigen::VectorXd& x2) override {
+    this->solves_ += 2;
+    if (std::size_t(b1.size()) != order_.size() || b2.size() != b1.size() || (!order_.empty() && !valid_)) {
+      throw std::logic_error("contact solver: solve2 of " + std::to_string(b1.size()) + " contacts with " +
+                             (valid_ ? "a factor of " + std::to_string(order_.size()) : std::string("no valid factor")));
+    }
+    x1.resize(b1.size());
+    x2.resize(b2.size());
+    if (order_.empty()) return;
+    const std::size_t np = pattern_.size();
+    auto* bx = static_cast<double*>(b2_->x);
+    std::fill_n(bx, 2 * np, 0.0);
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      bx[order_[k]] = b1[Eigen::Index(k)];
+      bx[np + std::size_t(order_[k])] = b2[Eigen::Index(k)];
+    }
+    if (!cholmod_solve2(CHOLMOD_A, factor_, b2_, nullptr, &x2_, nullptr, &y2_, &e2_, &c_)) {
+      throw std::runtime_error("cholmod_solve failed (status " + std::to_string(c_.status) + ")");
+    }
+    const auto* xx = static_cast<const double*>(x2_->x);
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      x1[Eigen::Index(k)] = drag_ * xx[order_[k]];
+      x2[Eigen::Index(k)] = drag_ * xx[np + std::size_t(order_[k])];
+    }
+  }
   double rcond() const override { return rcond_; }
 
  private:
@@ -286,12 +315,14 @@ class CholmodSolver final : public ContactSolver<D> {
     order_.clear();
     position_.assign(np, 0);
     if (b_) cholmod_free_dense(&b_, &c_);
+    if (b2_) cholmod_free_dense(&b2_, &c_);
     if (np == 0) return;
     b_ = cholmod_zeros(np, 1, CHOLMOD_REAL, &c_);
+    b2_ = cholmod_zeros(np, 2, CHOLMOD_REAL, &c_);
     std::size_t nnz = np;
     for (const auto& l : all) nnz += l.size() * l.size();
     cholmod_sparse* m = cholmod_allocate_sparse(np, np, nnz, 1, 1, -1, CHOLMOD_PATTERN, &c_);
-    if (!m || !b_) throw std::runtime_error("cholmod: out of memory building the pattern");
+    if (!m || !b_ || !b2_) throw std::runtime_error("cholmod: out of memory building the pattern");
     auto* p = static_cast<int*>(m->p);
     auto* r = static_cast<int*>(m->i);
     std::size_t k = 0;
@@ -386,6 +417,7 @@ class CholmodSolver final : public ContactSolver<D> {
   std::vector<std::uint64_t> wanted_;
   std::uint64_t stamp_ = 0;
   cholmod_dense *b_ = nullptr, *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  cholmod_dense *b2_ = nullptr, *x2_ = nullptr, *y2_ = nullptr, *e2_ = nullptr;  // solve2()'s
   double drag_ = 1.0, beta_ = 0.0, rcond_ = 1.0;
 };
 

@@ -347,9 +347,13 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
           if (!regularize_lcp) ++regularized_solves_;
         }
       }
-      if (pc) solver_->solve(u, z);
-      denom = pc ? xi_omega + u.dot(z) : 1.0;
-      precondition(b, f);
+      if (pc) {  // precondition(b, f), with the Sherman–Morrison vector z in the same pass
+        solver_->solve2(u, b, z, f);
+        denom = xi_omega + u.dot(z);
+        f -= z * (u.dot(f) / denom);
+      } else {
+        precondition(b, f);
+      }
       if (attempt == 1 && !(beta > 0.0) && !regularize_lcp) {
         polished = false;
         break;
@@ -639,11 +643,13 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
         factor_serial_ = 0;
         fresh = true;
       }
-      if (pc) {
-        solver_->solve(c, zc);
+      if (pc) {  // precondition(−h, λ), with zc in the same pass
+        solver_->solve2(c, minus_h, zc, lambda);
         denom = w + c.dot(zc);
+        lambda -= zc * (c.dot(lambda) / denom);
+      } else {
+        precondition(minus_h, lambda);
       }
-      precondition(minus_h, lambda);
       // An inexact Newton step: solved to the size of the gap error the step itself leaves (the
       // curvature term h²/d_s), and to a tenth of the tolerance on the last pass.
       const double residual = std::max(0.1 * kProjectionTolerance, hmax * hmax / d_small_);
@@ -658,11 +664,13 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
       factor_exact_ = false;
       regularized = true;
       fresh = false;
-      if (pc) {
-        solver_->solve(c, zc);
+      if (pc) {  // precondition(−h, λ), with zc in the same pass
+        solver_->solve2(c, minus_h, zc, lambda);
         denom = w + c.dot(zc);
+        lambda -= zc * (c.dot(lambda) / denom);
+      } else {
+        precondition(minus_h, lambda);
       }
-      precondition(minus_h, lambda);
     }
     ++projections_;
     if (!lambda.allFinite()) {

@@ -65,6 +65,9 @@ class ContactSolver {
   virtual bool update(const std::vector<SolverContact<D>>& contacts) = 0;
   /// x = A⁻¹ b with the current factor.
   virtual void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
+  /// x1 = A⁻¹ b1 and x2 = A⁻¹ b2 in one pass over the factor (counted as two solves).
+  virtual void solve2(const Eigen::VectorXd& b1, const Eigen::VectorXd& b2, Eigen::VectorXd& x1,
+                      Eigen::VectorXd& x2) = 0;
   /// Reciprocal condition estimate of the current factor.
   virtual double rcond() const = 0;
   std::uint64_t analyses() const { return analyses_; }
