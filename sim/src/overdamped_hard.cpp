@@ -189,8 +189,10 @@ void OverdampedHard<D>::geometry(Geometry& g) const {
   }
   // The solver's pattern must hold every touching pair; when one has come from beyond the window
   // the pattern is set again to the pairs now within it (one symbolic analysis).
-  for (const Pair& p : g.touching) {
-    if (!std::binary_search(pattern_.begin(), pattern_.end(), p)) {
+  for (std::size_t t = 0, q = 0; t < g.touching.size(); ++t) {  // both sorted: a merge
+    const Pair& p = g.touching[t];
+    while (q < pattern_.size() && pattern_[q] < p) ++q;
+    if (q == pattern_.size() || !(pattern_[q] == p)) {
       pattern_ = g.near;
       solver_->set_pattern(pattern_, particles_.size());  // drops the factor
       factored_.clear();
@@ -538,7 +540,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
   double previous_hmax = 0.0;
   restored_factor_ = false;
   VecArray<D> work(particles_.size());
-  Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), length = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
   // The target gap of each pair: the gap it was held at (a loaded contact keeps its gap, ḣ = 0,
   // wherever in the contact window it joined; one an inexact restoration left overlapping by up
   // to half the budget stays so, since pulling it shut through a state of self-stress is what
@@ -565,6 +567,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
       h[Eigen::Index(k)] = len - 0.5 * (d[p.i] + d[p.j]) - target[k];
       hmax = std::max(hmax, std::abs(h[Eigen::Index(k)]));
       contacts[k] = {p.i, p.j, r / len};
+      length[Eigen::Index(k)] = len;
     }
     max_projection_ = std::max(max_projection_, pass == 0 ? hmax : 0.0);
     if (hmax <= kProjectionTolerance) {
@@ -613,11 +616,8 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
       }
     }
     const bool pc = params_.pressure_control;
-    Eigen::VectorXd c(pc ? Eigen::Index(np) : 0), zc;
-    for (std::size_t k = 0; pc && k < np; ++k) {
-      const Pair& p = pairs[k];
-      c[Eigen::Index(k)] = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]).norm();
-    }
+    const Eigen::VectorXd& c = length;  // ∂h_c/∂s = |r_c|
+    Eigen::VectorXd zc;
     const double w = double(particles_.size()) * params_.drag;  // κ ξ
     double denom = 1.0;
     auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
