@@ -629,6 +629,16 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
       if (pc) out += c * (c.dot(x) / w);
     };
     const Eigen::VectorXd minus_h = -h;
+    // λ = P(−h) with the current factor; under pressure control zc is solved in the same pass.
+    auto newton_step = [&] {
+      if (pc) {
+        solver_->solve2(c, minus_h, zc, lambda);
+        denom = w + c.dot(zc);
+        lambda -= zc * (c.dot(lambda) / denom);
+      } else {
+        precondition(minus_h, lambda);
+      }
+    };
     bool regularize = pass >= 3 || regularized || diverged;
     bool solved = false;
     for (int attempt = 0; attempt < 2 && !regularize && !solved; ++attempt) {
@@ -643,13 +653,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
         factor_serial_ = 0;
         fresh = true;
       }
-      if (pc) {  // precondition(−h, λ), with zc in the same pass
-        solver_->solve2(c, minus_h, zc, lambda);
-        denom = w + c.dot(zc);
-        lambda -= zc * (c.dot(lambda) / denom);
-      } else {
-        precondition(minus_h, lambda);
-      }
+      newton_step();
       // An inexact Newton step: solved to the size of the gap error the step itself leaves (the
       // curvature term h²/d_s), and to a tenth of the tolerance on the last pass.
       const double residual = std::max(0.1 * kProjectionTolerance, hmax * hmax / d_small_);
@@ -664,13 +668,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
       factor_exact_ = false;
       regularized = true;
       fresh = false;
-      if (pc) {  // precondition(−h, λ), with zc in the same pass
-        solver_->solve2(c, minus_h, zc, lambda);
-        denom = w + c.dot(zc);
-        lambda -= zc * (c.dot(lambda) / denom);
-      } else {
-        precondition(minus_h, lambda);
-      }
+      newton_step();
     }
     ++projections_;
     if (!lambda.allFinite()) {

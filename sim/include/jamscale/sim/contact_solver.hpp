@@ -12,10 +12,10 @@
 /// Two back ends with one interface:
 ///  - CHOLMOD (sparse). The operator lives on a fixed *pattern* of candidate pairs (the pairs
 ///    near contact, set_pattern()): the inactive candidates carry identity rows, so one symbolic
-///    analysis (AMD ordering, elimination tree) serves every active set inside the pattern. The
-///    factor is a simplicial LDLᵀ; factor() computes it numerically afresh, update() moves it to
-///    another active set by CHOLMOD's row deletions and additions (the Modify module: a rank-2
-///    change per contact instead of a refactorization). A contact outside the pattern extends it
+///    analysis (AMD ordering, or METIS where AMD's factor is dense; elimination tree) serves
+///    every active set inside the pattern. The factor is a simplicial LDLᵀ; factor() computes it
+///    numerically afresh, update() moves it to another active set by CHOLMOD's row deletions and
+///    additions (the Modify module: a rank-2 change per contact instead of a refactorization). A contact outside the pattern extends it
 ///    (one more analysis, counted).
 ///  - dense Eigen LLᵀ for small systems, the reference the tests hold the sparse path to
 ///    (update() refactors).

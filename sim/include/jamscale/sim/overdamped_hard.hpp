@@ -27,8 +27,10 @@
 /// reached zero. Power balance at every instant (constant volume): Ω σ ε̇ = ξ Σ|U|² to solver
 /// precision; with the barostat, + ξ_Ω ė² + p_t Ω ė.
 ///
-/// Every force solve is polished by conjugate gradients on the exact operator, preconditioned by
-/// the factor (numerics.factor = "reuse": by the previous factor between events). A state of
+/// The warm start is the last active set plus the pair the step landed; pivots are taken on the
+/// unpolished forces where the violation is clear, and the settled set's forces are polished by
+/// conjugate gradients on the exact operator, preconditioned by the factor (numerics.factor =
+/// "reuse": by the previous factor between events). A state of
 /// self-stress at the fixed box (S Sᵀ singular) is solved with a regularized factor as the
 /// preconditioner; an active set that cycles switches to Murty's least-index rule and then to
 /// the regularized operator A + βI (counted: regularized_active_sets); a step whose gap
