@@ -14,7 +14,7 @@ struct BenchOptions {
   double seconds = 10; ///< timed wall time per case
   std::string engine = "overdamped-soft";  ///< or "overdamped-hard"
   double viscous_number = 1e-2;
-  std::string factor = "fresh";  ///< overdamped-hard: [numerics] factor
+  std::string factor = "auto";  ///< overdamped-hard: [numerics] factor
   double warmup = 0.0;  ///< strain before timing; 0: 0.02 (soft) / 0.1 (hard, compressed from φ = 0.8)
 };
 

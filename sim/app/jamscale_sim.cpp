@@ -51,8 +51,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"overdamped-soft", "overdamped-hard"}))->capture_default_str();
   bench->add_option("--viscous-number", bench_options.viscous_number, "J of the state point")
       ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
-  bench->add_option("--factor", bench_options.factor, "overdamped-hard: reuse | fresh")
-      ->check(CLI::IsMember({"reuse", "fresh"}))->capture_default_str();
+  bench->add_option("--factor", bench_options.factor, "overdamped-hard: auto | reuse | fresh")
+      ->check(CLI::IsMember({"auto", "reuse", "fresh"}))->capture_default_str();
   bench->add_option("--warmup", bench_options.warmup, "strain before timing (0: engine default)")
       ->check(CLI::Range(0.0, 10.0));
   try {

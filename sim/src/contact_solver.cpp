@@ -65,6 +65,7 @@ class DenseSolver final : public ContactSolver<D> {
     solve(b2, x2);
   }
   double rcond() const override { return rcond_; }
+  double flops_per_entry() const override { return 0.0; }
 
  private:
   Eigen::LLT<Eigen::MatrixXd> llt_;
@@ -277,6 +278,7 @@ class CholmodSolver final : public ContactSolver<D> {
     }
   }
   double rcond() const override { return rcond_; }
+  double flops_per_entry() const override { return flops_per_entry_; }
 
  private:
   // Makes the pattern hold every contact (and the particle count n): missing pairs are added
@@ -350,12 +352,16 @@ class CholmodSolver final : public ContactSolver<D> {
     symbolic_ = cholmod_analyze(m, &c_);
     ++this->analyses_;
     if (!symbolic_) throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c_.status) + ")");
+    flops_per_entry_ = c_.lnz > 0 ? c_.fl / c_.lnz : 0.0;
     if (c_.fl > kTryNestedDissection * c_.lnz) {
       const double fl_amd = c_.fl;
       c_.method[0].ordering = CHOLMOD_METIS;
       cholmod_factor* nd = cholmod_analyze(m, &c_);
       c_.method[0].ordering = CHOLMOD_AMD;
-      if (nd && c_.fl < fl_amd) std::swap(nd, symbolic_);
+      if (nd && c_.fl < fl_amd) {
+        std::swap(nd, symbolic_);
+        flops_per_entry_ = c_.lnz > 0 ? c_.fl / c_.lnz : 0.0;
+      }
       if (nd) cholmod_free_factor(&nd, &c_);
     }
     cholmod_free_sparse(&m, &c_);
@@ -419,6 +425,7 @@ class CholmodSolver final : public ContactSolver<D> {
   cholmod_dense *b_ = nullptr, *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
   cholmod_dense *b2_ = nullptr, *x2_ = nullptr, *y2_ = nullptr, *e2_ = nullptr;  // solve2()'s
   double drag_ = 1.0, beta_ = 0.0, rcond_ = 1.0;
+  double flops_per_entry_ = 0.0;  // of the kept analysis
 };
 
 }  // namespace

@@ -52,7 +52,9 @@ std::unique_ptr<Engine<D>> make_engine(const Scene& scene) {
     p.skin = scene.numerics.at("skin");
     p.max_overlap = scene.numerics.at("max_overlap");
     p.solver = scene.solver;
-    p.factor_reuse = scene.factor_policy == "reuse";
+    p.factor = scene.factor_policy == "reuse"   ? OverdampedHardParams::Factor::kReuse
+               : scene.factor_policy == "fresh" ? OverdampedHardParams::Factor::kFresh
+                                                : OverdampedHardParams::Factor::kAuto;
     // Hard particles start without overlaps: a random (or soft) state is relaxed first.
     const double left = remove_overlaps<D>(particles, box, 0.1 * p.max_overlap);
     if (left > 0.1 * p.max_overlap) {

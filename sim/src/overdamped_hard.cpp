@@ -67,6 +67,14 @@ constexpr double kRestorationRcond = 1e-11;
 // 200 analyses per strain and 37 s/strain; 0.03 gives 547, 9.3e3, 1000 and 34 s/strain; 0.01
 // gives 525, 8.5e3, 2400 and 34 s/strain.
 constexpr double kPatternWindow = 0.03;
+// numerics.factor = "auto": the previous factor preconditions CG between events (as "reuse")
+// where a factorization takes more than this many flops per entry of L, a fresh factor per force
+// solve otherwise. Measured, the two side by side on the same core (s per strain, reuse against
+// fresh): 3D N = 250, 𝓙 = 1e-2, 100–133 flops per entry: 92.9 against 131.4 and 81.8 against
+// 156.6 (1.4–1.9×); 2D N = 1024, 𝓙 = 1e-2, 45: 145.8 against 171.3 and 137.7 against 151.2, but
+// 13 % more instructions (callgrind); 2D N = 256, 𝓙 = 1e-3, 27: 29.6 against 30.6 and 23.1
+// against 21.5, 16 % more instructions. 2D up to N = 2048 (65 per entry) stays fresh.
+constexpr double kReuseFlopsPerEntry = 80.0;
 
 // A gap restoration that did not converge: the step is retried shorter (step()).
 struct RestoreFailure : std::runtime_error {
@@ -286,10 +294,10 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     // and every later set is reached from it by row deletions and additions (an active-set
     // iteration moves one contact). The factor the gap restoration left (of this configuration
     // to within the restoration tolerance) preconditions CG on the exact operator instead, moved
-    // to this set the same way; so does, with numerics.factor_reuse, the factor of an earlier
+    // to this set the same way; so does, with reuse_factor(), the factor of an earlier
     // instant (normals a step or more old). When CG then needs more than kStaleIterations
     // iterations the set is factored afresh.
-    const bool reuse = (params_.factor_reuse || restored) && !regularize_lcp && factor_exact_ && factor_serial_ != serial;
+    const bool reuse = (reuse_factor() || restored) && !regularize_lcp && factor_exact_ && factor_serial_ != serial;
     double denom = 1.0;
     auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
       solver_->solve(r, out);
@@ -489,6 +497,13 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     if (nt == 0) s.min_active_gap_rate = 0.0;
     return;
   }
+}
+
+template <int D>
+bool OverdampedHard<D>::reuse_factor() const {
+  using F = OverdampedHardParams::Factor;
+  return params_.factor == F::kReuse ||
+         (params_.factor == F::kAuto && solver_->flops_per_entry() > kReuseFlopsPerEntry);
 }
 
 template <int D>
@@ -900,6 +915,7 @@ std::map<std::string, double> OverdampedHard<D>::counters() const {
           {"regularized_solves", double(regularized_solves_)},
           {"projections", double(projections_)},
           {"largest_gap_restored", max_projection_},
+          {"factor_flops_per_entry", solver_->flops_per_entry()},
           {"power_balance_residual_max", max_power_residual_},
           {"neighbor_list_builds", double(neighbors_.builds())},
           {"time", time_}};

@@ -590,7 +590,10 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
       r.problem("numerics", key, "= '" + *v + "' is unknown: accepted " + list);
     };
     choice("solver", {{"cholmod", ""}, {"dense", ""}}, s.solver);
-    choice("factor", {{"reuse", "CG on the previous factor between events"}, {"fresh", "refactor every solve"}},
+    choice("factor",
+           {{"auto", "reuse where a factorization costs over 80 flops per factor entry, i.e. 3D; else fresh"},
+            {"reuse", "CG on the previous factor between events"},
+            {"fresh", "refactor every solve"}},
            s.factor_policy);
     if (s.solver == "dense" && s.particles > 2000) {
       problems.push_back("[numerics] solver = \"dense\" is the reference for small systems: particles = " +

@@ -3,6 +3,7 @@
 // budget, and the limits it names.
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "jamscale/sim/overdamped_hard.hpp"
@@ -260,7 +261,8 @@ BOOST_AUTO_TEST_CASE(a_stale_factor_with_cg_follows_the_same_trajectory_as_fresh
   BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
   auto fresh_p = params(1.0);
   auto reuse_p = params(1.0);
-  reuse_p.factor_reuse = true;
+  fresh_p.factor = sim::OverdampedHardParams::Factor::kFresh;
+  reuse_p.factor = sim::OverdampedHardParams::Factor::kReuse;
   sim::OverdampedHard<2> fresh(p, box, fresh_p), reuse(p, box, reuse_p);
   fresh.advance_to_strain(0.02);
   reuse.advance_to_strain(0.02);
@@ -270,6 +272,52 @@ BOOST_AUTO_TEST_CASE(a_stale_factor_with_cg_follows_the_same_trajectory_as_fresh
     worst = std::max(worst, fresh.box().minimum_image(fresh.positions()[i] - reuse.positions()[i]).norm());
   }
   BOOST_TEST(worst < 1e-8);
+}
+
+BOOST_AUTO_TEST_CASE(numerics_factor_auto_reuses_the_factor_where_a_factorization_is_dense) {
+  // "auto" preconditions CG with the previous factor where a factorization costs more than 80
+  // flops per entry of L (kReuseFlopsPerEntry), and refactors every solve below: its run repeats
+  // the "reuse" run of a dense 3D flow (N = 250, φ = 0.62: 103 flops per entry, measured) and the
+  // "fresh" run of a sparse one (φ = 0.55: 69) and of 2D, counter for counter.
+  using F = sim::OverdampedHardParams::Factor;
+  auto run3d = [](double phi, F policy) {
+    const auto d = sim::make_diameters(250, sim::Dispersity::kBidisperse, 1.4, 11);
+    auto box = sim::box_for_packing_fraction<3>(d, phi);
+    auto p = sim::random_particles<3>(d, box, 1.0, 11);
+    BOOST_REQUIRE(sim::remove_overlaps<3>(p, box, 1e-9) <= 1e-9);
+    auto prm = params(1.0);
+    prm.factor = policy;
+    sim::OverdampedHard<3> e(p, box, prm);
+    e.advance_to_strain(0.002);
+    return e.counters();
+  };
+  auto run2d = [](F policy) {
+    const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
+    auto box = sim::box_for_packing_fraction<2>(d, 0.80);
+    auto p = sim::random_particles<2>(d, box, 1.0, 7);
+    BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
+    auto prm = params(1.0);
+    prm.factor = policy;
+    sim::OverdampedHard<2> e(p, box, prm);
+    e.advance_to_strain(0.02);
+    return e.counters();
+  };
+  auto same = [](const std::map<std::string, double>& a, const std::map<std::string, double>& b) {
+    for (const char* k : {"steps", "factorizations", "stale_factor_solves", "solves"}) {
+      BOOST_TEST_CONTEXT(k) { BOOST_TEST(a.at(k) == b.at(k)); }
+    }
+  };
+  const auto dense = run3d(0.62, F::kAuto);
+  BOOST_REQUIRE(dense.at("factor_flops_per_entry") > 80.0);
+  const auto dense_fresh = run3d(0.62, F::kFresh);
+  same(dense, run3d(0.62, F::kReuse));
+  BOOST_TEST(dense.at("factorizations") < 0.5 * dense_fresh.at("factorizations"));
+  const auto sparse = run3d(0.55, F::kAuto);
+  BOOST_REQUIRE(sparse.at("factor_flops_per_entry") < 80.0);
+  same(sparse, run3d(0.55, F::kFresh));
+  const auto flat = run2d(F::kAuto);
+  BOOST_REQUIRE(flat.at("factor_flops_per_entry") < 80.0);
+  same(flat, run2d(F::kFresh));
 }
 
 template <int D>

@@ -70,6 +70,9 @@ class ContactSolver {
                       Eigen::VectorXd& x2) = 0;
   /// Reciprocal condition estimate of the current factor.
   virtual double rcond() const = 0;
+  /// Flops of a numeric factorization per entry of the factor, for the current analysis (0 for
+  /// the dense reference): what a factorization costs in units of solves, up to a constant.
+  virtual double flops_per_entry() const = 0;
   std::uint64_t analyses() const { return analyses_; }
   std::uint64_t factorizations() const { return factorizations_; }
   std::uint64_t row_updates() const { return row_updates_; }

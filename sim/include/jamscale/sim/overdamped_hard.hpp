@@ -30,7 +30,7 @@
 /// The warm start is the last active set plus the pair the step landed; pivots are taken on the
 /// unpolished forces where the violation is clear, and the settled set's forces are polished by
 /// conjugate gradients on the exact operator, preconditioned by the factor (numerics.factor =
-/// "reuse": by the previous factor between events). A state of
+/// "reuse", and "auto" where factorizations are expensive: by the previous factor between events). A state of
 /// self-stress at the fixed box (S Sᵀ singular) is solved with a regularized factor as the
 /// preconditioner; an active set that cycles switches to Murty's least-index rule and then to
 /// the regularized operator A + βI (counted: regularized_active_sets); a step whose gap
@@ -63,7 +63,11 @@ struct OverdampedHardParams {
   double max_overlap = 1e-8;        ///< stop above this overlap (units of d_s)
   double skin = 0.3;                ///< Verlet skin, units of d_s
   std::string solver = "cholmod";   ///< "cholmod" | "dense"
-  bool factor_reuse = false;  ///< between events, CG preconditioned by the previous factor
+  /// Between events: refactor every force solve (kFresh), precondition CG by the previous
+  /// factor (kReuse), or choose by the cost of a factorization (kAuto: reuse where it takes more
+  /// than kReuseFlopsPerEntry flops per entry of the factor, in practice 3D; see the .cpp).
+  enum class Factor { kAuto, kFresh, kReuse };
+  Factor factor = Factor::kAuto;
 };
 
 template <int D>
@@ -113,6 +117,8 @@ class OverdampedHard final : public Engine<D> {
   void geometry(Geometry& g) const;
   /// Solves the complementarity problem on g.touching, starting from `active_` (warm start).
   void solve_lcp(const Geometry& g, Solution& s) const;
+  /// Whether CG on the previous factor serves the force solves between events (numerics.factor).
+  bool reuse_factor() const;
   /// solve_lcp at `g` (the current configuration's geometry) into the held solution.
   const Solution& solve_at(const Geometry& g) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by

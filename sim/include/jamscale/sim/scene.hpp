@@ -76,7 +76,7 @@ struct Scene {
   // [numerics]: engine-specific, defaults filled in
   std::map<std::string, double> numerics;
   std::string solver = "cholmod";  ///< overdamped-hard: [numerics] solver
-  std::string factor_policy = "fresh";  ///< overdamped-hard: [numerics] factor (fresh: measured faster)
+  std::string factor_policy = "auto";  ///< overdamped-hard: [numerics] factor (auto | fresh | reuse)
   double checkpoint_every = 0.0;  ///< strain between checkpoints
 
   bool wants(const std::string& observable) const;
