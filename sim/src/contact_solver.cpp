@@ -75,9 +75,11 @@ class DenseSolver final : public ContactSolver<D> {
 
 // CHOLMOD on a fixed pattern of candidate pairs. The factored matrix is ξ A = S Sᵀ + βξ I on the
 // active candidates and the identity on the others, in candidate order; CHOLMOD permutes it
-// (AMD on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify module can change a
-// row at a time. Row k of the permuted factor belongs to candidate Perm[k].
-// See CholmodSolver::analyze().
+// (AMD, or METIS: analyze(), on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify
+// module can change a row at a time. Row k of the permuted factor belongs to candidate Perm[k].
+//
+// METIS is tried as well where AMD's factorization takes more flops per entry of L than this
+// (the measurements are at CholmodSolver::analyze()).
 constexpr double kTryNestedDissection = 35.0;
 
 template <int D>

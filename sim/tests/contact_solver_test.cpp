@@ -74,6 +74,14 @@ BOOST_AUTO_TEST_CASE(row_updates_agree_with_the_dense_reference_at_every_set) {
     dense->solve(b, xd);
     // Round-off through a factor of condition ~1e3 (a random tree network): 1e-10 relative.
     BOOST_TEST((xs - xd).norm() <= 1e-10 * xd.norm(), "round " << round << ": " << (xs - xd).norm());
+    // Two right-hand sides in one pass give each one's solve (the same operations per column:
+    // 1e-14 allows for a different order of the sums).
+    const Eigen::VectorXd b2 = Eigen::VectorXd::Random(b.size());
+    Eigen::VectorXd y1, y2, x2;
+    sparse->solve2(b, b2, y1, y2);
+    sparse->solve(b2, x2);
+    BOOST_TEST((y1 - xs).norm() <= 1e-14 * xs.norm(), "round " << round);
+    BOOST_TEST((y2 - x2).norm() <= 1e-14 * x2.norm(), "round " << round);
     // Next set: flip one to three candidates (deletions and additions).
     const int flips = 1 + round % 3;
     for (int f = 0; f < flips; ++f) on[any(rng)] ^= 1;

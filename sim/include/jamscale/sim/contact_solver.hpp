@@ -15,8 +15,8 @@
 ///    analysis (AMD ordering, or METIS where AMD's factor is dense; elimination tree) serves
 ///    every active set inside the pattern. The factor is a simplicial LDLᵀ; factor() computes it
 ///    numerically afresh, update() moves it to another active set by CHOLMOD's row deletions and
-///    additions (the Modify module: a rank-2 change per contact instead of a refactorization). A contact outside the pattern extends it
-///    (one more analysis, counted).
+///    additions (the Modify module: a rank-2 change per contact instead of a refactorization). A
+///    contact outside the pattern extends it (one more analysis, counted).
 ///  - dense Eigen LLᵀ for small systems, the reference the tests hold the sparse path to
 ///    (update() refactors).
 ///

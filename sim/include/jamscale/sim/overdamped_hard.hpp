@@ -30,8 +30,8 @@
 /// The warm start is the last active set plus the pair the step landed; pivots are taken on the
 /// unpolished forces where the violation is clear, and the settled set's forces are polished by
 /// conjugate gradients on the exact operator, preconditioned by the factor (numerics.factor =
-/// "reuse", and "auto" where factorizations are expensive: by the previous factor between events). A state of
-/// self-stress at the fixed box (S Sᵀ singular) is solved with a regularized factor as the
+/// "reuse", and "auto" where factorizations are expensive: by the previous factor between
+/// events). A state of self-stress at the fixed box (S Sᵀ singular) is solved with a regularized factor as the
 /// preconditioner; an active set that cycles switches to Murty's least-index rule and then to
 /// the regularized operator A + βI (counted: regularized_active_sets); a step whose gap
 /// restoration fails is retried with a quarter of the step.
