@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -238,51 +239,47 @@ class CholmodSolver final : public ContactSolver<D> {
   }
 
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
-    ++this->solves_;
-    if (std::size_t(b.size()) != order_.size() || (!order_.empty() && !valid_)) {
-      throw std::logic_error("contact solver: solve of " + std::to_string(b.size()) + " contacts with " +
-                             (valid_ ? "a factor of " + std::to_string(order_.size()) : std::string("no valid factor")));
-    }
-    x.resize(b.size());
-    if (order_.empty()) return;
-    auto* bx = static_cast<double*>(b_->x);
-    std::fill_n(bx, pattern_.size(), 0.0);
-    for (std::size_t k = 0; k < order_.size(); ++k) bx[order_[k]] = b[Eigen::Index(k)];
-    if (!cholmod_solve2(CHOLMOD_A, factor_, b_, nullptr, &x_, nullptr, &y_, &e_, &c_)) {
-      throw std::runtime_error("cholmod_solve failed (status " + std::to_string(c_.status) + ")");
-    }
-    const auto* xx = static_cast<const double*>(x_->x);
-    for (std::size_t k = 0; k < order_.size(); ++k) x[Eigen::Index(k)] = drag_ * xx[order_[k]];  // A⁻¹ = ξ (ξA)⁻¹
+    solve_columns<1>("solve", {&b}, {&x}, b_, {&x_, &y_, &e_});
   }
   void solve2(const Eigen::VectorXd& b1, const Eigen::VectorXd& b2, Eigen::VectorXd& x1, Eigen::VectorXd& x2) override {
-    this->solves_ += 2;
-    if (std::size_t(b1.size()) != order_.size() || b2.size() != b1.size() || (!order_.empty() && !valid_)) {
-      throw std::logic_error("contact solver: solve2 of " + std::to_string(b1.size()) + " contacts with " +
-                             (valid_ ? "a factor of " + std::to_string(order_.size()) : std::string("no valid factor")));
-    }
-    x1.resize(b1.size());
-    x2.resize(b2.size());
-    if (order_.empty()) return;
-    const std::size_t np = pattern_.size();
-    auto* bx = static_cast<double*>(b2_->x);
-    std::fill_n(bx, 2 * np, 0.0);
-    for (std::size_t k = 0; k < order_.size(); ++k) {
-      bx[order_[k]] = b1[Eigen::Index(k)];
-      bx[np + std::size_t(order_[k])] = b2[Eigen::Index(k)];
-    }
-    if (!cholmod_solve2(CHOLMOD_A, factor_, b2_, nullptr, &x2_, nullptr, &y2_, &e2_, &c_)) {
-      throw std::runtime_error("cholmod_solve failed (status " + std::to_string(c_.status) + ")");
-    }
-    const auto* xx = static_cast<const double*>(x2_->x);
-    for (std::size_t k = 0; k < order_.size(); ++k) {
-      x1[Eigen::Index(k)] = drag_ * xx[order_[k]];
-      x2[Eigen::Index(k)] = drag_ * xx[np + std::size_t(order_[k])];
-    }
+    solve_columns<2>("solve2", {&b1, &b2}, {&x1, &x2}, b2_, {&x2_, &y2_, &e2_});
   }
   double rcond() const override { return rcond_; }
   double flops_per_entry() const override { return flops_per_entry_; }
 
  private:
+  // x_c = A⁻¹ b_c for C right-hand sides in one cholmod_solve2 on `rhs` (C columns of the
+  // pattern's size) with its workspaces `ws` (solution, y, e): scattered to the candidates'
+  // rows, gathered back in solve() order.
+  template <std::size_t C>
+  void solve_columns(const char* what, const std::array<const Eigen::VectorXd*, C>& b,
+                     const std::array<Eigen::VectorXd*, C>& x, cholmod_dense* rhs,
+                     const std::array<cholmod_dense**, 3>& ws) {
+    this->solves_ += C;
+    for (const Eigen::VectorXd* bc : b) {
+      if (std::size_t(bc->size()) != order_.size() || (!order_.empty() && !valid_)) {
+        throw std::logic_error(std::string("contact solver: ") + what + " of " + std::to_string(bc->size()) +
+                               " contacts with " +
+                               (valid_ ? "a factor of " + std::to_string(order_.size()) : std::string("no valid factor")));
+      }
+    }
+    for (Eigen::VectorXd* xc : x) xc->resize(Eigen::Index(order_.size()));
+    if (order_.empty()) return;
+    const std::size_t np = pattern_.size();
+    auto* bx = static_cast<double*>(rhs->x);
+    std::fill_n(bx, C * np, 0.0);
+    for (std::size_t c = 0; c < C; ++c) {
+      for (std::size_t k = 0; k < order_.size(); ++k) bx[c * np + std::size_t(order_[k])] = (*b[c])[Eigen::Index(k)];
+    }
+    if (!cholmod_solve2(CHOLMOD_A, factor_, rhs, nullptr, ws[0], nullptr, ws[1], ws[2], &c_)) {
+      throw std::runtime_error("cholmod_solve failed (status " + std::to_string(c_.status) + ")");
+    }
+    const auto* xx = static_cast<const double*>((*ws[0])->x);
+    for (std::size_t c = 0; c < C; ++c) {  // A⁻¹ = ξ (ξA)⁻¹
+      for (std::size_t k = 0; k < order_.size(); ++k) (*x[c])[Eigen::Index(k)] = drag_ * xx[c * np + std::size_t(order_[k])];
+    }
+  }
+
   // Makes the pattern hold every contact (and the particle count n): missing pairs are added
   // and the pattern analysed again.
   void cover(const std::vector<SolverContact<D>>& contacts, std::size_t n) {
@@ -347,8 +344,9 @@ class CholmodSolver final : public ContactSolver<D> {
     // than kTryNestedDissection flops of a factorization per entry of L), the one whose
     // factorization takes fewer flops kept. Measured (flops per factorization, AMD against
     // METIS): 2D N = 256, 𝓙 = 1e-3, 550 candidates: 2.5e5 … 2.8e5 against 2.5e5 … 3.0e5, 27 flops
-    // per entry (METIS not worth its analysis there: 1.5 ms each, 3.6 % of the run); 2D N = 1024,
-    // 𝓙 = 1e-2, 2200: 2.0e6 against 1.7e6, 45 per entry; 2D N = 2048: 5.0e6 … 6.3e6 against
+    // per entry (METIS not worth its analysis there: 3.6 % of perf samples when always tried, about
+    // 1.5 ms per analysis at 585 analyses per strain); 2D N = 1024, 𝓙 = 1e-2, 2200: 2.0e6
+    // against 1.7e6, 45 per entry; 2D N = 2048: 5.0e6 … 6.3e6 against
     // 3.9e6 … 4.2e6; 3D N = 250, 860: 8.8e6 … 9.5e6 against 5.8e6 … 6.3e6, 133 per entry (85
     // against 122 s per strain); 3D N = 1000, 2900: 1.1e8 against 5.3e7.
     symbolic_ = cholmod_analyze(m, &c_);

@@ -411,10 +411,12 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
         U[c.i] -= fn;
         fmax = std::max(fmax, std::abs(f[Eigen::Index(k)]));
       }
-      const double f_tol = kForceTolerance * std::max(fmax, params_.drag * rate * d_small_);
+      const double force_scale = std::max(fmax, params_.drag * rate * d_small_);
+      const double f_tol = kForceTolerance * force_scale;
       double umax = 0.0;
       for (const auto& v : U) umax = std::max(umax, v.norm());
-      const double v_tol = kRateTolerance * (rate * d_small_ + umax);
+      const double rate_scale = rate * d_small_ + umax;
+      const double v_tol = kRateTolerance * rate_scale;
       drop = join = nt;
       double fmin = -f_tol, hmin = -v_tol;
       for (std::size_t k = 0; k < na; ++k) {
@@ -440,8 +442,8 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       // Pivots on P b only where they are clear: a violation far beyond the round-off of P b
       // (the landing pair's closing rate, a force gone clearly negative). A marginal one, or a
       // set that looks settled, is polished by conjugate gradients first and checked again.
-      if (!least_index && drop < nt && fmin < -kClearViolation * f_tol / kForceTolerance) break;
-      if (!least_index && drop == nt && join < nt && hmin < -kClearViolation * v_tol / kRateTolerance) break;
+      if (!least_index && drop < nt && fmin < -kClearViolation * force_scale) break;
+      if (!least_index && drop == nt && join < nt && hmin < -kClearViolation * rate_scale) break;
       // An exact factor whose CG does not converge (rcond near kSingularRcond: round-off
       // amplified by the conditioning) sends the set back to be solved as a singular one
       // (attempt 2 above).

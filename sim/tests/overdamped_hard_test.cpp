@@ -280,28 +280,20 @@ BOOST_AUTO_TEST_CASE(numerics_factor_auto_reuses_the_factor_where_a_factorizatio
   // the "reuse" run of a dense 3D flow (N = 250, φ = 0.62: 103 flops per entry, measured) and the
   // "fresh" run of a sparse one (φ = 0.55: 69) and of 2D, counter for counter.
   using F = sim::OverdampedHardParams::Factor;
-  auto run3d = [](double phi, F policy) {
-    const auto d = sim::make_diameters(250, sim::Dispersity::kBidisperse, 1.4, 11);
-    auto box = sim::box_for_packing_fraction<3>(d, phi);
-    auto p = sim::random_particles<3>(d, box, 1.0, 11);
-    BOOST_REQUIRE(sim::remove_overlaps<3>(p, box, 1e-9) <= 1e-9);
+  // Counters of a flow from a random state at φ, sheared to `strain` under `policy`.
+  auto run = []<int D>(std::size_t n, double phi, std::uint64_t seed, double strain, F policy) {
+    const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);
+    auto box = sim::box_for_packing_fraction<D>(d, phi);
+    auto p = sim::random_particles<D>(d, box, 1.0, seed);
+    BOOST_REQUIRE(sim::remove_overlaps<D>(p, box, 1e-9) <= 1e-9);
     auto prm = params(1.0);
     prm.factor = policy;
-    sim::OverdampedHard<3> e(p, box, prm);
-    e.advance_to_strain(0.002);
+    sim::OverdampedHard<D> e(p, box, prm);
+    e.advance_to_strain(strain);
     return e.counters();
   };
-  auto run2d = [](F policy) {
-    const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
-    auto box = sim::box_for_packing_fraction<2>(d, 0.80);
-    auto p = sim::random_particles<2>(d, box, 1.0, 7);
-    BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
-    auto prm = params(1.0);
-    prm.factor = policy;
-    sim::OverdampedHard<2> e(p, box, prm);
-    e.advance_to_strain(0.02);
-    return e.counters();
-  };
+  auto run3d = [&](double phi, F policy) { return run.template operator()<3>(250, phi, 11, 0.002, policy); };
+  auto run2d = [&](F policy) { return run.template operator()<2>(64, 0.80, 7, 0.02, policy); };
   auto same = [](const std::map<std::string, double>& a, const std::map<std::string, double>& b) {
     for (const char* k : {"steps", "factorizations", "stale_factor_solves", "solves"}) {
       BOOST_TEST_CONTEXT(k) { BOOST_TEST(a.at(k) == b.at(k)); }
