@@ -20,9 +20,15 @@ constexpr int kMaxLcpIterationsFloor = 50;
 // near jamming, well below any physical force or closing rate.
 constexpr double kForceTolerance = 1e-11;
 constexpr double kRateTolerance = 1e-10;
-// Projection: gaps of the active contacts are driven below this (units of d_s), in at most
-// kMaxProjections solves (each reuses or refreshes the factor).
-constexpr double kProjectionTolerance = 1e-13;
+// Projection: the gap errors of the active contacts (against the gaps they joined at) are driven
+// below this (units of d_s), in at most kMaxProjections solves (each reuses or refreshes the
+// factor); pairs that a step pushed into overlap by more than this join them. 1 % of the default
+// max_overlap (1e-8) and 1e-4 of the contact window (1e-6): the gap errors it leaves are a step's
+// and do not add up, since each contact is held at the gap it joined at, not at the gap the last
+// restoration left. Measured at N = 256, 𝓙 = 1e-3, 0.2 strain: 1e-13 took 14.4 solves and 1.60
+// Newton passes per step, 1e-10 11.3 and 1.05 (a Newton step leaves h²/d_s, below 1e-10 for the
+// gap errors h ≲ 1e-5 of a step of 3e-3 d_s).
+constexpr double kProjectionTolerance = 1e-10;
 constexpr int kMaxProjections = 8;
 // A singular S Sᵀ (a state of self-stress at the fixed box): the regularization of the factor
 // that preconditions conjugate gradients, relative to the diagonal 2/ξ. The Sherman–Morrison
@@ -772,11 +778,17 @@ void OverdampedHard<D>::step(double max_dt) {
   // close together) is retried from the same state with a quarter of the step.
   const std::vector<Pair> before = active_;
   const std::vector<Pair> restore = s.active;
-  std::vector<std::pair<Pair, double>> held(restore.size());  // sorted, as s.active
-  for (std::size_t k = 0; k < restore.size(); ++k) {
+  // The target gaps: those the contacts joined at (held_), the current gap for the pairs that
+  // joined at this solve. Both lists sorted: a merge.
+  std::vector<std::pair<Pair, double>> held(restore.size());
+  for (std::size_t k = 0, q = 0; k < restore.size(); ++k) {
     const Pair& p = restore[k];
-    held[k] = {p, s.branch[k].norm() - 0.5 * (particles_.diameter[p.i] + particles_.diameter[p.j])};
+    while (q < held_.size() && held_[q].first < p) ++q;
+    held[k] = q < held_.size() && held_[q].first == p
+                  ? held_[q]
+                  : std::pair{p, s.branch[k].norm() - 0.5 * (particles_.diameter[p.i] + particles_.diameter[p.j])};
   }
+  const std::uint64_t inexact_before = inexact_restorations_;
   const VecArray<D> nonaffine = s.nonaffine;
   const VecArray<D> position0 = particles_.position;
   const LeesEdwardsBox<D> box0 = box_;
@@ -804,8 +816,11 @@ void OverdampedHard<D>::step(double max_dt) {
           }
         }
         const std::size_t added = joined.size();
-        pairs.insert(pairs.end(), joined.begin(), joined.end());
-        std::sort(pairs.begin(), pairs.end());
+        if (added > 0) {  // usually none: a sorted merge of the few that joined
+          std::sort(joined.begin(), joined.end());
+          pairs.insert(pairs.end(), joined.begin(), joined.end());
+          std::inplace_merge(pairs.begin(), pairs.end() - std::ptrdiff_t(added), pairs.end());
+        }
         if (round > 0 && added == 0) break;
         if (round > kMaxProjections) {
           throw RestoreFailure("overdamped-hard: restoring the contacts keeps creating overlaps at strain " +
@@ -821,6 +836,13 @@ void OverdampedHard<D>::step(double max_dt) {
       dt *= 0.25;
       ++retried_steps_;
     }
+  }
+  // An inexact restoration (gaps that cannot all close together) leaves its pairs where it could:
+  // they are held there from now on, rather than pulled at again every step.
+  if (inexact_restorations_ == inexact_before) {
+    held_ = std::move(held);
+  } else {
+    held_.clear();
   }
   if (closing && dt < max_dt) ++closing_steps_;
   time_ += dt;
@@ -957,6 +979,13 @@ void OverdampedHard<D>::save_state(std::ostream& out) const {
   w.value(max_power_residual_);
   w.value(max_projection_);
   w.value(closed_since_trace_);
+  w.tag("held-gaps");
+  w.value(static_cast<std::uint64_t>(held_.size()));
+  for (const auto& [p, gap] : held_) {
+    w.value(p.i);
+    w.value(p.j);
+    w.value(gap);
+  }
 }
 
 template <int D>
@@ -1000,6 +1029,23 @@ void OverdampedHard<D>::load_state(std::istream& in) {
   max_power_residual_ = r.value<double>();
   max_projection_ = r.value<double>();
   closed_since_trace_ = r.value<bool>();
+  // Checkpoints written before the held gaps were kept lack them: the contacts are then held at
+  // their gaps at the next step, as those builds did.
+  held_.clear();
+  if (r.optional_tag("held-gaps")) {
+    held_.resize(r.value<std::uint64_t>());
+    for (auto& [p, gap] : held_) {
+      p.i = r.value<std::uint32_t>();
+      p.j = r.value<std::uint32_t>();
+      gap = r.value<double>();
+      if (p.i >= p.j || p.j >= particles_.size() || !std::isfinite(gap)) {
+        throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: checkpoint holds pair " +
+                                                           pair_text(p.i, p.j) + " of " +
+                                                           std::to_string(particles_.size()) + " at a gap of " +
+                                                           std::to_string(gap));
+      }
+    }
+  }
   neighbors_.build(particles_.position, box_);
   restart_point();
 }

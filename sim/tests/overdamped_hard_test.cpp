@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <sstream>
 
 #include "jamscale/sim/overdamped_hard.hpp"
 #include "jamscale/sim/particles.hpp"
@@ -36,6 +37,20 @@ sim::OverdampedHard<2> chain(int n, double theta, double rate, const std::string
   auto prm = params(rate, solver);
   if (step_displacement > 0.0) prm.step_displacement = step_displacement;
   return sim::OverdampedHard<2>(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), prm);
+}
+
+// A dense 2D flow's start: 64 bidisperse disks at φ = 0.80 without overlaps (seed 7).
+struct DenseFlow {
+  std::vector<double> d;
+  sim::LeesEdwardsBox<2> box;
+  sim::Particles<2> p;
+};
+DenseFlow dense_flow() {
+  auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
+  auto box = sim::box_for_packing_fraction<2>(d, 0.80);
+  auto p = sim::random_particles<2>(d, box, 1.0, 7);
+  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
+  return {d, box, p};
 }
 
 }  // namespace
@@ -128,9 +143,85 @@ BOOST_AUTO_TEST_CASE(a_contact_keeps_the_gap_it_joined_at_anywhere_in_the_contac
     e.advance_to_strain(gamma);
     BOOST_REQUIRE_EQUAL(e.solve_now().active.size(), 1u);
     const double h = e.box().minimum_image(e.positions()[1] - e.positions()[0]).norm() - 1.0;
-    // 1e-12: ten times the restoration's gap tolerance (kProjectionTolerance = 1e-13).
-    BOOST_TEST(std::abs(h - gap) <= 1e-12, "gap at γ = " << gamma << ": " << h);
+    // 1e-10: the restoration's gap tolerance (kProjectionTolerance).
+    BOOST_TEST(std::abs(h - gap) <= 1e-10, "gap at γ = " << gamma << ": " << h);
   }
+}
+
+BOOST_AUTO_TEST_CASE(contacts_of_a_flow_keep_their_gaps_over_hundreds_of_steps) {
+  // Every contact loaded throughout 0.02 … 0.3 strain of a dense flow (N = 64, φ = 0.80; 2888
+  // steps, 58 of the 93 contacts at 0.02) ends at the gap it had at 0.02, to twice the
+  // restoration tolerance (kProjectionTolerance = 1e-10 each way): the targets are the gaps the
+  // contacts joined at, so the errors a restoration leaves do not add up from step to step.
+  // Measured: 4.3e-12 at worst; with each step's target the gap the last restoration left (the
+  // rule before), 3.8e-10.
+  const auto [d, box, p] = dense_flow();
+  sim::OverdampedHard<2> e(p, box, params(1.0));
+  e.advance_to_strain(0.02);
+  auto gap = [&](const sim::Pair& c) {
+    return e.box().minimum_image(e.positions()[c.j] - e.positions()[c.i]).norm() - 0.5 * (d[c.i] + d[c.j]);
+  };
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> start;
+  for (const auto& c : e.solve_now().active) start[{c.i, c.j}] = gap(c);
+  const double steps0 = e.counters().at("steps");
+  auto kept = start;  // those active at every step since
+  while (e.strain() < 0.3) {
+    e.advance_to_strain(e.strain() + 1e-4);  // a few steps
+    std::map<std::pair<std::uint32_t, std::uint32_t>, double> now;
+    for (const auto& c : e.solve_now().active) {
+      if (kept.count({c.i, c.j})) now[{c.i, c.j}] = gap(c);
+    }
+    for (auto it = kept.begin(); it != kept.end();) it = now.count(it->first) ? std::next(it) : kept.erase(it);
+    if (e.strain() >= 0.3) {
+      BOOST_REQUIRE_GE(kept.size(), 10u);  // measured: 58
+      for (const auto& [c, h] : now) {
+        BOOST_TEST(std::abs(h - start[c]) <= 2e-10, "pair " << c.first << "–" << c.second << ": " << start[c] << " → " << h);
+      }
+    }
+  }
+  BOOST_TEST(e.counters().at("steps") - steps0 >= 1000.0);  // measured: 2888
+}
+
+BOOST_AUTO_TEST_CASE(state_round_trips_bit_identically) {
+  // The checkpoint carries what the next steps depend on, the held gaps included: a copy loaded
+  // from it takes the same steps to the last bit.
+  const auto [d, box, p] = dense_flow();
+  sim::OverdampedHard<2> a(p, box, params(1.0));
+  a.advance_to_strain(0.02);
+  std::stringstream state;
+  a.save_state(state);
+  sim::OverdampedHard<2> b(sim::random_particles<2>(d, box, 1.0, 99), box, params(1.0));
+  b.load_state(state);
+  a.advance_to_strain(0.04);
+  b.advance_to_strain(0.04);
+  BOOST_TEST(a.counters().at("steps") == b.counters().at("steps"));
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    BOOST_TEST((a.positions()[i].array() == b.positions()[i].array()).all(), "particle " << i);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_checkpoint_from_before_the_held_gaps_still_loads) {
+  // Checkpoints of earlier builds end before the held-gaps block: they load, and the contacts
+  // are held at their current gaps from there (what those builds did), within the overlap budget.
+  const auto [d, box, p] = dense_flow();
+  sim::OverdampedHard<2> a(p, box, params(1.0));
+  a.advance_to_strain(0.02);
+  std::stringstream state;
+  a.save_state(state);
+  std::string bytes = state.str();
+  const auto at = bytes.rfind("held-gaps");
+  BOOST_REQUIRE(at != std::string::npos && at >= sizeof(std::uint64_t));
+  bytes.resize(at - sizeof(std::uint64_t));  // the tag's length comes first
+  bytes += "next";                           // whatever the runner writes after the engine
+  std::stringstream old(bytes);
+  sim::OverdampedHard<2> b(p, box, params(1.0));
+  b.load_state(old);
+  std::string rest;
+  old >> rest;
+  BOOST_TEST(rest == "next");  // nothing beyond the engine's state was read
+  b.advance_to_strain(0.04);
+  BOOST_TEST(b.solve_now().max_overlap <= 1e-8);
+  BOOST_TEST(b.counters().at("steps") > a.counters().at("steps"));
 }
 
 BOOST_AUTO_TEST_CASE(a_pair_encounter_follows_the_exact_two_body_solution) {
@@ -226,10 +317,7 @@ BOOST_AUTO_TEST_CASE(cholmod_agrees_with_the_dense_reference_force_by_force) {
   // A flowing 2D state (N = 64, φ = 0.80 after a strain of 0.2): the same configuration solved by
   // both back ends gives the same active set, and forces and velocities equal to round-off
   // amplified by the conditioning (1e-9 relative allowed; measured ~1e-13).
-  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
-  auto box = sim::box_for_packing_fraction<2>(d, 0.80);
-  auto p = sim::random_particles<2>(d, box, 1.0, 7);
-  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
+  const auto [d, box, p] = dense_flow();
   sim::OverdampedHard<2> sparse(p, box, params(1.0, "cholmod"));
   sparse.advance_to_strain(0.2);
   sim::Particles<2> q = p;
@@ -255,10 +343,7 @@ BOOST_AUTO_TEST_CASE(a_stale_factor_with_cg_follows_the_same_trajectory_as_fresh
   // numerics.factor = "reuse" preconditions CG with the previous factor between events; the
   // solution is the same to the CG tolerance (1e-13 of the residual), so over a strain of 0.02
   // (a few hundred steps) the positions agree to 1e-8 d_s, far below any physical scale.
-  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
-  auto box = sim::box_for_packing_fraction<2>(d, 0.80);
-  auto p = sim::random_particles<2>(d, box, 1.0, 7);
-  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
+  const auto [d, box, p] = dense_flow();
   auto fresh_p = params(1.0);
   auto reuse_p = params(1.0);
   fresh_p.factor = sim::OverdampedHardParams::Factor::kFresh;

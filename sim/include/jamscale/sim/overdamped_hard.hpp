@@ -122,8 +122,8 @@ class OverdampedHard final : public Engine<D> {
   /// solve_lcp at `g` (the current configuration's geometry) into the held solution.
   const Solution& solve_at(const Geometry& g) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
-  /// pair; the contacts' gaps at the start of the step, clamped to [−max_overlap/2,
-  /// contact_gap]) or to zero for pairs not listed (a few solves).
+  /// pair; the gaps the contacts joined at, clamped to [−max_overlap/2, contact_gap]) or to zero
+  /// for pairs not listed (a few solves).
   void project(const std::vector<Pair>& pairs, const std::vector<std::pair<Pair, double>>& held);
   void step(double max_dt);
   [[noreturn]] void fail_overlap(double overlap, std::uint32_t i, std::uint32_t j) const;
@@ -141,6 +141,9 @@ class OverdampedHard final : public Engine<D> {
   mutable std::uint64_t solve_serial_ = 0;   ///< counts solves
   mutable std::uint64_t factor_serial_ = 0;  ///< the solve whose normals the whole factor carries
   mutable bool restored_factor_ = false;  ///< the factor is the gap restoration's, of this configuration
+  /// The gap each contact of the last step's active set is held at (sorted by pair): the gap it
+  /// had when it joined, so that the restoration's residual errors do not ratchet the targets.
+  std::vector<std::pair<Pair, double>> held_;
   mutable Solution solution_;
   mutable bool solution_valid_ = false;
   double time_ = 0.0;

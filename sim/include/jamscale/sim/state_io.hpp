@@ -59,6 +59,22 @@ class StateReader {
     in_.read(got.data(), static_cast<std::streamsize>(n));
     if (!in_ || got != s) throw std::runtime_error("checkpoint: expected '" + s + "', found '" + got + "'");
   }
+  /// Whether the next item is the tag `s`: consumed if so, left in place (the stream rewound) if
+  /// not. For an optional block that a newer build appends to an engine's state.
+  bool optional_tag(const std::string& s) {
+    const auto at = in_.tellg();
+    std::uint64_t n = 0;
+    in_.read(reinterpret_cast<char*>(&n), sizeof n);
+    if (in_ && n == s.size()) {
+      std::string got(n, '\0');
+      in_.read(got.data(), static_cast<std::streamsize>(n));
+      if (in_ && got == s) return true;
+    }
+    in_.clear();
+    in_.seekg(at);
+    if (!in_) throw std::runtime_error("checkpoint: cannot rewind the stream");
+    return false;
+  }
   void vector(std::vector<double>& v) {
     const auto n = value<std::uint64_t>();
     if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt size");
