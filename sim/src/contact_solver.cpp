@@ -74,6 +74,142 @@ class DenseSolver final : public ContactSolver<D> {
   double drag_ = 1.0, beta_ = 0.0, rcond_ = 1.0;
 };
 
+// The numeric LDLᵀ of a matrix whose pattern is fixed for many factorizations: up-looking (row by
+// row, as CHOLMOD's rowfac), with the elimination tree, the pattern of every row of L and the
+// layout of every column computed once per pattern, written straight into a simplicial CHOLMOD
+// factor (column j at p[j]: D_jj, then the rows of L below it, ascending, then one free slot)
+// so that CHOLMOD's Modify and solve work on it as on its own. Its pattern is the whole
+// pattern's: the entries of candidates not in contact are explicit zeros (19 % of L in 2D at
+// N = 256, 28 % in 3D at N = 250), which CHOLMOD's row additions keep ("this column should be
+// zero, but it may contain explicit zero entries"), and which make each solve dearer. Dropping
+// them was slower: by value it is wrong (a structural nonzero can be exactly zero, contacts at
+// right angles, and the row updates then lose their way; the square-grid test in
+// contact_solver_test fails so); by structure, tracked during or after the factorization, it
+// cost what it saved (0.383 against 0.309 ms per step at N = 256, 𝓙 = 1e-3). Measured on one
+// matrix of N = 256, 𝓙 = 1e-3 (553 candidates, 6771 entries of L): 82 µs against 167 µs for
+// cholmod_factorize on the same analysis, the same D to 4e-12 relative (the order of the sums
+// differs).
+class FixedPatternLdl {
+ public:
+  // The pattern: the upper triangle of P A Pᵀ by columns (rows ascending not required), n × n.
+  void analyze(int n, std::vector<int> ap, std::vector<int> ai) {
+    n_ = n;
+    ap_ = std::move(ap);
+    ai_ = std::move(ai);
+    const auto un = std::size_t(n);
+    std::vector<int> parent(un, -1), flag(un), count(un, 0);
+    for (int k = 0; k < n; ++k) {  // the elimination tree and column counts (as LDL's symbolic)
+      flag[std::size_t(k)] = k;
+      for (int q = ap_[std::size_t(k)]; q < ap_[std::size_t(k) + 1]; ++q) {
+        for (int i = ai_[std::size_t(q)]; i < k && flag[std::size_t(i)] != k; i = parent[std::size_t(i)]) {
+          if (parent[std::size_t(i)] == -1) parent[std::size_t(i)] = k;
+          ++count[std::size_t(i)];
+          flag[std::size_t(i)] = k;
+        }
+      }
+    }
+    // Column j holds D_jj, its count[j] rows, and one free slot: CHOLMOD's row addition reserves
+    // room in every column it passes (it would move a full column to the end of the factor).
+    lp_.assign(std::size_t(n) + 1, 0);
+    for (int j = 0; j < n; ++j) lp_[std::size_t(j) + 1] = lp_[std::size_t(j)] + 2 + count[std::size_t(j)];
+    lnz_.resize(std::size_t(n));
+    for (int j = 0; j < n; ++j) lnz_[std::size_t(j)] = 1 + count[std::size_t(j)];
+    li_.assign(std::size_t(lp_[std::size_t(n)]), 0);
+    // The rows of L by row (the columns each row meets, in the order the solve needs them) and,
+    // appended as they are found, the rows of each column (ascending).
+    rp_.assign(std::size_t(n) + 1, 0);
+    ri_.clear();
+    std::vector<int> stack(un), fill(un, 1);
+    for (int k = 0; k < n; ++k) {
+      li_[std::size_t(lp_[std::size_t(k)])] = k;
+      flag[std::size_t(k)] = -1 - k;  // a fresh mark
+      int top = n;
+      for (int q = ap_[std::size_t(k)]; q < ap_[std::size_t(k) + 1]; ++q) {
+        int len = 0;
+        for (int i = ai_[std::size_t(q)]; i < k && flag[std::size_t(i)] != -1 - k; i = parent[std::size_t(i)]) {
+          stack[std::size_t(len++)] = i;
+          flag[std::size_t(i)] = -1 - k;
+        }
+        while (len > 0) stack[std::size_t(--top)] = stack[std::size_t(--len)];
+      }
+      for (; top < n; ++top) {
+        const int j = stack[std::size_t(top)];
+        ri_.push_back(j);
+        li_[std::size_t(lp_[std::size_t(j)] + fill[std::size_t(j)]++)] = k;
+      }
+      rp_[std::size_t(k) + 1] = int(ri_.size());
+    }
+    y_.assign(std::size_t(n), 0.0);
+    fill_.assign(std::size_t(n), 0);
+    ax_.assign(ai_.size(), 0.0);
+  }
+
+  // The matrix to factor: clear(), then set() each structurally nonzero entry (its place in the
+  // pattern's order); the rest are zero.
+  void clear() { std::fill(ax_.begin(), ax_.end(), 0.0); }
+  void set(int at, double value) { ax_[std::size_t(at)] = value; }
+
+  // Factors the matrix set into L, a simplicial numeric LDLᵀ factor of size n (its layout reset
+  // to this pattern's). Returns the first column whose pivot is not positive and finite, or n.
+  int factor(cholmod_factor* L, cholmod_common* cc) {
+    const std::size_t total = std::size_t(lp_[std::size_t(n_)]);
+    if (L->nzmax < total && !cholmod_reallocate_factor(total, L, cc)) {
+      throw std::runtime_error("cholmod: out of memory for the factor");
+    }
+    auto* p = static_cast<int*>(L->p);
+    auto* nz = static_cast<int*>(L->nz);
+    auto* li = static_cast<int*>(L->i);
+    auto* lx = static_cast<double*>(L->x);
+    auto* next = static_cast<int*>(L->next);
+    auto* prev = static_cast<int*>(L->prev);
+    std::copy(lp_.begin(), lp_.end(), p);
+    std::copy(lnz_.begin(), lnz_.end(), nz);
+    std::copy(li_.begin(), li_.end(), li);
+    // CHOLMOD's column list: head n + 1, tail n, in memory order.
+    for (int j = 0; j < n_; ++j) {
+      next[j] = j + 1;
+      prev[j] = j == 0 ? n_ + 1 : j - 1;
+    }
+    next[n_ + 1] = 0;
+    prev[n_ + 1] = -1;
+    next[n_] = -1;
+    prev[n_] = n_ - 1;
+    L->is_monotonic = 1;
+    // The values, over the whole pattern (the entries of candidates not in contact are exact
+    // zeros: they add nothing).
+    int minor = n_;
+    for (int k = 0; k < n_; ++k) {
+      for (int q = ap_[std::size_t(k)]; q < ap_[std::size_t(k) + 1]; ++q) y_[std::size_t(ai_[std::size_t(q)])] += ax_[std::size_t(q)];
+      double dk = y_[std::size_t(k)];
+      y_[std::size_t(k)] = 0.0;
+      for (int t = rp_[std::size_t(k)]; t < rp_[std::size_t(k) + 1]; ++t) {
+        const auto j = std::size_t(ri_[std::size_t(t)]);
+        const double yj = y_[j];
+        y_[j] = 0.0;
+        const int start = lp_[j];
+        const int end = start + 1 + fill_[j]++;  // row k of column j (li[end] == k by the layout)
+        for (int q = start + 1; q < end; ++q) y_[std::size_t(li[q])] -= lx[q] * yj;
+        const double l = yj / lx[start];
+        dk -= l * yj;
+        lx[end] = l;
+      }
+      lx[lp_[std::size_t(k)]] = dk;
+      if (!(dk > 0.0 && std::isfinite(dk)) && minor == n_) minor = k;
+    }
+    std::fill(fill_.begin(), fill_.end(), 0);
+    return minor;
+  }
+
+ private:
+  int n_ = 0;
+  std::vector<int> ap_, ai_;        // the upper triangle of P A Pᵀ
+  std::vector<int> lp_, lnz_, li_;  // the layout of L (CHOLMOD's p, nz, i)
+  std::vector<int> rp_, ri_;        // the pattern of every row of L
+  std::vector<double> ax_;          // the values of the upper triangle of P A Pᵀ
+  std::vector<double> y_;           // workspace, zero between factorizations
+  std::vector<int> fill_;           // workspace: the entries of each column written so far
+};
+
 // CHOLMOD on a fixed pattern of candidate pairs. The factored matrix is ξ A = S Sᵀ + βξ I on the
 // active candidates and the identity on the others, in candidate order; CHOLMOD permutes it
 // (AMD, or METIS: analyze(), on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify
@@ -82,6 +218,14 @@ class DenseSolver final : public ContactSolver<D> {
 // METIS is tried as well where AMD's factorization takes more flops per entry of L than this
 // (the measurements are at CholmodSolver::analyze()).
 constexpr double kTryNestedDissection = 35.0;
+// The numeric factorizations are FixedPatternLdl's where the factorization of the pattern takes
+// at most this many flops per entry of L, cholmod_factorize's otherwise. FixedPatternLdl's factor
+// keeps the zeros of the candidates not in contact, which makes each solve dearer, and where
+// the factor is dense the engine solves many times per factorization (numerics.factor = "auto"
+// reuses it above 80). Measured, s per step, the two builds alternating on one core (minimum of
+// four): 2D N = 256, 𝓙 = 1e-3, 27 flops per entry: 0.306 against 0.387 ms (1.27×); 3D N = 250,
+// 𝓙 = 1e-2, 100–133, factor reused: 1.401 against 1.266 ms (8 % slower).
+constexpr double kFixedPatternFlopsPerEntry = 80.0;
 
 template <int D>
 class CholmodSolver final : public ContactSolver<D> {
@@ -136,44 +280,11 @@ class CholmodSolver final : public ContactSolver<D> {
       rcond_ = 1.0;
       return true;
     }
-    // Lower triangle of ξ A in candidate order: column c holds the diagonal and the candidates
-    // d > c that share a particle with it.
-    const double diag = 2.0 + beta_ * drag_;
-    std::size_t nnz = np;
-    for (const auto& l : incident_) nnz += l.size() * l.size();
-    cholmod_sparse* m = cholmod_allocate_sparse(np, np, nnz, 0, 1, -1, CHOLMOD_REAL, &c_);
-    if (!m) throw std::runtime_error("cholmod: out of memory building S Sᵀ");
-    auto* p = static_cast<int*>(m->p);
-    auto* r = static_cast<int*>(m->i);
-    auto* x = static_cast<double*>(m->x);
-    std::size_t k = 0;
-    for (std::size_t c = 0; c < np; ++c) {
-      p[c] = int(k);
-      r[k] = int(c);
-      x[k++] = in_[c] ? diag : 1.0;
-      if (!in_[c]) continue;
-      for (const std::uint32_t q : {pattern_[c].i, pattern_[c].j}) {
-        for (const int d : incident_[q]) {
-          if (std::size_t(d) <= c) continue;
-          r[k] = d;
-          x[k++] = coupling(int(c), d, q);
-        }
-      }
-    }
-    p[np] = int(k);
-    // A numeric factor of this analysis is refactored in place (rowfac overwrites its entries;
-    // columns that row additions have grown keep their room): no allocation per factorization.
-    if (!factor_) factor_ = cholmod_copy_factor(symbolic_, &c_);
-    if (!factor_) throw std::runtime_error("cholmod: out of memory copying the analysis");
     ++this->factorizations_;
-    cholmod_factorize(m, factor_, &c_);
-    cholmod_free_sparse(&m, &c_);
-    if (c_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n) {
+    if (fixed_pattern_ ? !factor_fixed_pattern() : !factor_cholmod()) {
       rcond_ = 0.0;
       return false;
     }
-    if (c_.status < CHOLMOD_OK) throw std::runtime_error("cholmod_factorize failed (status " + std::to_string(c_.status) + ")");
-    if (factor_->is_super || factor_->is_ll) throw std::logic_error("cholmod: expected a simplicial LDLᵀ factor");
     valid_ = true;
     return finish();
   }
@@ -280,6 +391,67 @@ class CholmodSolver final : public ContactSolver<D> {
     }
   }
 
+  // ξ A on the pattern (the identity on the candidates not in contact) factored by ldl_, in the
+  // upper triangle of P A Pᵀ; false when not positive definite.
+  bool factor_fixed_pattern() {
+    const std::size_t np = pattern_.size();
+    const double diag = 2.0 + beta_ * drag_;
+    ldl_.clear();
+    for (std::size_t c = 0; c < np; ++c) {
+      ldl_.set(diagonal_[c], in_[c] ? diag : 1.0);
+      if (!in_[c]) continue;
+      for (const Coupled& e : coupled_[c]) {
+        if (in_[std::size_t(e.d)]) ldl_.set(e.at, coupling(int(c), e.d, e.q));
+      }
+    }
+    if (!factor_) {  // a numeric simplicial LDLᵀ of this analysis, laid out by ldl_.factor()
+      factor_ = cholmod_copy_factor(symbolic_, &c_);
+      if (!factor_ || !cholmod_change_factor(CHOLMOD_REAL, 0, 0, 0, 1, factor_, &c_)) {
+        throw std::runtime_error("cholmod: out of memory allocating the factor");
+      }
+    }
+    return ldl_.factor(factor_, &c_) == int(np);
+  }
+
+  // The same by cholmod_factorize, from the lower triangle of ξ A in candidate order (column c
+  // holds the diagonal and the candidates d > c that share a particle with it).
+  bool factor_cholmod() {
+    const std::size_t np = pattern_.size();
+    const double diag = 2.0 + beta_ * drag_;
+    std::size_t nnz = np;
+    for (const auto& l : incident_) nnz += l.size() * l.size();
+    cholmod_sparse* m = cholmod_allocate_sparse(np, np, nnz, 0, 1, -1, CHOLMOD_REAL, &c_);
+    if (!m) throw std::runtime_error("cholmod: out of memory building S Sᵀ");
+    auto* p = static_cast<int*>(m->p);
+    auto* r = static_cast<int*>(m->i);
+    auto* x = static_cast<double*>(m->x);
+    std::size_t k = 0;
+    for (std::size_t c = 0; c < np; ++c) {
+      p[c] = int(k);
+      r[k] = int(c);
+      x[k++] = in_[c] ? diag : 1.0;
+      if (!in_[c]) continue;
+      for (const std::uint32_t q : {pattern_[c].i, pattern_[c].j}) {
+        for (const int d : incident_[q]) {
+          if (std::size_t(d) <= c) continue;
+          r[k] = d;
+          x[k++] = coupling(int(c), d, q);
+        }
+      }
+    }
+    p[np] = int(k);
+    // A numeric factor of this analysis is refactored in place (rowfac overwrites its entries;
+    // columns that row additions have grown keep their room): no allocation per factorization.
+    if (!factor_) factor_ = cholmod_copy_factor(symbolic_, &c_);
+    if (!factor_) throw std::runtime_error("cholmod: out of memory copying the analysis");
+    cholmod_factorize(m, factor_, &c_);
+    cholmod_free_sparse(&m, &c_);
+    if (c_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n) return false;
+    if (c_.status < CHOLMOD_OK) throw std::runtime_error("cholmod_factorize failed (status " + std::to_string(c_.status) + ")");
+    if (factor_->is_super || factor_->is_ll) throw std::logic_error("cholmod: expected a simplicial LDLᵀ factor");
+    return true;
+  }
+
   // Makes the pattern hold every contact (and the particle count n): missing pairs are added
   // and the pattern analysed again.
   void cover(const std::vector<SolverContact<D>>& contacts, std::size_t n) {
@@ -367,6 +539,38 @@ class CholmodSolver final : public ContactSolver<D> {
     cholmod_free_sparse(&m, &c_);
     const auto* perm = static_cast<const int*>(symbolic_->Perm);
     for (std::size_t q = 0; q < np; ++q) position_[std::size_t(perm[q])] = int(q);
+    // The factorization: ldl_ where the factor is sparse, cholmod_factorize where it is dense.
+    fixed_pattern_ = flops_per_entry_ <= kFixedPatternFlopsPerEntry;
+    if (!fixed_pattern_) return;
+    // The upper triangle of P A Pᵀ for ldl_: column max(P c, P d) holds (c, d); where each
+    // candidate's diagonal and couplings go.
+    std::vector<int> ap(np + 1, 0);
+    coupled_.assign(np, {});
+    for (std::size_t c = 0; c < np; ++c) {
+      ++ap[std::size_t(position_[c]) + 1];
+      for (const std::uint32_t q : {pattern_[c].i, pattern_[c].j}) {
+        for (const int d : all[q]) {
+          if (std::size_t(d) <= c) continue;
+          coupled_[c].push_back({d, q, 0});
+          ++ap[std::size_t(std::max(position_[c], position_[std::size_t(d)])) + 1];
+        }
+      }
+    }
+    for (std::size_t col = 0; col < np; ++col) ap[col + 1] += ap[col];
+    std::vector<int> ai(std::size_t(ap[np])), at(ap.begin(), ap.end() - 1);
+    diagonal_.assign(np, 0);
+    for (std::size_t c = 0; c < np; ++c) {
+      const int pc = position_[c];
+      diagonal_[c] = at[std::size_t(pc)];
+      ai[std::size_t(at[std::size_t(pc)]++)] = pc;
+      for (Coupled& e : coupled_[c]) {
+        const int pd = position_[std::size_t(e.d)];
+        const int col = std::max(pc, pd);
+        e.at = at[std::size_t(col)];
+        ai[std::size_t(at[std::size_t(col)]++)] = std::min(pc, pd);
+      }
+    }
+    ldl_.analyze(int(np), std::move(ap), std::move(ai));
   }
 
   void enter(int c, const Vec<D>& normal) {
@@ -408,7 +612,18 @@ class CholmodSolver final : public ContactSolver<D> {
     return beta_ > 0.0 ? valid_ : rcond_ >= kSingularRcond;
   }
 
+  // A candidate d > c sharing particle q with candidate c, and where their entry of P A Pᵀ goes.
+  struct Coupled {
+    int d;
+    std::uint32_t q;
+    int at;
+  };
+
   cholmod_common c_{};
+  bool fixed_pattern_ = false;          // ldl_ factors this pattern (else cholmod_factorize)
+  FixedPatternLdl ldl_;                 // the numeric factorization of this pattern
+  std::vector<std::vector<Coupled>> coupled_;  // candidate → the candidates after it it couples to
+  std::vector<int> diagonal_;           // candidate → the place of its diagonal entry in ldl_
   std::vector<Pair> pattern_;
   std::unordered_map<std::uint64_t, int> index_;
   std::size_t n_ = 0;

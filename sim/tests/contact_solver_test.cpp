@@ -49,14 +49,10 @@ std::vector<sim::SolverContact<2>> subset(const Network& w, const std::vector<ch
   return c;
 }
 
-}  // namespace
-
-BOOST_AUTO_TEST_SUITE(contact_solver)
-
-BOOST_AUTO_TEST_CASE(row_updates_agree_with_the_dense_reference_at_every_set) {
-  std::mt19937_64 rng(7);
-  const std::uint32_t n = 60;
-  Network w = network(n, rng);
+// Forty contact sets, each one to three candidates from the last (row deletions and additions;
+// every eighth one factored afresh with rotated normals), each solved by the sparse solver and
+// the dense reference.
+void check_row_updates(Network w, std::uint32_t n, std::mt19937_64& rng) {
   auto sparse = sim::make_contact_solver<2>("cholmod");
   auto dense = sim::make_contact_solver<2>("dense");
   sparse->set_pattern(w.pairs, n);
@@ -99,6 +95,36 @@ BOOST_AUTO_TEST_CASE(row_updates_agree_with_the_dense_reference_at_every_set) {
   BOOST_TEST(sparse->analyses() == 1u);
   BOOST_TEST(sparse->factorizations() == 6u);
   BOOST_TEST(sparse->row_updates() >= 40u);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(contact_solver)
+
+BOOST_AUTO_TEST_CASE(row_updates_agree_with_the_dense_reference_at_every_set) {
+  std::mt19937_64 rng(7);
+  const std::uint32_t n = 60;
+  check_row_updates(network(n, rng), n, rng);
+}
+
+BOOST_AUTO_TEST_CASE(contacts_at_right_angles_keep_their_place_in_the_factor) {
+  // A square grid of 5 × 5 disks, contacts along x and y: two contacts at a particle are at right
+  // angles (coupling exactly 0) or collinear (±1). The exact zeros are structural entries of
+  // S Sᵀ, which the factorization keeps, so that the row updates after it find them.
+  Network w;
+  const std::uint32_t side = 5;
+  for (std::uint32_t i = 0; i < side * side; ++i) {
+    if (i % side + 1 < side) {
+      w.pairs.push_back({i, i + 1});
+      w.normal.emplace_back(1.0, 0.0);
+    }
+    if (i + side < side * side) {
+      w.pairs.push_back({i, i + side});
+      w.normal.emplace_back(0.0, 1.0);
+    }
+  }
+  std::mt19937_64 rng(3);
+  check_row_updates(w, side * side, rng);
 }
 
 BOOST_AUTO_TEST_CASE(a_contact_outside_the_pattern_extends_it) {
