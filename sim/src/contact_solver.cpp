@@ -185,9 +185,13 @@ class FixedPatternLdl {
       for (int t = rp_[std::size_t(k)]; t < rp_[std::size_t(k) + 1]; ++t) {
         const auto j = std::size_t(ri_[std::size_t(t)]);
         const double yj = y_[j];
-        y_[j] = 0.0;
         const int start = lp_[j];
         const int end = start + 1 + fill_[j]++;  // row k of column j (li[end] == k by the layout)
+        if (yj == 0.0) {  // L(k, j) = 0 (no contact there): it subtracts nothing
+          lx[end] = 0.0;
+          continue;
+        }
+        y_[j] = 0.0;
         for (int q = start + 1; q < end; ++q) y_[std::size_t(li[q])] -= lx[q] * yj;
         const double l = yj / lx[start];
         dk -= l * yj;
