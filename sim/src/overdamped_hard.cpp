@@ -780,13 +780,14 @@ void OverdampedHard<D>::step(double max_dt) {
   const std::vector<Pair> restore = s.active;
   // The target gaps: those the contacts joined at (held_), the current gap for the pairs that
   // joined at this solve. Both lists sorted: a merge.
-  std::vector<std::pair<Pair, double>> held(restore.size());
+  std::vector<std::pair<Pair, double>> held(restore.size()), now(restore.size());
+  bool rejoined = false;  // a target differs from the gap the contact has now
   for (std::size_t k = 0, q = 0; k < restore.size(); ++k) {
     const Pair& p = restore[k];
+    now[k] = {p, s.branch[k].norm() - 0.5 * (particles_.diameter[p.i] + particles_.diameter[p.j])};
     while (q < held_.size() && held_[q].first < p) ++q;
-    held[k] = q < held_.size() && held_[q].first == p
-                  ? held_[q]
-                  : std::pair{p, s.branch[k].norm() - 0.5 * (particles_.diameter[p.i] + particles_.diameter[p.j])};
+    held[k] = q < held_.size() && held_[q].first == p ? held_[q] : now[k];
+    rejoined = rejoined || held[k].second != now[k].second;
   }
   const std::uint64_t inexact_before = inexact_restorations_;
   const VecArray<D> nonaffine = s.nonaffine;
@@ -833,8 +834,18 @@ void OverdampedHard<D>::step(double max_dt) {
       if (attempt == kMaxStepRetries) throw EngineError(EngineError::Kind::kUnstable, e.what());
       particles_.position = position0;
       box_ = box0;
-      dt *= 0.25;
       ++retried_steps_;
+      // The gaps the contacts joined at can be out of reach together where they carry a state
+      // of self-stress (the network has moved since): the step is first retried with the gaps
+      // they have now as targets, which the configuration satisfies (measured at N = 256,
+      // 𝓙 = 1e-3: a restoration to joined gaps left errors of ±6.5e-8 d_s after 8 passes at
+      // every shorter retry, and stopped the run at strain 1.27), then shorter.
+      if (rejoined) {
+        held = now;
+        rejoined = false;
+      } else {
+        dt *= 0.25;
+      }
     }
   }
   // An inexact restoration (gaps that cannot all close together) leaves its pairs where it could:

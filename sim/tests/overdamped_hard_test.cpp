@@ -7,8 +7,10 @@
 #include <numbers>
 #include <sstream>
 
+#include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/overdamped_hard.hpp"
 #include "jamscale/sim/particles.hpp"
+#include "jamscale/sim/scene.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
@@ -180,6 +182,25 @@ BOOST_AUTO_TEST_CASE(contacts_of_a_flow_keep_their_gaps_over_hundreds_of_steps) 
     }
   }
   BOOST_TEST(e.counters().at("steps") - steps0 >= 1000.0);  // measured: 2888
+}
+
+BOOST_AUTO_TEST_CASE(joined_gaps_out_of_reach_together_are_given_up_for_the_current_ones) {
+  // scenes/speed-2d-J1e-3-hard.toml (N = 256, 𝓙 = 1e-3, pressure control, seed 1): with the
+  // contacts held at the gaps they joined at, a restoration at strain 1.27 met targets that a
+  // state of self-stress made unreachable together (errors of ±6.5e-8 d_s after 8 passes, at
+  // every shorter retry) and the run stopped. The step is now retried with the contacts' current
+  // gaps as targets first. 1.3 strains, about 20 s. (Without the retry this test stops at
+  // 1.2735 with this build; another build's trajectory may meet such a state elsewhere.)
+  const auto scene = sim::parse_scene(
+      "[system]\nparticles = 256\nseed = 1\n[model]\nengine = \"overdamped-hard\"\n"
+      "[drive]\ncontrol = \"pressure\"\npressure = 1.0\nviscous_number = 1e-3\nstrain = 1.3\n",
+      "speed-2d-J1e-3-hard");
+  const auto e = sim::make_engine<2>(scene);
+  // Sample by sample, as the runner does (every 1e-3): the steps end at each sample.
+  BOOST_CHECK_NO_THROW(for (int k = 1; k <= 1300; ++k) e->advance_to_strain(1e-3 * k));
+  BOOST_TEST(e->strain() == 1.3);
+  BOOST_TEST(e->counters().at("retried_steps") > 0.0);
+  BOOST_TEST(e->counters().at("power_balance_residual_max") <= 1e-9);
 }
 
 BOOST_AUTO_TEST_CASE(state_round_trips_bit_identically) {
