@@ -201,6 +201,7 @@ class FixedPatternLdl {
       if (!(dk > 0.0 && std::isfinite(dk)) && minor == n_) minor = k;
     }
     std::fill(fill_.begin(), fill_.end(), 0);
+    L->minor = std::size_t(minor);  // as cholmod_factorize reports it
     return minor;
   }
 

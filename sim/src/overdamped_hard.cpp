@@ -775,7 +775,8 @@ void OverdampedHard<D>::step(double max_dt) {
   }
   // Forward Euler: affine shear, non-affine motion and dilation; then the active gaps (and any
   // overshoot of a landing pair) are restored. A restoration that fails (pairs whose gaps cannot
-  // close together) is retried from the same state with a quarter of the step.
+  // close together) is retried from the same state: first with the contacts' current gaps as
+  // targets (if they differ from the joined ones), then with a quarter of the step each time.
   const std::vector<Pair> before = active_;
   const std::vector<Pair> restore = s.active;
   // The target gaps: those the contacts joined at (held_), the current gap for the pairs that
@@ -1044,7 +1045,14 @@ void OverdampedHard<D>::load_state(std::istream& in) {
   // their gaps at the next step, as those builds did.
   held_.clear();
   if (r.optional_tag("held-gaps")) {
-    held_.resize(r.value<std::uint64_t>());
+    const auto count = r.value<std::uint64_t>();
+    // A contact per pair of neighbours: far fewer than 64 per particle in any packing.
+    if (count > 64 * std::uint64_t(particles_.size())) {
+      throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: checkpoint holds " + std::to_string(count) +
+                                                         " held gaps for " + std::to_string(particles_.size()) +
+                                                         " particles (corrupt)");
+    }
+    held_.resize(count);
     for (auto& [p, gap] : held_) {
       p.i = r.value<std::uint32_t>();
       p.j = r.value<std::uint32_t>();
