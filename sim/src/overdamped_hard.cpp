@@ -69,10 +69,15 @@ constexpr double kRestorationRcond = 1e-11;
 // that a pair takes several steps to cross it and close (a step moves a particle by at most
 // step_displacement = 3e-3 non-affinely), so analyses are rare against events; narrow enough that
 // the pattern adds little fill beyond the contacts.
-// Measured at N = 256, 𝓙 = 1e-3 (about 500 contacts): 0.1 gives 610 candidates, nnz(L) 12.6e3,
-// 200 analyses per strain and 37 s/strain; 0.03 gives 547, 9.3e3, 1000 and 34 s/strain; 0.01
-// gives 525, 8.5e3, 2400 and 34 s/strain.
-constexpr double kPatternWindow = 0.03;
+// Measured at N = 256, 𝓙 = 1e-3 (about 500 contacts), before the fixed-pattern factorization:
+// 0.1 gives 610 candidates, nnz(L) 12.6e3, 200 analyses per strain and 37 s/strain; 0.03 gives
+// 547, 9.3e3, 1000 and 34 s/strain; 0.01 gives 525, 8.5e3, 2400 and 34 s/strain. With it, the
+// candidates not in contact are explicit zeros in every factor and solve, which favours a
+// narrower window: 0.015 against 0.03, callgrind over 0.01 strain at N = 256, 𝓙 = 1e-3, 4.06e6
+// against 4.26e6 instructions per step (−5 %); N = 1024, 𝓙 = 1e-2, three alternating rounds on
+// one core, minima 2.10 against 2.19 ms per step; 3D N = 250 (reused factor) the same within the
+// noise (1.241 against 1.225 … 1.269 ms). 0.01 was no better than 0.015.
+constexpr double kPatternWindow = 0.015;
 // numerics.factor = "auto": the previous factor preconditions CG between events (as "reuse")
 // where a factorization takes more than this many flops per entry of L, a fresh factor per force
 // solve otherwise. Measured, the two side by side on the same core (s per strain, reuse against
@@ -838,8 +843,8 @@ void OverdampedHard<D>::step(double max_dt) {
       ++retried_steps_;
       // The gaps the contacts joined at can be out of reach together where they carry a state
       // of self-stress (the network has moved since): the step is first retried with the gaps
-      // they have now as targets, which the configuration satisfies (measured at N = 256,
-      // 𝓙 = 1e-3: a restoration to joined gaps left errors of ±6.5e-8 d_s after 8 passes at
+      // they have now as targets, which the configuration satisfies (met at N = 256, 𝓙 = 1e-3,
+      // at 1da1656: a restoration to joined gaps left errors of ±6.5e-8 d_s after 8 passes at
       // every shorter retry, and stopped the run at strain 1.27), then shorter.
       if (rejoined) {
         held = now;

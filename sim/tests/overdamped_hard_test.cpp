@@ -184,13 +184,16 @@ BOOST_AUTO_TEST_CASE(contacts_of_a_flow_keep_their_gaps_over_hundreds_of_steps) 
   BOOST_TEST(e.counters().at("steps") - steps0 >= 1000.0);  // measured: 2888
 }
 
-BOOST_AUTO_TEST_CASE(joined_gaps_out_of_reach_together_are_given_up_for_the_current_ones) {
-  // scenes/speed-2d-J1e-3-hard.toml (N = 256, 𝓙 = 1e-3, pressure control, seed 1): with the
-  // contacts held at the gaps they joined at, a restoration at strain 1.27 met targets that a
-  // state of self-stress made unreachable together (errors of ±6.5e-8 d_s after 8 passes, at
-  // every shorter retry) and the run stopped. The step is now retried with the contacts' current
-  // gaps as targets first. 1.3 strains, about 20 s. (Without the retry this test stops at
-  // 1.2735 with this build; another build's trajectory may meet such a state elsewhere.)
+BOOST_AUTO_TEST_CASE(the_speed_scene_flow_at_j_1e_3_runs_through_its_retried_steps) {
+  // scenes/speed-2d-J1e-3-hard.toml (N = 256, 𝓙 = 1e-3, pressure control, seed 1), sampled as
+  // the runner does, to 1.3 strains: every step completes (some only when retried), with the
+  // power balance. At 1da1656 (pattern window 0.03) a restoration to the joined gaps met targets
+  // a state of self-stress made unreachable together at strain 1.27 (errors of ±6.5e-8 d_s after
+  // 8 passes, at every shorter retry) and the run stopped; a failed restoration is since retried
+  // with the contacts' current gaps first, and this test failed without that. With the window of
+  // 0.015 the trajectory no longer meets such a state here (it runs through without that retry
+  // too, as do seeds 1 and 2 to 4.3 strains): it stays as a check that such a flow runs through.
+  // About 20 s.
   const auto scene = sim::parse_scene(
       "[system]\nparticles = 256\nseed = 1\n[model]\nengine = \"overdamped-hard\"\n"
       "[drive]\ncontrol = \"pressure\"\npressure = 1.0\nviscous_number = 1e-3\nstrain = 1.3\n",
