@@ -7,10 +7,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/overdamped_hard.hpp"
 #include "jamscale/sim/particles.hpp"
-#include "jamscale/sim/scene.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
@@ -182,28 +180,6 @@ BOOST_AUTO_TEST_CASE(contacts_of_a_flow_keep_their_gaps_over_hundreds_of_steps) 
     }
   }
   BOOST_TEST(e.counters().at("steps") - steps0 >= 1000.0);  // measured: 2888
-}
-
-BOOST_AUTO_TEST_CASE(the_speed_scene_flow_at_j_1e_3_runs_through_its_retried_steps) {
-  // scenes/speed-2d-J1e-3-hard.toml (N = 256, 𝓙 = 1e-3, pressure control, seed 1), sampled as
-  // the runner does, to 1.3 strains: every step completes (some only when retried), with the
-  // power balance. At 1da1656 (pattern window 0.03) a restoration to the joined gaps met targets
-  // a state of self-stress made unreachable together at strain 1.27 (errors of ±6.5e-8 d_s after
-  // 8 passes, at every shorter retry) and the run stopped; a failed restoration is since retried
-  // with the contacts' current gaps first, and this test failed without that. With the window of
-  // 0.015 the trajectory no longer meets such a state here (it runs through without that retry
-  // too, as do seeds 1 and 2 to 4.3 strains): it stays as a check that such a flow runs through.
-  // About 20 s.
-  const auto scene = sim::parse_scene(
-      "[system]\nparticles = 256\nseed = 1\n[model]\nengine = \"overdamped-hard\"\n"
-      "[drive]\ncontrol = \"pressure\"\npressure = 1.0\nviscous_number = 1e-3\nstrain = 1.3\n",
-      "speed-2d-J1e-3-hard");
-  const auto e = sim::make_engine<2>(scene);
-  // Sample by sample, as the runner does (every 1e-3): the steps end at each sample.
-  BOOST_CHECK_NO_THROW(for (int k = 1; k <= 1300; ++k) e->advance_to_strain(1e-3 * k));
-  BOOST_TEST(e->strain() == 1.3);
-  BOOST_TEST(e->counters().at("retried_steps") > 0.0);
-  BOOST_TEST(e->counters().at("power_balance_residual_max") <= 1e-9);
 }
 
 BOOST_AUTO_TEST_CASE(state_round_trips_bit_identically) {

@@ -238,6 +238,30 @@ BOOST_AUTO_TEST_CASE(a_hard_particle_run_balances_power_at_every_sample_and_resu
   BOOST_TEST((slurp(part / "timeseries.tsv") == slurp(out / "timeseries.tsv")));
 }
 
+BOOST_AUTO_TEST_CASE(the_hard_speed_scene_flow_at_j_1e_3_runs_through_its_retried_steps) {
+  // scenes/speed-2d-J1e-3-hard.toml (N = 256, 𝓙 = 1e-3, pressure control, seed 1) to 1.3
+  // strains: every step completes (some only when retried), with the power balance. At 1da1656
+  // (pattern window 0.03) a restoration to the joined gaps met targets a state of self-stress
+  // made unreachable together at strain 1.27 (errors of ±6.5e-8 d_s after 8 passes, at every
+  // shorter retry) and the run stopped; a failed restoration is since retried with the
+  // contacts' current gaps first, and this run failed without that. With the window of 0.015
+  // the trajectory no longer meets such a state here (it runs through without that retry too,
+  // as do seeds 1 and 2 to 4.3 strains): it stays as a check that such a flow runs through.
+  // About 20 s.
+  fs::create_directories(kDir);
+  const fs::path scene = kDir / "speed-hard.toml";
+  std::ofstream(scene) << "[system]\nparticles = 256\nseed = 1\n[model]\nengine = \"overdamped-hard\"\n"
+                       << "[drive]\ncontrol = \"pressure\"\npressure = 1.0\nviscous_number = 1e-3\n"
+                       << "strain = 1.3\ntransient = 0.3\n[measure]\nevery = 1e-3\n"
+                       << "observables = [\"stress\", \"coordination\"]\n";
+  const fs::path out = kDir / "speed-hard";
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + out.string() + " --quiet") == 0);
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  BOOST_TEST(j["status"].get<std::string>() == "completed");
+  BOOST_TEST(j["events"]["retried_steps"].get<double>() > 0.0);
+  BOOST_TEST(j["events"]["power_balance_residual_max"].get<double>() <= 1e-9);
+}
+
 BOOST_AUTO_TEST_CASE(a_nearly_isostatic_hard_flow_at_j_1e_5_balances_power_and_keeps_its_overlap_budget) {
   // 𝓙 = 1e-5 under pressure control, N = 256, from the random state: the network is within a
   // few percent of isostatic and passes through fixed-box states of self-stress all the time
