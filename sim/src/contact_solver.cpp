@@ -80,15 +80,16 @@ class DenseSolver final : public ContactSolver<D> {
 // factor (column j at p[j]: D_jj, then the rows of L below it, ascending, then one free slot)
 // so that CHOLMOD's Modify and solve work on it as on its own. Its pattern is the whole
 // pattern's: the entries of candidates not in contact are explicit zeros (19 % of L in 2D at
-// N = 256, 28 % in 3D at N = 250), which CHOLMOD's row additions keep ("this column should be
+// N = 256, 28 % in 3D at N = 250, with the pattern window of 0.03), which CHOLMOD's row additions keep ("this column should be
 // zero, but it may contain explicit zero entries"), and which make each solve dearer. Dropping
 // them was slower: by value it is wrong (a structural nonzero can be exactly zero, contacts at
 // right angles, and the row updates then lose their way; the square-grid test in
 // contact_solver_test fails so); by structure, tracked during or after the factorization, it
 // cost what it saved (0.383 against 0.309 ms per step at N = 256, 𝓙 = 1e-3). Measured on one
-// matrix of N = 256, 𝓙 = 1e-3 (553 candidates, 6771 entries of L): 82 µs against 167 µs for
-// cholmod_factorize on the same analysis, the same D to 4e-12 relative (the order of the sums
-// differs).
+// matrix of N = 256, 𝓙 = 1e-3 dumped from a run (553 candidates, 6771 entries of L; a standalone
+// harness, g++ -O2, one core, 3000 factorizations each, both on one AMD analysis of that matrix,
+// so without explicit zeros): 80 µs against 153 µs for cholmod_factorize, the same D to 3e-12
+// relative (the order of the sums differs).
 class FixedPatternLdl {
  public:
   // The pattern: the upper triangle of P A Pᵀ by columns (rows ascending not required), n × n.

@@ -1058,15 +1058,17 @@ void OverdampedHard<D>::load_state(std::istream& in) {
                                                          " particles (corrupt)");
     }
     held_.resize(count);
-    for (auto& [p, gap] : held_) {
+    for (std::size_t k = 0; k < held_.size(); ++k) {
+      auto& [p, gap] = held_[k];
       p.i = r.value<std::uint32_t>();
       p.j = r.value<std::uint32_t>();
       gap = r.value<double>();
-      if (p.i >= p.j || p.j >= particles_.size() || !std::isfinite(gap)) {
+      const bool ordered = k == 0 || held_[k - 1].first < p;  // sorted by pair, as saved
+      if (p.i >= p.j || p.j >= particles_.size() || !std::isfinite(gap) || !ordered) {
         throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: checkpoint holds pair " +
                                                            pair_text(p.i, p.j) + " of " +
                                                            std::to_string(particles_.size()) + " at a gap of " +
-                                                           std::to_string(gap));
+                                                           std::to_string(gap) + " (pairs in range, in order, gaps finite)");
       }
     }
   }
