@@ -131,24 +131,28 @@ CgOutcome conjugate_gradients(const Apply& apply, const Precondition& preconditi
   Eigen::VectorXd r, z, p, ap;
   apply(x, ap);
   r = b - ap;
-  precondition(r, z);
-  p = z;
-  double rz = r.dot(z);
+  double rz = 0.0;
+  // The residual is checked before it is preconditioned: a converged start, or the last
+  // iteration, costs no solve.
   for (int it = 0;; ++it) {
     if (r.norm() <= target && (!power || std::abs(x.dot(r)) <= kPowerTolerance * std::abs(x.dot(b)))) {
       return CgOutcome::kConverged;
     }
     if (it == max_iterations) return CgOutcome::kIterationLimit;
+    precondition(r, z);
+    const double rz_new = r.dot(z);
+    if (it == 0) {
+      p = z;
+    } else {
+      p = z + (rz_new / rz) * p;
+    }
+    rz = rz_new;
     apply(p, ap);
     const double curvature = p.dot(ap);
     if (!(curvature > 0.0) || !std::isfinite(rz)) return CgOutcome::kBreakdown;  // no descent left
     const double alpha = rz / curvature;
     x += alpha * p;
     r -= alpha * ap;
-    precondition(r, z);
-    const double rz_new = r.dot(z);
-    p = z + (rz_new / rz) * p;
-    rz = rz_new;
     ++iterations;
   }
 }
