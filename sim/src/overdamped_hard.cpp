@@ -39,6 +39,14 @@ constexpr double kSingularRegularization = 1e-10;
 // means the closing rates are incompatible with the network: jammed.
 constexpr double kRefinementTolerance = 1e-13;
 constexpr double kPowerTolerance = 1e-12;  // two decades below the 1e-9 the power balance promises
+// The polish of a settled set solved with an exact factor stops at ‖b − A'f‖ ≤ 1e-10 ‖b‖ (the
+// closing rates of the loaded contacts at 1e-10 of the affine ones, kRateTolerance, the
+// round-off the complementarity checks accept), and at the power criterion above. A fresh
+// factor's P b is there already in most steps: measured at N = 256, 𝓙 = 1e-3, 0.05 strain, its
+// residual was 7e-13 … 1.3e-10 ‖b‖, and the CG iteration that took it to 1e-13 moved the forces
+// by 3e-14 … 2.5e-12 of the largest (4.5e-11 at worst), far below the 1e-9 to which the dense and
+// sparse solvers are held to agree; it cost 0.93 solves per step.
+constexpr double kPolishTolerance = 1e-10;
 constexpr int kMaxRefinements = 40;
 constexpr double kJamRateFraction = 1e-3;
 // A violation of the unpolished forces P b that counts as clear, relative to the force and rate
@@ -463,7 +471,8 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       // amplified by the conditioning) sends the set back to be solved as a singular one
       // (attempt 2 above).
       polished = true;
-      if (conjugate_gradients(apply, precondition, b, f, kMaxRefinements, refinements_) != CgOutcome::kConverged) {
+      if (conjugate_gradients(apply, precondition, b, f, kMaxRefinements, refinements_, kPolishTolerance * b.norm()) !=
+          CgOutcome::kConverged) {
         exact_cg_failed = true;
         retry = true;
         break;
@@ -492,7 +501,13 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
       for (std::size_t k = 0; k < na; ++k) gmax = std::max(gmax, std::abs(g_aff[idx[k]]));
       if (beta * fmax > kJamRateFraction * gmax) throw_jammed(na, n);
     }
-    // Settled: record the solution.
+    // Settled: record the solution (and, under pressure control, the factor's Sherman–Morrison
+    // pair for the gap restoration: c = |r| = D u, so P c = D z).
+    if (pc) {
+      sm_z_ = double(D) * z;
+      sm_c_ = double(D) * u;
+      sm_state_ = factor_state();
+    }
     s.active = pairs;
     s.force.assign(f.data(), f.data() + na);
     for (double& x : s.force) x = std::max(x, 0.0);  // within f_tol of zero: round-off
@@ -514,6 +529,11 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
     if (nt == 0) s.min_active_gap_rate = 0.0;
     return;
   }
+}
+
+template <int D>
+std::uint64_t OverdampedHard<D>::factor_state() const {
+  return solver_->factorizations() + solver_->row_updates() + solver_->analyses();
 }
 
 template <int D>
@@ -571,6 +591,20 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
   bool diverged = false;     // a pass made the gap error grow
   double previous_hmax = 0.0;
   restored_factor_ = false;
+  const bool pc = params_.pressure_control;
+  // Under pressure control: zc = P cz for the factor held (cz: the branch lengths when it was
+  // solved for), and denom = w + cz·zc; `sm` while they are of the factor the solver holds. The
+  // force solve's pair serves the first pass when the factor is still its own (measured at
+  // N = 256, 𝓙 = 1e-3: a solve of two right-hand sides costs 1.7 of one).
+  const double w = double(particles_.size()) * params_.drag;  // κ ξ
+  Eigen::VectorXd zc, cz;
+  double denom = 1.0;
+  bool sm = pc && factor_exact_ && sm_state_ == factor_state() && pairs == factored_ && sm_z_.size() == Eigen::Index(np);
+  if (sm) {
+    zc = sm_z_;
+    cz = sm_c_;
+    denom = w + cz.dot(zc);
+  }
   VecArray<D> work(particles_.size());
   Eigen::VectorXd h = Eigen::VectorXd::Zero(Eigen::Index(np)), length = Eigen::VectorXd::Zero(Eigen::Index(np)), lambda;
   // The target gap of each pair: the gap it was held at (a loaded contact keeps its gap, ḣ = 0,
@@ -640,6 +674,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
     // instead (the least-squares displacement).
     if (pairs != factored_ && factor_exact_ && !regularized) {
       factor_serial_ = 0;  // its rows are of mixed age now
+      sm = false;
       if (solver_->update(contacts)) {
         factored_ = pairs;
       } else {
@@ -647,26 +682,27 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
         factor_exact_ = false;
       }
     }
-    const bool pc = params_.pressure_control;
     const Eigen::VectorXd& c = length;  // ∂h_c/∂s = |r_c|
-    Eigen::VectorXd zc;
-    const double w = double(particles_.size()) * params_.drag;  // κ ξ
-    double denom = 1.0;
+    // P' = (A_f + cz czᵀ/w)⁻¹ with A_f the factored operator: the preconditioner, symmetric
+    // positive definite, of the exact A + c cᵀ/w.
     auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& out) {
       solver_->solve(r, out);
-      if (pc) out -= zc * (c.dot(out) / denom);
+      if (pc) out -= zc * (cz.dot(out) / denom);
     };
     auto apply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {
       apply_contact_operator<D>(contacts, params_.drag, work, x, out);
       if (pc) out += c * (c.dot(x) / w);
     };
     const Eigen::VectorXd minus_h = -h;
-    // λ = P(−h) with the current factor; under pressure control zc is solved in the same pass.
+    // λ = P'(−h) with the current factor; under pressure control zc is solved in the same pass
+    // unless it is held for this factor.
     auto newton_step = [&] {
-      if (pc) {
+      if (pc && !sm) {
         solver_->solve2(c, minus_h, zc, lambda);
-        denom = w + c.dot(zc);
-        lambda -= zc * (c.dot(lambda) / denom);
+        cz = c;
+        denom = w + cz.dot(zc);
+        sm = true;
+        lambda -= zc * (cz.dot(lambda) / denom);
       } else {
         precondition(minus_h, lambda);
       }
@@ -676,6 +712,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
     for (int attempt = 0; attempt < 2 && !regularize && !solved; ++attempt) {
       if (attempt == 1 || !factor_exact_ || pairs != factored_) {
         ++restoration_factorizations_;
+        sm = false;
         if (!solver_->factor(contacts, particles_.size(), params_.drag) || solver_->rcond() < kRestorationRcond) {
           regularize = true;
           break;
@@ -695,6 +732,7 @@ void OverdampedHard<D>::project(const std::vector<Pair>& pairs, const std::vecto
     }
     if (regularize) {
       ++restoration_factorizations_;
+      sm = false;
       solver_->factor(contacts, particles_.size(), params_.drag, kProjectionRegularization / params_.drag);
       factored_.clear();  // a regularized factor never serves the forces
       factor_exact_ = false;
@@ -816,9 +854,14 @@ void OverdampedHard<D>::step(double max_dt) {
       box_.scale(scale);
       box_.set_strain(box_.strain() + rate * dt);
       for (auto& r : particles_.position) box_.wrap(r);
-      // A projection can push a third pair into overlap: it joins, and the projection is repeated.
+      // The step's contacts are restored first. A pair the Euler step or the restoration pushed
+      // into overlap joins them, and the restoration is repeated. (The configuration is not
+      // looked at before the first restoration: at N = 256, 𝓙 = 1e-3 no pair overlapped after
+      // the Euler step in 6000 steps, one of the two geometry passes a step took, 3.5 % of its
+      // instructions; 7 % of the restorations push a pair into overlap.)
       std::vector<Pair> pairs = restore;
-      for (int round = 0;; ++round) {
+      project(pairs, held);
+      for (int round = 1;; ++round) {
         geometry(g);
         std::vector<Pair> joined;  // pairs (sorted) stays searchable while this is filled
         for (std::size_t t = 0; t < g.touching.size(); ++t) {
@@ -832,7 +875,7 @@ void OverdampedHard<D>::step(double max_dt) {
           pairs.insert(pairs.end(), joined.begin(), joined.end());
           std::inplace_merge(pairs.begin(), pairs.end() - std::ptrdiff_t(added), pairs.end());
         }
-        if (round > 0 && added == 0) break;
+        if (added == 0) break;
         if (round > kMaxProjections) {
           throw RestoreFailure("overdamped-hard: restoring the contacts keeps creating overlaps at strain " +
                                std::to_string(box_.strain()));

@@ -119,6 +119,7 @@ class OverdampedHard final : public Engine<D> {
   void solve_lcp(const Geometry& g, Solution& s) const;
   /// Whether CG on the previous factor serves the force solves between events (numerics.factor).
   bool reuse_factor() const;
+  std::uint64_t factor_state() const;  ///< changes whenever the solver's factor does
   /// solve_lcp at `g` (the current configuration's geometry) into the held solution.
   const Solution& solve_at(const Geometry& g) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
@@ -141,6 +142,12 @@ class OverdampedHard final : public Engine<D> {
   mutable std::uint64_t solve_serial_ = 0;   ///< counts solves
   mutable std::uint64_t factor_serial_ = 0;  ///< the solve whose normals the whole factor carries
   mutable bool restored_factor_ = false;  ///< the factor is the gap restoration's, of this configuration
+  /// Under pressure control, the Sherman–Morrison pair the last force solve left: sm_z_ = P sm_c_
+  /// for the factor of factored_ (P its inverse, sm_c_ the branch lengths of its contacts), valid
+  /// while the solver's factor is unchanged (its factorization, row-update and analysis counts
+  /// sum to sm_state_). The gap restoration starts from it instead of solving for it again.
+  mutable Eigen::VectorXd sm_z_, sm_c_;
+  mutable std::uint64_t sm_state_ = ~std::uint64_t(0);
   /// The gap each contact of the last step's active set is held at (sorted by pair): the gap it
   /// had when it joined, so that the restoration's residual errors do not ratchet the targets.
   std::vector<std::pair<Pair, double>> held_;
