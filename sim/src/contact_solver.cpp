@@ -8,15 +8,10 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace jamscale::sim {
 
 namespace {
-
-std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
-  return (std::uint64_t(std::min(i, j)) << 32) | std::max(i, j);
-}
 
 template <int D>
 class DenseSolver final : public ContactSolver<D> {
@@ -277,7 +272,8 @@ class CholmodSolver final : public ContactSolver<D> {
     for (auto& l : incident_) l.clear();
     order_.clear();
     for (const auto& ct : contacts) {
-      const int c = index_.at(pair_key(ct.i, ct.j));
+      const int c = candidate(ct.i, ct.j);
+      if (c < 0) throw std::logic_error("contact solver: a contact outside the pattern");
       if (in_[std::size_t(c)]) throw std::logic_error("contact solver: a contact is listed twice");
       enter(c, ct.normal);
     }
@@ -299,9 +295,8 @@ class CholmodSolver final : public ContactSolver<D> {
     if (!valid_) return factor(contacts, n_, drag_, beta_);
     std::vector<int> next(contacts.size());
     for (std::size_t k = 0; k < contacts.size(); ++k) {
-      const auto it = index_.find(pair_key(contacts[k].i, contacts[k].j));
-      if (it == index_.end()) return factor(contacts, n_, drag_, beta_);  // extends the pattern
-      next[k] = it->second;
+      next[k] = candidate(contacts[k].i, contacts[k].j);
+      if (next[k] < 0) return factor(contacts, n_, drag_, beta_);  // extends the pattern
     }
     ++stamp_;
     for (const int c : next) wanted_[std::size_t(c)] = stamp_;
@@ -463,7 +458,7 @@ class CholmodSolver final : public ContactSolver<D> {
   void cover(const std::vector<SolverContact<D>>& contacts, std::size_t n) {
     std::vector<Pair> missing;
     for (const auto& ct : contacts) {
-      if (n != n_ || !index_.count(pair_key(ct.i, ct.j))) missing.push_back({std::min(ct.i, ct.j), std::max(ct.i, ct.j)});
+      if (n != n_ || candidate(ct.i, ct.j) < 0) missing.push_back({std::min(ct.i, ct.j), std::max(ct.i, ct.j)});
     }
     if (missing.empty() && symbolic_) return;
     if (n != n_) pattern_.clear();
@@ -473,11 +468,11 @@ class CholmodSolver final : public ContactSolver<D> {
 
   void analyze() {
     const std::size_t np = pattern_.size();
-    index_.clear();
-    index_.reserve(np);
+    by_first_.assign(n_, {});
     for (std::size_t c = 0; c < np; ++c) {
-      if (pattern_[c].j >= n_) throw std::invalid_argument("contact solver: a pair names a particle beyond n");
-      index_.emplace(pair_key(pattern_[c].i, pattern_[c].j), int(c));
+      const std::uint32_t a = std::min(pattern_[c].i, pattern_[c].j), b = std::max(pattern_[c].i, pattern_[c].j);
+      if (b >= n_) throw std::invalid_argument("contact solver: a pair names a particle beyond n");
+      by_first_[a].push_back({b, int(c)});
     }
     std::vector<std::vector<int>> all(n_);
     for (std::size_t c = 0; c < np; ++c) {
@@ -631,7 +626,19 @@ class CholmodSolver final : public ContactSolver<D> {
   std::vector<std::vector<Coupled>> coupled_;  // candidate → the candidates after it it couples to
   std::vector<int> diagonal_;           // candidate → the place of its diagonal entry in ldl_
   std::vector<Pair> pattern_;
-  std::unordered_map<std::uint64_t, int> index_;
+  // The candidates by their first particle (the smaller index): (the other, candidate). A few per particle,
+  // so a scan beats a hash map (std::unordered_map lookups were 3.3 % of the run time at N = 256,
+  // 𝓙 = 1e-3, perf, three per contact and step).
+  std::vector<std::vector<std::pair<std::uint32_t, int>>> by_first_;
+  // The candidate of the pair (i, j), or −1 where it is not in the pattern.
+  int candidate(std::uint32_t i, std::uint32_t j) const {
+    const std::uint32_t a = std::min(i, j), b = std::max(i, j);
+    if (a >= by_first_.size()) return -1;
+    for (const auto& [other, c] : by_first_[a]) {
+      if (other == b) return c;
+    }
+    return -1;
+  }
   std::size_t n_ = 0;
   cholmod_factor* symbolic_ = nullptr;  // the analysis of the pattern, kept pristine
   cholmod_factor* factor_ = nullptr;    // the numeric LDLᵀ
