@@ -197,10 +197,10 @@ template <int D>
 void OverdampedHard<D>::geometry(Geometry& g) const {
   neighbors_.update(particles_.position, box_);
   g.touching.clear();
-  g.near.clear();
+  near_.clear();
   g.r.clear();
   g.gap.clear();
-  const double window = std::max(kPatternWindow * d_small_, 2.0 * params_.contact_gap);
+  const double window = pattern_window();
   g.min_gap = std::numeric_limits<double>::infinity();
   const auto& d = particles_.diameter;
   for (const Pair& p : neighbors_.pairs()) {
@@ -211,7 +211,7 @@ void OverdampedHard<D>::geometry(Geometry& g) const {
       g.worst_i = p.i;
       g.worst_j = p.j;
     }
-    if (h < window) g.near.push_back(p);
+    if (h < window) near_.push_back(p);
     if (h < params_.contact_gap) {
       g.touching.push_back(p);
       g.r.push_back(r);
@@ -224,7 +224,7 @@ void OverdampedHard<D>::geometry(Geometry& g) const {
     const Pair& p = g.touching[t];
     while (q < pattern_.size() && pattern_[q] < p) ++q;
     if (q == pattern_.size() || !(pattern_[q] == p)) {
-      pattern_ = g.near;
+      pattern_ = near_;
       solver_->set_pattern(pattern_, particles_.size());  // drops the factor
       factored_.clear();
       factor_exact_ = false;
@@ -532,6 +532,11 @@ void OverdampedHard<D>::solve_lcp(const Geometry& g, Solution& s) const {
 }
 
 template <int D>
+double OverdampedHard<D>::pattern_window() const {
+  return std::max(kPatternWindow * d_small_, 2.0 * params_.contact_gap);
+}
+
+template <int D>
 std::uint64_t OverdampedHard<D>::factor_state() const {
   return solver_->factorizations() + solver_->row_updates() + solver_->analyses();
 }
@@ -801,7 +806,15 @@ void OverdampedHard<D>::step(double max_dt) {
   const double dil = s.volume_rate / D;
   bool closing = false;
   Pair landing{};
-  for (const Pair& p : neighbors_.pairs()) {
+  // The pairs that can land within the step: a pair approaches at |ḣ| ≤ 2 umax + (rate + |ė|) |r|,
+  // |r| ≤ cutoff + 2 skin for the pairs of the Verlet list, so within dt of the rule above by at
+  // most reach = step_displacement d_s (2 + (cutoff + 2 skin)/cutoff). Where the pattern window
+  // holds that (the default: 0.010 against 0.015 d_s), the pairs within it at the last geometry
+  // (this configuration's) are the only candidates, and the same landing is found as over the
+  // whole list (perf, N = 256, 𝓙 = 1e-3: this loop over all pairs was most of the step's own 7 %).
+  const double reach = params_.step_displacement * d_small_ * (2.0 + (cutoff_ + 2.0 * neighbors_.skin()) / cutoff_);
+  const std::vector<Pair>& candidates = reach + 0.5 * params_.contact_gap < pattern_window() ? near_ : neighbors_.pairs();
+  for (const Pair& p : candidates) {
     const Vec<D> r = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]);
     const double len = r.norm();
     const double h = len - 0.5 * (d[p.i] + d[p.j]);

@@ -108,7 +108,6 @@ class OverdampedHard final : public Engine<D> {
  private:
   struct Geometry {
     std::vector<Pair> touching;        ///< pairs with gap < contact_gap
-    std::vector<Pair> near;            ///< pairs within the solver's pattern window
     std::vector<Vec<D>> r;             ///< branch vectors of `touching`
     std::vector<double> gap;           ///< gaps of `touching`
     double min_gap = 0.0;              ///< over all listed pairs
@@ -120,6 +119,7 @@ class OverdampedHard final : public Engine<D> {
   /// Whether CG on the previous factor serves the force solves between events (numerics.factor).
   bool reuse_factor() const;
   std::uint64_t factor_state() const;  ///< changes whenever the solver's factor does
+  double pattern_window() const;       ///< the gap below which a pair is a candidate of the pattern
   /// solve_lcp at `g` (the current configuration's geometry) into the held solution.
   const Solution& solve_at(const Geometry& g) const;
   /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
@@ -139,6 +139,7 @@ class OverdampedHard final : public Engine<D> {
   mutable std::vector<Pair> active_;      ///< warm start, and the pattern of the last factor
   mutable std::vector<Pair> factored_;    ///< the contacts of the current (exact) factor, in order
   mutable std::vector<Pair> pattern_;     ///< the solver's candidate pairs (its symbolic analysis)
+  mutable std::vector<Pair> near_;        ///< the pairs within the pattern window at the last geometry()
   mutable std::uint64_t solve_serial_ = 0;   ///< counts solves
   mutable std::uint64_t factor_serial_ = 0;  ///< the solve whose normals the whole factor carries
   mutable bool restored_factor_ = false;  ///< the factor is the gap restoration's, of this configuration
