@@ -110,7 +110,7 @@ class OverdampedHard final : public Engine<D> {
     std::vector<Pair> touching;        ///< pairs with gap < contact_gap
     std::vector<Vec<D>> r;             ///< branch vectors of `touching`
     std::vector<double> gap;           ///< gaps of `touching`
-    double min_gap = 0.0;              ///< over all listed pairs
+    double min_gap = 0.0;              ///< over the pairs within the pattern window (∞ if none)
     std::uint32_t worst_i = 0, worst_j = 0;
   };
   void geometry(Geometry& g) const;
