@@ -1,10 +1,14 @@
 // jamscale-verify: runs the verification claims (Table 1, Appendix C) and the paper checks, and
 // writes DIR/verification.md, DIR/verification.json and DIR/figures/ (default DIR build/report).
+// --list prints the claim ids of a tier (the verification ctests are made from it);
+// --results-markdown OUT --from DIR writes the results page (docs/results.md) from a report.
 // Exit 0 on success; 1 when a claim's or a convergence table's evaluation failed (a run failed, an observable is missing:
 // the report is still written and says which); 2 on bad usage; 77 when --only names a claim that
 // cannot be run yet (ctest reports it as skipped, never as passed).
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -15,6 +19,7 @@
 #include "jamscale/verification/convergence.hpp"
 #include "jamscale/verification/figures.hpp"
 #include "jamscale/verification/report.hpp"
+#include "jamscale/verification/results_page.hpp"
 #include "jamscale/version.hpp"
 
 namespace fs = std::filesystem;
@@ -25,6 +30,42 @@ namespace {
 
 constexpr int kExitNotRun = 77;
 
+std::string utc_now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+// --results-markdown: the results page from a report (results_page.hpp). Every claim of the
+// report's tier must have a row, else nothing is written and the missing ids are named.
+int write_results_page(const fs::path& page, const fs::path& from, const fs::path& claims_file) {
+  const v::ResultsSource source = v::read_results_source(from);
+  const std::string tier_text = source.report.value("tier", std::string());
+  if (tier_text != "quick" && tier_text != "full") {
+    throw v::VerificationError("--from: " + source.description + " has tier '" + tier_text +
+                               "' (accepted: quick, full)");
+  }
+  const v::Tier tier = tier_text == "quick" ? v::Tier::kQuick : v::Tier::kFull;
+  const auto missing = v::missing_claims(source.report, v::tier_claim_ids(v::load_claims(claims_file), tier));
+  if (!missing.empty()) {
+    std::string ids;
+    for (const auto& id : missing) ids += (ids.empty() ? "" : ", ") + id;
+    throw v::VerificationError("--from: " + source.description + " has no row for " +
+                               std::to_string(missing.size()) + " claim(s) of the " + tier_text +
+                               " tier in " + claims_file.string() + ": " + ids);
+  }
+  const v::ResultsPageInfo info{
+      utc_now(), "jamscale-verify --results-markdown " + page.string() + " --from " + from.string(),
+      "jamscale-verify " + std::string(jamscale::version_string()) + " (" +
+          std::string(jamscale::git_commit()) + ")"};
+  v::write_atomic(page, v::results_markdown(source, info));
+  std::cout << "results page: " << page.string() << " (" << source.description << ")\n";
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"jamscale-verify: measure the claims of the paper's Table 1 and Appendix C and\n"
                "check every number the paper prints; writes verification.md, verification.json\n"
@@ -32,7 +73,9 @@ int run(int argc, char** argv) {
                "Examples:\n"
                "  jamscale-verify --tier quick\n"
                "  jamscale-verify --only viscous.gamma_mu --out /tmp/report\n"
-               "  jamscale-verify --figures-only",
+               "  jamscale-verify --figures-only\n"
+               "  jamscale-verify --list --tier quick\n"
+               "  jamscale-verify --results-markdown docs/results.md --from build/report",
                "jamscale-verify"};
   app.set_version_flag("--version", std::string("jamscale-verify ") +
                                         std::string(jamscale::version_string()) + " (" +
@@ -44,6 +87,9 @@ int run(int argc, char** argv) {
   std::string theta_text = "numerics";
   bool figures_only = false;
   fs::path runs = JAMSCALE_DEFAULT_RUNS_DIR;
+  bool list = false;
+  fs::path results_page;
+  fs::path results_from = JAMSCALE_DEFAULT_REPORT_DIR;
   const std::map<std::string, v::Tier> tiers{{"quick", v::Tier::kQuick}, {"full", v::Tier::kFull}};
   app.add_option("--tier", tier, "quick | full")
       ->transform(CLI::CheckedTransformer(tiers))
@@ -56,6 +102,13 @@ int run(int argc, char** argv) {
   app.add_flag("--figures-only", figures_only, "only redraw the figures");
   app.add_option("--runs", runs, "where the campaign runs live (finished runs are reused)")
       ->capture_default_str();
+  app.add_flag("--list", list, "print the claim ids of --tier, one a line, and exit");
+  app.add_option("--results-markdown", results_page,
+                 "write the results page (markdown) from the report in --from, and exit");
+  app.add_option("--from", results_from,
+                 "with --results-markdown: a report directory (verification.json), a report file, "
+                 "or a directory of per-claim reports (the ctests' verification-ctest/)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,6 +116,12 @@ int run(int argc, char** argv) {
     std::cerr << "jamscale-verify: error: " << e.what() << '\n';
     return 2;
   }
+
+  if (list) {
+    for (const auto& id : v::tier_claim_ids(v::load_claims(claims_file), tier)) std::cout << id << '\n';
+    return 0;
+  }
+  if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file);
 
   v::Report report;
   report.tier = tier;

@@ -1,0 +1,222 @@
+#include "jamscale/verification/results_page.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "cli_support.hpp"
+
+namespace jamscale::verification {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json read_json_file(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw VerificationError("--from: cannot read " + file.string());
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw VerificationError("--from: " + file.string() + " is not JSON: " + e.what());
+  }
+}
+
+std::string generator_of(const json& report) {
+  const json g = report.value("generated_by", json::object());
+  return g.value("version", std::string("?")) + " (" + g.value("git_commit", std::string("?")) + ")";
+}
+
+void require_report(const json& report, const fs::path& file) {
+  if (!report.is_object() || !report.contains("tier") || !report.contains("claims") ||
+      !report["claims"].is_array()) {
+    throw VerificationError("--from: " + file.string() +
+                            " is not a verification report (needs \"tier\" and a \"claims\" list)");
+  }
+}
+
+// The claim-<id>.json files directly in `dir` or one level below (the ctest layout
+// verification-ctest/<id>/claim-<id>.json), sorted by path so the merge is reproducible.
+std::vector<fs::path> claim_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  auto take = [&](const fs::path& d) {
+    for (const auto& e : fs::directory_iterator(d)) {
+      const std::string name = e.path().filename().string();
+      if (e.is_regular_file() && name.rfind("claim-", 0) == 0 && e.path().extension() == ".json") {
+        files.push_back(e.path());
+      }
+    }
+  };
+  take(dir);
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_directory()) take(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Each row carries the build that wrote it, so a merged page can say so row by row.
+void stamp_rows(json& report) {
+  for (auto& row : report["claims"]) row["generated_by"] = report.value("generated_by", json::object());
+}
+
+std::string fmt_number(const json& v, int sig) {
+  return v.is_number() ? cli::format_g(v.get<double>(), sig) : std::string("—");
+}
+
+std::string predicted_cell(const json& predicted) {
+  std::string s;
+  if (!predicted.is_object()) return s;
+  for (const auto& [k, v] : predicted.items()) {
+    s += (s.empty() ? "" : ", ") + k + " = " + fmt_number(v, 4);
+  }
+  return s;
+}
+
+std::string measured_cell(const json& row) {
+  const json m = row.value("measured", json(nullptr));
+  if (!m.is_number()) return "—";
+  const json e = row.value("error", json(nullptr));
+  return fmt_number(m, 4) + (e.is_number() ? " ± " + fmt_number(e, 2) : "");
+}
+
+std::string short_commit(const json& generated_by) {
+  const std::string c = generated_by.value("git_commit", std::string("?"));
+  return c.substr(0, std::min<std::size_t>(c.size(), 12));
+}
+
+}  // namespace
+
+ResultsSource read_results_source(const fs::path& from) {
+  ResultsSource src;
+  if (fs::is_regular_file(from) || fs::is_regular_file(from / "verification.json")) {
+    const fs::path file = fs::is_regular_file(from) ? from : from / "verification.json";
+    src.report = read_json_file(file);
+    require_report(src.report, file);
+    stamp_rows(src.report);
+    src.generators = {generator_of(src.report)};
+    src.description = "the report " + file.string();
+    src.files = 1;
+    return src;
+  }
+  if (!fs::is_directory(from)) {
+    throw VerificationError("--from: " + from.string() + " does not exist");
+  }
+  const auto files = claim_files(from);
+  if (files.empty()) {
+    throw VerificationError("--from: no verification.json and no claim-<id>.json in " +
+                            from.string() + " (run `jamscale-verify --tier quick` or the "
+                            "verification ctests first)");
+  }
+  std::set<std::string> generators;
+  for (const auto& file : files) {
+    json part = read_json_file(file);
+    require_report(part, file);
+    stamp_rows(part);
+    generators.insert(generator_of(part));
+    if (src.report.is_null()) {
+      src.report = part;
+      continue;
+    }
+    if (part["tier"] != src.report["tier"] ||
+        part.value("theta_e", json(nullptr)) != src.report.value("theta_e", json(nullptr))) {
+      throw VerificationError("--from: " + file.string() + " is tier " + part["tier"].dump() +
+                              " at θe " + part.value("theta_e", json(nullptr)).dump() +
+                              ", the others tier " + src.report["tier"].dump() + " at θe " +
+                              src.report.value("theta_e", json(nullptr)).dump() +
+                              ": one page shows one tier at one θe");
+    }
+    for (auto& row : part["claims"]) src.report["claims"].push_back(std::move(row));
+  }
+  src.report.erase("generated_by");  // per row now: the merged files may come from several builds
+  src.generators.assign(generators.begin(), generators.end());
+  src.description = std::to_string(files.size()) + " per-claim reports (claim-<id>.json) in " +
+                    from.string();
+  src.files = files.size();
+  return src;
+}
+
+std::vector<std::string> tier_claim_ids(const std::vector<Claim>& claims, Tier /*tier*/) {
+  std::vector<std::string> ids;
+  for (const auto& c : claims) ids.push_back(c.id);
+  return ids;
+}
+
+std::vector<std::string> missing_claims(const json& report, const std::vector<std::string>& claim_ids) {
+  std::vector<std::string> missing;
+  for (const auto& id : claim_ids) {
+    bool found = false;
+    for (const auto& row : report.value("claims", json::array())) {
+      const std::string rid = row.value("id", std::string());
+      found = found || rid == id || rid.rfind(id + "@", 0) == 0;
+    }
+    if (!found) missing.push_back(id);
+  }
+  return missing;
+}
+
+std::string results_markdown(const ResultsSource& source, const ResultsPageInfo& info) {
+  const json& report = source.report;
+  const std::string tier = report.value("tier", std::string("?"));
+  std::ostringstream md;
+  md << "# jamscale verification results (" << tier << " tier)\n\n"
+     << "<!-- Generated: do not edit by hand. Regenerate with the command below. -->\n\n"
+     << "- **Generated** " << info.generated_on << " by `" << info.command << "` (" << info.writer
+     << ").\n"
+     << "- **Source**: " << source.description << ".\n"
+     << "- **Tier**: " << tier << "; predictions at θe = " << fmt_number(report.value("theta_e", json(nullptr)), 6)
+     << ".\n"
+     << "- **Report written by**: ";
+  for (std::size_t i = 0; i < source.generators.size(); ++i) {
+    md << (i ? ", " : "") << "jamscale-verify " << source.generators[i];
+  }
+  md << ".\n\n"
+     << "How to read it (README § Reading the report): *measured ± error* is the fitted exponent "
+        "with its 1σ error (fit error ⊕ half the spread over fit windows); the verdict compares it "
+        "with *predicted* (≤ 2σ consistent, ≤ 3σ tension, beyond inconsistent; not-run: the claim "
+        "cannot be measured at this tier yet); *run time* is the simulation time of the claim's "
+        "state points in seconds (shared by the claims of one campaign; reused runs report their "
+        "original time).\n\n";
+
+  cli::TextTable claims{{"claim", "relation", "paper", "predicted", "measured ± error", "verdict",
+                         "run time (s)", "tier", "generated by"},
+                        {}};
+  cli::TextTable paper{{"check", "relation", "paper", "theory", "printed ± tolerance", "verdict",
+                        "generated by"},
+                       {}};
+  for (const auto& row : report.value("claims", json::array())) {
+    const std::string kind = row.value("kind", std::string());
+    const std::string commit = short_commit(row.value("generated_by", json::object()));
+    if (kind == "paper-check") {
+      paper.rows.push_back({row.value("id", std::string()), row.value("relation", std::string()),
+                            row.value("paper_ref", std::string()),
+                            predicted_cell(row.value("predicted", json::object())),
+                            measured_cell(row), row.value("verdict", std::string()), commit});
+    } else {
+      claims.rows.push_back({row.value("id", std::string()), row.value("relation", std::string()),
+                             row.value("paper_ref", std::string()),
+                             predicted_cell(row.value("predicted", json::object())),
+                             measured_cell(row), row.value("verdict", std::string()),
+                             fmt_number(row.value("runtime_s", json(nullptr)), 4), tier, commit});
+    }
+  }
+  md << "## Claims (Table 1, Appendix C and the relations of the text)\n\n";
+  claims.print_markdown(md);
+  if (!paper.rows.empty()) {
+    md << "\n## The paper's printed numbers against the theory module\n\n"
+       << "Consistent when the printed number is reproduced, to half a unit of its last digit, at "
+          "θe = 0.44 (numerics) or 0.42311 (replica).\n\n";
+    paper.print_markdown(md);
+  }
+  md << "\n## How each verdict was reached\n\n";
+  for (const auto& row : report.value("claims", json::array())) {
+    if (row.value("kind", std::string()) == "paper-check") continue;
+    md << "- **" << row.value("id", std::string()) << "** (" << row.value("verdict", std::string())
+       << "): " << row.value("reason", std::string()) << "\n";
+  }
+  return md.str();
+}
+
+}  // namespace jamscale::verification

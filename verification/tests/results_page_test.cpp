@@ -1,0 +1,115 @@
+// The results page (docs/results.md) from a report: merging per-claim reports, the missing-claim
+// check, and the cells the page prints.
+#include <unistd.h>
+
+#include <boost/test/unit_test.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "jamscale/verification/results_page.hpp"
+
+namespace fs = std::filesystem;
+namespace v = jamscale::verification;
+using nlohmann::json;
+
+namespace {
+
+json report_with(const std::string& tier, double theta_e, const std::string& commit, json rows) {
+  return {{"tier", tier},
+          {"theta_e", theta_e},
+          {"generated_by", {{"program", "jamscale-verify"}, {"version", "0.1.0"}, {"git_commit", commit}}},
+          {"claims", std::move(rows)}};
+}
+
+json claim_row(const std::string& id, const std::string& verdict, json measured, json error) {
+  return {{"id", id},           {"kind", "simulation"}, {"relation", "δz ∼ 𝓙^γz"},
+          {"paper_ref", "Table 1"}, {"predicted", {{"gamma_z", 0.295082}}},
+          {"measured", measured}, {"error", error},       {"runtime_s", 44.0},
+          {"verdict", verdict},   {"reason", "fit over 6 points"}};
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("jamscale-results-page-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+void write(const fs::path& file, const json& j) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << j.dump(2);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(per_claim_reports_of_the_ctests_merge_into_one_page_source) {
+  TempDir dir;
+  write(dir.path / "viscous.gamma_z" / "claim-viscous.gamma_z.json",
+        report_with("quick", 0.44, "aaaa", json::array({claim_row("viscous.gamma_z", "tension", 0.3, 0.1),
+                                                         claim_row("viscous.gamma_z@hard", "consistent", 0.43, 0.08)})));
+  write(dir.path / "inertial.alpha_mu" / "claim-inertial.alpha_mu.json",
+        report_with("quick", 0.44, "bbbb", json::array({claim_row("inertial.alpha_mu", "not-run", nullptr, nullptr)})));
+  const v::ResultsSource src = v::read_results_source(dir.path);
+  BOOST_TEST(src.files == 2u);
+  BOOST_TEST(src.report["claims"].size() == 3u);
+  BOOST_TEST(src.generators.size() == 2u);  // two builds wrote the two files
+  // Merged in path order: inertial.alpha_mu first; each row keeps the build that wrote it.
+  BOOST_TEST(src.report["claims"][0]["id"] == "inertial.alpha_mu");
+  BOOST_TEST(src.report["claims"][0]["generated_by"]["git_commit"] == "bbbb");
+  BOOST_TEST(src.report["claims"][2]["generated_by"]["git_commit"] == "aaaa");
+}
+
+BOOST_AUTO_TEST_CASE(a_whole_report_is_read_from_its_directory) {
+  TempDir dir;
+  write(dir.path / "verification.json",
+        report_with("full", 0.44, "cccc", json::array({claim_row("viscous.gamma_z", "tension", 0.3, 0.1)})));
+  const v::ResultsSource src = v::read_results_source(dir.path);
+  BOOST_TEST(src.files == 1u);
+  BOOST_TEST(src.report["tier"] == "full");
+  BOOST_TEST(src.description.find("verification.json") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(per_claim_reports_of_two_tiers_are_refused) {
+  TempDir dir;
+  write(dir.path / "a" / "claim-a.json", report_with("quick", 0.44, "x", json::array({claim_row("a", "tension", 1.0, 0.1)})));
+  write(dir.path / "b" / "claim-b.json", report_with("full", 0.44, "x", json::array({claim_row("b", "tension", 1.0, 0.1)})));
+  BOOST_CHECK_THROW(v::read_results_source(dir.path), v::VerificationError);
+}
+
+BOOST_AUTO_TEST_CASE(a_directory_without_a_report_is_refused_by_name) {
+  TempDir dir;
+  try {
+    v::read_results_source(dir.path);
+    BOOST_FAIL("no report, yet no error");
+  } catch (const v::VerificationError& e) {
+    BOOST_TEST(std::string(e.what()).find(dir.path.string()) != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_claim_counts_as_present_by_its_id_or_its_labelled_rows) {
+  const json report = report_with("quick", 0.44, "x",
+                                   json::array({claim_row("viscous.gamma_z@hard", "consistent", 0.43, 0.08),
+                                                claim_row("general.eps_v", "tension", -2.2, 0.1)}));
+  const auto missing = v::missing_claims(report, {"viscous.gamma_z", "general.eps_v", "general.eps_v_vs_J",
+                                                  "viscous.gamma"});
+  // general.eps_v_vs_J is not a row of general.eps_v; viscous.gamma is no prefix of viscous.gamma_z@hard.
+  BOOST_TEST(missing == (std::vector<std::string>{"general.eps_v_vs_J", "viscous.gamma"}),
+             boost::test_tools::per_element());
+}
+
+BOOST_AUTO_TEST_CASE(the_page_prints_each_row_with_its_measurement_verdict_tier_and_build) {
+  v::ResultsSource src;
+  src.report = report_with("quick", 0.44, "0123456789abcdef",
+                           json::array({claim_row("viscous.gamma_z@hard", "consistent", 0.4312, 0.0812),
+                                        claim_row("inertial.alpha_mu", "not-run", nullptr, nullptr)}));
+  for (auto& row : src.report["claims"]) row["generated_by"] = src.report["generated_by"];
+  src.generators = {"0.1.0 (0123456789abcdef)"};
+  src.description = "test";
+  const std::string page = v::results_markdown(src, {"2026-01-01 00:00 UTC", "cmd", "writer"});
+  BOOST_TEST(page.find("| viscous.gamma_z@hard | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | 0.4312 ± 0.081 | "
+                       "consistent | 44 | quick | 0123456789ab |") != std::string::npos);
+  BOOST_TEST(page.find("| inertial.alpha_mu | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | not-run |") !=
+             std::string::npos);
+  BOOST_TEST(page.find("2026-01-01 00:00 UTC") != std::string::npos);
+  BOOST_TEST(page.find("quick tier") != std::string::npos);
+}
