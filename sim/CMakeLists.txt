@@ -1,22 +1,30 @@
-# sim/: the simulators. Depends on nothing else in the repository (STYLE.md). Engines so far:
-# overdamped-soft. Dimension is a template parameter, D = 2 and 3 instantiated in the .cpp files.
-add_library(jamscale_sim_deps INTERFACE)
-target_link_libraries(jamscale_sim_deps INTERFACE Eigen3::Eigen SuiteSparse::CHOLMOD
-                      SuiteSparse::SPQR)
-
-add_library(jamscale_sim STATIC
+# sim/: the simulators. Depends on nothing else in the repository (STYLE.md). Dimension is a
+# template parameter, D = 2 and 3 instantiated in the .cpp files.
+#
+# Targets, each a folder (docs/architecture.md):
+#   jamscale_sim_core        include/ + src/: box, particles, neighbour lists, the engine seam,
+#                            the registries' types, observables, snapshots and checkpoints
+#   jamscale_hard_contacts   hard_contacts/: the contact operator and its sparse factor (CHOLMOD)
+#   jamscale_engine_<name>   engines/<name>/: one engine with its descriptor
+#   jamscale_sim             the registry of built-in engines (engines/registry.cpp) and scene
+#                            validation: what applications link (jamscale::sim)
+add_library(jamscale_sim_core STATIC
   src/particles.cpp
   src/neighbor_list.cpp
-  src/overdamped_soft.cpp
-  src/overdamped_hard.cpp
-  src/contact_solver.cpp
   src/observables.cpp
+  src/snapshot_io.cpp)
+target_include_directories(jamscale_sim_core PUBLIC include ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(jamscale_sim_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+add_subdirectory(hard_contacts)
+add_subdirectory(engines)
+
+add_library(jamscale_sim STATIC
   src/scene.cpp
-  src/snapshot_io.cpp
   src/engines.cpp)
-target_include_directories(jamscale_sim PUBLIC include PRIVATE src)
-target_link_libraries(jamscale_sim PUBLIC jamscale_sim_deps nlohmann_json::nlohmann_json
-                      PRIVATE tomlplusplus::tomlplusplus jamscale::cli)
+target_link_libraries(jamscale_sim
+  PUBLIC jamscale_sim_core jamscale_engine_overdamped_soft jamscale_engine_overdamped_hard
+  PRIVATE tomlplusplus::tomlplusplus jamscale::cli)
 add_library(jamscale::sim ALIAS jamscale_sim)
 
 add_subdirectory(tests)

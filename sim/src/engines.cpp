@@ -1,7 +1,7 @@
 #include "jamscale/sim/engines.hpp"
 
-#include "jamscale/sim/overdamped_hard.hpp"
-#include "jamscale/sim/overdamped_soft.hpp"
+#include "engines/overdamped_hard/overdamped_hard.hpp"
+#include "engines/overdamped_soft/overdamped_soft.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 
 namespace jamscale::sim {

@@ -1,8 +1,8 @@
+# The numerical stack as installed (CHOLMOD's Modify module, SPQR, Eigen): a smoke test of the
+# Debian packages, linked directly.
 jamscale_add_boost_test(NAME sim_numerical_stack_test SOURCES numerical_stack_test.cpp
-                        LIBS jamscale_sim_deps LABELS unit)
+                        LIBS Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::SPQR LABELS unit)
 jamscale_add_boost_test(NAME sim_core_test SOURCES core_test.cpp LIBS jamscale::sim LABELS unit)
-jamscale_add_boost_test(NAME sim_overdamped_soft_test SOURCES overdamped_soft_test.cpp
-                        LIBS jamscale::sim LABELS unit)
 jamscale_add_boost_test(NAME sim_scene_test SOURCES scene_test.cpp LIBS jamscale::sim LABELS unit)
 jamscale_add_boost_test(NAME sim_observables_test SOURCES observables_test.cpp LIBS jamscale::sim
                         LABELS unit)
@@ -21,7 +21,3 @@ foreach(_scene IN LISTS _example_scenes)
   add_test(NAME sim_example_scene_is_valid.${_name} COMMAND jamscale-sim check "${_scene}")
   set_tests_properties(sim_example_scene_is_valid.${_name} PROPERTIES LABELS unit)
 endforeach()
-jamscale_add_boost_test(NAME sim_overdamped_hard_test SOURCES overdamped_hard_test.cpp
-                        LIBS jamscale::sim LABELS unit)
-jamscale_add_boost_test(NAME sim_contact_solver_test SOURCES contact_solver_test.cpp
-                        LIBS jamscale::sim LABELS unit)

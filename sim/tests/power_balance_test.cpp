@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "jamscale/sim/observables.hpp"
-#include "jamscale/sim/overdamped_soft.hpp"
+#include "engines/overdamped_soft/overdamped_soft.hpp"
 
 namespace sim = jamscale::sim;
 

@@ -1,4 +1,4 @@
-#include "jamscale/sim/contact_solver.hpp"
+#include "hard_contacts/contact_solver.hpp"
 
 #include <cholmod.h>
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "jamscale/sim/contact_solver.hpp"
+#include "hard_contacts/contact_solver.hpp"
 
 namespace sim = jamscale::sim;
 

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "jamscale/sim/overdamped_hard.hpp"
+#include "engines/overdamped_hard/overdamped_hard.hpp"
 #include "jamscale/sim/particles.hpp"
 
 namespace sim = jamscale::sim;

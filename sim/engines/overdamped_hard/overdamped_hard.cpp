@@ -1,4 +1,4 @@
-#include "jamscale/sim/overdamped_hard.hpp"
+#include "engines/overdamped_hard/overdamped_hard.hpp"
 
 #include <algorithm>
 #include <cmath>

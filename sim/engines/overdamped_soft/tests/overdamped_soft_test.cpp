@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "jamscale/sim/overdamped_soft.hpp"
+#include "engines/overdamped_soft/overdamped_soft.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;

@@ -45,7 +45,7 @@
 #include <memory>
 #include <utility>
 
-#include "jamscale/sim/contact_solver.hpp"
+#include "hard_contacts/contact_solver.hpp"
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/particles.hpp"

@@ -1,4 +1,4 @@
-#include "jamscale/sim/overdamped_soft.hpp"
+#include "engines/overdamped_soft/overdamped_soft.hpp"
 
 #include <algorithm>
 #include <cmath>
