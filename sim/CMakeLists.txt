@@ -4,6 +4,7 @@
 # Targets, each a folder (docs/architecture.md):
 #   jamscale_sim_core        include/ + src/: box, particles, neighbour lists, the engine seam,
 #                            the registries' types, observables, snapshots and checkpoints
+#   jamscale_minimize        minimize/: energy minimization (FIRE)
 #   jamscale_hard_contacts   hard_contacts/: the contact operator and its sparse factor (CHOLMOD)
 #   jamscale_engine_<name>   engines/<name>/: one engine with its descriptor
 #   jamscale_sim             the registry of built-in engines (engines/registry.cpp) and scene
@@ -16,6 +17,7 @@ add_library(jamscale_sim_core STATIC
 target_include_directories(jamscale_sim_core PUBLIC include ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(jamscale_sim_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 
+add_subdirectory(minimize)
 add_subdirectory(hard_contacts)
 add_subdirectory(engines)
 
