@@ -1,6 +1,7 @@
 #include "jamscale/sim/snapshot_io.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -8,21 +9,50 @@
 
 namespace jamscale::sim {
 
+namespace {
+
+// The species written for a size class. ASE takes the species column as chemical symbols and
+// refuses anything else; OVITO takes any name as a particle type. H and He are real symbols that
+// both read; the physical size is the radius column, the species only a label.
+constexpr const char* kSpecies[] = {"H", "He"};
+
+// Size class of a diameter: 0 below the midpoint of the smallest and largest diameter of the
+// snapshot, 1 above it (bidisperse: small and large; polydisperse: the two halves of the range;
+// monodisperse: all 0).
+int size_class(double diameter, double d_min, double d_max) {
+  return d_max > d_min && diameter > 0.5 * (d_min + d_max) ? 1 : 0;
+}
+
+}  // namespace
+
 template <int D>
 std::string xyz_text(const Snapshot<D>& s) {
+  const std::size_t n = s.position.size();
+  assert(n > 0 && s.diameter.size() == n);
+  assert(s.velocity.empty() || s.velocity.size() == n);
   std::ostringstream out;
-  out << std::setprecision(17);  // round-trips a double: a run restarted from it sees the same state
+  // 17 significant digits round-trip a double: a run restarted from it sees the same state.
+  out << std::setprecision(17);
   const auto& L = s.box.lengths();
-  const double lz = D == 3 ? L[2] : 2.0 * *std::max_element(s.diameter.begin(), s.diameter.end());
-  out << s.position.size() << "\n"
+  const auto [d_min, d_max] = std::minmax_element(s.diameter.begin(), s.diameter.end());
+  assert(*d_min > 0);
+  // 2D: the third cell vector is (0, 0, 2 d_max), not periodic (pbc "T T F"), with every z = 0:
+  // readers that need a non-degenerate 3D cell (ASE, OVITO) get a slab one particle thick.
+  const double lz = D == 3 ? L[2] : 2.0 * *d_max;
+  const bool velocities = !s.velocity.empty();
+  out << n << "\n"
       << "Lattice=\"" << L[0] << " 0 0 " << s.box.offset() << " " << L[1] << " 0 0 0 " << lz
-      << "\" Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3 Strain=" << s.strain
-      << " Time=" << s.time << " pbc=\"T T T\"\n";
-  for (std::size_t i = 0; i < s.position.size(); ++i) {
-    out << (s.diameter[i] > 1.0 ? "B" : "A");
+      << "\" Properties=species:S:1:pos:R:3:radius:R:1:size_class:I:1"
+      << (velocities ? ":velo:R:3" : "") << " Strain=" << s.strain << " Time=" << s.time
+      << (D == 3 ? " pbc=\"T T T\"" : " pbc=\"T T F\"") << "\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    const int c = size_class(s.diameter[i], *d_min, *d_max);
+    out << kSpecies[c];
     for (int a = 0; a < 3; ++a) out << ' ' << (a < D ? s.position[i][a] : 0.0);
-    out << ' ' << 0.5 * s.diameter[i];
-    for (int a = 0; a < 3; ++a) out << ' ' << (a < D && !s.velocity.empty() ? s.velocity[i][a] : 0.0);
+    out << ' ' << 0.5 * s.diameter[i] << ' ' << c;
+    if (velocities) {
+      for (int a = 0; a < 3; ++a) out << ' ' << (a < D ? s.velocity[i][a] : 0.0);
+    }
     out << '\n';
   }
   return out.str();
@@ -63,7 +93,8 @@ SnapshotState<D> read_xyz(const std::filesystem::path& file) {
     std::istringstream ls(line);
     if (!(ls >> n) || n < 2) throw fail(1, "expected a particle count >= 2, found '" + line + "'");
   }
-  if (!std::getline(in, line)) throw fail(2, "missing the comment line (Lattice=..., Properties=...)");
+  if (!std::getline(in, line))
+    throw fail(2, "missing the comment line (Lattice=..., Properties=...)");
   const std::string lattice = comment_value(line, "Lattice");
   const std::string props = comment_value(line, "Properties");
   if (lattice.empty()) throw fail(2, "no Lattice=\"...\" (the cell is needed to continue a run)");
@@ -80,8 +111,23 @@ SnapshotState<D> read_xyz(const std::filesystem::path& file) {
   const double zero = 1e-12 * scale;
   if (std::abs(h[1]) > zero || std::abs(h[2]) > zero || std::abs(h[5]) > zero ||
       std::abs(h[6]) > zero || std::abs(h[7]) > zero || !(h[0] > 0) || !(h[4] > 0) || !(h[8] > 0)) {
-    throw fail(2, "Lattice is not a Lees-Edwards cell (expected \"Lx 0 0 offset Ly 0 0 0 Lz\" with "
-                  "lengths > 0)");
+    throw fail(2,
+               "Lattice is not a Lees-Edwards cell (expected \"Lx 0 0 offset Ly 0 0 0 Lz\" with "
+               "lengths > 0)");
+  }
+  // pbc="T T T" (3D) or "T T F" (2D; files of earlier builds say "T T T"): a run continues in a
+  // cell periodic in its first D axes, so a file that says otherwise is not one to continue from.
+  // Absent, extended XYZ means periodic along every Lattice vector.
+  if (const std::string pbc = comment_value(line, "pbc"); !pbc.empty()) {
+    std::istringstream ls(pbc);
+    std::string flag;
+    for (int a = 0; a < D; ++a) {
+      if (!(ls >> flag) || (flag != "T" && flag != "True")) {
+        throw fail(2, "pbc=\"" + pbc + "\": a " + std::to_string(D) +
+                          "D state needs a cell periodic along its first " + std::to_string(D) +
+                          " axes");
+      }
+    }
   }
   // Column layout from Properties=name:type:count:...
   int col = 0, pos = -1, radius = -1, diameter = -1, velo = -1;
@@ -128,13 +174,15 @@ SnapshotState<D> read_xyz(const std::filesystem::path& file) {
   for (long long i = 0; i < n; ++i) {
     const int ln = int(i) + 3;
     if (!std::getline(in, line)) {
-      throw fail(ln, "file ends after " + std::to_string(i) + " of " + std::to_string(n) + " particles");
+      throw fail(
+          ln, "file ends after " + std::to_string(i) + " of " + std::to_string(n) + " particles");
     }
     fields.clear();
     std::istringstream ls(line);
     for (std::string w; ls >> w;) fields.push_back(w);
     if (int(fields.size()) < col) {
-      throw fail(ln, "expected " + std::to_string(col) + " columns, found " + std::to_string(fields.size()));
+      throw fail(ln, "expected " + std::to_string(col) + " columns, found " +
+                         std::to_string(fields.size()));
     }
     auto num = [&](int c) {
       double x = 0;

@@ -21,3 +21,17 @@ foreach(_scene IN LISTS _example_scenes)
   add_test(NAME sim_example_scene_is_valid.${_name} COMMAND jamscale-sim check "${_scene}")
   set_tests_properties(sim_example_scene_is_valid.${_name} PROPERTIES LABELS unit)
 endforeach()
+
+# Snapshot files: the writer's fields and the files of earlier builds (unit), and ASE reading
+# them (physics: it runs python3). ASE is the Debian python3-ase that scripts/jamscale installs, so
+# the Debian interpreter is looked for first: a pyenv or venv python3 earlier on PATH does not see
+# Debian's packages. Without a python3 with ASE the test fails and says so (it is not skipped).
+jamscale_add_boost_test(NAME sim_snapshot_io_test SOURCES snapshot_io_test.cpp LIBS jamscale::sim
+                        LABELS unit)
+find_program(JAMSCALE_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(JAMSCALE_SYSTEM_PYTHON3 NAMES python3)
+jamscale_add_boost_test(NAME sim_snapshot_ase_test SOURCES snapshot_ase_test.cpp
+                        LIBS jamscale::sim nlohmann_json::nlohmann_json LABELS physics)
+target_compile_definitions(sim_snapshot_ase_test PRIVATE
+                           JAMSCALE_PYTHON3="${JAMSCALE_SYSTEM_PYTHON3}"
+                           JAMSCALE_ASE_READER="${CMAKE_CURRENT_SOURCE_DIR}/read_snapshot_with_ase.py")
