@@ -28,8 +28,18 @@ target_link_libraries(jamscale-analyze PRIVATE jamscale::analysis jamscale::cli 
 add_subdirectory(tests)
 
 # One-way dependencies (STYLE.md): the tool links GSL and the standard-library helpers, none of the
-# simulation stack.
+# simulation stack. ldd sees the shared libraries; the header-only ones (Eigen) only the header
+# check below sees: no object of the library or the tool includes a header of the simulation stack
+# (cmake/CheckIncludedHeaders.cmake, Ninja's deps log; its self-test is in theory/tests).
 set(_forbidden "cholmod|spqr|tomlplusplus|boost")
 add_test(NAME analysis_tool_links_no_simulation_library
          COMMAND sh -c "! ldd \"$<TARGET_FILE:jamscale-analyze>\" | grep -E '${_forbidden}'")
 set_tests_properties(analysis_tool_links_no_simulation_library PROPERTIES LABELS unit)
+if(CMAKE_GENERATOR MATCHES "Ninja")
+  add_test(NAME analysis_sources_include_no_simulation_library_header
+           COMMAND ${CMAKE_COMMAND} -DNINJA=${CMAKE_MAKE_PROGRAM} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                   "-DOBJECTS=$<TARGET_OBJECTS:jamscale_analysis>;$<TARGET_OBJECTS:jamscale-analyze>"
+                   "-DFORBIDDEN=/(eigen3|suitesparse|boost|toml\\+\\+)/"
+                   -P "${PROJECT_SOURCE_DIR}/cmake/CheckIncludedHeaders.cmake")
+  set_tests_properties(analysis_sources_include_no_simulation_library_header PROPERTIES LABELS unit)
+endif()
