@@ -23,6 +23,12 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Warnings as errors: CI turns this on (scripts/jamscale under CI=true) so that a warning cannot
+# land unnoticed; off by default so that a newer compiler's new warning does not stop a user's build.
+option(JAMSCALE_WERROR "Treat compiler warnings as errors" OFF)
+if(JAMSCALE_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329).
   add_compile_options(-Wno-restrict)
