@@ -50,6 +50,15 @@ if(JAMSCALE_COMPONENTS STREQUAL "all")
   find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
   include(JamscaleTesting)
   jamscale_boost_test_setup()
+  # .clang-format is enforced on the files listed in cmake/clang_formatted_files.txt (the tree is
+  # not formatted as a whole): cmake/CheckFormat.cmake. Without clang-format the test fails.
+  find_program(CLANG_FORMAT_EXECUTABLE NAMES clang-format clang-format-14)
+  add_test(NAME listed_files_are_clang_formatted
+           COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${CLANG_FORMAT_EXECUTABLE}
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DLIST=${PROJECT_SOURCE_DIR}/cmake/clang_formatted_files.txt
+                   -P ${PROJECT_SOURCE_DIR}/cmake/CheckFormat.cmake)
+  set_tests_properties(listed_files_are_clang_formatted PROPERTIES LABELS unit)
 endif()
 
 # One-way dependencies (STYLE.md): cli <- nothing (standard-library helpers); theory <- nothing; analysis <- nothing in the repo;
