@@ -34,6 +34,8 @@ foreach(_id IN LISTS _claims)
   endif()
 endforeach()
 if(_missing)
+  string(REPLACE ";" " " _missing "${_missing}")
+  message("claims without a row: ${_missing}")  # one unwrapped line, for tests and logs
   message(FATAL_ERROR "${PAGE} has no row for: ${_missing}")
 endif()
 message(STATUS "${PAGE}: a row for each of the ${_count} claims of the quick tier")

@@ -9,3 +9,11 @@ target_compile_definitions(verification_report_test PRIVATE
 add_dependencies(verification_report_test jamscale-verify)
 jamscale_add_boost_test(NAME verification_results_page_test SOURCES results_page_test.cpp
                         LIBS jamscale_verification LABELS unit)
+# The results-page check itself (verification/cmake/check_results_page.cmake) on a stand-in for
+# jamscale-verify: it must fail, naming exactly the one claim that has no row.
+add_test(NAME verification_results_page_check_names_the_claim_without_a_row
+         COMMAND ${CMAKE_COMMAND} -DVERIFY=${CMAKE_CURRENT_SOURCE_DIR}/fake_verify_for_page_check.sh
+                 -DFROM=${CMAKE_CURRENT_BINARY_DIR} -DPAGE=${CMAKE_CURRENT_BINARY_DIR}/fake_results_page.md
+                 -P ${PROJECT_SOURCE_DIR}/verification/cmake/check_results_page.cmake)
+set_tests_properties(verification_results_page_check_names_the_claim_without_a_row PROPERTIES
+                     LABELS unit PASS_REGULAR_EXPRESSION "claims without a row: b\\.two_more\n")
