@@ -1,7 +1,21 @@
 #pragma once
 /// \file contact_law.hpp
 /// Contact laws, written once and shared by the engines that need them (STYLE.md): small
-/// evaluators of the force on a pair given its geometry, separate from any equation of motion.
+/// evaluators of the normal force on a pair given its overlap δ = d_ij − r_ij > 0 (and, for a
+/// dissipative law, its normal relative velocity), separate from any equation of motion. The pair
+/// loop (pair_loop.hpp) applies them to the listed pairs.
+///
+/// Sign conventions (INTERFACE.md § Conventions): f > 0 is repulsive; the normal n_ij = r_ij/|r_ij|
+/// points from i to j; the normal relative velocity v_n = (V_j − V_i)·n_ij is negative while the
+/// particles approach (the overlap grows at the rate δ̇ = −v_n).
+///
+/// Two kinds of law, told apart by the pair loop from their force() signature:
+///   elastic      force(δ) and energy(δ) with f = dU/dδ      (HarmonicRepulsion, HertzRepulsion)
+///   dissipative  force(δ, v_n)                              (LinearSpringDashpot)
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
 
 namespace jamscale::sim {
 
@@ -12,6 +26,73 @@ struct HarmonicRepulsion {
   double stiffness;
   double force(double overlap) const { return stiffness * overlap; }
   double energy(double overlap) const { return 0.5 * stiffness * overlap * overlap; }
+};
+
+/// Hertzian repulsion: f = k δ^{3/2}, energy U = (2/5) k δ^{5/2}, so that f = dU/dδ. For spheres
+/// of radii a_i, a_j and an elastic material k = (4/3) E* √(a_eff); here k is the scene's
+/// `stiffness` as it stands (units of force per length^{3/2}).
+struct HertzRepulsion {
+  double stiffness;
+  double force(double overlap) const { return stiffness * overlap * std::sqrt(overlap); }
+  double energy(double overlap) const {
+    return 0.4 * stiffness * overlap * overlap * std::sqrt(overlap);
+  }
+};
+
+/// The linear spring–dashpot of DEM: f = k δ − γ_n v_n. For two particles of reduced mass
+/// m_eff = m_i m_j/(m_i + m_j) the overlap obeys m_eff δ̈ + γ_n δ̇ + k δ = 0, a damped oscillator of
+/// natural frequency ω_0 = √(k/m_eff) and damping ratio β = γ_n/(2√(m_eff k)) < 1. A contact that
+/// starts at δ = 0 with approach speed v ends at δ = 0 after the contact time t_c = π/ω_d,
+/// ω_d = ω_0 √(1 − β²), with the normal speed multiplied by the coefficient of restitution
+///
+///     e = exp(−π β / √(1 − β²)),   inversely   β = −ln e / √(π² + ln² e).
+///
+/// The force is not clipped at zero: near the end of a contact the dashpot may pull (f < 0), as
+/// the formula for e assumes; an engine that clips f ≥ 0 gets a larger e than the formula says.
+/// energy(δ) is the spring's elastic energy k δ²/2 (the dashpot stores none).
+struct LinearSpringDashpot {
+  double stiffness;  ///< k
+  double damping;    ///< γ_n ≥ 0
+
+  /// The damping ratio β ∈ (0, 1) that gives restitution e ∈ (0, 1]; e = 1 gives β = 0.
+  static double damping_ratio_for_restitution(double restitution) {
+    if (!(restitution > 0.0 && restitution <= 1.0)) {
+      throw std::invalid_argument("LinearSpringDashpot: restitution must be in (0, 1]");
+    }
+    const double log_e = std::log(restitution);
+    return -log_e / std::sqrt(std::numbers::pi * std::numbers::pi + log_e * log_e);
+  }
+  /// The law with stiffness k whose head-on collision of two particles of reduced mass m_eff has
+  /// restitution e: γ_n = 2 β √(m_eff k) with β = damping_ratio_for_restitution(e).
+  static LinearSpringDashpot from_restitution(double stiffness, double restitution,
+                                              double reduced_mass) {
+    if (!(stiffness > 0.0) || !(reduced_mass > 0.0)) {
+      throw std::invalid_argument("LinearSpringDashpot: stiffness and reduced mass must be > 0");
+    }
+    const double beta = damping_ratio_for_restitution(restitution);
+    return {stiffness, 2.0 * beta * std::sqrt(reduced_mass * stiffness)};
+  }
+
+  double force(double overlap, double normal_velocity) const {
+    return stiffness * overlap - damping * normal_velocity;
+  }
+  double energy(double overlap) const { return 0.5 * stiffness * overlap * overlap; }
+
+  /// β = γ_n/(2√(m_eff k)) for a pair of reduced mass m_eff.
+  double damping_ratio(double reduced_mass) const {
+    return damping / (2.0 * std::sqrt(reduced_mass * stiffness));
+  }
+  /// e = exp(−π β/√(1 − β²)) for a pair of reduced mass m_eff; 0 when overdamped (β ≥ 1: the
+  /// overlap then never returns to zero within the contact).
+  double restitution(double reduced_mass) const {
+    const double beta = damping_ratio(reduced_mass);
+    return beta < 1.0 ? std::exp(-std::numbers::pi * beta / std::sqrt(1.0 - beta * beta)) : 0.0;
+  }
+  /// t_c = π/(ω_0 √(1 − β²)), ω_0 = √(k/m_eff): the duration of a binary contact (β < 1).
+  double contact_time(double reduced_mass) const {
+    const double beta = damping_ratio(reduced_mass);
+    return std::numbers::pi / (std::sqrt(stiffness / reduced_mass) * std::sqrt(1.0 - beta * beta));
+  }
 };
 
 }  // namespace jamscale::sim
