@@ -1,3 +1,5 @@
-# Energy minimization (FIRE): placeholder target until the minimizer moves here.
-add_library(jamscale_minimize INTERFACE)
-target_link_libraries(jamscale_minimize INTERFACE jamscale_sim_core)
+# Energy minimization: FIRE (fire.hpp) and the relaxation of states for hard particles
+# (remove_overlaps.hpp). It will drive the quasistatic engine.
+add_library(jamscale_minimize STATIC fire.cpp remove_overlaps.cpp)
+target_link_libraries(jamscale_minimize PUBLIC jamscale_sim_core)
+add_subdirectory(tests)

@@ -6,7 +6,6 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/rng.hpp"
 
 namespace jamscale::sim {
@@ -79,75 +78,12 @@ Particles<D> random_particles(const std::vector<double>& diameters, const LeesEd
   return p;
 }
 
-template <int D>
-double remove_overlaps(Particles<D>& particles, const LeesEdwardsBox<D>& box, double tolerance,
-                       int max_iterations) {
-  // FIRE (Bitzek et al., PRL 97, 170201 (2006)) on the harmonic overlap energy Σ δ²/2, unit
-  // masses and stiffness; the standard parameters. Near jamming plain steepest descent crawls.
-  constexpr double kDtStart = 0.1, kDtMax = 0.5, kAlphaStart = 0.1, kFInc = 1.1, kFDec = 0.5,
-                   kFAlpha = 0.99;
-  constexpr int kNMin = 5;
-  const double cutoff = *std::max_element(particles.diameter.begin(), particles.diameter.end());
-  NeighborList<D> list(cutoff, 0.3);
-  const std::size_t n = particles.size();
-  VecArray<D> force(n), vel(n, Vec<D>::Zero());
-  double dt = kDtStart, alpha = kAlphaStart, worst = 0.0;
-  int since_negative = 0;
-  for (int it = 0; it < max_iterations; ++it) {
-    list.update(particles.position, box);
-    std::fill(force.begin(), force.end(), Vec<D>::Zero());
-    worst = 0.0;
-    for (const Pair& p : list.pairs()) {
-      const Vec<D> r = box.minimum_image(particles.position[p.j] - particles.position[p.i]);
-      const double contact = 0.5 * (particles.diameter[p.i] + particles.diameter[p.j]);
-      const double dist = r.norm();
-      if (dist >= contact) continue;
-      const double overlap = contact - dist;
-      worst = std::max(worst, overlap);
-      // Overshoot by a tenth of the tolerance so that the minimization ends beyond contact.
-      const Vec<D> f = ((overlap + 0.1 * tolerance) / dist) * r;
-      force[p.i] -= f;
-      force[p.j] += f;
-    }
-    if (worst <= tolerance) return worst;
-    double power = 0.0, vnorm = 0.0, fnorm = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      power += force[i].dot(vel[i]);
-      vnorm += vel[i].squaredNorm();
-      fnorm += force[i].squaredNorm();
-    }
-    vnorm = std::sqrt(vnorm);
-    fnorm = std::sqrt(fnorm);
-    if (power > 0.0) {
-      for (std::size_t i = 0; i < n; ++i) {
-        vel[i] = (1 - alpha) * vel[i] + (fnorm > 0 ? alpha * vnorm / fnorm : 0.0) * force[i];
-      }
-      if (++since_negative > kNMin) {
-        dt = std::min(dt * kFInc, kDtMax);
-        alpha *= kFAlpha;
-      }
-    } else {
-      since_negative = 0;
-      dt *= kFDec;
-      alpha = kAlphaStart;
-      std::fill(vel.begin(), vel.end(), Vec<D>::Zero());
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      vel[i] += dt * force[i];
-      particles.position[i] += dt * vel[i];
-      box.wrap(particles.position[i]);
-    }
-  }
-  return worst;
-}
-
 #define JAMSCALE_INSTANTIATE(D)                                                              \
   template double particle_volume<D>(double);                                                \
   template double packing_fraction<D>(const std::vector<double>&, const LeesEdwardsBox<D>&); \
   template LeesEdwardsBox<D> box_for_packing_fraction<D>(const std::vector<double>&, double); \
   template Particles<D> random_particles<D>(const std::vector<double>&,                      \
-                                            const LeesEdwardsBox<D>&, double, std::uint64_t); \
-  template double remove_overlaps<D>(Particles<D>&, const LeesEdwardsBox<D>&, double, int);
+                                            const LeesEdwardsBox<D>&, double, std::uint64_t);
 JAMSCALE_INSTANTIATE(2)
 JAMSCALE_INSTANTIATE(3)
 #undef JAMSCALE_INSTANTIATE

@@ -56,12 +56,9 @@ template <int D>
 Particles<D> random_particles(const std::vector<double>& diameters, const LeesEdwardsBox<D>& box,
                               double density, std::uint64_t seed);
 
-/// Removes the overlaps of a state for hard particles: FIRE minimization of the harmonic overlap
-/// energy Σ δ²/2 until the largest overlap is ≤ `tolerance` (units of d_s). Below jamming the energy minimum is
-/// zero and this converges; returns the largest overlap reached, which exceeds `tolerance` only
-/// when `max_iterations` ran out (a jammed or nearly jammed state: the caller reports it).
-template <int D>
-double remove_overlaps(Particles<D>& particles, const LeesEdwardsBox<D>& box, double tolerance,
-                       int max_iterations = 200000);
-
 }  // namespace jamscale::sim
+
+// Transitional: remove_overlaps moved to the minimize/ component (jamscale_minimize). Its header
+// is included here until the callers that found it through this header (the engine factory, the
+// hard engine's tests) include "minimize/remove_overlaps.hpp" themselves.
+#include "minimize/remove_overlaps.hpp"

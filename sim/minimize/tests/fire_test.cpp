@@ -1,0 +1,153 @@
+// FIRE (minimize/fire.hpp): it converges on a bowl to the tolerance asked, the minimum it finds
+// does not depend on where or how it starts, and it says so when it does not converge.
+#include <boost/test/unit_test.hpp>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "minimize/fire.hpp"
+
+namespace sim = jamscale::sim;
+
+namespace {
+
+// U = Σ_i Σ_a ½ k_a (x_ia − c_ia)² with k = (1, 100) (2D) or (1, 10, 100) (3D): an anisotropic
+// bowl whose condition number of 100 is what makes steepest descent crawl. Residual: the largest
+// |F_i| = k_a |x_ia − c_ia|, so |x_ia − c_ia| ≤ residual/k_min = residual at convergence.
+template <int D>
+struct Bowl {
+  sim::Vec<D> stiffness;
+  sim::VecArray<D> centre;
+  sim::FireProblem<D> problem() const {
+    sim::FireProblem<D> p;
+    p.evaluate = [this](const sim::VecArray<D>& x, sim::VecArray<D>& f) {
+      double worst = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        f[i] = -stiffness.cwiseProduct(x[i] - centre[i]);
+        worst = std::max(worst, f[i].norm());
+      }
+      return worst;
+    };
+    return p;
+  }
+};
+
+template <int D>
+Bowl<D> make_bowl() {
+  Bowl<D> b;
+  if constexpr (D == 2) {
+    b.stiffness = sim::Vec<D>(1.0, 100.0);
+  } else {
+    b.stiffness = sim::Vec<D>(1.0, 10.0, 100.0);
+  }
+  for (int i = 0; i < 3; ++i) b.centre.push_back(sim::Vec<D>::Constant(0.5 * i - 1.0));
+  return b;
+}
+
+template <int D>
+sim::VecArray<D> start(double scale) {
+  sim::VecArray<D> x;
+  for (int i = 0; i < 3; ++i) x.push_back(sim::Vec<D>::LinSpaced(scale * (i + 1), -scale * i));
+  return x;
+}
+
+template <int D>
+void check_bowl_converges() {
+  const Bowl<D> bowl = make_bowl<D>();
+  constexpr double kTolerance = 1e-10;  // largest force at the end
+  sim::VecArray<D> x = start<D>(3.0);
+  const sim::FireResult r = sim::fire_minimize<D>(x, bowl.problem(), kTolerance);
+  BOOST_TEST_REQUIRE(r.converged(), "D=" << D << ": " << sim::to_string(r.status));
+  BOOST_TEST(r.residual <= kTolerance);
+  BOOST_TEST(r.iterations > 0);
+  // |F_ia| = k_a |x_ia − c_ia| ≤ residual, and k_a ≥ 1: each coordinate within the tolerance.
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    BOOST_TEST((x[i] - bowl.centre[i]).cwiseAbs().maxCoeff() <= kTolerance, "D=" << D << " i=" << i);
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(fire)
+
+BOOST_AUTO_TEST_CASE(an_anisotropic_quadratic_bowl_is_minimized_to_the_tolerance) {
+  check_bowl_converges<2>();
+  check_bowl_converges<3>();
+}
+
+BOOST_AUTO_TEST_CASE(the_minimum_found_does_not_depend_on_the_start_or_the_first_step) {
+  const Bowl<2> bowl = make_bowl<2>();
+  constexpr double kTolerance = 1e-10;
+  // Each run ends within kTolerance of the centre (previous test), so two runs agree to 2×.
+  constexpr double kAgreement = 2 * kTolerance;
+  sim::VecArray<2> a = start<2>(3.0), b = start<2>(-20.0);
+  sim::FireParams slow;
+  slow.dt_start = 0.01;
+  BOOST_TEST_REQUIRE(sim::fire_minimize<2>(a, bowl.problem(), kTolerance).converged());
+  BOOST_TEST_REQUIRE(sim::fire_minimize<2>(b, bowl.problem(), kTolerance, slow).converged());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    BOOST_TEST((a[i] - b[i]).cwiseAbs().maxCoeff() <= kAgreement, "i=" << i);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_state_already_within_the_tolerance_is_left_as_it_is) {
+  const Bowl<2> bowl = make_bowl<2>();
+  sim::VecArray<2> x = bowl.centre;
+  const sim::FireResult r = sim::fire_minimize<2>(x, bowl.problem(), 1e-12);
+  BOOST_TEST(r.converged());
+  BOOST_TEST(r.iterations == 0);
+  for (std::size_t i = 0; i < x.size(); ++i) BOOST_TEST((x[i].array() == bowl.centre[i].array()).all());
+}
+
+BOOST_AUTO_TEST_CASE(running_out_of_iterations_is_reported_with_the_last_residual) {
+  // A constant force F = x̂ (U = −x): no minimum, the residual |F| = 1 never falls.
+  sim::FireProblem<2> p;
+  p.evaluate = [](const sim::VecArray<2>&, sim::VecArray<2>& f) {
+    f[0] = sim::Vec<2>(1.0, 0.0);
+    return 1.0;
+  };
+  sim::FireParams prm;
+  prm.max_iterations = 50;
+  sim::VecArray<2> x(1, sim::Vec<2>::Zero());
+  const sim::FireResult r = sim::fire_minimize<2>(x, p, 1e-6, prm);
+  BOOST_TEST((r.status == sim::FireStatus::kMaxIterations));
+  BOOST_TEST(!r.converged());
+  BOOST_TEST(r.iterations == 50);
+  BOOST_TEST(r.residual == 1.0);
+  BOOST_TEST(sim::to_string(r.status) == "max-iterations");
+  BOOST_TEST(x[0][0] > 0.0);  // it moved downhill all along
+}
+
+BOOST_AUTO_TEST_CASE(a_non_finite_force_stops_the_minimization_with_its_status) {
+  // The force is finite at x = 0 and NaN once x has moved: the second evaluation stops it.
+  sim::FireProblem<2> p;
+  p.evaluate = [](const sim::VecArray<2>& x, sim::VecArray<2>& f) {
+    f[0] = x[0][0] == 0.0 ? sim::Vec<2>(1.0, 0.0)
+                          : sim::Vec<2>::Constant(std::numeric_limits<double>::quiet_NaN());
+    return f[0].norm();
+  };
+  sim::VecArray<2> x(1, sim::Vec<2>::Zero());
+  const sim::FireResult r = sim::fire_minimize<2>(x, p, 1e-6);
+  BOOST_TEST((r.status == sim::FireStatus::kNonFinite));
+  BOOST_TEST(r.iterations == 1);
+  BOOST_TEST(sim::to_string(r.status) == "non-finite");
+}
+
+BOOST_AUTO_TEST_CASE(the_wrap_maps_every_move_back_into_the_domain) {
+  // A bowl centred outside [0, 1) with a periodic wrap: every evaluation sees wrapped coordinates.
+  sim::FireProblem<2> p;
+  bool inside = true;
+  p.evaluate = [&](const sim::VecArray<2>& x, sim::VecArray<2>& f) {
+    inside = inside && (x[0].array() >= 0.0).all() && (x[0].array() < 1.0).all();
+    f[0] = sim::Vec<2>(5.0, 5.0) - x[0];
+    return f[0].norm();
+  };
+  p.wrap = [](sim::Vec<2>& r) { r = r.array() - r.array().floor(); };
+  sim::FireParams prm;
+  prm.max_iterations = 100;
+  sim::VecArray<2> x(1, sim::Vec<2>(0.5, 0.5));
+  sim::fire_minimize<2>(x, p, 1e-6, prm);
+  BOOST_TEST(inside);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
