@@ -6,6 +6,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "jamscale/sim/pair_loop.hpp"
 #include "jamscale/sim/state_io.hpp"
 
 namespace jamscale::sim {
@@ -22,6 +23,7 @@ OverdampedSoft<D>::OverdampedSoft(Particles<D> particles, LeesEdwardsBox<D> box,
       box_(box),
       params_(params),
       law_{params.stiffness},
+      barostat_{params.target_pressure, params.pressure_relaxation_strain, params.shear_rate},
       cutoff_(*std::max_element(particles_.diameter.begin(), particles_.diameter.end())),
       neighbors_(cutoff_, params.skin) {
   if (!(params.shear_rate > 0.0)) {
@@ -43,33 +45,15 @@ void OverdampedSoft<D>::rates(const VecArray<D>& position, const LeesEdwardsBox<
     throw EngineError(EngineError::Kind::kInvalid,
                       std::string("overdamped-soft: ") + e.what() + ": too few particles for this box");
   }
-  double virial = 0.0;
-  out.max_overlap = 0.0;
   pair_evaluations_ += neighbors_.pairs().size();
-  const auto& d = particles_.diameter;
-  for (const Pair& p : neighbors_.pairs()) {
-    const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
-    const double contact = 0.5 * (d[p.i] + d[p.j]);
-    const double r2 = r.squaredNorm();
-    if (r2 >= contact * contact) continue;
-    const double dist = std::sqrt(r2);
-    const double overlap = contact - dist;
-    const double f = law_.force(overlap);
-    const Vec<D> fn = (f / dist) * r;  // along n_ij, from i to j
-    out.velocity[p.i] -= fn;           // repulsion pushes i away from j
-    out.velocity[p.j] += fn;
-    virial += f * dist;
-    if (overlap > out.max_overlap) {
-      out.max_overlap = overlap;
-      out.worst_i = p.i;
-      out.worst_j = p.j;
-    }
-  }
-  out.pressure = virial / (D * box.volume());
-  out.volume_rate = params_.pressure_control
-                        ? params_.shear_rate / params_.pressure_relaxation_strain *
-                              (out.pressure / params_.target_pressure - 1.0)
-                        : 0.0;
+  // The pair forces go into out.velocity first and are divided by ξ below.
+  const PairForceSums sums = accumulate_pair_forces<D>(neighbors_.pairs(), position,
+                                                       particles_.diameter, box, law_, out.velocity);
+  out.max_overlap = sums.max_overlap;
+  out.worst_i = sums.worst_i;
+  out.worst_j = sums.worst_j;
+  out.pressure = sums.virial / (D * box.volume());
+  out.volume_rate = params_.pressure_control ? barostat_.volume_rate(out.pressure) : 0.0;
   const double dilation = out.volume_rate / D;  // d ln L / dt
   const double inv_drag = 1.0 / params_.drag;
   for (std::size_t i = 0; i < n; ++i) {
@@ -180,14 +164,11 @@ Snapshot<D> OverdampedSoft<D>::snapshot(unsigned fields) const {
     }
   }
   if (fields & kContacts) {
-    const auto& d = particles_.diameter;
-    for (const Pair& p : neighbors_.pairs()) {
-      const Vec<D> rij = box_.minimum_image(particles_.position[p.j] - particles_.position[p.i]);
-      const double contact = 0.5 * (d[p.i] + d[p.j]);
-      const double dist = rij.norm();
-      if (dist >= contact) continue;
-      s.contacts.push_back({p.i, p.j, rij, law_.force(contact - dist), contact - dist});
-    }
+    for_each_overlap<D>(neighbors_.pairs(), particles_.position, particles_.diameter, box_,
+                        [&](const PairOverlap<D>& c) {
+                          s.contacts.push_back(
+                              {c.i, c.j, c.branch, law_.force(c.overlap), c.overlap});
+                        });
   }
   return s;
 }

@@ -6,8 +6,10 @@
 ///     dR_i/dt = V_aff(R_i) + (1/ξ) Σ_j k (d_ij − r_ij) n_ji      (overlapping pairs)
 ///
 /// n_ji the unit vector from j to i, d_ij = (d_i + d_j)/2. Under pressure control the box dilates
-/// isotropically, d ln Ω/dt = (ε̇/Δγ_p)(p/p_target − 1), carrying the particles affinely; Δγ_p is
-/// the strain over which the volume relaxes (numerics.pressure_relaxation_strain).
+/// isotropically at the rate of the shared barostat (barostat.hpp), d ln Ω/dt = (ε̇/Δγ_p)(p/p_target
+/// − 1), carrying the particles affinely; Δγ_p is the strain over which the volume relaxes
+/// (numerics.pressure_relaxation_strain). The contact forces come from the shared pair loop
+/// (pair_loop.hpp) with the harmonic law (contact_law.hpp).
 ///
 /// Integrator: Heun (explicit trapezoid) with the embedded Euler step as error estimate,
 /// e = (dt/2) max_i |k2_i − k1_i| in units of d_s; a step is accepted when e ≤ tolerance and the
@@ -19,6 +21,8 @@
 
 #include <cstdint>
 
+#include "engines/overdamped_soft/defaults.hpp"
+#include "jamscale/sim/barostat.hpp"
 #include "jamscale/sim/contact_law.hpp"
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/neighbor_list.hpp"
@@ -26,16 +30,19 @@
 
 namespace jamscale::sim {
 
+/// The engine's parameters. Defaults are the scene keys' defaults (defaults.hpp), so that an
+/// engine built in code runs like a scene that omits the keys.
 struct OverdampedSoftParams {
-  double drag = 1.0;       ///< ξ
-  double stiffness = 1.0;  ///< k
-  double shear_rate = 0.0; ///< ε̇ > 0
+  double drag = overdamped_soft_defaults::kDrag;            ///< ξ
+  double stiffness = overdamped_soft_defaults::kStiffness;  ///< k
+  double shear_rate = 0.0;                                  ///< ε̇ > 0
   bool pressure_control = false;
-  double target_pressure = 0.0;            ///< p (pressure control)
-  double pressure_relaxation_strain = 0.05;  ///< Δγ_p
-  double tolerance = 1e-6;                 ///< local error per step, units of d_s
-  double skin = 0.3;                       ///< Verlet skin, units of d_s
-  double max_overlap = 0.5;                ///< stop above this overlap (units of d_s)
+  double target_pressure = 0.0;  ///< p (pressure control)
+  double pressure_relaxation_strain =
+      overdamped_soft_defaults::kPressureRelaxationStrain;  ///< Δγ_p
+  double tolerance = overdamped_soft_defaults::kTolerance;  ///< local error per step, units of d_s
+  double skin = overdamped_soft_defaults::kSkin;            ///< Verlet skin, units of d_s
+  double max_overlap = overdamped_soft_defaults::kMaxOverlap;  ///< stop above this overlap, d_s
 };
 
 template <int D>
@@ -73,6 +80,7 @@ class OverdampedSoft final : public Engine<D> {
   LeesEdwardsBox<D> box_;
   OverdampedSoftParams params_;
   HarmonicRepulsion law_;
+  Barostat barostat_;  ///< pressure control: the box's dilation rate (unused at fixed volume)
   double cutoff_;
   mutable NeighborList<D> neighbors_;
   double time_ = 0.0;

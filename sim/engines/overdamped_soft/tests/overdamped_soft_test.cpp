@@ -3,7 +3,9 @@
 #include <cmath>
 #include <sstream>
 
+#include "engines/overdamped_soft/defaults.hpp"
 #include "engines/overdamped_soft/overdamped_soft.hpp"
+#include "jamscale/sim/barostat.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
@@ -94,7 +96,9 @@ BOOST_AUTO_TEST_CASE(random_initial_overlaps_relax_before_the_limit_is_armed) {
   sim::OverdampedSoftParams prm;
   prm.shear_rate = 1e-2;
   sim::OverdampedSoft<2> e(sim::random_particles<2>(d, box, 1.0, 2), box, prm);
-  e.advance_to_strain(0.01);
+  // Strain 0.05 = five contact relaxation times ξ/k: the random overlaps (up to ~1 d_s) have
+  // relaxed below the default limit of 0.3 d_s by then.
+  e.advance_to_strain(0.05);
   const auto c = e.counters();
   BOOST_TEST(c.at("initial_max_overlap") > prm.max_overlap);
   BOOST_TEST(c.at("overlap_limit_armed_at_strain") >= 0.0);
@@ -118,6 +122,41 @@ BOOST_AUTO_TEST_CASE(state_round_trips_bit_identically) {
   for (std::size_t i = 0; i < sa.position.size(); ++i) {
     BOOST_TEST((sa.position[i].array() == sb.position[i].array()).all(), "particle " << i);
   }
+}
+
+BOOST_AUTO_TEST_CASE(parameters_built_in_code_default_to_the_scene_keys_defaults) {
+  // An engine built in code must run like a scene that omits the keys (max_overlap once was 0.5
+  // here and 0.3 in the scenes).
+  namespace defaults = sim::overdamped_soft_defaults;
+  const sim::OverdampedSoftParams prm;
+  BOOST_TEST(prm.max_overlap == defaults::kMaxOverlap);
+  BOOST_TEST(prm.drag == defaults::kDrag);
+  BOOST_TEST(prm.stiffness == defaults::kStiffness);
+  BOOST_TEST(prm.tolerance == defaults::kTolerance);
+  BOOST_TEST(prm.skin == defaults::kSkin);
+  BOOST_TEST(prm.pressure_relaxation_strain == defaults::kPressureRelaxationStrain);
+}
+
+BOOST_AUTO_TEST_CASE(the_box_dilates_at_the_barostat_rate_of_the_contact_pressure) {
+  // Pressure control: d ln Ω/dt is the shared barostat's rate for p = Σ f r/(d Ω) of the state.
+  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 2);
+  const auto box = sim::box_for_packing_fraction<2>(d, 0.85);
+  sim::OverdampedSoftParams prm;
+  prm.shear_rate = 1e-2;
+  prm.pressure_control = true;
+  prm.target_pressure = 1e-2;
+  sim::OverdampedSoft<2> e(sim::random_particles<2>(d, box, 1.0, 2), box, prm);
+  e.advance_to_strain(0.01);
+  const auto s = e.snapshot(sim::kContacts);
+  double virial = 0.0;
+  for (const auto& c : s.contacts) virial += c.force * c.branch.norm();
+  const double pressure = virial / (2 * s.box.volume());
+  const sim::Barostat barostat{prm.target_pressure, prm.pressure_relaxation_strain, prm.shear_rate};
+  // The same sum in the same order up to |r| recomputed from the branch vector: round-off.
+  constexpr double kRoundOff = 1e-12;
+  BOOST_TEST_REQUIRE(s.contacts.size() > 10u);
+  BOOST_TEST(s.volume_rate == barostat.volume_rate(pressure), tt::tolerance(kRoundOff));
+  BOOST_TEST(s.volume_rate != 0.0);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
