@@ -18,6 +18,7 @@ class DenseSolver final : public ContactSolver<D> {
  public:
   std::string name() const override { return "dense"; }
   void set_pattern(const std::vector<Pair>&, std::size_t) override {}
+  void set_weights(RelativeWeights relative) override { this->weights_ = std::move(relative); }
   bool factor(const std::vector<SolverContact<D>>& contacts, std::size_t n, double drag,
               double regularization) override {
     n_ = n;
@@ -32,7 +33,16 @@ class DenseSolver final : public ContactSolver<D> {
         s(c, D * k.i + a) -= k.normal[a];
       }
     }
-    const Eigen::MatrixXd a = s * s.transpose() / drag + regularization * Eigen::MatrixXd::Identity(nc, nc);
+    const auto& w = this->weights_;
+    if (!w.empty() && w.size() != n) throw std::invalid_argument("contact solver: weights of the wrong size");
+    Eigen::MatrixXd a;
+    if (w.empty()) {
+      a = s * s.transpose() / drag + regularization * Eigen::MatrixXd::Identity(nc, nc);
+    } else {
+      Eigen::VectorXd wd(Eigen::Index(D * n));
+      for (std::size_t q = 0; q < n; ++q) wd.segment<D>(Eigen::Index(D * q)).setConstant(w[q]);
+      a = s * wd.asDiagonal() * s.transpose() / drag + regularization * Eigen::MatrixXd::Identity(nc, nc);
+    }
     ++this->factorizations_;
     llt_.compute(a);
     if (nc == 0) {
@@ -211,7 +221,7 @@ class FixedPatternLdl {
   std::vector<int> fill_;           // workspace: the entries of each column written so far
 };
 
-// CHOLMOD on a fixed pattern of candidate pairs. The factored matrix is ξ A = S Sᵀ + βξ I on the
+// CHOLMOD on a fixed pattern of candidate pairs. The factored matrix is ξ A = S Ω Sᵀ + βξ I on the
 // active candidates and the identity on the others, in candidate order; CHOLMOD permutes it
 // (AMD, or METIS: analyze(), on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify
 // module can change a row at a time. Row k of the permuted factor belongs to candidate Perm[k].
@@ -262,10 +272,18 @@ class CholmodSolver final : public ContactSolver<D> {
     analyze();
   }
 
+  void set_weights(RelativeWeights relative) override {
+    this->weights_ = std::move(relative);
+    valid_ = false;
+  }
+
   bool factor(const std::vector<SolverContact<D>>& contacts, std::size_t n, double drag,
               double regularization) override {
     drag_ = drag;
     beta_ = regularization;
+    if (!this->weights_.empty() && this->weights_.size() != n) {
+      throw std::invalid_argument("contact solver: weights of the wrong size");
+    }
     cover(contacts, n);
     const std::size_t np = pattern_.size();
     std::fill(in_.begin(), in_.end(), 0);
@@ -308,7 +326,6 @@ class CholmodSolver final : public ContactSolver<D> {
       ++this->row_updates_;
       leave(c);
     }
-    const double diag = 2.0 + beta_ * drag_;
     const std::size_t np = pattern_.size();
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       const int c = next[k];
@@ -323,7 +340,7 @@ class CholmodSolver final : public ContactSolver<D> {
       normal_[std::size_t(c)] = contacts[k].normal;
       std::size_t e = 0;
       r[e] = position_[std::size_t(c)];
-      x[e++] = diag;
+      x[e++] = diagonal_entry(std::size_t(c));
       for (const std::uint32_t q : {pc.i, pc.j}) {
         for (const int d : incident_[q]) {
           r[e] = position_[std::size_t(d)];
@@ -396,10 +413,9 @@ class CholmodSolver final : public ContactSolver<D> {
   // upper triangle of P A Pᵀ; false when not positive definite.
   bool factor_fixed_pattern() {
     const std::size_t np = pattern_.size();
-    const double diag = 2.0 + beta_ * drag_;
     ldl_.clear();
     for (std::size_t c = 0; c < np; ++c) {
-      ldl_.set(diagonal_[c], in_[c] ? diag : 1.0);
+      ldl_.set(diagonal_[c], in_[c] ? diagonal_entry(c) : 1.0);
       if (!in_[c]) continue;
       for (const Coupled& e : coupled_[c]) {
         if (in_[std::size_t(e.d)]) ldl_.set(e.at, coupling(int(c), e.d, e.q));
@@ -418,7 +434,6 @@ class CholmodSolver final : public ContactSolver<D> {
   // holds the diagonal and the candidates d > c that share a particle with it).
   bool factor_cholmod() {
     const std::size_t np = pattern_.size();
-    const double diag = 2.0 + beta_ * drag_;
     std::size_t nnz = np;
     for (const auto& l : incident_) nnz += l.size() * l.size();
     cholmod_sparse* m = cholmod_allocate_sparse(np, np, nnz, 0, 1, -1, CHOLMOD_REAL, &c_);
@@ -430,7 +445,7 @@ class CholmodSolver final : public ContactSolver<D> {
     for (std::size_t c = 0; c < np; ++c) {
       p[c] = int(k);
       r[k] = int(c);
-      x[k++] = in_[c] ? diag : 1.0;
+      x[k++] = in_[c] ? diagonal_entry(c) : 1.0;
       if (!in_[c]) continue;
       for (const std::uint32_t q : {pattern_[c].i, pattern_[c].j}) {
         for (const int d : incident_[q]) {
@@ -588,11 +603,18 @@ class CholmodSolver final : public ContactSolver<D> {
       l.erase(std::find(l.begin(), l.end(), c));
     }
   }
-  // (S Sᵀ)_cd of two candidates sharing particle q: (±n_c)·(±n_d), + where q is the pair's j.
+  // (ξ S W Sᵀ)_cd of two candidates sharing particle q: ω_q (±n_c)·(±n_d), + where q is the
+  // pair's j (ω_q = 1 unweighted).
   double coupling(int c, int d, std::uint32_t q) const {
     const double sc = pattern_[std::size_t(c)].j == q ? 1.0 : -1.0;
     const double sd = pattern_[std::size_t(d)].j == q ? 1.0 : -1.0;
-    return sc * sd * normal_[std::size_t(c)].dot(normal_[std::size_t(d)]);
+    const double s = sc * sd * normal_[std::size_t(c)].dot(normal_[std::size_t(d)]);
+    return this->weights_.empty() ? s : this->weights_[q] * s;
+  }
+  // (ξ A)_cc = ω_i + ω_j + βξ of an active candidate (2 + βξ unweighted).
+  double diagonal_entry(std::size_t c) const {
+    if (this->weights_.empty()) return 2.0 + beta_ * drag_;
+    return (this->weights_[pattern_[c].i] + this->weights_[pattern_[c].j]) + beta_ * drag_;
   }
   // rcond = min D / max D over the active pivots; false when singular.
   bool finish() {

@@ -3,11 +3,16 @@
 /// The linear algebra of the hard-particle engine (overdamped_hard.hpp): for a set of active
 /// contacts c = (i, j, n_c) it factors the contact-space operator
 ///
-///     A = S Sᵀ / ξ + β I      (S δR)_c = n_c·(δR_j − δR_i),  n_c from i to j
+///     A = S W Sᵀ + β I      (S δR)_c = n_c·(δR_j − δR_i),  n_c from i to j,
+///     W = diag(w_i ⊗ I_D),  w_i = ω_i / ξ
 ///
-/// and solves A x = b. S Sᵀ is the "contact stiffness" of the network: positive definite while the
-/// active contacts are independent (no state of self-stress), singular when they are not. β ≥ 0
-/// is an optional regularization.
+/// (contact_geometry.hpp) and solves A x = b. S W Sᵀ is the "contact stiffness" of the network:
+/// positive definite while the active contacts are independent (no state of self-stress),
+/// singular when they are not. β ≥ 0 is an optional regularization. The weights are a mobility
+/// per particle: 1/ξ for the overdamped engine (ω_i = 1, the default: A = S Sᵀ/ξ + βI), 1/m_i
+/// for contact dynamics with masses, whatever a force network needs. Internally the factored
+/// matrix is ξ A, whose entries are ω_i + ω_j + βξ on the diagonal and ±ω_q n_c·n_d between
+/// contacts sharing particle q (2 + βξ and ±n_c·n_d in the uniform case, exactly).
 ///
 /// Two back ends with one interface:
 ///  - CHOLMOD (sparse). The operator lives on a fixed *pattern* of candidate pairs (the pairs
@@ -31,17 +36,11 @@
 #include <string>
 #include <vector>
 
+#include "hard_contacts/contact_geometry.hpp"
 #include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/vec.hpp"
 
 namespace jamscale::sim {
-
-/// An active contact for the solver: particles i < j and the unit normal from i to j.
-template <int D>
-struct SolverContact {
-  std::uint32_t i, j;
-  Vec<D> normal;
-};
 
 /// Below this reciprocal condition number S Sᵀ counts as singular: 1e-13 leaves three digits
 /// above double round-off for the forces.
@@ -55,6 +54,10 @@ class ContactSolver {
   /// Candidate pairs (sorted, i < j) among n particles: every contact of the following calls
   /// should be one of them. A sparse back end analyses their pattern once here.
   virtual void set_pattern(const std::vector<Pair>& pairs, std::size_t n) = 0;
+  /// The relative weights ω_i of W = diag(ω_i/ξ) (empty: all one) for the following factor()
+  /// calls; the current factor is dropped (update() then factors afresh).
+  virtual void set_weights(RelativeWeights relative) = 0;
+  const RelativeWeights& weights() const { return weights_; }
   /// Factors A for these contacts (particles 0 … n−1), in this order (the order of solve()'s
   /// vectors). Returns false when A is singular (see above).
   virtual bool factor(const std::vector<SolverContact<D>>& contacts, std::size_t n, double drag,
@@ -80,6 +83,7 @@ class ContactSolver {
 
  protected:
   std::uint64_t analyses_ = 0, factorizations_ = 0, row_updates_ = 0, solves_ = 0;
+  RelativeWeights weights_;
 };
 
 /// "cholmod" or "dense".

@@ -22,19 +22,23 @@
 /// Steps: forward Euler between events, bounded by (i) the accuracy rule max_i |U_i| dt ≤
 /// numerics.step_displacement d_s, (ii) the first closing of an approaching pair (landing at half
 /// the contact gap), (iii) the target strain. After each step the active gaps (and any overlap) are
-/// projected back to contact, δR = Sᵀ λ with S Sᵀ λ = −h (the restoring term for gap drift; one or
-/// two solves with the step's factor). Opening is the active set dropping a contact whose force has
+/// projected back to contact. Opening is the active set dropping a contact whose force has
 /// reached zero. Power balance at every instant (constant volume): Ω σ ε̇ = ξ Σ|U|² to solver
 /// precision; with the barostat, + ξ_Ω ė² + p_t Ω ė.
 ///
-/// The warm start is the last active set plus the pair the step landed; pivots are taken on the
-/// unpolished forces where the violation is clear, and the settled set's forces are polished by
-/// conjugate gradients on the exact operator, preconditioned by the factor (numerics.factor =
-/// "reuse", and "auto" where factorizations are expensive: by the previous factor between
-/// events). A state of self-stress at the fixed box (S Sᵀ singular) is solved with a regularized factor as the
-/// preconditioner; an active set that cycles switches to Murty's least-index rule and then to
-/// the regularized operator A + βI (counted: regularized_active_sets); a step whose gap
-/// restoration fails is retried with a quarter of the step.
+/// The pieces, each in its own file under sim/hard_contacts/:
+///   contact_geometry.hpp   the touching pairs, branch vectors and gaps; S, S W Sᵀ, W Sᵀ f
+///   factor_cache.hpp       which factor the solver holds and what it may serve (numerics.factor)
+///   active_set_lcp.hpp     the contact forces: the complementarity problem by an active set
+///   gap_restoration.hpp    the projection back to contact after each step
+///   event_predictor.hpp    the first closing of an approaching pair within a step
+///   contact_solver.hpp     the sparse (CHOLMOD) and dense factors of S W Sᵀ
+/// and the barostat (jamscale/sim/barostat.hpp) for pressure control. This class composes them:
+/// the step, its retries, the events, the counters and the checkpoint.
+///
+/// The warm start of each force solve is the last active set plus the pair the step landed. A
+/// step whose gap restoration fails is retried from the same state, first with the contacts'
+/// current gaps as targets, then with a quarter of the step.
 ///
 /// Limits (EngineError): an overlap above numerics.max_overlap d_s (named pair); a network whose
 /// closing rates stay incompatible with it (kJammed: at constant volume the jammed outcome); an
@@ -45,29 +49,37 @@
 #include <memory>
 #include <utility>
 
-#include "hard_contacts/contact_solver.hpp"
+#include "engines/overdamped_hard/defaults.hpp"
+#include "hard_contacts/active_set_lcp.hpp"
+#include "hard_contacts/contact_geometry.hpp"
+#include "hard_contacts/factor_cache.hpp"
+#include "hard_contacts/gap_restoration.hpp"
+#include "hard_contacts/hard_contact_counters.hpp"
+#include "jamscale/sim/barostat.hpp"
 #include "jamscale/sim/engine.hpp"
+#include "hard_contacts/event_predictor.hpp"
 #include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/particles.hpp"
 
 namespace jamscale::sim {
 
 struct OverdampedHardParams {
-  double drag = 1.0;        ///< ξ
-  double shear_rate = 0.0;  ///< ε̇ > 0
+  double drag = overdamped_hard_defaults::kDrag;  ///< ξ
+  double shear_rate = 0.0;                         ///< ε̇ > 0
   bool pressure_control = false;
-  double target_pressure = 0.0;              ///< p_t (pressure control)
-  double pressure_relaxation_strain = 0.05;  ///< Δγ_p
-  double step_displacement = 3e-3;  ///< largest non-affine displacement per step, units of d_s
-  double contact_gap = 1e-6;        ///< pairs closer than this are candidates for contact
-  double max_overlap = 1e-8;        ///< stop above this overlap (units of d_s)
-  double skin = 0.3;                ///< Verlet skin, units of d_s
-  std::string solver = "cholmod";   ///< "cholmod" | "dense"
+  double target_pressure = 0.0;  ///< p_t (pressure control)
+  double pressure_relaxation_strain = overdamped_hard_defaults::kPressureRelaxationStrain;  ///< Δγ_p
+  /// largest non-affine displacement per step, units of d_s
+  double step_displacement = overdamped_hard_defaults::kStepDisplacement;
+  double contact_gap = overdamped_hard_defaults::kContactGap;  ///< pairs closer are candidates for contact
+  double max_overlap = overdamped_hard_defaults::kMaxOverlap;  ///< stop above this overlap (units of d_s)
+  double skin = overdamped_hard_defaults::kSkin;                ///< Verlet skin, units of d_s
+  std::string solver = overdamped_hard_defaults::kSolver;       ///< "cholmod" | "dense"
   /// Between events: refactor every force solve (kFresh), precondition CG by the previous
   /// factor (kReuse), or choose by the cost of a factorization (kAuto: reuse where it takes more
-  /// than kReuseFlopsPerEntry flops per entry of the factor, in practice 3D; see the .cpp).
-  enum class Factor { kAuto, kFresh, kReuse };
-  Factor factor = Factor::kAuto;
+  /// than kReuseFlopsPerEntry flops per entry of the factor, in practice 3D; factor_cache.hpp).
+  using Factor = FactorPolicy;
+  Factor factor = factor_policy_named(overdamped_hard_defaults::kFactor);
 };
 
 template <int D>
@@ -106,52 +118,59 @@ class OverdampedHard final : public Engine<D> {
   const Solution& solve_now() const;
 
  private:
-  struct Geometry {
-    std::vector<Pair> touching;        ///< pairs with gap < contact_gap
-    std::vector<Vec<D>> r;             ///< branch vectors of `touching`
-    std::vector<double> gap;           ///< gaps of `touching`
-    double min_gap = 0.0;              ///< over the pairs within the pattern window (∞ if none)
-    std::uint32_t worst_i = 0, worst_j = 0;
+  /// Everything counted, in one struct; kCounterTable (the .cpp) names each field once for
+  /// counters() and the checkpoint.
+  struct Counters {
+    HardContactCounters contact;
+    std::uint64_t steps = 0, closing_steps = 0, retried_steps = 0, contacts_opened = 0, contacts_closed = 0;
   };
-  void geometry(Geometry& g) const;
-  /// Solves the complementarity problem on g.touching, starting from `active_` (warm start).
-  void solve_lcp(const Geometry& g, Solution& s) const;
-  /// Whether CG on the previous factor serves the force solves between events (numerics.factor).
-  bool reuse_factor() const;
-  std::uint64_t factor_state() const;  ///< changes whenever the solver's factor does
-  double pattern_window() const;       ///< the gap below which a pair is a candidate of the pattern
-  /// solve_lcp at `g` (the current configuration's geometry) into the held solution.
-  const Solution& solve_at(const Geometry& g) const;
-  /// Projects the positions so that the gaps of `pairs` return to the gaps in `held` (sorted by
-  /// pair; the gaps the contacts joined at, clamped to [−max_overlap/2, contact_gap]) or to zero
-  /// for pairs not listed (a few solves).
-  void project(const std::vector<Pair>& pairs, const std::vector<std::pair<Pair, double>>& held);
+  struct CounterRow;
+  static const CounterRow kCounterTable[];
+  /// The checkpoint's fields, declared once for save_state() and load_state(): visit(name, field)
+  /// in the order they are written.
+  template <class Self, class Pattern, class Visit>
+  static void checkpoint_fields(Self& self, Pattern& pattern, Visit&& visit);
+
+  /// The geometry of the current configuration (the neighbour list brought up to date); the
+  /// solver's pattern is extended to its touching pairs where needed.
+  void geometry(ContactGeometry<D>& g) const;
+  double pattern_window() const;  ///< the gap below which a pair is a candidate of the pattern
+  /// The force solve at `g` (the current configuration's geometry) into the held solution.
+  const Solution& solve_at(const ContactGeometry<D>& g) const;
+  /// Projects the positions so that the gaps of `pairs` return to those in `held`.
+  void project(const std::vector<Pair>& pairs, const HeldGaps& held);
   void step(double max_dt);
+  void check_power_balance(const Solution& s);
+  void trace_point(const Solution& s);
+  /// The step's length and the pair it lands (accuracy rule, first closing, target).
+  Landing plan_step(const Solution& s, double max_dt) const;
+  /// The target gaps of the step's contacts: the gaps they joined at (held_), and their gaps now;
+  /// returns whether any differ.
+  bool step_targets(const Solution& s, HeldGaps& held, HeldGaps& now) const;
+  /// The Euler step of length dt and the restorations after it, into g (the next solve's
+  /// geometry); retried from the same state, shorter, where a restoration fails. Returns the
+  /// step's final length.
+  double advance_and_restore(const Solution& s, double dt, HeldGaps& held, HeldGaps& now, bool rejoined,
+                             ContactGeometry<D>& g);
+  /// Pairs the step or its restoration pushed into overlap join the restored set, until none does.
+  void restore_new_overlaps(std::vector<Pair>& pairs, const HeldGaps& held, ContactGeometry<D>& g);
   [[noreturn]] void fail_overlap(double overlap, std::uint32_t i, std::uint32_t j) const;
-  [[noreturn]] void throw_jammed(std::size_t contacts, std::size_t n) const;
 
   Particles<D> particles_;
   LeesEdwardsBox<D> box_;
   OverdampedHardParams params_;
+  Barostat barostat_;  ///< pressure control: the dilation drag and its power terms
   double cutoff_;
   mutable NeighborList<D> neighbors_;
-  mutable std::unique_ptr<ContactSolver<D>> solver_;
-  mutable std::vector<Pair> active_;      ///< warm start, and the pattern of the last factor
-  mutable std::vector<Pair> factored_;    ///< the contacts of the current (exact) factor, in order
-  mutable std::vector<Pair> pattern_;     ///< the solver's candidate pairs (its symbolic analysis)
-  mutable std::vector<Pair> near_;        ///< the pairs within the pattern window at the last geometry()
-  mutable std::uint64_t solve_serial_ = 0;   ///< counts solves
-  mutable std::uint64_t factor_serial_ = 0;  ///< the solve whose normals the whole factor carries
-  mutable bool restored_factor_ = false;  ///< the factor is the gap restoration's, of this configuration
-  /// Under pressure control, the Sherman–Morrison pair the last force solve left: sm_z_ = P sm_c_
-  /// for the factor of factored_ (P its inverse, sm_c_ the branch lengths of its contacts), valid
-  /// while the solver's factor is unchanged (its factorization, row-update and analysis counts
-  /// sum to sm_state_). The gap restoration starts from it instead of solving for it again.
-  mutable Eigen::VectorXd sm_z_, sm_c_;
-  mutable std::uint64_t sm_state_ = ~std::uint64_t(0);
+  mutable FactorCache<D> cache_;
+  mutable Counters counters_;
+  mutable LcpSettings lcp_settings_;
+  RestorationSettings restoration_settings_;
+  mutable std::vector<Pair> active_;  ///< warm start of the next force solve
+  mutable std::vector<Pair> near_;    ///< the pairs within the pattern window at the last geometry()
   /// The gap each contact of the last step's active set is held at (sorted by pair): the gap it
   /// had when it joined, so that the restoration's residual errors do not ratchet the targets.
-  std::vector<std::pair<Pair, double>> held_;
+  HeldGaps held_;
   mutable Solution solution_;
   mutable bool solution_valid_ = false;
   double time_ = 0.0;
@@ -160,15 +179,7 @@ class OverdampedHard final : public Engine<D> {
   bool trace_on_ = false;
   bool closed_since_trace_ = false;  ///< a contact was created since the last trace point
   std::vector<LeverTracePoint> trace_;
-  // Counters.
-  std::uint64_t steps_ = 0, closing_steps_ = 0, projections_ = 0, inexact_restorations_ = 0,
-                retried_steps_ = 0, restoration_factorizations_ = 0;
-  mutable std::uint64_t regularized_solves_ = 0, refinements_ = 0, regularized_lcps_ = 0;
-  mutable std::uint64_t stale_factor_solves_ = 0, stale_factor_failures_ = 0, exact_cg_failures_ = 0;
-  mutable bool factor_exact_ = false;  ///< the factor is of S Sᵀ/ξ (unregularized) for factored_
-  mutable std::uint64_t lcp_iterations_ = 0, lcp_solves_ = 0, contacts_opened_ = 0, contacts_closed_ = 0;
   double max_power_residual_ = 0.0;
-  double max_projection_ = 0.0;
 };
 
 }  // namespace jamscale::sim

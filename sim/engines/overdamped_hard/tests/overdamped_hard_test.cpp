@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "engines/overdamped_hard/overdamped_hard.hpp"
+#include "engines/overdamped_hard/tests/hard_engine_fixtures.hpp"
+#include "jamscale/sim/state_io.hpp"
 #include "jamscale/sim/particles.hpp"
 
 namespace sim = jamscale::sim;
@@ -18,40 +20,9 @@ namespace {
 // Double round-off through one 2×2 solve.
 constexpr double kRoundOff = 1e-13;
 
-sim::OverdampedHardParams params(double rate, const std::string& solver = "cholmod") {
-  sim::OverdampedHardParams p;
-  p.drag = 2.0;
-  p.shear_rate = rate;
-  p.solver = solver;
-  return p;
-}
-
-// A chain of `n` unit disks touching along the direction at angle `theta`, in a box of side 8
-// (step_displacement: the engine's default unless given).
-sim::OverdampedHard<2> chain(int n, double theta, double rate, const std::string& solver = "cholmod",
-                             double step_displacement = 0.0) {
-  sim::Particles<2> p;
-  p.resize(std::size_t(n));
-  const sim::Vec<2> dir(std::cos(theta), std::sin(theta));
-  for (int k = 0; k < n; ++k) p.position[std::size_t(k)] = sim::Vec<2>(4, 4) + (k - 0.5 * (n - 1)) * dir;
-  auto prm = params(rate, solver);
-  if (step_displacement > 0.0) prm.step_displacement = step_displacement;
-  return sim::OverdampedHard<2>(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), prm);
-}
-
-// A dense 2D flow's start: 64 bidisperse disks at φ = 0.80 without overlaps (seed 7).
-struct DenseFlow {
-  std::vector<double> d;
-  sim::LeesEdwardsBox<2> box;
-  sim::Particles<2> p;
-};
-DenseFlow dense_flow() {
-  auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
-  auto box = sim::box_for_packing_fraction<2>(d, 0.80);
-  auto p = sim::random_particles<2>(d, box, 1.0, 7);
-  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
-  return {d, box, p};
-}
+using hard_test::chain;
+using hard_test::dense_flow;
+using hard_test::params;
 
 }  // namespace
 
@@ -200,28 +171,98 @@ BOOST_AUTO_TEST_CASE(state_round_trips_bit_identically) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(a_checkpoint_from_before_the_held_gaps_still_loads) {
-  // Checkpoints of earlier builds end before the held-gaps block: they load, and the contacts
-  // are held at their current gaps from there (what those builds did), within the overlap budget.
+// The positional layout of the checkpoints of the builds before the named fields, written field
+// by field: the configuration, the time, the warm start and the pattern, the 16 counters in
+// their old order, the largest power residual and restored gap, the trace flag, and (from the
+// builds that held gaps) the held gaps. `counter` gives the value of the k-th counter.
+template <class Counter>
+std::string legacy_checkpoint(const sim::OverdampedHard<2>& e, const std::vector<double>& d, double time,
+                              Counter counter, bool with_held_gaps) {
+  std::stringstream out;
+  sim::StateWriter w(out);
+  sim::write_configuration<2>(w, "overdamped-hard", e.positions(), d, e.box());
+  w.value(time);
+  w.value(std::uint64_t(0));  // warm start: empty
+  w.value(std::uint64_t(0));  // pattern: empty
+  for (int k = 0; k < 16; ++k) w.value(std::uint64_t(counter(k)));
+  w.value(0.0);    // power_balance_residual_max
+  w.value(0.0);    // largest_gap_restored
+  w.value(false);  // closed_since_trace
+  if (with_held_gaps) {
+    w.tag("held-gaps");
+    w.value(std::uint64_t(0));
+  }
+  return out.str();
+}
+
+BOOST_AUTO_TEST_CASE(a_checkpoint_of_the_positional_layout_loads_each_counter_under_its_name) {
+  // The names of the old layout's 16 counters, in its order (active_set_solves is not reported).
+  const std::vector<std::string> old_order = {
+      "steps", "closing_steps", "projections", "active_set_iterations", "active_set_solves",
+      "contacts_opened", "contacts_closed", "refinements", "regularized_solves", "inexact_restorations",
+      "retried_steps", "regularized_active_sets", "stale_factor_solves", "stale_factor_failures",
+      "restoration_factorizations", "exact_factor_cg_failures"};
+  const auto [d, box, p] = dense_flow();
+  for (const bool held : {false, true}) {
+    sim::OverdampedHard<2> a(p, box, params(1.0));
+    std::stringstream old(legacy_checkpoint(a, d, 0.5, [](int k) { return 100 + k; }, held) + "next");
+    sim::OverdampedHard<2> b(p, box, params(1.0));
+    b.load_state(old);
+    std::string rest;
+    old >> rest;
+    BOOST_TEST(rest == "next");  // nothing beyond the engine's state was read
+    const auto c = b.counters();
+    for (std::size_t k = 0; k < old_order.size(); ++k) {
+      if (old_order[k] == "active_set_solves") continue;
+      BOOST_TEST(c.at(old_order[k]) == double(100 + k), old_order[k]);
+    }
+    BOOST_TEST(c.at("time") == 0.5);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_checkpoint_from_before_the_held_gaps_continues_as_a_fresh_engine_would) {
+  // A positional checkpoint of a fresh state (no warm start, no pattern, no held gaps: the
+  // contacts are held at their gaps at the next step, as those builds did) takes the steps of an
+  // engine that never checkpointed, to the last bit.
   const auto [d, box, p] = dense_flow();
   sim::OverdampedHard<2> a(p, box, params(1.0));
+  std::stringstream old(legacy_checkpoint(a, d, 0.0, [](int) { return 0; }, false));
+  sim::OverdampedHard<2> b(sim::random_particles<2>(d, box, 1.0, 99), box, params(1.0));
+  b.load_state(old);
   a.advance_to_strain(0.02);
+  b.advance_to_strain(0.02);
+  auto ca = a.counters(), cb = b.counters();
+  // b built its neighbour list once more (in its constructor, before the checkpoint replaced it).
+  BOOST_TEST(cb.at("neighbor_list_builds") == ca.at("neighbor_list_builds") + 1);
+  ca.erase("neighbor_list_builds");
+  cb.erase("neighbor_list_builds");
+  BOOST_TEST(ca == cb);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    BOOST_TEST((a.positions()[i].array() == b.positions()[i].array()).all(), "particle " << i);
+  }
+  BOOST_TEST(b.solve_now().max_overlap <= 1e-8);
+}
+
+BOOST_AUTO_TEST_CASE(a_checkpoint_with_a_field_out_of_place_is_refused_with_its_name) {
+  // The named layout: each field behind its name, so a reader that expects another field says so
+  // instead of reading the bytes as that field.
+  const auto [d, box, p] = dense_flow();
+  sim::OverdampedHard<2> a(p, box, params(1.0));
+  a.advance_to_strain(0.005);
   std::stringstream state;
   a.save_state(state);
   std::string bytes = state.str();
-  const auto at = bytes.rfind("held-gaps");
-  BOOST_REQUIRE(at != std::string::npos && at >= sizeof(std::uint64_t));
-  bytes.resize(at - sizeof(std::uint64_t));  // the tag's length comes first
-  bytes += "next";                           // whatever the runner writes after the engine
-  std::stringstream old(bytes);
+  const auto at = bytes.find("closing_steps");
+  BOOST_REQUIRE(at != std::string::npos);
+  bytes.replace(at, 13, "closing_stepz");
+  std::stringstream bad(bytes);
   sim::OverdampedHard<2> b(p, box, params(1.0));
-  b.load_state(old);
-  std::string rest;
-  old >> rest;
-  BOOST_TEST(rest == "next");  // nothing beyond the engine's state was read
-  b.advance_to_strain(0.04);
-  BOOST_TEST(b.solve_now().max_overlap <= 1e-8);
-  BOOST_TEST(b.counters().at("steps") > a.counters().at("steps"));
+  try {
+    b.load_state(bad);
+    BOOST_FAIL("a corrupt checkpoint loaded");
+  } catch (const sim::EngineError& e) {
+    BOOST_TEST(std::string(e.what()).find("closing_steps") != std::string::npos, e.what());
+  }
 }
 
 BOOST_AUTO_TEST_CASE(a_pair_encounter_follows_the_exact_two_body_solution) {
@@ -246,71 +287,6 @@ BOOST_AUTO_TEST_CASE(a_pair_encounter_follows_the_exact_two_body_solution) {
   e.advance_to_strain(1.01);
   BOOST_TEST(e.solve_now().active.empty());
   BOOST_TEST(e.counters().at("contacts_opened") == 1.0);
-}
-
-BOOST_AUTO_TEST_CASE(a_dilute_suspension_has_the_stress_of_independent_pair_encounters) {
-  // Many bodies in the dilute limit, from the two-body solution above. A partner at the contact
-  // angle θ arrives with the flux n ε̇ d² |sin θ cos θ| dθ (compressive quadrants only) and slides at
-  // dθ/dγ = −sin²θ until θ = 90°: the steady density of contacts on the circle is uniform,
-  // n d²/2 per radian, over the two compressive quadrants. With f = ξ ε̇ d |sin θ cos θ|/2 and
-  // S_k = Σ_{i≠j} d_ij^k / Ω² (d_ij = (d_i + d_j)/2, so any mixture):
-  //   p = ξ ε̇ S₄/16,  −σ_xy = (π/64) ξ ε̇ S₄,  μ = π/4,
-  //   contacts closed per unit strain = Ω S₂/2,  contacts present = (π/4) Ω S₂.
-  // Corrections: three-body encounters, O(φ); and, in a periodic box, a pair that has met leaves
-  // at |Δy| = d_ij and meets again only if third bodies have moved it, so N φ ≫ 1 is needed
-  // (measured at φ = 0.02: stress/prediction 0.83 at N = 256, 0.91–0.97 at N = 1024 for two seeds,
-  // 1.01 at N = 4096). Here N = 2048, φ = 0.03 (N φ = 61), 30 strains after 2. Runner runs of
-  // this state (step_displacement 1e-3), seeds 1 and 2: σ/pred 0.99 and 0.95, p/pred 1.01 and 0.97 (±0.03 each, blocks of
-  // 2 strains), μ 0.772 and 0.771 (±0.005; π/4 − μ = 0.013 is the O(φ) shift, it grows to 0.06 at
-  // φ = 0.2), closings/pred 1.04 and 0.98 (±0.03); this test measures p 1.006, σ 0.990, μ 0.772,
-  // closings 1.000, contacts 0.989 of the pair values (at the default step, 3e-3). The
-  // tolerances are those spreads plus 3σ: 10 % on the magnitudes, 3 % on μ. A wrong force law
-  // (f independent of θ gives μ = 2/π), a wrong drag factor or a missed Lees–Edwards image fails
-  // them.
-  const std::size_t n = 2048;
-  const double phi = 0.03, rate = 1.0, xi = 2.0;
-  const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, 1);
-  auto box = sim::box_for_packing_fraction<2>(d, phi);
-  auto p = sim::random_particles<2>(d, box, 1.0, 1);
-  BOOST_REQUIRE(sim::remove_overlaps<2>(p, box, 1e-9) <= 1e-9);
-  sim::OverdampedHard<2> e(p, box, params(rate));
-  const double omega = box.volume();
-  double s2 = 0.0, s4 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) {
-      if (i == j) continue;
-      const double dij2 = 0.25 * (d[i] + d[j]) * (d[i] + d[j]);
-      s2 += dij2;
-      s4 += dij2 * dij2;
-    }
-  }
-  s2 /= omega * omega;
-  s4 /= omega * omega;
-
-  const double transient = 2.0, strain = 30.0, every = 0.02;
-  e.advance_to_strain(transient);
-  const double closed0 = e.counters().at("contacts_closed");
-  double sum_p = 0.0, sum_s = 0.0, sum_c = 0.0;
-  const int samples = int(std::lround(strain / every));
-  for (int k = 1; k <= samples; ++k) {
-    e.advance_to_strain(transient + k * every);
-    const auto& s = e.solve_now();
-    sum_p += s.pressure;
-    sum_s += s.shear_stress;
-    sum_c += double(s.active.size());
-  }
-  const double pressure = sum_p / samples, shear = sum_s / samples, contacts = sum_c / samples;
-  const double closings = (e.counters().at("contacts_closed") - closed0) / strain;
-  const double p_pair = xi * rate * s4 / 16, shear_pair = std::numbers::pi / 64 * xi * rate * s4;
-  const double closings_pair = omega * s2 / 2, contacts_pair = std::numbers::pi / 4 * omega * s2;
-  BOOST_TEST_MESSAGE("dilute φ = 0.03: p/pair " << pressure / p_pair << ", σ/pair " << shear / shear_pair
-                     << ", μ " << shear / pressure << ", closings/pair " << closings / closings_pair
-                     << ", contacts/pair " << contacts / contacts_pair);
-  BOOST_TEST(pressure / p_pair == 1.0, tt::tolerance(0.10));
-  BOOST_TEST(shear / shear_pair == 1.0, tt::tolerance(0.10));
-  BOOST_TEST(shear / pressure == std::numbers::pi / 4, tt::tolerance(0.03));
-  BOOST_TEST(closings / closings_pair == 1.0, tt::tolerance(0.10));
-  BOOST_TEST(contacts / contacts_pair == 1.0, tt::tolerance(0.10));
 }
 
 BOOST_AUTO_TEST_CASE(cholmod_agrees_with_the_dense_reference_force_by_force) {
@@ -357,44 +333,6 @@ BOOST_AUTO_TEST_CASE(a_stale_factor_with_cg_follows_the_same_trajectory_as_fresh
     worst = std::max(worst, fresh.box().minimum_image(fresh.positions()[i] - reuse.positions()[i]).norm());
   }
   BOOST_TEST(worst < 1e-8);
-}
-
-BOOST_AUTO_TEST_CASE(numerics_factor_auto_reuses_the_factor_where_a_factorization_is_dense) {
-  // "auto" preconditions CG with the previous factor where a factorization costs more than 80
-  // flops per entry of L (kReuseFlopsPerEntry), and refactors every solve below: its run repeats
-  // the "reuse" run of a dense 3D flow (N = 250, φ = 0.62: 103 flops per entry, measured) and the
-  // "fresh" run of a sparse one (φ = 0.55: 69) and of 2D, counter for counter.
-  using F = sim::OverdampedHardParams::Factor;
-  // Counters of a flow from a random state at φ, sheared to `strain` under `policy`.
-  auto run = []<int D>(std::size_t n, double phi, std::uint64_t seed, double strain, F policy) {
-    const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);
-    auto box = sim::box_for_packing_fraction<D>(d, phi);
-    auto p = sim::random_particles<D>(d, box, 1.0, seed);
-    BOOST_REQUIRE(sim::remove_overlaps<D>(p, box, 1e-9) <= 1e-9);
-    auto prm = params(1.0);
-    prm.factor = policy;
-    sim::OverdampedHard<D> e(p, box, prm);
-    e.advance_to_strain(strain);
-    return e.counters();
-  };
-  auto run3d = [&](double phi, F policy) { return run.template operator()<3>(250, phi, 11, 0.002, policy); };
-  auto run2d = [&](F policy) { return run.template operator()<2>(64, 0.80, 7, 0.02, policy); };
-  auto same = [](const std::map<std::string, double>& a, const std::map<std::string, double>& b) {
-    for (const char* k : {"steps", "factorizations", "stale_factor_solves", "solves"}) {
-      BOOST_TEST_CONTEXT(k) { BOOST_TEST(a.at(k) == b.at(k)); }
-    }
-  };
-  const auto dense = run3d(0.62, F::kAuto);
-  BOOST_REQUIRE(dense.at("factor_flops_per_entry") > 80.0);
-  const auto dense_fresh = run3d(0.62, F::kFresh);
-  same(dense, run3d(0.62, F::kReuse));
-  BOOST_TEST(dense.at("factorizations") < 0.5 * dense_fresh.at("factorizations"));
-  const auto sparse = run3d(0.55, F::kAuto);
-  BOOST_REQUIRE(sparse.at("factor_flops_per_entry") < 80.0);
-  same(sparse, run3d(0.55, F::kFresh));
-  const auto flat = run2d(F::kAuto);
-  BOOST_REQUIRE(flat.at("factor_flops_per_entry") < 80.0);
-  same(flat, run2d(F::kFresh));
 }
 
 template <int D>
