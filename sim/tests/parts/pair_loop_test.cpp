@@ -87,7 +87,10 @@ void check_against_brute_force(double phi, double strain) {
   const auto s = sim::accumulate_pair_forces<D>(list.pairs(), p.position, d, box,
                                                 sim::HarmonicRepulsion{k}, f);
   BOOST_TEST_REQUIRE(elastic.contacts > n / 2, "D=" << D << ": too few contacts to test");
-  BOOST_TEST(s.contacts == elastic.contacts);
+  std::size_t contacts = 0;
+  sim::for_each_overlap<D>(list.pairs(), p.position, d, box,
+                           [&](const sim::PairOverlap<D>&) { ++contacts; });
+  BOOST_TEST(contacts == elastic.contacts);
   BOOST_TEST(s.virial == elastic.virial, tt::tolerance(kSumRoundOff));
   BOOST_TEST(s.max_overlap == elastic.max_overlap, tt::tolerance(kRoundOff));
   for (std::size_t i = 0; i < n; ++i) {
@@ -124,11 +127,11 @@ BOOST_AUTO_TEST_CASE(three_disks_in_a_row_by_hand) {
   BOOST_TEST(f[2][0] == 0.2, tt::tolerance(kRoundOff));
   for (int i = 0; i < 3; ++i) BOOST_TEST(f[i][1] == 0.0);
   BOOST_TEST(s.virial == 0.25, tt::tolerance(kRoundOff));
-  BOOST_TEST(s.energy == 0.025, tt::tolerance(kRoundOff));
+  BOOST_TEST(sim::pair_energy<2>(pairs, x, d, box, sim::HarmonicRepulsion{1.0}) == 0.025,
+             tt::tolerance(kRoundOff));
   BOOST_TEST(s.max_overlap == 0.2, tt::tolerance(kRoundOff));
   BOOST_TEST(s.worst_i == 1u);
   BOOST_TEST(s.worst_j == 2u);
-  BOOST_TEST(s.contacts == 2u);
 }
 
 BOOST_AUTO_TEST_CASE(a_pair_across_the_sheared_boundary_by_hand) {

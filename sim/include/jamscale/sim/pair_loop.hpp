@@ -21,7 +21,6 @@
 #include <concepts>
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 #include <vector>
 
 #include "jamscale/sim/box.hpp"
@@ -53,28 +52,36 @@ struct PairOverlap {
   double overlap;      ///< δ = d_ij − |r_ij| > 0
 };
 
+/// The geometry of the listed pair p into c; false (c unspecified) unless r² < d_ij².
+template <int D>
+inline bool find_overlap(const Pair& p, const VecArray<D>& position,
+                         const std::vector<double>& diameter, const LeesEdwardsBox<D>& box,
+                         PairOverlap<D>& c) {
+  const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
+  const double contact = 0.5 * (diameter[p.i] + diameter[p.j]);
+  const double r2 = r.squaredNorm();
+  if (r2 >= contact * contact) return false;
+  const double dist = std::sqrt(r2);
+  c = PairOverlap<D>{p.i, p.j, r, dist, contact - dist};
+  return true;
+}
+
 /// Calls visit(const PairOverlap<D>&) for every listed pair with r² < d_ij², in list order.
 template <int D, class Visit>
 void for_each_overlap(const std::vector<Pair>& pairs, const VecArray<D>& position,
                       const std::vector<double>& diameter, const LeesEdwardsBox<D>& box,
                       Visit&& visit) {
+  PairOverlap<D> c;
   for (const Pair& p : pairs) {
-    const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
-    const double contact = 0.5 * (diameter[p.i] + diameter[p.j]);
-    const double r2 = r.squaredNorm();
-    if (r2 >= contact * contact) continue;
-    const double dist = std::sqrt(r2);
-    visit(PairOverlap<D>{p.i, p.j, r, dist, contact - dist});
+    if (find_overlap<D>(p, position, diameter, box, c)) visit(static_cast<const PairOverlap<D>&>(c));
   }
 }
 
 /// What a force evaluation sums besides the forces.
 struct PairForceSums {
   double virial = 0.0;       ///< Σ f r over overlapping pairs (p = virial/(d Ω))
-  double energy = 0.0;       ///< Σ U(δ) (elastic part of the law)
   double max_overlap = 0.0;  ///< largest δ (0 without overlaps)
   std::uint32_t worst_i = 0, worst_j = 0;  ///< the pair with the largest δ (first in list order)
-  std::size_t contacts = 0;  ///< overlapping pairs
 };
 
 /// Peculiar velocities and the shear rate, for dissipative laws (see the file comment).
@@ -93,16 +100,30 @@ double normal_velocity(const PairOverlap<D>& c, const PairVelocities<D>& v) {
 }
 
 namespace pair_loop_detail {
-template <int D>
-void add_overlap(const PairOverlap<D>& c, double f, double u, PairForceSums& sums) {
-  sums.virial += f * c.distance;
-  sums.energy += u;
-  ++sums.contacts;
-  if (c.overlap > sums.max_overlap) {
-    sums.max_overlap = c.overlap;
-    sums.worst_i = c.i;
-    sums.worst_j = c.j;
+// The one force loop: pair_force(c) gives f for the overlapping pair c. Its sums are locals (not
+// captured by a lambda), so the compiler keeps them in registers across the stores to the force
+// array, which it could otherwise not prove they do not alias.
+template <int D, class PairForce>
+PairForceSums accumulate(const std::vector<Pair>& pairs, const VecArray<D>& position,
+                         const std::vector<double>& diameter, const LeesEdwardsBox<D>& box,
+                         const PairForce& pair_force, VecArray<D>& force) {
+  double virial = 0.0, max_overlap = 0.0;
+  std::uint32_t worst_i = 0, worst_j = 0;
+  PairOverlap<D> c;
+  for (const Pair& p : pairs) {
+    if (!find_overlap<D>(p, position, diameter, box, c)) continue;
+    const double f = pair_force(c);
+    const Vec<D> fn = (f / c.distance) * c.branch;  // along n_ij, from i to j
+    force[c.i] -= fn;                               // repulsion pushes i away from j
+    force[c.j] += fn;
+    virial += f * c.distance;
+    if (c.overlap > max_overlap) {
+      max_overlap = c.overlap;
+      worst_i = c.i;
+      worst_j = c.j;
+    }
   }
+  return {virial, max_overlap, worst_i, worst_j};
 }
 }  // namespace pair_loop_detail
 
@@ -113,33 +134,37 @@ PairForceSums accumulate_pair_forces(const std::vector<Pair>& pairs, const VecAr
                                      const std::vector<double>& diameter,
                                      const LeesEdwardsBox<D>& box, const Law& law,
                                      VecArray<D>& force) {
-  PairForceSums sums;
-  for_each_overlap<D>(pairs, position, diameter, box, [&](const PairOverlap<D>& c) {
-    const double f = law.force(c.overlap);
-    const Vec<D> fn = (f / c.distance) * c.branch;  // along n_ij, from i to j
-    force[c.i] -= fn;                               // repulsion pushes i away from j
-    force[c.j] += fn;
-    pair_loop_detail::add_overlap(c, f, law.energy(c.overlap), sums);
-  });
-  return sums;
+  return pair_loop_detail::accumulate<D>(
+      pairs, position, diameter, box,
+      [&law](const PairOverlap<D>& c) { return law.force(c.overlap); }, force);
 }
 
 /// The same for a dissipative law, fed each pair's normal relative velocity. The virial holds
-/// the total (spring and dashpot) force; energy the spring's.
+/// the total (spring and dashpot) force.
 template <int D, DissipativeContactLaw Law>
 PairForceSums accumulate_pair_forces(const std::vector<Pair>& pairs, const VecArray<D>& position,
                                      const std::vector<double>& diameter,
                                      const LeesEdwardsBox<D>& box, const Law& law,
                                      const PairVelocities<D>& velocities, VecArray<D>& force) {
-  PairForceSums sums;
-  for_each_overlap<D>(pairs, position, diameter, box, [&](const PairOverlap<D>& c) {
-    const double f = law.force(c.overlap, normal_velocity(c, velocities));
-    const Vec<D> fn = (f / c.distance) * c.branch;
-    force[c.i] -= fn;
-    force[c.j] += fn;
-    pair_loop_detail::add_overlap(c, f, law.energy(c.overlap), sums);
-  });
-  return sums;
+  return pair_loop_detail::accumulate<D>(
+      pairs, position, diameter, box,
+      [&law, &velocities](const PairOverlap<D>& c) {
+        return law.force(c.overlap, normal_velocity(c, velocities));
+      },
+      force);
+}
+
+/// Σ U(δ) over the overlapping listed pairs: the elastic energy of a law that has one (kept out of
+/// the force loops, which most steps run without needing it).
+template <int D, class Law>
+  requires requires(const Law& law, double overlap) { law.energy(overlap); }
+double pair_energy(const std::vector<Pair>& pairs, const VecArray<D>& position,
+                   const std::vector<double>& diameter, const LeesEdwardsBox<D>& box,
+                   const Law& law) {
+  double energy = 0.0;
+  for_each_overlap<D>(pairs, position, diameter, box,
+                      [&](const PairOverlap<D>& c) { energy += law.energy(c.overlap); });
+  return energy;
 }
 
 }  // namespace jamscale::sim
