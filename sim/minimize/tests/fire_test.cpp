@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include "jamscale/sim/neighbor_list.hpp"
+#include "jamscale/sim/pair_loop.hpp"
+#include "jamscale/sim/particles.hpp"
 #include "minimize/fire.hpp"
 
 namespace sim = jamscale::sim;
@@ -66,9 +69,66 @@ void check_bowl_converges() {
   }
 }
 
+// FIRE on the harmonic overlap energy of a packing through the pair loop, as the quasistatic
+// engine will use it: residual = the largest net force on a particle.
+template <int D>
+sim::FireProblem<D> harmonic_packing(const sim::Particles<D>& p, const sim::LeesEdwardsBox<D>& box,
+                                     sim::NeighborList<D>& list, double stiffness) {
+  sim::FireProblem<D> problem;
+  problem.evaluate = [&p, &box, &list, stiffness](const sim::VecArray<D>& x, sim::VecArray<D>& f) {
+    list.update(x, box);
+    sim::accumulate_pair_forces<D>(list.pairs(), x, p.diameter, box,
+                                   sim::HarmonicRepulsion{stiffness}, f);
+    double worst = 0.0;
+    for (const auto& fi : f) worst = std::max(worst, fi.norm());
+    return worst;
+  };
+  problem.wrap = [&box](sim::Vec<D>& r) { box.wrap(r); };
+  return problem;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(fire)
+
+BOOST_AUTO_TEST_CASE(two_overlapping_soft_disks_relax_to_contact) {
+  // Unit disks 0.8 apart, harmonic k = 1: U = 0 at and beyond contact. FIRE stops at the first
+  // state whose force k δ is ≤ tolerance: an overlap of at most tolerance/k, or a gap that the
+  // inertia of the last steps carried the pair into (less than the 0.2 they were pushed apart by).
+  constexpr double kTolerance = 1e-10;
+  sim::Particles<2> p;
+  p.resize(2);
+  p.position[0] = sim::Vec<2>(4.6, 3.0);
+  p.position[1] = sim::Vec<2>(5.4, 3.0);
+  const sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10));
+  sim::NeighborList<2> list(1.0, 0.3);
+  const auto r = sim::fire_minimize<2>(p.position, harmonic_packing<2>(p, box, list, 1.0), kTolerance);
+  BOOST_TEST_REQUIRE(r.converged(), sim::to_string(r.status));
+  const double overlap = 1.0 - (p.position[1] - p.position[0]).norm();
+  BOOST_TEST(overlap <= kTolerance);
+  BOOST_TEST(overlap > -0.2);
+  // Equal and opposite forces: the midpoint stays at x = 5 up to the round-off of the updates.
+  constexpr double kMirror = 1e-14;
+  BOOST_TEST(std::abs(0.5 * (p.position[0][0] + p.position[1][0]) - 5.0) < kMirror);
+}
+
+BOOST_AUTO_TEST_CASE(a_jammed_soft_packing_is_brought_to_force_balance) {
+  // φ = 0.9 > φ_J ≈ 0.84 (2D bidisperse): the minimum has overlaps and a positive pressure, and
+  // every particle's net force vanishes to the tolerance.
+  constexpr double kTolerance = 1e-9;
+  const auto d = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 7);
+  const auto box = sim::box_for_packing_fraction<2>(d, 0.9);
+  sim::Particles<2> p = sim::random_particles<2>(d, box, 1.0, 7);
+  sim::NeighborList<2> list(1.4, 0.3);
+  const auto r = sim::fire_minimize<2>(p.position, harmonic_packing<2>(p, box, list, 1.0), kTolerance);
+  BOOST_TEST_REQUIRE(r.converged(), sim::to_string(r.status) << " after " << r.iterations);
+  list.update(p.position, box);
+  sim::VecArray<2> f(p.size(), sim::Vec<2>::Zero());
+  const auto sums = sim::accumulate_pair_forces<2>(list.pairs(), p.position, p.diameter, box,
+                                                   sim::HarmonicRepulsion{1.0}, f);
+  BOOST_TEST(sums.virial > 0.0);
+  for (const auto& fi : f) BOOST_TEST(fi.norm() <= kTolerance);
+}
 
 BOOST_AUTO_TEST_CASE(an_anisotropic_quadratic_bowl_is_minimized_to_the_tolerance) {
   check_bowl_converges<2>();
