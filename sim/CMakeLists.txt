@@ -13,26 +13,38 @@ add_library(jamscale_sim_core STATIC
   src/particles.cpp
   src/neighbor_list.cpp
   src/observables.cpp
-  src/snapshot_io.cpp)
+  src/snapshot_io.cpp
+  src/registry.cpp
+  src/scene_values.cpp
+  src/initial_state.cpp)
 target_include_directories(jamscale_sim_core PUBLIC include ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(jamscale_sim_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(jamscale_sim_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PRIVATE jamscale::cli)
 
 add_subdirectory(minimize)
 add_subdirectory(hard_contacts)
 add_subdirectory(engines)
 
+# The engines' descriptors are compiled here, beside the registry that lists them.
 add_library(jamscale_sim STATIC
   src/scene.cpp
-  src/engines.cpp)
+  src/engines.cpp
+  engines/registry.cpp
+  engines/overdamped_soft/descriptor.cpp
+  engines/overdamped_hard/descriptor.cpp)
 target_link_libraries(jamscale_sim
   PUBLIC jamscale_sim_core jamscale_engine_overdamped_soft jamscale_engine_overdamped_hard
   PRIVATE tomlplusplus::tomlplusplus jamscale::cli)
 add_library(jamscale::sim ALIAS jamscale_sim)
 
-add_subdirectory(tests)
+# jamscale-sim's commands (the runner, bench, engines) as a library, so that tests run scenes as
+# the binary does. The application (not the sim library) links analysis for the block errors of
+# summary.json: the modules stay independent, the application composes them.
+add_library(jamscale_sim_app STATIC app/runner.cpp app/bench.cpp app/engines_command.cpp)
+target_include_directories(jamscale_sim_app PUBLIC app)
+target_link_libraries(jamscale_sim_app PUBLIC jamscale::sim
+                      PRIVATE jamscale::analysis jamscale::cli jamscale::version)
+add_executable(jamscale-sim app/jamscale_sim.cpp)
+target_link_libraries(jamscale-sim PRIVATE jamscale_sim_app jamscale::cli jamscale::version CLI11::CLI11)
 
-# jamscale-sim: the scene runner. The binary (not the sim library) links analysis for the block
-# errors of summary.json: the modules stay independent, the application composes them.
-add_executable(jamscale-sim app/jamscale_sim.cpp app/runner.cpp app/bench.cpp)
-target_link_libraries(jamscale-sim PRIVATE jamscale::sim jamscale::analysis jamscale::cli
-                      jamscale::version CLI11::CLI11)
+add_subdirectory(tests)

@@ -1,8 +1,9 @@
 // jamscale-sim: runs scenes (INTERFACE.md § Scene files).
 //   jamscale-sim run SCENE.toml --out DIR [--resume] [--quiet]
 //   jamscale-sim check SCENE.toml
+//   jamscale-sim engines [NAME] [--format text|json|markdown]
 //   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
-//                      [--engine overdamped-soft|overdamped-hard] [--viscous-number J]
+//                      [--engine NAME] [--viscous-number J]
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
 // output left behind), 3 the engine stopped at one of its limits (the summary says why and what
 // was written is kept), 130 interrupted (checkpoint written; continue with --resume).
@@ -11,9 +12,11 @@
 #include <iostream>
 
 #include "jamscale/sim/engine.hpp"
+#include "jamscale/sim/registry.hpp"
 #include "jamscale/sim/scene.hpp"
 #include "jamscale/version.hpp"
 #include "bench.hpp"
+#include "engines_command.hpp"
 #include "runner.hpp"
 
 namespace sim = jamscale::sim;
@@ -39,6 +42,11 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", options.quiet, "no progress line");
   auto* check = cli.add_subcommand("check", "validate a scene and print it with its defaults");
   check->add_option("scene", scene_file, "scene file (TOML)")->required();
+  std::string engine_name, engine_format = "text";
+  auto* engines = cli.add_subcommand("engines", "list the engines, or one engine's scene keys");
+  engines->add_option("name", engine_name, "an engine: its keys with default, range and doc");
+  engines->add_option("--format", engine_format, "text | json | markdown (markdown: an engine's key table)")
+      ->check(CLI::IsMember({"text", "json", "markdown"}))->capture_default_str();
   app::BenchOptions bench_options;
   auto* bench = cli.add_subcommand("bench", "throughput near jamming (pairs, steps, strain per second)");
   bench->add_option("--dimension", bench_options.dimension, "2 or 3 (default: both)")
@@ -47,11 +55,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 10000000));
   bench->add_option("--seconds", bench_options.seconds, "timed wall time per case")
       ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
-  bench->add_option("--engine", bench_options.engine, "overdamped-soft | overdamped-hard")
-      ->check(CLI::IsMember({"overdamped-soft", "overdamped-hard"}))->capture_default_str();
+  bench->add_option("--engine", bench_options.engine, "a registered engine (default: the first of `engines`)")
+      ->check(CLI::IsMember(sim::engine_registry().names()));
   bench->add_option("--viscous-number", bench_options.viscous_number, "J of the state point")
       ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
-  bench->add_option("--factor", bench_options.factor, "overdamped-hard: auto | reuse | fresh")
+  bench->add_option("--factor", bench_options.factor, "[numerics] factor of engines that have it: auto | reuse | fresh")
       ->check(CLI::IsMember({"auto", "reuse", "fresh"}))->capture_default_str();
   bench->add_option("--warmup", bench_options.warmup, "strain before timing (0: engine default)")
       ->check(CLI::Range(0.0, 10.0));
@@ -64,6 +72,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*bench) return app::run_bench(bench_options);
+    if (*engines) return app::print_engines(engine_name, engine_format);
     const sim::Scene scene = sim::load_scene(scene_file);
     if (*check) {
       std::cout << scene.to_json().dump(2) << '\n';

@@ -402,9 +402,9 @@ class Runner {
     }
     json dimensionless = json::object();
     if (obs.contains("viscous_number")) dimensionless["viscous_number"] = obs["viscous_number"]["mean"];
-    if (scene_.engine == "overdamped-soft" && obs.contains("pressure")) {
-      // Distance from the hard limit: p/k (p d_s/k in 3D; d_s = 1).
-      dimensionless["pressure_over_stiffness"] = obs["pressure"]["mean"].get<double>() / scene_.stiffness;
+    if (scene_.has("model", "stiffness") && obs.contains("pressure") && obs["pressure"]["mean"].is_number()) {
+      // Distance from the hard limit of a soft contact law: p/k (p d_s/k in 3D; d_s = 1).
+      dimensionless["pressure_over_stiffness"] = obs["pressure"]["mean"].get<double>() / scene_.number("model", "stiffness");
     }
     json events = json::object();
     for (const auto& [k, v] : engine_->counters()) events[k] = v;

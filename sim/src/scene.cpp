@@ -15,89 +15,42 @@ namespace jamscale::sim {
 
 namespace {
 
-// Jamming packing fractions of 50:50 bidisperse frictionless particles, diameter ratio 1.4
-// (2D: Olsson & Teitel, PRL 99, 178001 (2007); 3D: O'Hern et al., PRE 68, 011306 (2003)).
-// A constant-volume soft scene at or above them would be a sheared soft solid, not a flow in the
-// hard-particle regime.
-constexpr double kPhiJ2D = 0.8434;
-constexpr double kPhiJ3D = 0.648;
-
-const std::vector<std::string> kAllEngines{"overdamped-hard", "overdamped-soft", "inertial-soft",
-                                           "inertial-hard", "quasistatic"};
-const std::vector<std::string> kOverdamped{"overdamped-hard", "overdamped-soft"};
-const std::vector<std::string> kInertial{"inertial-soft", "inertial-hard"};
-
-enum class Type { kInt, kFloat, kString, kStringArray };
-
-struct KeySpec {
-  std::string section;  ///< "" for top level
-  std::string key;
-  Type type;
+// Where a key is known: the common keys, every registered engine's keys, the keys INTERFACE.md
+// gives the engines to come, and [model] engine.
+struct KnownKey {
+  std::string section, key;
   std::vector<std::string> engines;  ///< empty: every engine
 };
 
-const std::vector<KeySpec>& schema() {
-  static const std::vector<KeySpec> s{
-      {"", "name", Type::kString, {}},
-      {"system", "dimension", Type::kInt, {}},
-      {"system", "particles", Type::kInt, {}},
-      {"system", "dispersity", Type::kString, {}},
-      {"system", "size_ratio", Type::kFloat, {}},
-      {"system", "seed", Type::kInt, {}},
-      {"system", "initial", Type::kString, {}},
-      {"model", "engine", Type::kString, {}},
-      {"model", "drag", Type::kFloat, {"overdamped-hard", "overdamped-soft", "inertial-soft"}},
-      {"model", "stiffness", Type::kFloat, {"overdamped-soft", "inertial-soft", "quasistatic"}},
-      {"model", "restitution", Type::kFloat, kInertial},
-      {"model", "density", Type::kFloat, kInertial},
-      {"drive", "control", Type::kString, {}},
-      {"drive", "pressure", Type::kFloat, {}},
-      {"drive", "packing_fraction", Type::kFloat, {}},
-      {"drive", "shear_rate", Type::kFloat, {}},
-      {"drive", "viscous_number", Type::kFloat, kOverdamped},
-      {"drive", "inertial_number", Type::kFloat, kInertial},
-      {"drive", "strain", Type::kFloat, {}},
-      {"drive", "transient", Type::kFloat, {}},
-      {"measure", "every", Type::kFloat, {}},
-      {"measure", "observables", Type::kStringArray, {}},
-      {"measure", "snapshot_every", Type::kFloat, {}},
-      {"measure", "decorrelation_fraction", Type::kFloat, {}},
-      {"measure", "correlation_max_strain", Type::kFloat, {}},
-      {"measure", "correlation_bin", Type::kFloat, {}},
-      {"measure", "correlation_strip", Type::kFloat, {}},
-      {"measure", "error_blocks", Type::kInt, {}},
-      {"numerics", "checkpoint_every", Type::kFloat, {}},
-      {"numerics", "tolerance", Type::kFloat, {"overdamped-soft"}},
-      {"numerics", "skin", Type::kFloat, kOverdamped},
-      {"numerics", "max_overlap", Type::kFloat, kOverdamped},
-      {"numerics", "pressure_relaxation_strain", Type::kFloat, kOverdamped},
-      {"numerics", "step_displacement", Type::kFloat, {"overdamped-hard"}},
-      {"numerics", "contact_gap", Type::kFloat, {"overdamped-hard"}},
-      {"numerics", "solver", Type::kString, {"overdamped-hard"}},
-      {"numerics", "factor", Type::kString, {"overdamped-hard"}},
-  };
-  return s;
+bool is_rate(const std::string& section, const std::string& key) {
+  return section == "drive" && (key == "viscous_number" || key == "inertial_number");
 }
 
-// The [numerics] numbers of each engine: default and accepted range, with their meaning in the
-// engine's header (overdamped_soft.hpp, overdamped_hard.hpp). The overlap budget of hard
-// particles is 1e-8 d_s (PHYSICS.md §6); a pair closer than 1e-6 d_s is a contact candidate.
-struct NumericKey {
-  double value, lo, hi;
-};
-const std::map<std::string, std::map<std::string, NumericKey>> kEngineNumerics{
-    {"overdamped-soft",
-     {{"tolerance", {1e-6, 1e-14, 1e-2}},
-      {"skin", {0.3, 0.01, 2.0}},
-      {"max_overlap", {0.3, 1e-6, 0.9}},
-      {"pressure_relaxation_strain", {0.05, 1e-4, 10.0}}}},
-    {"overdamped-hard",
-     {{"step_displacement", {3e-3, 1e-7, 0.1}},
-      {"contact_gap", {1e-6, 1e-12, 1e-3}},
-      {"skin", {0.3, 0.01, 2.0}},
-      {"max_overlap", {1e-8, 1e-14, 1e-2}},
-      {"pressure_relaxation_strain", {0.05, 1e-4, 10.0}}}},
-};
+std::vector<KnownKey> known_keys() {
+  std::vector<KnownKey> known{{"model", "engine", {}}};
+  auto add = [&](const std::string& section, const std::string& key, const std::string& engine) {
+    for (auto& k : known) {
+      if (k.section == section && k.key == key) {
+        if (!engine.empty() && !k.engines.empty()) k.engines.push_back(engine);
+        return;
+      }
+    }
+    known.push_back({section, key, engine.empty() ? std::vector<std::string>{} : std::vector<std::string>{engine}});
+  };
+  for (const auto& k : common_keys()) {
+    if (!is_rate(k.section, k.key)) add(k.section, k.key, "");
+  }
+  for (const auto& e : engine_registry().all()) {
+    for (const auto& k : e.keys) add(k.section, k.key, e.name);
+    for (const auto& rate : e.drive_rates) {
+      if (is_rate("drive", rate)) add("drive", rate, e.name);
+    }
+  }
+  for (const auto& [engine, keys] : planned_engine_keys()) {
+    for (const auto& [section, key] : keys) add(section, key, engine);
+  }
+  return known;
+}
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
@@ -186,12 +139,11 @@ class Reader {
   /// Checks lo < x < hi (open) or lo <= x <= hi (closed ends as flagged).
   bool in_range(const std::string& section, const std::string& key, double x, double lo, double hi,
                 bool lo_open, bool hi_open) {
-    const bool ok = (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-    if (!ok) {
-      problem(section, key,
-              "= " + fmt(x) + " is out of range: accepted " + (lo_open ? "(" : "[") + fmt(lo) +
-                  ", " + (std::isinf(hi) ? "inf" : fmt(hi)) + (hi_open ? ")" : "]"));
-    }
+    return in_range(section, key, x, Range{lo, hi, lo_open, hi_open});
+  }
+  bool in_range(const std::string& section, const std::string& key, double x, const Range& range) {
+    const bool ok = range.contains(x);
+    if (!ok) problem(section, key, "= " + fmt(x) + " is out of range: accepted " + range.text());
     return ok;
   }
 
@@ -200,13 +152,14 @@ class Reader {
   std::vector<std::string>& problems_;
 };
 
-void check_unknown_keys(const toml::table& doc, std::vector<std::string>& problems) {
+void check_unknown_keys(const toml::table& doc, const std::vector<KnownKey>& known,
+                        std::vector<std::string>& problems) {
   std::set<std::string> sections;
-  for (const auto& k : schema()) sections.insert(k.section);
+  for (const auto& k : known) sections.insert(k.section);
   auto suggest = [&](const std::string& section, const std::string& key) {
     std::string best;
     std::size_t best_d = 3;
-    for (const auto& k : schema()) {
+    for (const auto& k : known) {
       if (k.section != section) continue;
       const std::size_t d = edit_distance(key, k.key);
       if (d < best_d) {
@@ -215,17 +168,19 @@ void check_unknown_keys(const toml::table& doc, std::vector<std::string>& proble
       }
     }
     if (!best.empty()) return " (did you mean '" + best + "'?)";
-    for (const auto& k : schema()) {
+    for (const auto& k : known) {
       if (k.key == key) return " (it belongs in [" + k.section + "])";
     }
+    std::vector<std::string> names;
+    for (const auto& k : known) {
+      if (k.section == section) names.push_back(k.key);
+    }
     return std::string(" (known keys of ") + (section.empty() ? "the top level" : "[" + section + "]") +
-           ": " + [&] {
-             std::vector<std::string> names;
-             for (const auto& k : schema()) {
-               if (k.section == section) names.push_back(k.key);
-             }
-             return join(names);
-           }() + ")";
+           ": " + join(names) + ")";
+  };
+  auto is_known = [&](const std::string& section, const std::string& key) {
+    return std::any_of(known.begin(), known.end(),
+                       [&](const KnownKey& k) { return k.section == section && k.key == key; });
   };
   for (const auto& [k, v] : doc) {
     const std::string key(k.str());
@@ -236,29 +191,115 @@ void check_unknown_keys(const toml::table& doc, std::vector<std::string>& proble
       }
       for (const auto& [k2, v2] : *v.as_table()) {
         const std::string key2(k2.str());
-        const bool known = std::any_of(schema().begin(), schema().end(), [&](const KeySpec& s) {
-          return s.section == key && s.key == key2;
-        });
-        if (!known) problems.push_back("unknown key " + dotted(key, key2) + suggest(key, key2));
+        if (!is_known(key, key2)) problems.push_back("unknown key " + dotted(key, key2) + suggest(key, key2));
       }
-    } else {
-      const bool known = std::any_of(schema().begin(), schema().end(), [&](const KeySpec& s) {
-        return s.section.empty() && s.key == key;
-      });
-      if (!known) problems.push_back("unknown key " + key + suggest("", key));
+    } else if (!is_known("", key)) {
+      problems.push_back("unknown key " + key + suggest("", key));
     }
   }
 }
 
-void check_applicability(const Reader& r, const std::string& engine,
+void check_applicability(const Reader& r, const std::vector<KnownKey>& known, const std::string& engine,
                          std::vector<std::string>& problems) {
-  for (const auto& k : schema()) {
+  for (const auto& k : known) {
     if (k.engines.empty() || !r.has(k.section, k.key)) continue;
     if (std::find(k.engines.begin(), k.engines.end(), engine) == k.engines.end()) {
       problems.push_back(dotted(k.section, k.key) + " does not apply to engine '" + engine +
                          "' (it applies to: " + join(k.engines) + ")");
     }
   }
+}
+
+const KeySpec& common(const std::string& section, const std::string& key) {
+  for (const auto& k : common_keys()) {
+    if (k.section == section && k.key == key) return k;
+  }
+  throw std::logic_error("scene: no common key [" + section + "] " + key);
+}
+
+/// Reads one of the engine's keys by its spec: type, range or choices; the default if absent.
+std::optional<KeyValue> read_engine_key(Reader& r, const KeySpec& k) {
+  if (!r.has(k.section, k.key)) return k.default_value;
+  switch (k.type) {
+    case KeyType::kNumber: {
+      const auto v = r.number(k.section, k.key);
+      if (v && r.in_range(k.section, k.key, *v, k.range)) return *v;
+      return std::nullopt;
+    }
+    case KeyType::kInteger: {
+      const auto v = r.integer(k.section, k.key);
+      if (v && r.in_range(k.section, k.key, double(*v), k.range)) return *v;
+      return std::nullopt;
+    }
+    case KeyType::kString: {
+      const auto v = r.string(k.section, k.key);
+      if (!v) return std::nullopt;
+      if (k.choices.empty()) return *v;
+      std::string list;
+      for (const auto& c : k.choices) {
+        if (*v == c.value) return *v;
+        list += (list.empty() ? "" : ", ") + ("\"" + c.value + "\"") + (c.meaning.empty() ? "" : " (" + c.meaning + ")");
+      }
+      r.problem(k.section, k.key, "= '" + *v + "' is unknown: accepted " + list);
+      return std::nullopt;
+    }
+    case KeyType::kStringArray: {
+      const auto v = r.strings(k.section, k.key);
+      if (v) return *v;
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
+void read_engine_keys(Reader& r, const EngineDescriptor& e, Scene& s, std::vector<std::string>& problems) {
+  for (const auto& k : e.keys) {
+    if (k.condition == KeyCondition::kPressureControl && s.control != Control::kPressure) {
+      if (r.has(k.section, k.key)) {
+        problems.push_back(dotted(k.section, k.key) + " applies only to control = \"pressure\"");
+      }
+      continue;
+    }
+    if (auto v = read_engine_key(r, k)) s.values[k.section + "." + k.key] = *v;
+  }
+}
+
+/// [model] engine: one of the registry's engines; a planned one is "not implemented".
+const EngineDescriptor* read_engine(Reader& r, const std::vector<KnownKey>& known, Scene& s,
+                                    std::vector<std::string>& problems) {
+  const std::vector<std::string> names = engine_registry().names();
+  const std::string planned = " (planned, not yet implemented: " + join(planned_engine_names()) + ")";
+  const auto engine = r.string("model", "engine");
+  if (!engine) {
+    if (!r.has("model", "engine")) {
+      problems.push_back("[model] engine is required (one of: " + join(names) + ")");
+    }
+    return nullptr;
+  }
+  const EngineDescriptor* info = engine_registry().find(*engine);
+  const auto& future = planned_engine_names();
+  if (!info && std::find(future.begin(), future.end(), *engine) != future.end()) {
+    check_applicability(r, known, *engine, problems);
+    problems.push_back("[model] engine = '" + *engine +
+                       "' is not implemented in this version (implemented: " + join(names) + ")");
+    return nullptr;
+  }
+  if (!info) {
+    std::string near;
+    for (const auto& e : names) {
+      if (edit_distance(*engine, e) <= 3) near = " (did you mean '" + e + "'?)";
+    }
+    problems.push_back("[model] engine = '" + *engine + "' is unknown" + near + "; known: " + join(names) + planned);
+    return nullptr;
+  }
+  s.engine = *engine;
+  check_applicability(r, known, s.engine, problems);
+  if (const int d = s.dimension;
+      std::find(info->dimensions.begin(), info->dimensions.end(), d) == info->dimensions.end()) {
+    problems.push_back("[system] dimension = " + std::to_string(d) + " is not one engine '" + s.engine +
+                       "' runs in");
+  }
+  return info;
 }
 
 }  // namespace
@@ -293,34 +334,6 @@ const std::map<std::string, std::vector<std::string>>& observable_groups() {
   return g;
 }
 
-const std::vector<EngineInfo>& engine_table() {
-  static const std::vector<EngineInfo> t{
-      {"overdamped-hard", true,
-       {"pressure", "shear_stress", "mu", "packing_fraction", "coordination",
-        "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
-        "viscous_number", "power_injected", "power_dissipated", "max_overlap",
-        "velocity_decorrelation_strain", "correlation_length", "lever_rate_exponent"}},
-      {"overdamped-soft", true,
-       {"pressure", "shear_stress", "mu", "packing_fraction", "coordination",
-        "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
-        "viscous_number", "power_injected", "power_dissipated", "max_overlap",
-        "velocity_decorrelation_strain", "correlation_length"}},
-      {"inertial-soft", false, {}},
-      {"inertial-hard", false, {}},
-      {"quasistatic", false, {}},
-  };
-  return t;
-}
-
-bool Scene::wants(const std::string& observable) const {
-  return std::find(observables.begin(), observables.end(), observable) != observables.end();
-}
-
-double Scene::resolved_shear_rate(double mean_diameter) const {
-  if (shear_rate) return *shear_rate;
-  return *viscous_number * *pressure * std::pow(mean_diameter, dimension - 2) / drag;
-}
-
 Scene parse_scene(const std::string& toml_text, const std::filesystem::path& file) {
   toml::table doc;
   try {
@@ -330,44 +343,14 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
                                      std::string(e.description())});
   }
   std::vector<std::string> problems;
-  check_unknown_keys(doc, problems);
+  const std::vector<KnownKey> known = known_keys();
+  check_unknown_keys(doc, known, problems);
   Reader r(doc, problems);
   Scene s;
   s.file = file;
   s.name = r.string("", "name").value_or(file.stem().string());
 
-  // [model] engine first: applicability of other keys depends on it.
-  const auto engine = r.string("model", "engine");
-  const EngineInfo* info = nullptr;
-  if (!engine) {
-    if (!r.has("model", "engine")) problems.push_back("[model] engine is required (one of: " + join(kAllEngines) + ")");
-  } else {
-    for (const auto& e : engine_table()) {
-      if (e.name == *engine) info = &e;
-    }
-    if (!info) {
-      std::string near;
-      for (const auto& e : kAllEngines) {
-        if (edit_distance(*engine, e) <= 3) near = " (did you mean '" + e + "'?)";
-      }
-      problems.push_back("[model] engine = '" + *engine + "' is unknown" + near +
-                         "; known: " + join(kAllEngines));
-    } else {
-      s.engine = *engine;
-      check_applicability(r, s.engine, problems);
-      if (!info->implemented) {
-        std::vector<std::string> implemented;
-        for (const auto& e : engine_table()) {
-          if (e.implemented) implemented.push_back(e.name);
-        }
-        problems.push_back("[model] engine = '" + s.engine +
-                           "' is not implemented in this version (implemented: " +
-                           join(implemented) + ")");
-      }
-    }
-  }
-
-  // [system]
+  // [system] dimension, then [model] engine: applicability of other keys depends on it.
   if (auto v = r.integer("system", "dimension")) {
     if (*v != 2 && *v != 3) {
       r.problem("system", "dimension", "= " + std::to_string(*v) + " is out of range: accepted 2 or 3");
@@ -375,6 +358,9 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
       s.dimension = int(*v);
     }
   }
+  const EngineDescriptor* info = read_engine(r, known, s, problems);
+
+  // [system]
   // `initial` first: a snapshot file fixes the particle count, the sizes and the cell.
   std::optional<std::size_t> file_particles;
   std::optional<double> file_phi;
@@ -442,12 +428,6 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     if (*v < 0) r.problem("system", "seed", "= " + std::to_string(*v) + " must be >= 0");
     else s.seed = std::uint64_t(*v);
   }
-
-  // [model]
-  if (auto v = r.number("model", "drag"); v && r.in_range("model", "drag", *v, 0, INFINITY, true, true)) s.drag = *v;
-  if (auto v = r.number("model", "stiffness"); v && r.in_range("model", "stiffness", *v, 0, INFINITY, true, true)) s.stiffness = *v;
-  if (auto v = r.number("model", "restitution"); v && r.in_range("model", "restitution", *v, 0, 1, false, false)) s.restitution = *v;
-  if (auto v = r.number("model", "density"); v && r.in_range("model", "density", *v, 0, INFINITY, true, true)) s.density = *v;
 
   // [drive]
   const auto control = r.string("drive", "control");
@@ -525,9 +505,11 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
   for (const auto& o : requested) {
     if (auto g = observable_groups().find(o); g != observable_groups().end()) {
       for (const auto& x : g->second) add(x);
-      if (o == "stress") {
-        if (std::find(kOverdamped.begin(), kOverdamped.end(), s.engine) != kOverdamped.end()) add("viscous_number");
-        if (std::find(kInertial.begin(), kInertial.end(), s.engine) != kInertial.end()) add("inertial_number");
+      if (o == "stress" && info) {
+        // and the dimensionless numbers of the engine
+        for (const char* n : {"viscous_number", "inertial_number"}) {
+          if (info->supplies(n)) add(n);
+        }
       }
     } else if (std::find(observable_names().begin(), observable_names().end(), o) !=
                observable_names().end()) {
@@ -542,9 +524,9 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
       r.problem("measure", "observables", "names '" + o + "', not an observable or group" + near);
     }
   }
-  if (info && info->implemented) {
+  if (info) {
     for (const auto& o : expanded) {
-      if (std::find(info->observables.begin(), info->observables.end(), o) == info->observables.end()) {
+      if (!info->supplies(o)) {
         r.problem("measure", "observables", "names '" + o + "', which engine '" + s.engine + "' does not provide");
       }
     }
@@ -562,72 +544,18 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     else s.error_blocks = std::size_t(*v);
   }
 
-  // [numerics]
-  if (const auto spec = kEngineNumerics.find(s.engine); spec != kEngineNumerics.end()) {
-    for (const auto& [key, k] : spec->second) {
-      s.numerics[key] = k.value;
-      if (auto v = r.number("numerics", key); v && r.in_range("numerics", key, *v, k.lo, k.hi, false, false)) s.numerics[key] = *v;
-    }
-    if (r.has("numerics", "pressure_relaxation_strain") && s.control == Control::kVolume) {
-      problems.push_back("[numerics] pressure_relaxation_strain applies only to control = \"pressure\"");
-    }
-    if (s.control == Control::kVolume) s.numerics.erase("pressure_relaxation_strain");
-  }
-  if (s.engine == "overdamped-hard") {
-    // The string choices: `key` must be one of `accepted` (each with its meaning).
-    auto choice = [&](const char* key, const std::vector<std::pair<std::string, std::string>>& accepted,
-                      std::string& out) {
-      const auto v = r.string("numerics", key);
-      if (!v) return;
-      std::string list;
-      for (const auto& [name, meaning] : accepted) {
-        if (*v == name) {
-          out = *v;
-          return;
-        }
-        list += (list.empty() ? "" : ", ") + ("\"" + name + "\"") + (meaning.empty() ? "" : " (" + meaning + ")");
-      }
-      r.problem("numerics", key, "= '" + *v + "' is unknown: accepted " + list);
-    };
-    choice("solver", {{"cholmod", ""}, {"dense", ""}}, s.solver);
-    choice("factor",
-           {{"auto", "reuse where a factorization costs over 80 flops per factor entry, i.e. 3D; else fresh"},
-            {"reuse", "CG on the previous factor between events"},
-            {"fresh", "refactor every solve"}},
-           s.factor_policy);
-    if (s.solver == "dense" && s.particles > 2000) {
-      problems.push_back("[numerics] solver = \"dense\" is the reference for small systems: particles = " +
-                         std::to_string(s.particles) + " exceeds its 2000 (use \"cholmod\")");
-    }
-  }
+  // The engine's own keys ([model], [numerics], ...), by its descriptor.
+  if (info) read_engine_keys(r, *info, s, problems);
   s.checkpoint_every = std::max(s.every, s.strain / 20);
   if (auto v = r.number("numerics", "checkpoint_every"); v && r.in_range("numerics", "checkpoint_every", *v, s.every, INFINITY, false, true)) s.checkpoint_every = *v;
 
-  // Combinations that cannot be run honestly.
-  if (s.engine == "overdamped-soft" && s.control == Control::kVolume && s.packing_fraction > 0) {
-    const double phi_j = s.dimension == 2 ? kPhiJ2D : kPhiJ3D;
-    if (s.packing_fraction >= phi_j) {
-      problems.push_back("[drive] packing_fraction = " + fmt(s.packing_fraction) +
-                         " is at or above phi_J ~ " + fmt(phi_j) + " (" + std::to_string(s.dimension) +
-                         "D, 50:50 bidisperse 1:1.4): at constant volume soft particles there shear as "
-                         "an elastic solid, not in the hard-particle flow regime; use control = "
-                         "\"pressure\" or a packing fraction below phi_J");
-    }
-  }
-  if (s.particles > 0 && s.packing_fraction > 0 &&
-      (s.engine == "overdamped-soft" || s.engine == "overdamped-hard")) {
-    // The box must hold twice the neighbour range (largest diameter + skin) along every axis,
-    // with room for the sheared images (factor √(1 + 1/4) at the largest tilt of a square box).
-    // The mean particle volume is the 50:50 one: an estimate for the other dispersities.
-    const double mean_volume = s.dimension == 2
-        ? std::numbers::pi / 4 * 0.5 * (1 + s.size_ratio * s.size_ratio)
-        : std::numbers::pi / 6 * 0.5 * (1 + std::pow(s.size_ratio, 3));
-    const double length = std::pow(double(s.particles) * mean_volume / s.packing_fraction, 1.0 / s.dimension);
-    const double needed = 2.0 * (s.size_ratio + s.numerics["skin"]) * std::sqrt(1.25);
-    if (length < needed) {
-      problems.push_back("[system] particles = " + std::to_string(s.particles) + " gives a box of length " +
-                         fmt(length) + " d_s, below the " + fmt(needed) +
-                         " that the neighbour range needs under shear; use more particles");
+  // Combinations that cannot be run honestly, by the engine's own rules (only once its keys
+  // were read without problems: the rules read them).
+  if (info && info->check) {
+    try {
+      info->check(s, problems);
+    } catch (const std::out_of_range&) {
+      // a key the rule reads has a problem of its own, reported above
     }
   }
   if (!problems.empty()) throw SceneError(file.string(), problems);
@@ -656,19 +584,18 @@ nlohmann::json Scene::to_json() const {
   if (shear_rate) drive["shear_rate"] = *shear_rate;
   if (viscous_number) drive["viscous_number"] = *viscous_number;
   if (inertial_number) drive["inertial_number"] = *inertial_number;
+  // The engine's keys by section, with their values (defaults filled in).
   json model{{"engine", engine}};
-  if (engine == "overdamped-soft") {
-    model["drag"] = drag;
-    model["stiffness"] = stiffness;
+  json num = json::object();
+  json extra = json::object();  // keys of other sections
+  for (const auto& [dotted_key, v] : values) {
+    const auto dot = dotted_key.find('.');
+    const std::string section = dotted_key.substr(0, dot), key = dotted_key.substr(dot + 1);
+    json x = std::visit([](const auto& a) { return json(a); }, v);
+    (section == "model" ? model : section == "numerics" ? num : extra[section])[key] = std::move(x);
   }
-  if (engine == "overdamped-hard") model["drag"] = drag;
-  json num = numerics;
   num["checkpoint_every"] = checkpoint_every;
-  if (engine == "overdamped-hard") {
-    num["solver"] = solver;
-    num["factor"] = factor_policy;
-  }
-  return {{"name", name},
+  json out{{"name", name},
           {"system",
            {{"dimension", dimension},
             {"particles", particles},
@@ -688,6 +615,8 @@ nlohmann::json Scene::to_json() const {
             {"correlation_strip", correlation_strip},
             {"error_blocks", error_blocks}}},
           {"numerics", num}};
+  for (auto& [section, keys] : extra.items()) out[section].update(keys);
+  return out;
 }
 
 }  // namespace jamscale::sim

@@ -4,6 +4,9 @@ jamscale_add_boost_test(NAME sim_numerical_stack_test SOURCES numerical_stack_te
                         LIBS Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::SPQR LABELS unit)
 jamscale_add_boost_test(NAME sim_core_test SOURCES core_test.cpp LIBS jamscale::sim LABELS unit)
 jamscale_add_boost_test(NAME sim_scene_test SOURCES scene_test.cpp LIBS jamscale::sim LABELS unit)
+jamscale_add_boost_test(NAME sim_registry_test SOURCES registry_test.cpp LIBS jamscale::sim LABELS unit)
+target_compile_definitions(sim_registry_test PRIVATE JAMSCALE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_subdirectory(toy_engine)
 jamscale_add_boost_test(NAME sim_observables_test SOURCES observables_test.cpp LIBS jamscale::sim
                         LABELS unit)
 jamscale_add_boost_test(NAME sim_runner_test SOURCES runner_test.cpp

@@ -58,7 +58,7 @@ BOOST_AUTO_TEST_CASE(a_minimal_scene_gets_its_defaults) {
   BOOST_TEST(s.wants("max_overlap"));
   BOOST_TEST(s.wants("packing_fraction"));
   BOOST_TEST(s.wants("viscous_number"));  // the stress group adds the engine's number
-  BOOST_TEST(s.numerics.at("tolerance") == 1e-6);
+  BOOST_TEST(s.number("numerics", "tolerance") == 1e-6);
   const auto j = s.to_json();
   BOOST_TEST(j["drive"]["viscous_number"].get<double>() == 1e-2);
   // ε̇ = 𝓙 p ⟨d⟩^{d−2} / ξ; in 2D the diameter drops out.
@@ -94,15 +94,15 @@ BOOST_AUTO_TEST_CASE(unknown_and_unimplemented_engines_are_refused) {
 BOOST_AUTO_TEST_CASE(a_key_of_another_engine_is_an_error_naming_its_engines) {
   BOOST_TEST(mentions(problems(replace(kGood, "[model]", "[model]\nrestitution = 0.5")),
                       "[model] restitution does not apply to engine 'overdamped-soft' (it applies "
-                      "to: inertial-soft, inertial-hard)"));
+                      "to: inertial-hard, inertial-soft)"));
 }
 
 BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choice) {
   const std::string hard = replace(kGood, "\"overdamped-soft\"", "\"overdamped-hard\"");
   const auto s = sim::parse_scene(hard, "scene.toml");
-  BOOST_TEST(s.numerics.at("max_overlap") == 1e-8);
-  BOOST_TEST(s.numerics.at("step_displacement") == 3e-3);
-  BOOST_TEST(s.solver == "cholmod");
+  BOOST_TEST(s.number("numerics", "max_overlap") == 1e-8);
+  BOOST_TEST(s.number("numerics", "step_displacement") == 3e-3);
+  BOOST_TEST(s.text("numerics", "solver") == "cholmod");
   BOOST_TEST(mentions(problems(hard + "[numerics]\nsolver = \"lu\"\n"), "solver = 'lu' is unknown"));
   BOOST_TEST(mentions(problems(replace(hard, "particles = 64", "particles = 4000") +
                                "[numerics]\nsolver = \"dense\"\n"),
@@ -110,7 +110,8 @@ BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choi
   BOOST_TEST(mentions(problems(hard + "[numerics]\nstep_displacement = 0.5\n"), "step_displacement = 0.5 is out of range"));
   // A soft-particle key names the engines it belongs to.
   BOOST_TEST(mentions(problems(replace(hard, "[model]", "[model]\nstiffness = 1.0")),
-                      "stiffness does not apply to engine 'overdamped-hard'"));
+                      "stiffness does not apply to engine 'overdamped-hard' (it applies to: "
+                      "overdamped-soft, inertial-soft, quasistatic)"));
 }
 
 BOOST_AUTO_TEST_CASE(inconsistent_drives_are_refused) {

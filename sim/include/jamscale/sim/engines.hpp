@@ -1,8 +1,7 @@
 #pragma once
 /// \file engines.hpp
-/// The engine table: builds the engine a scene names, with the initial state the scene asks for.
-/// Adding an engine: implement Engine<D>, add a branch to make_engine(), mark it implemented and
-/// list its observables in engine_table() (scene.cpp).
+/// Builds the engine a validated scene names, by its descriptor in the engine registry
+/// (registry.hpp), with the initial state the scene asks for.
 
 #include <memory>
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "jamscale/sim/particles.hpp"
+#include "jamscale/sim/registry.hpp"
 
 namespace jamscale::sim {
 
@@ -26,14 +27,6 @@ class SceneError : public std::runtime_error {
  private:
   std::vector<std::string> problems_;
 };
-
-/// Engines by name: every name of INTERFACE.md, and whether this version implements it.
-struct EngineInfo {
-  std::string name;
-  bool implemented;
-  std::vector<std::string> observables;  ///< observables the engine provides
-};
-const std::vector<EngineInfo>& engine_table();
 
 /// All observable names of INTERFACE.md and the groups a scene may name.
 const std::vector<std::string>& observable_names();
@@ -53,10 +46,6 @@ struct Scene {
   std::string initial = "random";
   // [model]
   std::string engine;
-  double drag = 1.0;
-  double stiffness = 1.0;
-  std::optional<double> restitution;
-  double density = 1.0;
   // [drive]
   Control control = Control::kVolume;
   std::optional<double> pressure;
@@ -73,14 +62,22 @@ struct Scene {
   double correlation_bin = 0.25;         ///< bin width of C_⊥(x)
   double correlation_strip = 0.5;        ///< strip half-width of C_⊥(x)
   std::size_t error_blocks = 8;          ///< blocks for the errors of ε_v and ℓ_c
-  // [numerics]: engine-specific, defaults filled in
-  std::map<std::string, double> numerics;
-  std::string solver = "cholmod";  ///< overdamped-hard: [numerics] solver
-  std::string factor_policy = "auto";  ///< overdamped-hard: [numerics] factor (auto | fresh | reuse)
-  double checkpoint_every = 0.0;  ///< strain between checkpoints
+  double checkpoint_every = 0.0;  ///< [numerics] strain between checkpoints
+  /// The engine's own keys (its descriptor's, registry.hpp), every one with its value or its
+  /// default, by "section.key" (e.g. "numerics.skin"). Keys with KeyCondition::kPressureControl
+  /// are absent at constant volume.
+  std::map<std::string, KeyValue> values;
 
   bool wants(const std::string& observable) const;
-  /// ε̇ for the run: given, or from the viscous number (pressure control: ε̇ = 𝓙 p ⟨d⟩^{d−2}/ξ).
+  bool has(const std::string& section, const std::string& key) const;
+  /// The value of one of the engine's keys; throws std::out_of_range naming the key when the
+  /// engine has no such key (or it does not apply), std::bad_variant_access for another type.
+  double number(const std::string& section, const std::string& key) const;
+  std::int64_t integer(const std::string& section, const std::string& key) const;
+  const std::string& text(const std::string& section, const std::string& key) const;
+  /// ε̇ for the run: given; or from the viscous number, ε̇ = 𝓙 p ⟨d⟩^{d−2}/ξ ([model] drag);
+  /// or from the inertial number, ε̇ = 𝓘 √(p/ρ)/⟨d⟩ ([model] density). Both need the target
+  /// pressure (control = "pressure"). Throws std::logic_error when the scene gives none.
   double resolved_shear_rate(double mean_diameter) const;
   /// The validated scene with defaults, as echoed in summary.json.
   nlohmann::json to_json() const;

@@ -1,0 +1,18 @@
+// The built-in engines: one line each (docs/architecture.md, "Adding an engine").
+#include "engines/overdamped_hard/descriptor.hpp"
+#include "engines/overdamped_soft/descriptor.hpp"
+#include "jamscale/sim/registry.hpp"
+
+namespace jamscale::sim {
+
+EngineRegistry& engine_registry() {
+  static EngineRegistry registry = [] {
+    EngineRegistry r;
+    r.add(overdamped_hard_descriptor());
+    r.add(overdamped_soft_descriptor());
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace jamscale::sim

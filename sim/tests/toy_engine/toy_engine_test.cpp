@@ -1,0 +1,111 @@
+// An engine registered from a test folder through the registry alone runs a scene: validated by
+// its descriptor, built by its factory, run, resumed and summarised by the runner.
+#include <unistd.h>
+
+#include <boost/test/unit_test.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "jamscale/sim/registry.hpp"
+#include "jamscale/sim/scene.hpp"
+#include "jamscale/test_support.hpp"
+#include "runner.hpp"
+#include "toy_engine.hpp"
+
+namespace sim = jamscale::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kDir = fs::temp_directory_path() / ("jamscale_toy_engine_test_" + std::to_string(::getpid()));
+
+struct Registered {
+  Registered() {
+    if (!sim::engine_registry().find("toy-affine")) {
+      sim::engine_registry().add(sim::testing::toy_engine_descriptor());
+    }
+  }
+  ~Registered() { fs::remove_all(kDir); }
+};
+
+std::string scene_text(const std::string& extra = "") {
+  return "name = \"toy\"\n[system]\nparticles = 32\nseed = 3\n[model]\nengine = \"toy-affine\"\n" + extra +
+         "[drive]\ncontrol = \"volume\"\npacking_fraction = 0.3\nshear_rate = 0.5\nstrain = 0.2\n"
+         "transient = 0.05\n[measure]\nevery = 0.01\nobservables = []\n";
+}
+
+std::vector<std::string> problems(const std::string& text) {
+  try {
+    sim::parse_scene(text, "toy.toml");
+  } catch (const sim::SceneError& e) {
+    return e.problems();
+  }
+  return {};
+}
+
+bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
+  for (const auto& p : ps) {
+    if (p.find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+BOOST_FIXTURE_TEST_SUITE(toy_engine, Registered)
+
+BOOST_AUTO_TEST_CASE(a_scene_of_an_engine_registered_by_a_test_runs_to_completion) {
+  const sim::Scene scene = sim::parse_scene(scene_text("drift = 0.25\n"), kDir / "toy.toml");
+  BOOST_TEST(scene.number("model", "drift") == 0.25);
+  const fs::path out = kDir / "run";
+  BOOST_TEST(jamscale::simapp::run_scene(scene, out, {false, true}) == jamscale::simapp::kExitCompleted);
+  const auto summary = nlohmann::json::parse(jamscale::testing::slurp(out / "summary.json"));
+  BOOST_TEST(summary["status"] == "completed");
+  BOOST_TEST(summary["scene"]["model"]["engine"] == "toy-affine");
+  BOOST_TEST(summary["scene"]["model"]["drift"].get<double>() == 0.25);
+  BOOST_TEST(summary["strain_done"].get<double>() == 0.2, boost::test_tools::tolerance(1e-12));
+  const auto components = summary["components"].get<std::vector<std::string>>();
+  BOOST_TEST((std::find(components.begin(), components.end(), "toy-affine-advection") != components.end()));
+  // 15 samples after the transient (0.06 … 0.2), φ = 0.3 at constant volume.
+  BOOST_TEST(summary["observables"]["packing_fraction"]["samples"].get<int>() == 15);
+  BOOST_TEST(summary["observables"]["packing_fraction"]["mean"].get<double>() == 0.3,
+             boost::test_tools::tolerance(1e-9));
+}
+
+BOOST_AUTO_TEST_CASE(the_registered_engine_keys_are_validated_by_its_descriptor) {
+  BOOST_TEST(mentions(problems(scene_text("drift = 20.0\n")),
+                      "[model] drift = 20 is out of range: accepted [-10, 10]"));
+  BOOST_TEST(mentions(problems(scene_text("drift = \"fast\"\n")), "[model] drift must be a number"));
+  BOOST_TEST(mentions(problems(scene_text("drfit = 1.0\n")), "unknown key [model] drfit (did you mean 'drift'?)"));
+  // Its key is known to the other engines' scenes as its own.
+  const std::string soft = "[system]\nparticles = 64\n[model]\nengine = \"overdamped-soft\"\ndrift = 1.0\n"
+                           "[drive]\ncontrol = \"pressure\"\npressure = 1e-3\nviscous_number = 1e-2\n"
+                           "strain = 1.0\n";
+  BOOST_TEST(mentions(problems(soft), "[model] drift does not apply to engine 'overdamped-soft' (it "
+                                      "applies to: toy-affine)"));
+  // It asked for no viscous number: the drive rates are the descriptor's.
+  BOOST_TEST(mentions(problems(scene_text() + "[drive]\n"), "line"));  // a section twice: TOML error
+}
+
+BOOST_AUTO_TEST_CASE(the_registry_refuses_inconsistent_descriptors) {
+  sim::EngineRegistry r;
+  r.add(sim::testing::toy_engine_descriptor());
+  BOOST_CHECK_THROW(r.add(sim::testing::toy_engine_descriptor()), std::invalid_argument);  // name taken
+  auto bad_default = sim::testing::toy_engine_descriptor();
+  bad_default.name = "toy-2";
+  bad_default.keys[0].default_value = 50.0;  // outside [-10, 10]
+  BOOST_CHECK_THROW(r.add(bad_default), std::invalid_argument);
+  auto no_factory = sim::testing::toy_engine_descriptor();
+  no_factory.name = "toy-3";
+  no_factory.make3 = nullptr;
+  BOOST_CHECK_THROW(r.add(no_factory), std::invalid_argument);
+  auto common_key = sim::testing::toy_engine_descriptor();
+  common_key.name = "toy-4";
+  common_key.keys[0].section = "drive";
+  common_key.keys[0].key = "strain";
+  BOOST_CHECK_THROW(r.add(common_key), std::invalid_argument);
+  BOOST_TEST(r.names() == std::vector<std::string>{"toy-affine"});
+}
+
+BOOST_AUTO_TEST_SUITE_END()
