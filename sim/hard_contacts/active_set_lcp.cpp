@@ -135,7 +135,7 @@ void ActiveSetLcp<D>::gather_set() {
 template <int D>
 void ActiveSetLcp<D>::apply(const Eigen::VectorXd& x, Eigen::VectorXd& out) {
   // A' = S W Sᵀ (+ u uᵀ/ξ_Ω) (+ βI after cycling), exactly from the normals.
-  apply_contact_operator<D>(contacts_, set_->drag, set_->weight, work_, x, out);
+  apply_contact_operator<D>(contacts_, set_->drag, cache_.solver().weights(), work_, x, out);
   if (set_->dilation.on) out += u_ * (u_.dot(x) / set_->dilation.drag);
   if (regularize_lcp_) out += beta_ * x;
 }
@@ -265,7 +265,7 @@ typename ActiveSetLcp<D>::Pivot ActiveSetLcp<D>::check_and_polish(bool least_ind
     }
     if (inconsistent_ && regularize_lcp) throw_jammed(na);
     if (set_->dilation.on) edot_ = (u_.dot(f_) - set_->dilation.drive) / set_->dilation.drag;
-    particle_response<D>(contacts_, set_->drag, set_->weight, f_, in.particles, U_);
+    particle_response<D>(contacts_, set_->drag, cache_.solver().weights(), f_, in.particles, U_);
     fmax_ = 0.0;
     for (std::size_t k = 0; k < na; ++k) fmax_ = std::max(fmax_, std::abs(f_[Eigen::Index(k)]));
     const double force_scale = std::max(fmax_, set_->force_floor);

@@ -5,7 +5,8 @@
 ///     f_c ≥ 0,   ḣ_c ≥ 0,   f_c ḣ_c = 0,     ḣ = S U + g (+ a ė),   U = W Sᵀ f,
 ///
 /// with g_c the closing rate the imposed flow gives the pair (the affine rate ε̇ n_x r_y for the
-/// overdamped engine), W the particles' mobility (contact_geometry.hpp) and, under pressure
+/// overdamped engine), W the particles' mobility (contact_geometry.hpp; its relative weights are
+/// those the FactorCache's solver factors with, ContactSolver::set_weights) and, under pressure
 /// control, the box dilation rate ė as one more degree of freedom with drag ξ_Ω and column
 /// a_c = |r_c|/d: ξ_Ω ė = a·f − Ω p_t (barostat.hpp).
 ///
@@ -56,8 +57,7 @@ struct LcpInput {
 };
 
 struct LcpSettings {
-  double drag = 1.0;        ///< ξ of W = diag(ω_i/ξ)
-  RelativeWeights weight;   ///< ω_i (empty: all one)
+  double drag = 1.0;        ///< ξ of W = diag(ω_i/ξ); the ω_i are the solver's (set_weights)
   DilationDof dilation;
   double force_floor = 0.0;  ///< the force scale of a solution without forces (ξ ε̇ d_s)
   double rate_floor = 0.0;   ///< the rate scale of a state at rest (ε̇ d_s)

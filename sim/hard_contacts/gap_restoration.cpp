@@ -121,7 +121,7 @@ double GapRestoration<D>::measure(const VecArray<D>& position, const LeesEdwards
 
 template <int D>
 void GapRestoration<D>::apply(const Eigen::VectorXd& x, Eigen::VectorXd& out) {
-  apply_contact_operator<D>(contacts_, set_->drag, set_->weight, work_, x, out);
+  apply_contact_operator<D>(contacts_, set_->drag, cache_.solver().weights(), work_, x, out);
   if (set_->box_scale) out += length_ * (length_.dot(x) / w_);
 }
 
@@ -201,7 +201,7 @@ void GapRestoration<D>::displace(VecArray<D>& position, LeesEdwardsBox<D>& box) 
     box.scale(factor);
     for (auto& r : position) r *= factor;
   }
-  const auto& w = set_->weight;
+  const auto& w = cache_.solver().weights();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Vec<D> dr = (lambda_[Eigen::Index(k)] / set_->drag) * contacts_[k].normal;
     if (w.empty()) {

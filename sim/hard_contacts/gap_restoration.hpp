@@ -52,8 +52,7 @@ struct RestoreFailure : std::runtime_error {
 };
 
 struct RestorationSettings {
-  double drag = 1.0;           ///< ξ of W = diag(ω_i/ξ)
-  RelativeWeights weight;      ///< ω_i (empty: all one)
+  double drag = 1.0;           ///< ξ of W = diag(ω_i/ξ); the ω_i are the solver's (set_weights)
   bool box_scale = false;      ///< the box scale is a coordinate (pressure control)
   double max_overlap = 0.0;    ///< the overlap budget, d_s
   double contact_gap = 0.0;    ///< the contact window, d_s

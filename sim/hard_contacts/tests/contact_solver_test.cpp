@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "hard_contacts/contact_solver.hpp"
+#include "hard_contacts/tests/dense_reference.hpp"
 
 namespace sim = jamscale::sim;
 
@@ -105,6 +106,50 @@ BOOST_AUTO_TEST_CASE(row_updates_agree_with_the_dense_reference_at_every_set) {
   std::mt19937_64 rng(7);
   const std::uint32_t n = 60;
   check_row_updates(network(n, rng), n, rng);
+}
+
+template <int D>
+void check_weighted(const std::string& backend, std::mt19937_64& rng) {
+  // S W Sᵀ + βI with relative weights over a factor 25, against the operator formed densely from
+  // S (dense_reference.hpp), at a factorization and after row updates to other sets.
+  namespace ref = hard_reference;
+  const std::size_t n = 20;
+  const double drag = 1.7;
+  const auto all = ref::random_contacts<D>(n, 2 * n, rng);
+  std::vector<sim::Pair> pairs;
+  for (const auto& c : all) pairs.push_back({c.i, c.j});
+  const sim::RelativeWeights w = ref::random_weights(n, rng);
+  auto solver = sim::make_contact_solver<D>(backend);
+  solver->set_weights(w);
+  BOOST_TEST(solver->weights() == w);
+  solver->set_pattern(pairs, n);
+  std::bernoulli_distribution keep(0.6);
+  for (int round = 0; round < 6; ++round) {
+    std::vector<sim::SolverContact<D>> set;
+    for (const auto& c : all) {
+      if (keep(rng)) set.push_back(c);
+    }
+    const double beta = round == 5 ? 1e-3 : 0.0;
+    if (round == 0 || round == 5) {
+      BOOST_REQUIRE(solver->factor(set, n, drag, beta));
+    } else {
+      BOOST_REQUIRE(solver->update(set));
+    }
+    const Eigen::MatrixXd a = ref::contact_operator<D>(set, n, drag, w, beta);
+    const Eigen::VectorXd b = Eigen::VectorXd::Random(Eigen::Index(set.size()));
+    Eigen::VectorXd x;
+    solver->solve(b, x);
+    // Round-off through factors of condition ≲ 1e4 (random networks, weights over 25): 1e-10.
+    BOOST_TEST((a * x - b).norm() <= 1e-10 * b.norm(), backend << " round " << round);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(non_uniform_weights_factor_s_w_s_transpose_as_the_dense_operator) {
+  std::mt19937_64 rng(17);
+  for (const char* backend : {"cholmod", "dense"}) {
+    check_weighted<2>(backend, rng);
+    check_weighted<3>(backend, rng);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(contacts_at_right_angles_keep_their_place_in_the_factor) {
