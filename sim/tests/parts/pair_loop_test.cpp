@@ -143,17 +143,19 @@ BOOST_AUTO_TEST_CASE(a_pair_across_the_sheared_boundary_by_hand) {
   const sim::VecArray<2> x{sim::Vec<2>(5.0, 0.2), sim::Vec<2>(7.3, 9.6)};
   const std::vector<double> d{1.0, 1.0};
   const std::vector<sim::Pair> pairs{{0, 1}};
+  // 7.3 − 2 − 5 and 9.6 − 10 − 0.2 in floating point: round-off of numbers of order 10.
+  constexpr double kImageRoundOff = 1e-13;
   std::vector<sim::PairOverlap<2>> seen;
   sim::for_each_overlap<2>(pairs, x, d, box, [&](const sim::PairOverlap<2>& c) { seen.push_back(c); });
   BOOST_TEST_REQUIRE(seen.size() == 1u);
-  BOOST_TEST(seen[0].branch[0] == 0.3, tt::tolerance(1e-13));  // 7.3 − 2 − 5 in floating point
-  BOOST_TEST(seen[0].branch[1] == -0.6, tt::tolerance(1e-13));
-  BOOST_TEST(seen[0].overlap == 1.0 - std::sqrt(0.45), tt::tolerance(1e-13));
+  BOOST_TEST(seen[0].branch[0] == 0.3, tt::tolerance(kImageRoundOff));
+  BOOST_TEST(seen[0].branch[1] == -0.6, tt::tolerance(kImageRoundOff));
+  BOOST_TEST(seen[0].overlap == 1.0 - std::sqrt(0.45), tt::tolerance(kImageRoundOff));
   // At rest relative to the affine flow (u = 0) with ε̇ = 1 the image moves at ε̇ r_y x̂ relative
   // to particle 0: v_n = ε̇ r_y r_x/|r| = −0.18/0.670820 = −0.268328 (approaching).
   const sim::VecArray<2> u(2, sim::Vec<2>::Zero());
   const double vn = sim::normal_velocity<2>(seen[0], sim::PairVelocities<2>{u, 1.0});
-  BOOST_TEST(vn == -0.18 / std::sqrt(0.45), tt::tolerance(1e-13));
+  BOOST_TEST(vn == -0.18 / std::sqrt(0.45), tt::tolerance(kImageRoundOff));
 }
 
 BOOST_AUTO_TEST_CASE(sums_over_the_neighbour_list_equal_the_brute_force_loop_in_2d) {

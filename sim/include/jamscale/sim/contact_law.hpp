@@ -49,7 +49,9 @@ struct HertzRepulsion {
 ///
 /// The force is not clipped at zero: near the end of a contact the dashpot may pull (f < 0), as
 /// the formula for e assumes; an engine that clips f ≥ 0 gets a larger e than the formula says.
-/// energy(δ) is the spring's elastic energy k δ²/2 (the dashpot stores none).
+/// energy(δ) is the spring's elastic energy k δ²/2 (the dashpot stores none). With one γ_n for
+/// all pairs, e depends on the pair's m_eff (three values in a bidisperse system): an engine that
+/// wants one e for every pair builds the law per pair (from_restitution with the pair's m_eff).
 struct LinearSpringDashpot {
   double stiffness;  ///< k
   double damping;    ///< γ_n ≥ 0
