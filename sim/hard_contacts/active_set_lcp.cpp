@@ -81,6 +81,7 @@ void ActiveSetLcp<D>::solve(const LcpInput<D>& in, const LcpSettings& settings, 
     // contacts; the power balance counter shows what that costs.
     regularize_lcp_ = it > 2 * nt + 50;
     solve_set(it, regularize_lcp_);
+    assert(f_.size() == Eigen::Index(idx_.size()));
     const Pivot pv = check_and_polish(it > nt, regularize_lcp_);
     if (pv.retry) continue;
     if (it > nt && pv.drop < nt_ && pv.join < nt_) {  // least index: the lower of the two
@@ -111,6 +112,8 @@ template <int D>
 void ActiveSetLcp<D>::warm_start() {
   // The warm start restricted to the touching pairs (both sorted: a merge).
   const auto& active = in_->warm_start;
+  assert(std::is_sorted(active.begin(), active.end()));
+  assert(std::is_sorted(in_->touching.begin(), in_->touching.end()));
   on_.assign(nt_, 0);
   std::size_t k = 0;
   for (std::size_t t = 0; t < nt_ && k < active.size(); ++t) {
@@ -318,6 +321,7 @@ typename ActiveSetLcp<D>::Pivot ActiveSetLcp<D>::check_and_polish(bool least_ind
 template <int D>
 void ActiveSetLcp<D>::record(LcpSolution<D>& out) {
   const std::size_t na = idx_.size();
+  assert(f_.size() == Eigen::Index(na) && U_.size() == in_->particles);
   // Under pressure control the factor's Sherman–Morrison pair serves the gap restoration: its
   // column is the branch lengths c = |r| = D u, so P c = D z.
   if (set_->dilation.on) cache_.keep_sherman_morrison(double(D) * z_, double(D) * u_);

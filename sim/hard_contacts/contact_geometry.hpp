@@ -62,6 +62,7 @@ void scan_contacts(const std::vector<Pair>& listed, const VecArray<D>& position,
   g.gap.clear();
   near.clear();
   g.min_gap = std::numeric_limits<double>::infinity();
+  assert(std::is_sorted(listed.begin(), listed.end()));  // touching and near inherit the order
   for (const Pair& p : listed) {
     const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
     const double sigma = 0.5 * (diameter[p.i] + diameter[p.j]);
@@ -114,6 +115,7 @@ void particle_response(const std::vector<SolverContact<D>>& contacts, double dra
                        const RelativeWeights& weight, const Eigen::VectorXd& f, std::size_t n,
                        VecArray<D>& U) {
   assert(f.size() == Eigen::Index(contacts.size()));
+  assert(weight.empty() || weight.size() == n);
   U.resize(n);
   std::fill(U.begin(), U.end(), Vec<D>::Zero());
   for (std::size_t k = 0; k < contacts.size(); ++k) {

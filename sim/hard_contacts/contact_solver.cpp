@@ -83,18 +83,13 @@ class DenseSolver final : public ContactSolver<D> {
 // row, as CHOLMOD's rowfac), with the elimination tree, the pattern of every row of L and the
 // layout of every column computed once per pattern, written straight into a simplicial CHOLMOD
 // factor (column j at p[j]: D_jj, then the rows of L below it, ascending, then one free slot)
-// so that CHOLMOD's Modify and solve work on it as on its own. Its pattern is the whole
-// pattern's: the entries of candidates not in contact are explicit zeros (19 % of L in 2D at
-// N = 256, 28 % in 3D at N = 250, with the pattern window of 0.03), which CHOLMOD's row additions keep ("this column should be
-// zero, but it may contain explicit zero entries"), and which make each solve dearer. Dropping
-// them was slower: by value it is wrong (a structural nonzero can be exactly zero, contacts at
-// right angles, and the row updates then lose their way; the square-grid test in
-// contact_solver_test fails so); by structure, tracked during or after the factorization, it
-// cost what it saved (0.383 against 0.309 ms per step at N = 256, 𝓙 = 1e-3). Measured on one
-// matrix of N = 256, 𝓙 = 1e-3 dumped from a run (553 candidates, 6771 entries of L; a standalone
-// harness, g++ -O2, one core, 3000 factorizations each, both on one AMD analysis of that matrix,
-// so without explicit zeros): 80 µs against 153 µs for cholmod_factorize, the same D to 3e-12
-// relative (the order of the sums differs).
+// so that CHOLMOD's Modify and solve work on it as on its own; about half the time of
+// cholmod_factorize on the sparse factors of 2D flows. Its pattern is the whole pattern's: the
+// entries of candidates not in contact are explicit zeros, which CHOLMOD's row additions keep
+// ("this column should be zero, but it may contain explicit zero entries"), and which make each
+// solve dearer. They are not dropped: by value it is wrong (a structural nonzero can be exactly
+// zero, contacts at right angles, and the row updates then lose their way; the square-grid test
+// in contact_solver_test fails so); by structure it costs what it saves.
 class FixedPatternLdl {
  public:
   // The pattern: the upper triangle of P A Pᵀ by columns (rows ascending not required), n × n.
@@ -226,16 +221,15 @@ class FixedPatternLdl {
 // (AMD, or METIS: analyze(), on the whole pattern) and keeps a simplicial LDLᵀ, which its Modify
 // module can change a row at a time. Row k of the permuted factor belongs to candidate Perm[k].
 //
-// METIS is tried as well where AMD's factorization takes more flops per entry of L than this
-// (the measurements are at CholmodSolver::analyze()).
+// METIS is tried as well where AMD's factorization takes more flops per entry of L than this:
+// below, its factors are no cheaper than AMD's and its analysis is not worth its cost; above
+// (2D N ≳ 1000, 3D), its factorizations take up to half the flops of AMD's.
 constexpr double kTryNestedDissection = 35.0;
 // The numeric factorizations are FixedPatternLdl's where the factorization of the pattern takes
 // at most this many flops per entry of L, cholmod_factorize's otherwise. FixedPatternLdl's factor
 // keeps the zeros of the candidates not in contact, which makes each solve dearer, and where
 // the factor is dense the engine solves many times per factorization (numerics.factor = "auto"
-// reuses it above 80). Measured, s per step, the two builds alternating on one core (minimum of
-// four): 2D N = 256, 𝓙 = 1e-3, 27 flops per entry: 0.306 against 0.387 ms (1.27×); 3D N = 250,
-// 𝓙 = 1e-2, 100–133, factor reused: 1.401 against 1.266 ms (8 % slower).
+// reuses it above 80): there cholmod_factorize's factor without the zeros is faster overall.
 constexpr double kFixedPatternFlopsPerEntry = 80.0;
 
 template <int D>
@@ -530,13 +524,7 @@ class CholmodSolver final : public ContactSolver<D> {
     p[np] = int(k);
     // The ordering: AMD, and METIS nested dissection as well where AMD's factor is dense (more
     // than kTryNestedDissection flops of a factorization per entry of L), the one whose
-    // factorization takes fewer flops kept. Measured (flops per factorization, AMD against
-    // METIS): 2D N = 256, 𝓙 = 1e-3, 550 candidates: 2.5e5 … 2.8e5 against 2.5e5 … 3.0e5, 27 flops
-    // per entry (METIS not worth its analysis there: 3.6 % of perf samples when always tried, about
-    // 1.5 ms per analysis at 585 analyses per strain); 2D N = 1024, 𝓙 = 1e-2, 2200: 2.0e6
-    // against 1.7e6, 45 per entry; 2D N = 2048: 5.0e6 … 6.3e6 against
-    // 3.9e6 … 4.2e6; 3D N = 250, 860: 8.8e6 … 9.5e6 against 5.8e6 … 6.3e6, 133 per entry (85
-    // against 122 s per strain); 3D N = 1000, 2900: 1.1e8 against 5.3e7.
+    // factorization takes fewer flops kept.
     symbolic_ = cholmod_analyze(m, &c_);
     ++this->analyses_;
     if (!symbolic_) throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c_.status) + ")");
@@ -648,9 +636,8 @@ class CholmodSolver final : public ContactSolver<D> {
   std::vector<std::vector<Coupled>> coupled_;  // candidate → the candidates after it it couples to
   std::vector<int> diagonal_;           // candidate → the place of its diagonal entry in ldl_
   std::vector<Pair> pattern_;
-  // The candidates by their first particle (the smaller index): (the other, candidate). A few per particle,
-  // so a scan beats a hash map (std::unordered_map lookups were 3.3 % of the run time at N = 256,
-  // 𝓙 = 1e-3, perf, three per contact and step).
+  // The candidates by their first particle (the smaller index): (the other, candidate). A few per
+  // particle, so a scan beats a hash map (three lookups per contact and step).
   std::vector<std::vector<std::pair<std::uint32_t, int>>> by_first_;
   // The candidate of the pair (i, j), or −1 where it is not in the pattern.
   int candidate(std::uint32_t i, std::uint32_t j) const {

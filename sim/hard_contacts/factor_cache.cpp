@@ -1,5 +1,6 @@
 #include "hard_contacts/factor_cache.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <utility>
 
@@ -20,6 +21,7 @@ void FactorCache<D>::set_pattern(const std::vector<Pair>& pairs, std::size_t n) 
 
 template <int D>
 bool FactorCache<D>::cover(const std::vector<Pair>& touching, const std::vector<Pair>& near, std::size_t n) {
+  assert(std::is_sorted(touching.begin(), touching.end()) && std::is_sorted(pattern_.begin(), pattern_.end()));
   for (std::size_t t = 0, q = 0; t < touching.size(); ++t) {  // both sorted: a merge
     const Pair& p = touching[t];
     while (q < pattern_.size() && pattern_[q] < p) ++q;

@@ -29,6 +29,7 @@
 /// unchanged; the restoration's first pass starts from it instead of solving for it again.
 
 #include <Eigen/Core>
+#include <cassert>
 #include <cstdint>
 #include <memory>
 #include <string_view>
@@ -64,7 +65,10 @@ class FactorCache {
     return state_ == FactorState::kFresh || state_ == FactorState::kRestored || state_ == FactorState::kStale;
   }
   /// The contacts of the exact factor, in solve order (valid while exact()).
-  const std::vector<Pair>& factored() const { return factored_; }
+  const std::vector<Pair>& factored() const {
+    assert(exact());
+    return factored_;
+  }
   /// Whether the policy lets a stale factor precondition the force solves between events.
   bool reuse_between_events() const;
 

@@ -92,6 +92,7 @@ void GapRestoration<D>::set_targets(const HeldGaps& held) {
   // to half the budget stays so, since pulling it shut through a state of self-stress is what
   // cannot be done), zero for the rest (new overlaps).
   const auto& pairs = *pairs_;
+  assert(std::is_sorted(held.begin(), held.end(), [](const auto& a, const auto& b) { return a.first < b.first; }));
   target_.assign(pairs.size(), 0.0);
   for (std::size_t k = 0, q = 0; k < pairs.size() && q < held.size(); ++k) {  // both sorted: a merge
     while (q < held.size() && held[q].first < pairs[k]) ++q;
@@ -111,6 +112,7 @@ double GapRestoration<D>::measure(const VecArray<D>& position, const LeesEdwards
     const Pair& p = pairs[k];
     const Vec<D> r = box.minimum_image(position[p.j] - position[p.i]);
     const double len = r.norm();
+    assert(len > 0.0);
     h_[Eigen::Index(k)] = len - 0.5 * (d[p.i] + d[p.j]) - target_[k];
     hmax = std::max(hmax, std::abs(h_[Eigen::Index(k)]));
     contacts_[k] = {p.i, p.j, r / len};

@@ -328,6 +328,7 @@ double OverdampedHard<D>::advance_and_restore(const Solution& s, double dt, Held
 template <int D>
 void OverdampedHard<D>::step(double max_dt) {
   const Solution& s = solve_now();
+  assert(s.nonaffine.size() == particles_.size() && s.force.size() == s.active.size());
   if (s.max_overlap > params_.max_overlap) fail_overlap(s.max_overlap, s.worst_i, s.worst_j);
   check_power_balance(s);
   if (trace_on_) trace_point(s);
@@ -357,6 +358,7 @@ void OverdampedHard<D>::step(double max_dt) {
   // configuration it ends in) against this one. The pair the step landed joins the warm start:
   // it ends touching and loaded in most closing steps, which saves the active-set iteration that
   // would find it.
+  assert(std::is_sorted(active_.begin(), active_.end()));
   if (landing.closing) {
     const auto at = std::lower_bound(active_.begin(), active_.end(), landing.pair);
     if (at == active_.end() || !(*at == landing.pair)) active_.insert(at, landing.pair);
