@@ -16,7 +16,8 @@ add_library(jamscale_sim_core STATIC
   src/snapshot_io.cpp
   src/registry.cpp
   src/scene_values.cpp
-  src/initial_state.cpp)
+  src/initial_state.cpp
+  src/observable_registry.cpp)
 target_include_directories(jamscale_sim_core PUBLIC include ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(jamscale_sim_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE jamscale::cli)
@@ -33,14 +34,14 @@ add_library(jamscale_sim STATIC
   engines/overdamped_soft/descriptor.cpp
   engines/overdamped_hard/descriptor.cpp)
 target_link_libraries(jamscale_sim
-  PUBLIC jamscale_sim_core jamscale_engine_overdamped_soft jamscale_engine_overdamped_hard
+  PUBLIC jamscale_sim_core jamscale_minimize jamscale_engine_overdamped_soft jamscale_engine_overdamped_hard
   PRIVATE tomlplusplus::tomlplusplus jamscale::cli)
 add_library(jamscale::sim ALIAS jamscale_sim)
 
 # jamscale-sim's commands (the runner, bench, engines) as a library, so that tests run scenes as
 # the binary does. The application (not the sim library) links analysis for the block errors of
 # summary.json: the modules stay independent, the application composes them.
-add_library(jamscale_sim_app STATIC app/runner.cpp app/bench.cpp app/engines_command.cpp)
+add_library(jamscale_sim_app STATIC app/runner.cpp app/accumulators.cpp app/bench.cpp app/engines_command.cpp)
 target_include_directories(jamscale_sim_app PUBLIC app)
 target_link_libraries(jamscale_sim_app PUBLIC jamscale::sim
                       PRIVATE jamscale::analysis jamscale::cli jamscale::version)

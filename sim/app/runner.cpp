@@ -16,7 +16,9 @@
 
 #include "cli_support.hpp"
 #include "jamscale/analysis/blocking.hpp"
+#include "accumulators.hpp"
 #include "jamscale/sim/engines.hpp"
+#include "jamscale/sim/observable_registry.hpp"
 #include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/particles.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
@@ -35,12 +37,10 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
-constexpr const char* kCheckpointMagic = "jamscale-checkpoint-v3";
-
-// Observables that are per-run results (from correlation functions), not per-sample columns.
-bool is_run_level(const std::string& o) {
-  return o == "velocity_decorrelation_strain" || o == "correlation_length" || o == "lever_rate_exponent";
-}
+// The positional checkpoint of earlier builds (still read by load_checkpoint_v3).
+constexpr const char* kCheckpointMagicV3 = "jamscale-checkpoint-v3";
+// Versions of the runner's own checkpoint sections.
+constexpr std::uint32_t kRunSectionVersion = 1;
 
 std::string format_row_value(double x) {
   std::ostringstream s;
@@ -68,20 +68,6 @@ Estimate block_estimate(const std::vector<double>& all, std::size_t* undefined =
   return {b.mean, b.error, b.samples, b.converged};
 }
 
-// Mean and standard error over the finite per-block values.
-Estimate over_blocks(double overall, const std::vector<double>& per_block) {
-  std::vector<double> v;
-  for (double x : per_block) {
-    if (std::isfinite(x) && x >= 0) v.push_back(x);
-  }
-  double mean = 0, var = 0;
-  for (double x : v) mean += x;
-  if (!v.empty()) mean /= double(v.size());
-  for (double x : v) var += (x - mean) * (x - mean);
-  const double err = v.size() > 1 ? std::sqrt(var / double(v.size() - 1) / double(v.size())) : std::nan("");
-  return {overall, err, v.size(), v.size() > 1};
-}
-
 template <int D>
 class Runner {
  public:
@@ -95,19 +81,13 @@ class Runner {
     total_samples_ = static_cast<std::size_t>(std::ceil(scene_.strain / scene_.every - 1e-9));
     first_averaged_ = static_cast<std::size_t>(std::floor(scene_.transient / scene_.every + 1e-9)) + 1;
     const std::size_t averaged = total_samples_ >= first_averaged_ ? total_samples_ - first_averaged_ + 1 : 0;
-    if (scene_.wants("velocity_decorrelation_strain")) {
-      const auto lag = static_cast<std::size_t>(std::llround(scene_.correlation_max_strain / scene_.every));
-      vcorr_.emplace(std::max<std::size_t>(lag, 1), scene_.error_blocks, averaged);
-    }
-    if (scene_.wants("correlation_length")) {
-      tcorr_.emplace(scene_.correlation_bin, scene_.correlation_strip, scene_.error_blocks, averaged);
-    }
-    if (scene_.wants("lever_rate_exponent")) {
-      lever_rate_.emplace();
-      engine_->enable_lever_trace();
-    }
     for (const auto& o : scene_.observables) {
-      if (!is_run_level(o)) columns_.push_back(o);
+      const sim::ObservableSpec* spec = find_observable(o);
+      if (spec && spec->kind == ObservableKind::kRunLevel) {
+        accumulators_.push_back(make_accumulator<D>(o, scene_, averaged, *engine_));
+      } else {
+        columns_.push_back(o);
+      }
     }
     series_.assign(columns_.size(), {});
     if (options_.resume) {
@@ -191,14 +171,15 @@ class Runner {
     if (scene_.snapshot_every > 0) fs::create_directories(out_ / "snapshots");
   }
 
+  // The union of what the requested observables need (observable_registry.hpp); positions and
+  // velocities for the snapshot files.
   unsigned snapshot_fields() const {
-    unsigned f = kContacts;
-    for (const char* o : {"lever", "nonaffine_velocity", "power_injected", "power_dissipated",
-                          "velocity_decorrelation_strain", "correlation_length"}) {
-      if (scene_.wants(o)) f |= kVelocities;
+    unsigned f = 0;
+    for (const auto& o : scene_.observables) {
+      if (const sim::ObservableSpec* spec = find_observable(o)) f |= spec->needs;
     }
-    if (scene_.wants("correlation_length") || scene_.snapshot_every > 0) f |= kPositions | kVelocities;
-    return f;
+    if (scene_.snapshot_every > 0) f |= kPositions | kVelocities;
+    return f & ~unsigned(kLeverTrace);
   }
 
   void start_timeseries() {
@@ -227,15 +208,7 @@ class Runner {
       if (averaged) series_[k].push_back(v);
     }
     ts << '\n';
-    if (lever_rate_) {
-      // The trace of the steps up to this sample; after the transient only.
-      const auto trace = engine_->take_lever_trace();
-      if (averaged) lever_rate_->add(trace);
-    }
-    if (averaged) {
-      if (vcorr_) vcorr_->add_sample<D>(s);
-      if (tcorr_) tcorr_->add_sample<D>(s);
-    }
+    for (auto& a : accumulators_) a->add(s, *engine_, averaged);
     if (scene_.snapshot_every > 0 && s.strain >= next_snapshot_strain_ - 1e-12) {
       std::ostringstream name;
       name << std::setw(6) << std::setfill('0') << snapshots_ << ".xyz";
@@ -245,67 +218,141 @@ class Runner {
     }
   }
 
+  // One section per component (state_io.hpp): the scene, the run's bookkeeping, the series, each
+  // accumulator under its observable's name, the engine.
   void write_checkpoint() {
-    std::ostringstream out(std::ios::binary);
-    StateWriter w(out);
-    w.tag(kCheckpointMagic);
-    w.tag(scene_.to_json().dump());
-    w.value(static_cast<std::uint64_t>(sample_));
-    w.value(static_cast<std::uint64_t>(fs::file_size(out_ / "timeseries.tsv")));
-    w.value(static_cast<std::uint64_t>(snapshots_));
-    w.value(next_snapshot_strain_);
-    w.value(runtime_before_);
-    w.value(static_cast<std::uint64_t>(series_.size()));
-    for (const auto& s : series_) w.vector(s);
-    w.value(vcorr_.has_value());
-    if (vcorr_) vcorr_->save(out);
-    w.value(tcorr_.has_value());
-    if (tcorr_) tcorr_->save(out);
-    w.value(lever_rate_.has_value());
-    if (lever_rate_) lever_rate_->save(out);
+    CheckpointWriter c;
+    c.section("scene", kRunSectionVersion, scene_.to_json().dump());
+    c.section("run", kRunSectionVersion, bytes_of([&](StateWriter& w, std::ostream&) {
+                w.value(static_cast<std::uint64_t>(sample_));
+                w.value(static_cast<std::uint64_t>(fs::file_size(out_ / "timeseries.tsv")));
+                w.value(static_cast<std::uint64_t>(snapshots_));
+                w.value(next_snapshot_strain_);
+                w.value(runtime_before_);
+              }));
+    c.section("series", kRunSectionVersion, bytes_of([&](StateWriter& w, std::ostream&) {
+                w.value(static_cast<std::uint64_t>(series_.size()));
+                for (std::size_t k = 0; k < series_.size(); ++k) {
+                  w.tag(columns_[k]);
+                  w.vector(series_[k]);
+                }
+              }));
+    for (const auto& a : accumulators_) {
+      c.section(a->observable(), kRunSectionVersion, bytes_of([&](StateWriter&, std::ostream& o) { a->save(o); }));
+    }
     engine_->restart_point();
-    engine_->save_state(out);
-    write_atomic(out_ / "checkpoint", out.str());
+    c.section("engine", kRunSectionVersion, bytes_of([&](StateWriter&, std::ostream& o) { engine_->save_state(o); }));
+    write_atomic(out_ / "checkpoint", c.finish());
     last_checkpoint_strain_ = engine_->strain();
   }
 
+  template <class Write>
+  static std::string bytes_of(const Write& write) {
+    std::ostringstream out(std::ios::binary);
+    StateWriter w(out);
+    write(w, out);
+    return out.str();
+  }
+
   void load_checkpoint() {
-    std::ifstream in(out_ / "checkpoint", std::ios::binary);
-    StateReader r(in);
+    const std::string bytes = slurp_binary(out_ / "checkpoint");
+    const std::string tag = CheckpointReader::leading_tag(bytes);
     try {
-      r.expect_tag(kCheckpointMagic);
-      const std::string scene_text = [&] {
-        const auto n = r.value<std::uint64_t>();
-        std::string t(n, '\0');
-        in.read(t.data(), static_cast<std::streamsize>(n));
-        return t;
-      }();
-      if (scene_text != scene_.to_json().dump()) {
-        throw RunError("--resume: the checkpoint in " + out_.string() +
-                       " was written by a different scene (compare summary.json's scene)");
+      if (tag == kCheckpointMagicV3) {
+        std::istringstream in(bytes, std::ios::binary);
+        load_checkpoint_v3(in);
+      } else if (tag == kCheckpointMagic) {
+        load_sections(CheckpointReader(bytes));
+      } else {
+        throw CheckpointError("not a jamscale checkpoint");
       }
-      sample_ = r.value<std::uint64_t>();
-      const auto ts_size = r.value<std::uint64_t>();
-      snapshots_ = r.value<std::uint64_t>();
-      next_snapshot_strain_ = r.value<double>();
-      runtime_before_ = r.value<double>();
-      const auto ncol = r.value<std::uint64_t>();
-      if (ncol != series_.size()) throw RunError("--resume: checkpoint has a different column set");
-      for (auto& s : series_) r.vector(s);
-      if (r.value<bool>() != vcorr_.has_value()) throw RunError("--resume: checkpoint mismatch");
-      if (vcorr_) vcorr_->load(in);
-      if (r.value<bool>() != tcorr_.has_value()) throw RunError("--resume: checkpoint mismatch");
-      if (tcorr_) tcorr_->load(in);
-      if (r.value<bool>() != lever_rate_.has_value()) throw RunError("--resume: checkpoint mismatch");
-      if (lever_rate_) lever_rate_->load(in);
-      engine_->load_state(in);
       // Rows written after the checkpoint are written again, identically.
-      fs::resize_file(out_ / "timeseries.tsv", ts_size);
+      fs::resize_file(out_ / "timeseries.tsv", timeseries_size_);
       last_checkpoint_strain_ = engine_->strain();
     } catch (const std::runtime_error& e) {
       if (dynamic_cast<const RunError*>(&e)) throw;
-      throw RunError("--resume: cannot read " + (out_ / "checkpoint").string() + ": " + e.what());
+      throw RunError("--resume: cannot read " + (out_ / "checkpoint").string() + ": " + e.what() +
+                     " (the run can be started again with another --out)");
     }
+  }
+
+  static std::string slurp_binary(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    if (!in) throw RunError("--resume: cannot read " + p.string());
+    return s.str();
+  }
+
+  void check_scene(const std::string& text) const {
+    if (text != scene_.to_json().dump()) {
+      throw RunError("--resume: the checkpoint in " + out_.string() +
+                     " was written by a different scene (compare summary.json's scene)");
+    }
+  }
+
+  void load_sections(const CheckpointReader& c) {
+    check_scene(c.bytes("scene", kRunSectionVersion));
+    {
+      std::istringstream in(c.bytes("run", kRunSectionVersion), std::ios::binary);
+      StateReader r(in);
+      sample_ = r.value<std::uint64_t>();
+      timeseries_size_ = r.value<std::uint64_t>();
+      snapshots_ = r.value<std::uint64_t>();
+      next_snapshot_strain_ = r.value<double>();
+      runtime_before_ = r.value<double>();
+    }
+    {
+      std::istringstream in(c.bytes("series", kRunSectionVersion), std::ios::binary);
+      StateReader r(in);
+      if (r.value<std::uint64_t>() != series_.size()) throw RunError("--resume: checkpoint has a different column set");
+      for (std::size_t k = 0; k < series_.size(); ++k) {
+        r.expect_tag(columns_[k]);
+        r.vector(series_[k]);
+      }
+    }
+    std::size_t sections = 4;  // scene, run, series, engine
+    for (auto& a : accumulators_) {
+      if (!c.has(a->observable())) {
+        throw RunError("--resume: the checkpoint has no state for '" + a->observable() + "'");
+      }
+      std::istringstream in(c.bytes(a->observable(), kRunSectionVersion), std::ios::binary);
+      a->load(in);
+      ++sections;
+    }
+    if (c.names().size() != sections) {
+      throw RunError("--resume: the checkpoint accumulates other observables than the scene asks for");
+    }
+    std::istringstream in(c.bytes("engine", kRunSectionVersion), std::ios::binary);
+    engine_->load_state(in);
+  }
+
+  // The positional layout of earlier builds: the series, then the three accumulators of that
+  // time in a fixed order, each behind a presence flag, then the engine.
+  void load_checkpoint_v3(std::istream& in) {
+    StateReader r(in);
+    r.expect_tag(kCheckpointMagicV3);
+    const auto n = r.value<std::uint64_t>();
+    if (n > (1u << 24)) throw CheckpointError("corrupt scene length");
+    std::string scene_text(n, '\0');
+    in.read(scene_text.data(), static_cast<std::streamsize>(n));
+    check_scene(scene_text);
+    sample_ = r.value<std::uint64_t>();
+    timeseries_size_ = r.value<std::uint64_t>();
+    snapshots_ = r.value<std::uint64_t>();
+    next_snapshot_strain_ = r.value<double>();
+    runtime_before_ = r.value<double>();
+    if (r.value<std::uint64_t>() != series_.size()) throw RunError("--resume: checkpoint has a different column set");
+    for (auto& s : series_) r.vector(s);
+    for (const char* o : {"velocity_decorrelation_strain", "correlation_length", "lever_rate_exponent"}) {
+      RunAccumulator<D>* a = nullptr;
+      for (auto& x : accumulators_) {
+        if (x->observable() == o) a = x.get();
+      }
+      if (r.value<bool>() != (a != nullptr)) throw RunError("--resume: checkpoint mismatch");
+      if (a) a->load(in);
+    }
+    engine_->load_state(in);
   }
 
   void progress(std::chrono::steady_clock::time_point start) {
@@ -324,43 +371,7 @@ class Runner {
   }
 
   void write_tables() {
-    if (vcorr_) {
-      std::ostringstream t;
-      t << "# C(dgamma) = <V_r(gamma).V_r(gamma+dgamma)>/<|V_r|^2> over pairs in contact at gamma\n"
-        << "# blocks: " << vcorr_->blocks() << " consecutive blocks of time origins\nlag_strain\tC";
-      for (std::size_t b = 0; b < vcorr_->blocks(); ++b) t << "\tC_block" << b;
-      t << '\n';
-      const auto c = vcorr_->correlation();
-      std::vector<std::vector<double>> blocks;
-      for (std::size_t b = 0; b < vcorr_->blocks(); ++b) blocks.push_back(vcorr_->block_correlation(b));
-      for (std::size_t k = 0; k < c.size(); ++k) {
-        t << format_row_value(double(k) * scene_.every) << '\t' << format_row_value(c[k]);
-        for (const auto& bc : blocks) t << '\t' << format_row_value(bc[k]);
-        t << '\n';
-      }
-      write_atomic(out_ / "velocity_correlation.tsv", t.str());
-    }
-    if (lever_rate_) {
-      std::ostringstream t;
-      t << "# -dL/dgamma between collisions against L (rms non-affine velocity / (rate <d>)), "
-           "binned in log L; a bin enters the fitted exponent with count >= 20 and a positive mean\n"
-        << "lever\tminus_dlever_dstrain\terror\tcount\n";
-      for (const auto& b : lever_rate_->bins()) {
-        t << format_row_value(b.lever) << '\t' << format_row_value(b.rate) << '\t'
-          << format_row_value(b.rate_error) << '\t' << b.count << '\n';
-      }
-      write_atomic(out_ / "lever_rate.tsv", t.str());
-    }
-    if (tcorr_) {
-      std::ostringstream t;
-      t << "# C_perp(x) = <u_y(R) u_y(R + x e_x)>/<u_y^2>, pairs with |dy| (and |dz|) < "
-        << scene_.correlation_strip << "\nx\tC\n";
-      const auto c = tcorr_->correlation();
-      for (std::size_t k = 0; k < c.size(); ++k) {
-        t << format_row_value((double(k) + 0.5) * tcorr_->bin_width()) << '\t' << format_row_value(c[k]) << '\n';
-      }
-      write_atomic(out_ / "transverse_velocity_correlation.tsv", t.str());
-    }
+    for (const auto& a : accumulators_) a->write_tables(out_);
   }
 
   void write_summary(const std::string& status, const std::string& failure, double runtime) {
@@ -373,33 +384,7 @@ class Runner {
                           {"samples", e.samples}, {"error_converged", e.converged}};
       if (undefined) obs[columns_[k]]["undefined_samples"] = undefined;
     }
-    if (vcorr_) {
-      std::vector<double> per_block;
-      for (std::size_t b = 0; b < vcorr_->blocks(); ++b) {
-        const double lag = VelocityCorrelation::crossing(vcorr_->block_correlation(b), scene_.decorrelation_fraction);
-        per_block.push_back(lag >= 0 ? lag * scene_.every : std::nan(""));
-      }
-      const double lag = VelocityCorrelation::crossing(vcorr_->correlation(), scene_.decorrelation_fraction);
-      const Estimate e = over_blocks(lag >= 0 ? lag * scene_.every : std::nan(""), per_block);
-      obs["velocity_decorrelation_strain"] = {{"mean", e.mean}, {"error", e.error}, {"samples", e.samples},
-                                              {"error_converged", e.converged},
-                                              {"definition", "C falls below decorrelation_fraction"}};
-    }
-    if (lever_rate_) {
-      const auto fit = lever_rate_->exponent();
-      obs["lever_rate_exponent"] = {{"mean", std::isfinite(fit.exponent) ? json(fit.exponent) : json(nullptr)},
-                                    {"error", std::isfinite(fit.error) ? json(fit.error) : json(nullptr)},
-                                    {"samples", fit.bins}, {"rates", lever_rate_->segments_rates()},
-                                    {"error_converged", false}};
-    }
-    if (tcorr_) {
-      std::vector<double> per_block;
-      for (std::size_t b = 0; b < tcorr_->blocks(); ++b) per_block.push_back(tcorr_->first_minimum(tcorr_->block_correlation(b)));
-      const Estimate e = over_blocks(tcorr_->first_minimum(tcorr_->correlation()), per_block);
-      obs["correlation_length"] = {{"mean", e.mean}, {"error", e.error}, {"samples", e.samples},
-                                   {"error_converged", e.converged},
-                                   {"definition", "first minimum of C_perp(x)"}};
-    }
+    for (const auto& a : accumulators_) obs[a->observable()] = a->summary();
     json dimensionless = json::object();
     if (obs.contains("viscous_number")) dimensionless["viscous_number"] = obs["viscous_number"]["mean"];
     if (scene_.has("model", "stiffness") && obs.contains("pressure") && obs["pressure"]["mean"].is_number()) {
@@ -409,9 +394,7 @@ class Runner {
     json events = json::object();
     for (const auto& [k, v] : engine_->counters()) events[k] = v;
     std::vector<std::string> components = engine_->components();
-    if (vcorr_) components.push_back("velocity-autocorrelation");
-    if (tcorr_) components.push_back("transverse-velocity-correlation");
-    if (lever_rate_) components.push_back("lever-rate-histogram");
+    for (const auto& a : accumulators_) components.push_back(a->component());
     if (scene_.snapshot_every > 0) components.push_back("xyz-snapshots");
     components.push_back("block-averaging");
     json j{{"scene", scene_.to_json()},
@@ -439,9 +422,8 @@ class Runner {
   double runtime_before_ = 0.0;
   std::vector<std::string> columns_;
   std::vector<std::vector<double>> series_;
-  std::optional<VelocityCorrelation> vcorr_;
-  std::optional<LeverRateHistogram> lever_rate_;
-  std::optional<TransverseCorrelation> tcorr_;
+  std::vector<std::unique_ptr<RunAccumulator<D>>> accumulators_;
+  std::uint64_t timeseries_size_ = 0;  ///< of the checkpoint being resumed
   bool progress_shown_ = false;
   std::optional<double> start_strain_;
 };

@@ -63,11 +63,14 @@ std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
   std::map<std::string, double> o;
   o["pressure"] = p;
   o["shear_stress"] = shear;
-  o["mu"] = p > 0 ? shear / p : 0.0;
+  // σ/p is undefined at an instant without contacts: NaN, which the runner leaves out of the
+  // averages and counts (summary.json's undefined_samples).
+  o["mu"] = p > 0 ? shear / p : std::nan("");
   o["packing_fraction"] = packing_fraction<D>(s.diameter, s.box);
   o["coordination"] = coord.z;
   o["coordination_deficit"] = 2.0 * D - coord.z;
   o["rattler_fraction"] = coord.rattler_fraction;
+  // 𝓙 needs the solvent's drag ξ (absent, 0, in dry inertial engines) and a pressure.
   if (s.drag > 0.0 && p > 0.0) {
     const double J = s.drag * s.shear_rate / (p * std::pow(dmean, D - 2));
     o["viscous_number"] = J;

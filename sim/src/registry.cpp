@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cli_support.hpp"
+#include "jamscale/sim/observable_registry.hpp"
 
 namespace jamscale::sim {
 
@@ -173,6 +174,13 @@ void EngineRegistry::add(EngineDescriptor d) {
     if (!ok) {
       throw std::invalid_argument(who + "the default of [" + k.section + "] " + k.key +
                                   " is not of its type or outside its accepted values " + k.accepted_text());
+    }
+  }
+  for (const auto& o : d.observables) {
+    const ObservableSpec* spec = find_observable(o);
+    if (!spec) throw std::invalid_argument(who + "observable '" + o + "' is not in the observable registry");
+    if ((spec->needs & ~d.snapshot_fields) != 0) {
+      throw std::invalid_argument(who + "observable '" + o + "' needs snapshot fields the engine does not fill");
     }
   }
   for (int dim : d.dimensions) {

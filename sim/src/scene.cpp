@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "cli_support.hpp"
+#include "jamscale/sim/observable_registry.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 
 namespace jamscale::sim {
@@ -313,27 +314,6 @@ SceneError::SceneError(const std::string& file, std::vector<std::string> problem
       }()),
       problems_(std::move(problems)) {}
 
-const std::vector<std::string>& observable_names() {
-  static const std::vector<std::string> n{
-      "pressure", "shear_stress", "mu", "packing_fraction", "coordination",
-      "coordination_deficit", "rattler_fraction", "lever", "nonaffine_velocity", "viscosity",
-      "viscous_number", "inertial_number", "power_injected", "power_dissipated", "kinetic_energy",
-      "granular_temperature", "collision_rate", "max_overlap", "velocity_decorrelation_strain",
-      "correlation_length", "lever_rate_exponent"};
-  return n;
-}
-
-const std::map<std::string, std::vector<std::string>>& observable_groups() {
-  static const std::map<std::string, std::vector<std::string>> g{
-      {"stress", {"pressure", "shear_stress", "mu", "viscosity"}},  // + the engine's number
-      {"coordination", {"coordination", "coordination_deficit", "rattler_fraction"}},
-      {"lever", {"lever", "nonaffine_velocity"}},
-      {"power", {"power_injected", "power_dissipated"}},
-      {"energy", {"kinetic_energy", "granular_temperature", "collision_rate"}},
-  };
-  return g;
-}
-
 Scene parse_scene(const std::string& toml_text, const std::filesystem::path& file) {
   toml::table doc;
   try {
@@ -503,22 +483,18 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     if (std::find(expanded.begin(), expanded.end(), o) == expanded.end()) expanded.push_back(o);
   };
   for (const auto& o : requested) {
-    if (auto g = observable_groups().find(o); g != observable_groups().end()) {
-      for (const auto& x : g->second) add(x);
-      if (o == "stress" && info) {
-        // and the dimensionless numbers of the engine
-        for (const char* n : {"viscous_number", "inertial_number"}) {
-          if (info->supplies(n)) add(n);
-        }
+    const auto& groups = observable_groups();
+    const auto g = std::find_if(groups.begin(), groups.end(), [&](const ObservableGroup& x) { return x.name == o; });
+    if (g != groups.end()) {
+      for (const auto& x : g->members) add(x);
+      for (const auto& x : g->if_supplied) {
+        if (info && info->supplies(x)) add(x);
       }
-    } else if (std::find(observable_names().begin(), observable_names().end(), o) !=
-               observable_names().end()) {
+    } else if (find_observable(o)) {
       add(o);
     } else {
-      std::vector<std::string> all = observable_names();
-      for (const auto& [group, members] : observable_groups()) all.push_back(group);
       std::string near;
-      for (const auto& c : all) {
+      for (const auto& c : observable_and_group_names()) {
         if (edit_distance(o, c) <= 2) near = " (did you mean '" + c + "'?)";
       }
       r.problem("measure", "observables", "names '" + o + "', not an observable or group" + near);

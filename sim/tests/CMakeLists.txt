@@ -7,12 +7,14 @@ jamscale_add_boost_test(NAME sim_scene_test SOURCES scene_test.cpp LIBS jamscale
 jamscale_add_boost_test(NAME sim_registry_test SOURCES registry_test.cpp LIBS jamscale::sim LABELS unit)
 target_compile_definitions(sim_registry_test PRIVATE JAMSCALE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_subdirectory(toy_engine)
+add_subdirectory(parts)
 jamscale_add_boost_test(NAME sim_observables_test SOURCES observables_test.cpp LIBS jamscale::sim
                         LABELS unit)
 jamscale_add_boost_test(NAME sim_runner_test SOURCES runner_test.cpp
                         LIBS jamscale::sim nlohmann_json::nlohmann_json LABELS physics)
 target_compile_definitions(sim_runner_test PRIVATE
-                           JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
+                           JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>"
+                           JAMSCALE_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(sim_runner_test jamscale-sim)
 jamscale_add_boost_test(NAME sim_power_balance_test SOURCES power_balance_test.cpp
                         LIBS jamscale::sim LABELS physics)

@@ -1,5 +1,6 @@
 // Observables on hand-built contact sets.
 #include <boost/test/unit_test.hpp>
+#include <cmath>
 
 #include "jamscale/sim/observables.hpp"
 
@@ -40,6 +41,20 @@ BOOST_AUTO_TEST_CASE(stress_of_two_known_contacts) {
   BOOST_TEST(o.at("viscous_number") == 1e-3 / 0.015, tt::tolerance(kRoundOff));
   BOOST_TEST(o.at("viscosity") == 0.32 * 15.0, tt::tolerance(kRoundOff));
   BOOST_TEST(o.count("lever") == 0u);  // no velocities in the snapshot: no lever
+}
+
+BOOST_AUTO_TEST_CASE(mu_is_undefined_without_contacts_not_zero) {
+  // p = 0 at an instant without contacts: σ/p is NaN, which the runner leaves out of the averages
+  // and counts; it used to be 0, which pulled the run's μ down.
+  sim::Snapshot<2> snap;
+  snap.box = sim::LeesEdwardsBox<2>(sim::Vec<2>(10, 10));
+  snap.diameter.assign(3, 1.0);
+  snap.shear_rate = 1e-3;
+  snap.drag = 1.0;
+  const auto o = sim::instantaneous_observables<2>(snap);
+  BOOST_TEST(o.at("pressure") == 0.0);
+  BOOST_TEST(std::isnan(o.at("mu")));
+  BOOST_TEST(o.count("viscous_number") == 0u);  // 𝓙 needs p > 0
 }
 
 BOOST_AUTO_TEST_CASE(rattlers_are_removed_iteratively) {

@@ -82,6 +82,15 @@ BOOST_AUTO_TEST_CASE(bad_scenes_exit_2_with_one_line_and_leave_no_output) {
       {"particles = 64", "particles = -3", "particles = -3 is out of range"},
       {"pressure = 1e-2", "pressure = 1e-2\npacking_fraction = 1.2", "packing_fraction = 1.2"},
       {"engine = \"overdamped-soft\"", "engine = \"warp-drive\"", "'warp-drive' is unknown"},
+      // The registry's checks: a key of another engine, a bad type, a value out of its range,
+      // each named with file, key, value and the accepted values.
+      {"[model]", "[model]\nsolver = \"dense\"", "unknown key [model] solver (it belongs in [numerics])"},
+      {"[numerics]", "[numerics]\nstep_displacement = 1e-3",
+       "bad.toml: 1 problem: [numerics] step_displacement does not apply to engine 'overdamped-soft' "
+       "(it applies to: overdamped-hard)"},
+      {"[numerics]", "[numerics]\ntolerance = \"tight\"", "bad.toml: 1 problem: [numerics] tolerance must be a number"},
+      {"[numerics]", "[numerics]\nmax_overlap = 2.0",
+       "bad.toml: 1 problem: [numerics] max_overlap = 2 is out of range: accepted [1e-06, 0.9]"},
   };
   for (const auto& c : cases) {
     std::string text = slurp(write_scene("good"));
@@ -350,6 +359,81 @@ BOOST_AUTO_TEST_CASE(interrupted_and_killed_runs_resume_to_the_same_numbers) {
                    nlohmann::json::parse(slurp(ref / "summary.json"))["observables"]["velocity_decorrelation_strain"]["mean"],
                sig);
   }
+}
+
+BOOST_AUTO_TEST_CASE(checkpoints_of_the_positional_format_resume_to_the_same_trajectory) {
+  // Runs of the build before the sectioned checkpoints, interrupted part-way (data/checkpoint-v3):
+  // resumed by this build, they end with the rows that build gave without interruption.
+  for (const char* engine : {"hard", "soft"}) {
+    const fs::path data = fs::path(JAMSCALE_SIM_TEST_DATA) / "checkpoint-v3" / engine;
+    const fs::path out = kDir / (std::string("v3-") + engine);
+    fs::create_directories(kDir);
+    fs::copy(data / "interrupted", out, fs::copy_options::recursive);
+    BOOST_TEST(sh(exe() + " run " + (data / "scene.toml").string() + " --out " + out.string() +
+                  " --resume --quiet") == 0, engine);
+    std::string rows;
+    std::istringstream in(slurp(out / "timeseries.tsv"));
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line[0] != '#') rows += line + "\n";
+    }
+    BOOST_TEST((rows == slurp(data / "expected_rows.tsv")), engine << ": the resumed rows differ");
+    BOOST_TEST(nlohmann::json::parse(slurp(out / "summary.json"))["status"] == "completed", engine);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_corrupt_or_truncated_checkpoint_is_refused_and_nothing_is_overwritten) {
+  const fs::path scene = write_scene("corrupt");
+  std::string text = slurp(scene);
+  text.replace(text.find("strain = 3.0"), 12, "strain = 0.6");
+  std::ofstream(scene) << text;
+  const fs::path good = kDir / "corrupt-good";
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + good.string() + " --quiet") == 0);
+  const std::string checkpoint = slurp(good / "checkpoint");
+  const struct {
+    const char* name;
+    std::string bytes;
+    const char* says;
+  } cases[] = {
+      {"flipped", [&] {
+         std::string b = checkpoint;
+         b[b.size() / 2] = char(b[b.size() / 2] ^ 0x40);  // inside the engine's section
+         return b;
+       }(),
+       "is corrupt (checksum)"},
+      {"truncated", checkpoint.substr(0, checkpoint.size() / 2), "truncated"},
+      {"foreign", std::string(64, 'x'), "not a jamscale checkpoint"},
+  };
+  for (const auto& c : cases) {
+    const fs::path out = kDir / (std::string("corrupt-") + c.name);
+    fs::copy(good, out, fs::copy_options::recursive);
+    std::ofstream(out / "checkpoint", std::ios::binary | std::ios::trunc) << c.bytes;
+    const std::string summary = slurp(out / "summary.json"), rows = slurp(out / "timeseries.tsv");
+    const int rc = sh(exe() + " run " + scene.string() + " --out " + out.string() + " --resume --quiet 2> " +
+                      (kDir / "err").string());
+    const std::string err = slurp(kDir / "err");
+    BOOST_TEST(rc == 2, c.name);
+    BOOST_TEST(err.find(c.says) != std::string::npos, c.name << ": " << err);
+    BOOST_TEST(err.find((out / "checkpoint").string()) != std::string::npos, c.name << ": " << err);
+    BOOST_TEST((slurp(out / "summary.json") == summary), c.name << ": summary.json was touched");
+    BOOST_TEST((slurp(out / "timeseries.tsv") == rows), c.name << ": timeseries.tsv was touched");
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_run_interrupted_in_its_transient_writes_an_interrupted_summary) {
+  // No sample averaged yet: every mean is null, and the summary must still be written (the
+  // soft engine's p/k used to be read from the null mean: an internal error, exit 1).
+  const fs::path scene = write_scene("early");
+  std::string text = slurp(scene);
+  text.replace(text.find("transient = 0.5"), 15, "transient = 2.9");
+  std::ofstream(scene) << text;
+  const fs::path out = kDir / "early";
+  const int rc = sh(exe() + " run " + scene.string() + " --out " + out.string() +
+                    " --quiet & pid=$!; sleep 0.5; kill -INT $pid; wait $pid");
+  BOOST_TEST(rc == 130);
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  BOOST_TEST(summary["status"] == "interrupted");
+  BOOST_TEST(summary["strain_done"].get<double>() < 2.9);
+  BOOST_TEST(summary["observables"]["pressure"]["mean"].is_null());
 }
 
 BOOST_AUTO_TEST_SUITE_END()

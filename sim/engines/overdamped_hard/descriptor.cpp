@@ -4,6 +4,7 @@
 
 #include "engines/overdamped_hard/defaults.hpp"
 #include "jamscale/sim/initial_state.hpp"
+#include "minimize/remove_overlaps.hpp"
 
 namespace jamscale::sim {
 
@@ -120,7 +121,7 @@ EngineDescriptor overdamped_hard_descriptor() {
                    "viscosity", "viscous_number", "power_injected", "power_dissipated",
                    "max_overlap", "velocity_decorrelation_strain", "correlation_length",
                    "lever_rate_exponent"};
-  d.snapshot_fields = kPositions | kVelocities | kContacts;
+  d.snapshot_fields = kPositions | kVelocities | kContacts | kLeverTrace;
   d.components = {"lees-edwards-box", "verlet-list", "cell-list", "hard-contact-solver",
                   "cholmod-contact-factor", "dense-contact-factor", "event-bounded-euler-integrator",
                   "gap-projection", "implicit-dilation-barostat"};

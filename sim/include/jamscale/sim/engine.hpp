@@ -27,11 +27,17 @@ class EngineError : public std::runtime_error {
   Kind kind_;
 };
 
-/// Snapshot fields (bit mask).
+/// Snapshot fields (bit mask): what a caller asks snapshot() for, what an engine's descriptor
+/// says it can fill (EngineDescriptor::snapshot_fields) and what an observable needs
+/// (observable_registry.hpp). Expensive fields are computed only when asked for.
 enum SnapshotField : unsigned {
   kPositions = 1u << 0,
-  kVelocities = 1u << 1,  ///< total and non-affine velocities
-  kContacts = 1u << 2,    ///< contact list with forces (and the contact stress)
+  kVelocities = 1u << 1,     ///< total and non-affine velocities
+  kContacts = 1u << 2,       ///< contact list with per-contact forces (and the contact stress)
+  kMasses = 1u << 3,         ///< particle masses (inertial engines)
+  kKineticStress = 1u << 4,  ///< the kinetic (streaming) stress Σ m u u / Ω (inertial engines)
+  kCollisions = 1u << 5,     ///< collision count and dissipated energy since the start (event-driven)
+  kLeverTrace = 1u << 6,     ///< not a field: the engine records the lever between collisions
 };
 
 /// A contact: particles i < j, branch vector r_ij = R_j − R_i (minimum image), normal n = r/|r|,
@@ -56,8 +62,12 @@ struct Snapshot {
   VecArray<D> nonaffine_velocity;  ///< kVelocities: V_i − V_aff(R_i) (and − the dilation flow)
   std::vector<Contact<D>> contacts;  ///< kContacts
   double max_overlap = 0.0;          ///< always filled: largest overlap / d_s
-  double drag = 0.0;                 ///< ξ of overdamped engines (0 otherwise)
+  double drag = 0.0;                 ///< ξ of the affine solvent (0: none; J needs it)
   double volume_rate = 0.0;          ///< d ln Ω / dt (pressure control)
+  std::vector<double> mass;          ///< kMasses
+  Mat<D> kinetic_stress = Mat<D>::Zero();  ///< kKineticStress: (1/Ω) Σ_i m_i u_i u_iᵀ
+  double collisions = 0.0;           ///< kCollisions: binary collisions since the run started
+  double dissipated_energy = 0.0;    ///< kCollisions: energy lost in them since the run started
 };
 
 /// One point of the lever trace (engines with contact events): the lever from the rms

@@ -28,10 +28,6 @@ class SceneError : public std::runtime_error {
   std::vector<std::string> problems_;
 };
 
-/// All observable names of INTERFACE.md and the groups a scene may name.
-const std::vector<std::string>& observable_names();
-const std::map<std::string, std::vector<std::string>>& observable_groups();
-
 enum class Control { kPressure, kVolume };
 
 struct Scene {

@@ -1,9 +1,21 @@
 #pragma once
 /// \file state_io.hpp
 /// Binary state for checkpoints. Raw IEEE doubles, so a restart is bit-identical.
+///
+/// A checkpoint file is a list of named, versioned sections (CheckpointWriter/Reader): each
+/// component (the run's bookkeeping, the series, every run-level accumulator, the engine) writes
+/// its own section, and every section carries its length and a checksum, so that a truncated or
+/// corrupted file is refused with a message naming the section instead of being read as numbers.
+///
+///     tag "jamscale-checkpoint", u32 format version (kCheckpointFormat)
+///     per section: tag name, u32 section version, u64 length, u64 FNV-1a checksum, the bytes
+///     tag "end"
+#include <algorithm>
 #include <cstdint>
 #include <istream>
+#include <map>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -98,6 +110,129 @@ class StateReader {
 
  private:
   std::istream& in_;
+};
+
+/// 64-bit FNV-1a of a byte string (the sections' checksum: cheap, and any flipped byte or
+/// truncation changes it).
+inline std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+inline constexpr const char* kCheckpointMagic = "jamscale-checkpoint";
+inline constexpr std::uint32_t kCheckpointFormat = 4;
+
+/// Thrown for a checkpoint that cannot be read (truncated, corrupted, of another format).
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class CheckpointWriter {
+ public:
+  CheckpointWriter() : w_(out_) {
+    w_.tag(kCheckpointMagic);
+    w_.value(kCheckpointFormat);
+  }
+  /// Appends a section (names are unique).
+  void section(const std::string& name, std::uint32_t version, const std::string& bytes) {
+    w_.tag(name);
+    w_.value(version);
+    w_.value(static_cast<std::uint64_t>(bytes.size()));
+    w_.value(fnv1a64(bytes));
+    out_.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  /// The whole file.
+  std::string finish() {
+    w_.tag("end");
+    return out_.str();
+  }
+
+ private:
+  std::ostringstream out_{std::ios::binary};
+  StateWriter w_;
+};
+
+class CheckpointReader {
+ public:
+  /// The tag a checkpoint file starts with: kCheckpointMagic for this format,
+  /// "jamscale-checkpoint-v3" for the positional one of earlier builds, "" if neither fits.
+  static std::string leading_tag(const std::string& bytes) {
+    std::uint64_t n = 0;
+    if (bytes.size() < sizeof n) return "";
+    std::copy_n(bytes.data(), sizeof n, reinterpret_cast<char*>(&n));
+    if (n > 256 || bytes.size() < sizeof n + n) return "";
+    return bytes.substr(sizeof n, n);
+  }
+  /// Parses every section and checks its checksum; throws CheckpointError naming what is wrong.
+  explicit CheckpointReader(const std::string& bytes) {
+    std::istringstream in(bytes, std::ios::binary);
+    StateReader r(in);
+    try {
+      r.expect_tag(kCheckpointMagic);
+      const auto format = r.value<std::uint32_t>();
+      if (format != kCheckpointFormat) {
+        throw CheckpointError("format " + std::to_string(format) + ", this build reads " +
+                              std::to_string(kCheckpointFormat) + " (and the positional v3)");
+      }
+      for (;;) {
+        const std::string name = read_name(r, in);
+        if (name == "end") break;
+        Section s;
+        s.version = r.value<std::uint32_t>();
+        const auto length = r.value<std::uint64_t>();
+        const auto checksum = r.value<std::uint64_t>();
+        if (length > bytes.size()) throw CheckpointError("section '" + name + "' is truncated");
+        s.bytes.resize(length);
+        in.read(s.bytes.data(), static_cast<std::streamsize>(length));
+        if (!in) throw CheckpointError("section '" + name + "' is truncated");
+        if (fnv1a64(s.bytes) != checksum) throw CheckpointError("section '" + name + "' is corrupt (checksum)");
+        if (!sections_.emplace(name, std::move(s)).second) {
+          throw CheckpointError("section '" + name + "' appears twice");
+        }
+      }
+    } catch (const CheckpointError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw CheckpointError(std::string("truncated or corrupt: ") + e.what());
+    }
+  }
+  bool has(const std::string& name) const { return sections_.count(name) > 0; }
+  /// The bytes of a section whose version this build reads (≤ `newest`); throws if absent.
+  std::string bytes(const std::string& name, std::uint32_t newest) const {
+    const auto it = sections_.find(name);
+    if (it == sections_.end()) throw CheckpointError("no section '" + name + "'");
+    if (it->second.version > newest) {
+      throw CheckpointError("section '" + name + "' has version " + std::to_string(it->second.version) +
+                            ", newer than this build's " + std::to_string(newest));
+    }
+    return it->second.bytes;
+  }
+  std::uint32_t version(const std::string& name) const { return sections_.at(name).version; }
+  std::vector<std::string> names() const {
+    std::vector<std::string> n;
+    for (const auto& [k, v] : sections_) n.push_back(k);
+    return n;
+  }
+
+ private:
+  struct Section {
+    std::uint32_t version = 0;
+    std::string bytes;
+  };
+  static std::string read_name(StateReader& r, std::istream& in) {
+    const auto n = r.value<std::uint64_t>();
+    if (n > 256) throw CheckpointError("corrupt section name");
+    std::string name(n, '\0');
+    in.read(name.data(), static_cast<std::streamsize>(n));
+    if (!in) throw CheckpointError("truncated");
+    return name;
+  }
+  std::map<std::string, Section> sections_;
 };
 
 /// The part of an engine's checkpoint every engine shares: a tag, the dimension, positions,
