@@ -218,6 +218,10 @@ const KeySpec& common(const std::string& section, const std::string& key) {
   throw std::logic_error("scene: no common key [" + section + "] " + key);
 }
 
+double default_number(const std::string& section, const std::string& key) {
+  return std::get<double>(common(section, key).default_value);
+}
+
 /// Reads one of the engine's keys by its spec: type, range or choices; the default if absent.
 std::optional<KeyValue> read_engine_key(Reader& r, const KeySpec& k) {
   if (!r.has(k.section, k.key)) return k.default_value;
@@ -314,33 +318,14 @@ SceneError::SceneError(const std::string& file, std::vector<std::string> problem
       }()),
       problems_(std::move(problems)) {}
 
-Scene parse_scene(const std::string& toml_text, const std::filesystem::path& file) {
-  toml::table doc;
-  try {
-    doc = toml::parse(toml_text, file.string());
-  } catch (const toml::parse_error& e) {
-    throw SceneError(file.string(), {"line " + std::to_string(e.source().begin.line) + ": " +
-                                     std::string(e.description())});
-  }
-  std::vector<std::string> problems;
-  const std::vector<KnownKey> known = known_keys();
-  check_unknown_keys(doc, known, problems);
-  Reader r(doc, problems);
-  Scene s;
-  s.file = file;
-  s.name = r.string("", "name").value_or(file.stem().string());
+namespace {
 
-  // [system] dimension, then [model] engine: applicability of other keys depends on it.
-  if (auto v = r.integer("system", "dimension")) {
-    if (*v != 2 && *v != 3) {
-      r.problem("system", "dimension", "= " + std::to_string(*v) + " is out of range: accepted 2 or 3");
-    } else {
-      s.dimension = int(*v);
-    }
-  }
-  const EngineDescriptor* info = read_engine(r, known, s, problems);
-
-  // [system]
+// [system]; returns the packing fraction of the initial file, if the scene starts from one.
+std::optional<double> read_system(Reader& r, const std::filesystem::path& file, Scene& s,
+                                  std::vector<std::string>& problems) {
+  s.dispersity = Dispersity::kBidisperse;
+  s.size_ratio = default_number("system", "size_ratio");
+  s.seed = std::uint64_t(std::get<std::int64_t>(common("system", "seed").default_value));
   // `initial` first: a snapshot file fixes the particle count, the sizes and the cell.
   std::optional<std::size_t> file_particles;
   std::optional<double> file_phi;
@@ -409,7 +394,11 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     else s.seed = std::uint64_t(*v);
   }
 
-  // [drive]
+  return file_phi;
+}
+
+// [drive]: the control, its target, the rate, the strain.
+void read_drive(Reader& r, std::optional<double> file_phi, Scene& s, std::vector<std::string>& problems) {
   const auto control = r.string("drive", "control");
   if (!control) {
     if (!r.has("drive", "control")) problems.push_back("[drive] control is required (\"pressure\" or \"volume\")");
@@ -470,14 +459,23 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     if (s.strain > 0 && r.in_range("drive", "transient", *v, 0, s.strain, false, true)) s.transient = *v;
   }
 
-  // [measure]
+}
+
+// [measure]: sampling, the observables (groups expanded, each checked against the engine), the
+// correlation functions' parameters.
+void read_measure(Reader& r, const EngineDescriptor* info, Scene& s) {
+  s.every = default_number("measure", "every");
   if (auto v = r.number("measure", "every")) {
     if (s.strain > 0 && r.in_range("measure", "every", *v, 0, s.strain - s.transient, true, false)) s.every = *v;
   } else if (s.strain > 0) {
-    s.every = std::min(0.01, s.strain - s.transient);
+    s.every = std::min(default_number("measure", "every"), s.strain - s.transient);
   }
-  std::vector<std::string> requested =
-      r.strings("measure", "observables").value_or(std::vector<std::string>{"stress", "coordination"});
+  std::vector<std::string> requested = r.strings("measure", "observables")
+      .value_or(std::get<std::vector<std::string>>(common("measure", "observables").default_value));
+  s.snapshot_every = default_number("measure", "snapshot_every");
+  s.correlation_bin = default_number("measure", "correlation_bin");
+  s.correlation_strip = default_number("measure", "correlation_strip");
+  s.error_blocks = std::size_t(std::get<std::int64_t>(common("measure", "error_blocks").default_value));
   std::vector<std::string> expanded{"packing_fraction", "max_overlap"};
   auto add = [&](const std::string& o) {
     if (std::find(expanded.begin(), expanded.end(), o) == expanded.end()) expanded.push_back(o);
@@ -519,6 +517,40 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     if (*v < 2 || *v > 1000) r.problem("measure", "error_blocks", "= " + std::to_string(*v) + " is out of range: accepted [2, 1000]");
     else s.error_blocks = std::size_t(*v);
   }
+
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& toml_text, const std::filesystem::path& file) {
+  toml::table doc;
+  try {
+    doc = toml::parse(toml_text, file.string());
+  } catch (const toml::parse_error& e) {
+    throw SceneError(file.string(), {"line " + std::to_string(e.source().begin.line) + ": " +
+                                     std::string(e.description())});
+  }
+  std::vector<std::string> problems;
+  const std::vector<KnownKey> known = known_keys();
+  check_unknown_keys(doc, known, problems);
+  Reader r(doc, problems);
+  Scene s;
+  s.file = file;
+  s.name = r.string("", "name").value_or(file.stem().string());
+
+  // [system] dimension, then [model] engine: applicability of other keys depends on it.
+  s.dimension = int(std::get<std::int64_t>(common("system", "dimension").default_value));
+  if (auto v = r.integer("system", "dimension")) {
+    if (*v != 2 && *v != 3) {
+      r.problem("system", "dimension", "= " + std::to_string(*v) + " is out of range: accepted 2 or 3");
+    } else {
+      s.dimension = int(*v);
+    }
+  }
+  const EngineDescriptor* info = read_engine(r, known, s, problems);
+  const std::optional<double> file_phi = read_system(r, file, s, problems);
+  read_drive(r, file_phi, s, problems);
+  read_measure(r, info, s);
 
   // The engine's own keys ([model], [numerics], ...), by its descriptor.
   if (info) read_engine_keys(r, *info, s, problems);

@@ -30,14 +30,16 @@ class SceneError : public std::runtime_error {
 
 enum class Control { kPressure, kVolume };
 
+/// The fields' initial values are placeholders: parse_scene() sets every one from the scene or
+/// from the default its key declares (registry.hpp, common_keys()), the one place defaults live.
 struct Scene {
   std::filesystem::path file;
   std::string name;
   // [system]
-  int dimension = 2;
+  int dimension = 2;  ///< (2 also for scenes made in code, which tests do)
   std::size_t particles = 0;
   Dispersity dispersity = Dispersity::kBidisperse;
-  double size_ratio = 1.4;
+  double size_ratio = 1.0;
   std::uint64_t seed = 1;
   std::string initial = "random";
   // [model]
@@ -50,14 +52,14 @@ struct Scene {
   double strain = 0.0;
   double transient = 0.0;
   // [measure]
-  double every = 0.01;
+  double every = 0.0;
   std::vector<std::string> observables;  ///< expanded names, always with max_overlap, packing_fraction
   double snapshot_every = 0.0;
   double decorrelation_fraction = 0.0;   ///< C(Δγ) threshold defining ε_v
   double correlation_max_strain = 0.0;   ///< largest lag of C(Δγ)
-  double correlation_bin = 0.25;         ///< bin width of C_⊥(x)
-  double correlation_strip = 0.5;        ///< strip half-width of C_⊥(x)
-  std::size_t error_blocks = 8;          ///< blocks for the errors of ε_v and ℓ_c
+  double correlation_bin = 0.0;          ///< bin width of C_⊥(x)
+  double correlation_strip = 0.0;        ///< strip half-width of C_⊥(x)
+  std::size_t error_blocks = 0;          ///< blocks for the errors of ε_v and ℓ_c
   double checkpoint_every = 0.0;  ///< [numerics] strain between checkpoints
   /// The engine's own keys (its descriptor's, registry.hpp), every one with its value or its
   /// default, by "section.key" (e.g. "numerics.skin"). Keys with KeyCondition::kPressureControl
