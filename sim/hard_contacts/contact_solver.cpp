@@ -545,9 +545,13 @@ class CholmodSolver final : public ContactSolver<D> {
     for (std::size_t q = 0; q < np; ++q) position_[std::size_t(perm[q])] = int(q);
     // The factorization: ldl_ where the factor is sparse, cholmod_factorize where it is dense.
     fixed_pattern_ = flops_per_entry_ <= kFixedPatternFlopsPerEntry;
-    if (!fixed_pattern_) return;
-    // The upper triangle of P A Pᵀ for ldl_: column max(P c, P d) holds (c, d); where each
-    // candidate's diagonal and couplings go.
+    if (fixed_pattern_) lay_out_fixed_pattern(all);
+  }
+
+  // The upper triangle of P A Pᵀ for ldl_: column max(P c, P d) holds (c, d); where each
+  // candidate's diagonal and couplings go (`all`: particle → its candidates).
+  void lay_out_fixed_pattern(const std::vector<std::vector<int>>& all) {
+    const std::size_t np = pattern_.size();
     std::vector<int> ap(np + 1, 0);
     coupled_.assign(np, {});
     for (std::size_t c = 0; c < np; ++c) {

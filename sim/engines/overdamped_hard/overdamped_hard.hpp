@@ -10,14 +10,16 @@
 ///
 ///     f_c ≥ 0,   ḣ_c = (S V)_c ≥ 0,   f_c ḣ_c = 0,
 ///
-/// by an active set: on the active contacts ḣ = 0 gives (S Sᵀ/ξ + a aᵀ/ξ_Ω) f = −g + a Ω p_t/ξ_Ω,
-/// with g_c = ε̇ n_x r_y the affine closing rate; a negative force leaves the set, a touching pair
-/// that would close joins it, until both conditions hold (contact_solver.hpp factors S Sᵀ; the
-/// rank-one dilation term enters by Sherman–Morrison).
+/// by an active set: on the active contacts ḣ = 0 gives (S W Sᵀ + a aᵀ/ξ_Ω) f = −g + a Ω p_t/ξ_Ω,
+/// W = 1/ξ here (the solver's weights are uniform), with g_c = ε̇ n_x r_y the affine closing rate;
+/// a negative force leaves the set, a touching pair that would close joins it, until both
+/// conditions hold (contact_solver.hpp factors S W Sᵀ; the rank-one dilation term enters by
+/// Sherman–Morrison).
 ///
 /// Pressure control: the box dilation rate ė = d ln Ω/dt is one more degree of freedom with drag
-/// ξ_Ω = Ω p_t Δγ_p/ε̇, ξ_Ω ė = Ω (p − p_t), a_c = |r_c|/d its column of S — the soft engine's
-/// barostat law, here solved implicitly with the forces.
+/// ξ_Ω = Ω p_t Δγ_p/ε̇, ξ_Ω ė = Ω (p − p_t), a_c = |r_c|/d its column of S — the barostat law
+/// every engine uses (jamscale/sim/barostat.hpp: dilation_drag, power_balance_terms), here solved
+/// implicitly with the forces; the gap restoration scales the box with the particles.
 ///
 /// Steps: forward Euler between events, bounded by (i) the accuracy rule max_i |U_i| dt ≤
 /// numerics.step_displacement d_s, (ii) the first closing of an approaching pair (landing at half
