@@ -20,6 +20,7 @@
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observable_registry.hpp"
 #include "jamscale/sim/observables.hpp"
+#include "jamscale/sim/registry.hpp"
 #include "jamscale/sim/particles.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 #include "jamscale/sim/state_io.hpp"
@@ -385,11 +386,15 @@ class Runner {
       if (undefined) obs[columns_[k]]["undefined_samples"] = undefined;
     }
     for (const auto& a : accumulators_) obs[a->observable()] = a->summary();
+    // The dimensionless numbers of the state point: those observables the registry marks so,
+    // and the engine's own (its descriptor's hook, e.g. p/k of a soft contact law).
     json dimensionless = json::object();
-    if (obs.contains("viscous_number")) dimensionless["viscous_number"] = obs["viscous_number"]["mean"];
-    if (scene_.has("model", "stiffness") && obs.contains("pressure") && obs["pressure"]["mean"].is_number()) {
-      // Distance from the hard limit of a soft contact law: p/k (p d_s/k in 3D; d_s = 1).
-      dimensionless["pressure_over_stiffness"] = obs["pressure"]["mean"].get<double>() / scene_.number("model", "stiffness");
+    for (const auto& o : scene_.observables) {
+      const sim::ObservableSpec* spec = find_observable(o);
+      if (spec && spec->dimensionless && obs.contains(o)) dimensionless[o] = obs[o]["mean"];
+    }
+    if (const auto* e = sim::engine_registry().find(scene_.engine); e && e->dimensionless) {
+      e->dimensionless(scene_, obs, dimensionless);
     }
     json events = json::object();
     for (const auto& [k, v] : engine_->counters()) events[k] = v;

@@ -100,6 +100,12 @@ EngineDescriptor overdamped_soft_descriptor() {
   d.components = {"lees-edwards-box", "harmonic-repulsion", "verlet-list", "cell-list",
                   "heun-euler-adaptive-integrator", "isotropic-barostat"};
   d.check = check;
+  d.dimensionless = [](const Scene& s, const nlohmann::json& obs, nlohmann::json& out) {
+    // Distance from the hard limit: p/k (p d_s/k in 3D; d_s = 1). No averaged sample, no number.
+    if (obs.contains("pressure") && obs["pressure"]["mean"].is_number()) {
+      out["pressure_over_stiffness"] = obs["pressure"]["mean"].get<double>() / s.number("model", "stiffness");
+    }
+  };
   d.make2 = make<2>;
   d.make3 = make<3>;
   return d;

@@ -24,6 +24,9 @@ struct ObservableSpec {
   ObservableKind kind = ObservableKind::kPerSample;
   unsigned needs = 0;  ///< SnapshotField bits
   std::string doc;
+  /// A dimensionless number of the state point (𝓙, 𝓘): summary.json repeats its mean under
+  /// `dimensionless`.
+  bool dimensionless = false;
 };
 
 /// A name a scene may give for several observables. `if_supplied` members join only when the

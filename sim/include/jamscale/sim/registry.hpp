@@ -103,6 +103,10 @@ struct EngineDescriptor {
   /// Checks of combinations particular to the engine, after the keys are read: append one
   /// message per problem (naming key, value and accepted range).
   std::function<void(const Scene&, std::vector<std::string>&)> check;
+  /// Adds the engine's own dimensionless numbers to summary.json's `dimensionless` from the
+  /// run's observables (optional; e.g. p/k of a soft contact law).
+  std::function<void(const Scene&, const nlohmann::json& observables, nlohmann::json& dimensionless)>
+      dimensionless;
   EngineFactory<2> make2;
   EngineFactory<3> make3;
 
