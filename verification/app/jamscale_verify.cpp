@@ -41,15 +41,17 @@ std::string utc_now() {
 
 // --results-markdown: the results page from a report (results_page.hpp). Every claim of the
 // report's tier must have a row, else nothing is written and the missing ids are named.
-int write_results_page(const fs::path& page, const fs::path& from, const fs::path& claims_file) {
-  const v::ResultsSource source = v::read_results_source(from);
+int write_results_page(const fs::path& page, const fs::path& from, const fs::path& claims_file,
+                       const std::string& note) {
+  v::ResultsSource source = v::read_results_source(from);
   const std::string tier_text = source.report.value("tier", std::string());
   if (tier_text != "quick" && tier_text != "full") {
     throw v::VerificationError("--from: " + source.description + " has tier '" + tier_text +
                                "' (accepted: quick, full)");
   }
   const v::Tier tier = tier_text == "quick" ? v::Tier::kQuick : v::Tier::kFull;
-  const auto missing = v::missing_claims(source.report, v::tier_claim_ids(v::load_claims(claims_file), tier));
+  const auto claim_ids = v::tier_claim_ids(v::load_claims(claims_file), tier);
+  const auto missing = v::missing_claims(source.report, claim_ids);
   if (!missing.empty()) {
     std::string ids;
     for (const auto& id : missing) ids += (ids.empty() ? "" : ", ") + id;
@@ -57,10 +59,14 @@ int write_results_page(const fs::path& page, const fs::path& from, const fs::pat
                                std::to_string(missing.size()) + " claim(s) of the " + tier_text +
                                " tier in " + claims_file.string() + ": " + ids);
   }
+  v::order_rows_by_claims(source.report, claim_ids);
   const v::ResultsPageInfo info{
-      utc_now(), "jamscale-verify --results-markdown " + page.string() + " --from " + from.string(),
+      utc_now(),
+      "jamscale-verify --results-markdown " + page.string() + " --from " + from.string() +
+          (note.empty() ? "" : " --note '" + note + "'"),
       "jamscale-verify " + std::string(jamscale::version_string()) + " (" +
-          std::string(jamscale::git_commit()) + ")"};
+          std::string(jamscale::git_commit()) + ")",
+      note};
   v::write_atomic(page, v::results_markdown(source, info));
   std::cout << "results page: " << page.string() << " (" << source.description << ")\n";
   return 0;
@@ -90,6 +96,7 @@ int run(int argc, char** argv) {
   bool list = false;
   fs::path results_page;
   fs::path results_from = JAMSCALE_DEFAULT_REPORT_DIR;
+  std::string results_note;
   const std::map<std::string, v::Tier> tiers{{"quick", v::Tier::kQuick}, {"full", v::Tier::kFull}};
   app.add_option("--tier", tier, "quick | full")
       ->transform(CLI::CheckedTransformer(tiers))
@@ -109,6 +116,9 @@ int run(int argc, char** argv) {
                  "with --results-markdown: a report directory (verification.json), a report file, "
                  "or a directory of per-claim reports (the ctests' verification-ctest/)")
       ->capture_default_str();
+  app.add_option("--note", results_note,
+                 "with --results-markdown: one line for the page's header (e.g. how loaded the "
+                 "machine was while the runs were made)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -121,7 +131,7 @@ int run(int argc, char** argv) {
     for (const auto& id : v::tier_claim_ids(v::load_claims(claims_file), tier)) std::cout << id << '\n';
     return 0;
   }
-  if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file);
+  if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file, results_note);
 
   v::Report report;
   report.tier = tier;

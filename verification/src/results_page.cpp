@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -82,10 +83,12 @@ std::string measured_cell(const json& row) {
   return fmt_number(m, 4) + (e.is_number() ? " ± " + fmt_number(e, 2) : "");
 }
 
-std::string short_commit(const json& generated_by) {
-  const std::string c = generated_by.value("git_commit", std::string("?"));
-  return c.substr(0, std::min<std::size_t>(c.size(), 12));
+std::string commit_of(const json& generated_by) {
+  return generated_by.value("git_commit", std::string("?"));
 }
+
+// The claim a row belongs to: its id up to the "@label" of a measurement.
+std::string claim_of(const std::string& row_id) { return row_id.substr(0, row_id.find('@')); }
 
 }  // namespace
 
@@ -144,6 +147,21 @@ std::vector<std::string> tier_claim_ids(const std::vector<Claim>& claims, Tier /
   return ids;
 }
 
+void order_rows_by_claims(json& report, const std::vector<std::string>& claim_ids) {
+  std::map<std::string, std::size_t> rank;
+  for (std::size_t k = 0; k < claim_ids.size(); ++k) rank.emplace(claim_ids[k], k);
+  json& rows = report["claims"];
+  std::vector<json> sorted(rows.begin(), rows.end());
+  std::stable_sort(sorted.begin(), sorted.end(), [&](const json& a, const json& b) {
+    auto r = [&](const json& row) {
+      const auto it = rank.find(claim_of(row.value("id", std::string())));
+      return it == rank.end() ? claim_ids.size() : it->second;
+    };
+    return r(a) < r(b);
+  });
+  rows = json(sorted);
+}
+
 std::vector<std::string> missing_claims(const json& report, const std::vector<std::string>& claim_ids) {
   std::vector<std::string> missing;
   for (const auto& id : claim_ids) {
@@ -172,7 +190,9 @@ std::string results_markdown(const ResultsSource& source, const ResultsPageInfo&
   for (std::size_t i = 0; i < source.generators.size(); ++i) {
     md << (i ? ", " : "") << "jamscale-verify " << source.generators[i];
   }
-  md << ".\n\n"
+  md << ".\n";
+  if (!info.note.empty()) md << "- **Note**: " << info.note << "\n";
+  md << "\n"
      << "How to read it (README § Reading the report): *measured ± error* is the fitted exponent "
         "with its 1σ error (fit error ⊕ half the spread over fit windows); the verdict compares it "
         "with *predicted* (≤ 2σ consistent, ≤ 3σ tension, beyond inconsistent; not-run: the claim "
@@ -188,7 +208,7 @@ std::string results_markdown(const ResultsSource& source, const ResultsPageInfo&
                        {}};
   for (const auto& row : report.value("claims", json::array())) {
     const std::string kind = row.value("kind", std::string());
-    const std::string commit = short_commit(row.value("generated_by", json::object()));
+    const std::string commit = commit_of(row.value("generated_by", json::object()));
     if (kind == "paper-check") {
       paper.rows.push_back({row.value("id", std::string()), row.value("relation", std::string()),
                             row.value("paper_ref", std::string()),
@@ -199,7 +219,11 @@ std::string results_markdown(const ResultsSource& source, const ResultsPageInfo&
                              row.value("paper_ref", std::string()),
                              predicted_cell(row.value("predicted", json::object())),
                              measured_cell(row), row.value("verdict", std::string()),
-                             fmt_number(row.value("runtime_s", json(nullptr)), 4), tier, commit});
+                             // a not-run row's runtime_s is only the time to say so
+                             row.value("verdict", std::string()) == "not-run"
+                                 ? std::string("—")
+                                 : fmt_number(row.value("runtime_s", json(nullptr)), 4),
+                             tier, commit});
     }
   }
   md << "## Claims (Table 1, Appendix C and the relations of the text)\n\n";

@@ -105,11 +105,26 @@ BOOST_AUTO_TEST_CASE(the_page_prints_each_row_with_its_measurement_verdict_tier_
   for (auto& row : src.report["claims"]) row["generated_by"] = src.report["generated_by"];
   src.generators = {"0.1.0 (0123456789abcdef)"};
   src.description = "test";
-  const std::string page = v::results_markdown(src, {"2026-01-01 00:00 UTC", "cmd", "writer"});
+  const std::string page = v::results_markdown(src, {"2026-01-01 00:00 UTC", "cmd", "writer", "runs made beside two builds"});
   BOOST_TEST(page.find("| viscous.gamma_z@hard | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | 0.4312 ± 0.081 | "
-                       "consistent | 44 | quick | 0123456789ab |") != std::string::npos);
-  BOOST_TEST(page.find("| inertial.alpha_mu | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | not-run |") !=
+                       "consistent | 44 | quick | 0123456789abcdef |") != std::string::npos);
+  // A not-run row's run time is only the time taken to say so: shown as "—".
+  BOOST_TEST(page.find("| inertial.alpha_mu | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | not-run | — | quick |") !=
              std::string::npos);
   BOOST_TEST(page.find("2026-01-01 00:00 UTC") != std::string::npos);
+  BOOST_TEST(page.find("- **Note**: runs made beside two builds") != std::string::npos);
   BOOST_TEST(page.find("quick tier") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(rows_are_put_in_claims_file_order_with_each_claims_rows_together) {
+  json report = report_with("quick", 0.44, "x",
+                            json::array({claim_row("b.two", "tension", 1.0, 0.1), claim_row("paper.p1", "consistent", 1.0, 0.1),
+                                         claim_row("a.one@hard", "tension", 1.0, 0.1), claim_row("b.two@hard", "tension", 1.0, 0.1),
+                                         claim_row("a.one", "tension", 1.0, 0.1)}));
+  v::order_rows_by_claims(report, {"a.one", "b.two"});
+  std::vector<std::string> ids;
+  for (const auto& row : report["claims"]) ids.push_back(row["id"]);
+  // Within a claim the rows keep the order they came in; rows of no listed claim go last.
+  BOOST_TEST(ids == (std::vector<std::string>{"a.one@hard", "a.one", "b.two", "b.two@hard", "paper.p1"}),
+             boost::test_tools::per_element());
 }

@@ -39,11 +39,17 @@ std::vector<std::string> tier_claim_ids(const std::vector<Claim>& claims, Tier t
 std::vector<std::string> missing_claims(const nlohmann::json& report,
                                         const std::vector<std::string>& claim_ids);
 
+/// Puts the report's rows in the order of `claim_ids` (a claim's rows together, as they came),
+/// rows of no listed claim (paper checks) after them: the page reads in claims-file order
+/// whatever order the per-claim files were merged in.
+void order_rows_by_claims(nlohmann::json& report, const std::vector<std::string>& claim_ids);
+
 /// What the page says about its own making.
 struct ResultsPageInfo {
   std::string generated_on;  ///< UTC date and time
   std::string command;       ///< the command that wrote the page
   std::string writer;        ///< "jamscale-verify VERSION (COMMIT)" of the writing build
+  std::string note;          ///< optional: a line about the runs (e.g. the machine's load)
 };
 
 /// The markdown page: a header (tier, date, source, builds), one table row per claim row
