@@ -56,7 +56,7 @@ void ActiveSetLcp<D>::solve(const LcpInput<D>& in, const LcpSettings& settings, 
   restored_ = cache_.begin_force_solve();  // the restoration's factor is here
   exact_cg_failed_ = false;
   edot_ = 0.0;
-  work_.assign(in.particles, Vec<D>::Zero());
+  work_.resize(in.particles);  // apply_contact_operator clears it
   warm_start();
   const int nt = int(nt_);
   const int max_iter = kMaxLcpIterationsFloor + kMaxLcpIterationsPerContact * nt;

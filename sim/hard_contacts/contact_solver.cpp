@@ -408,12 +408,10 @@ class CholmodSolver final : public ContactSolver<D> {
   bool factor_fixed_pattern() {
     const std::size_t np = pattern_.size();
     ldl_.clear();
-    for (std::size_t c = 0; c < np; ++c) {
-      ldl_.set(diagonal_[c], in_[c] ? diagonal_entry(c) : 1.0);
-      if (!in_[c]) continue;
-      for (const Coupled& e : coupled_[c]) {
-        if (in_[std::size_t(e.d)]) ldl_.set(e.at, coupling(int(c), e.d, e.q));
-      }
+    if (this->weights_.empty()) {
+      set_fixed_pattern_entries<false>();
+    } else {
+      set_fixed_pattern_entries<true>();
     }
     if (!factor_) {  // a numeric simplicial LDLᵀ of this analysis, laid out by ldl_.factor()
       factor_ = cholmod_copy_factor(symbolic_, &c_);
@@ -422,6 +420,22 @@ class CholmodSolver final : public ContactSolver<D> {
       }
     }
     return ldl_.factor(factor_, &c_) == int(np);
+  }
+
+  // The entries of ξ A into ldl_ (the weights' test taken once per factorization, not per entry).
+  template <bool kWeighted>
+  void set_fixed_pattern_entries() {
+    const std::size_t np = pattern_.size();
+    const double diag = 2.0 + beta_ * drag_;
+    for (std::size_t c = 0; c < np; ++c) {
+      ldl_.set(diagonal_[c], in_[c] ? (kWeighted ? diagonal_entry(c) : diag) : 1.0);
+      if (!in_[c]) continue;
+      for (const Coupled& e : coupled_[c]) {
+        if (!in_[std::size_t(e.d)]) continue;
+        const double unit = unit_coupling(int(c), e.d, e.q);
+        ldl_.set(e.at, kWeighted ? this->weights_[e.q] * unit : unit);
+      }
+    }
   }
 
   // The same by cholmod_factorize, from the lower triangle of ξ A in candidate order (column c
@@ -598,10 +612,13 @@ class CholmodSolver final : public ContactSolver<D> {
   // (ξ S W Sᵀ)_cd of two candidates sharing particle q: ω_q (±n_c)·(±n_d), + where q is the
   // pair's j (ω_q = 1 unweighted).
   double coupling(int c, int d, std::uint32_t q) const {
+    const double s = unit_coupling(c, d, q);
+    return this->weights_.empty() ? s : this->weights_[q] * s;
+  }
+  double unit_coupling(int c, int d, std::uint32_t q) const {
     const double sc = pattern_[std::size_t(c)].j == q ? 1.0 : -1.0;
     const double sd = pattern_[std::size_t(d)].j == q ? 1.0 : -1.0;
-    const double s = sc * sd * normal_[std::size_t(c)].dot(normal_[std::size_t(d)]);
-    return this->weights_.empty() ? s : this->weights_[q] * s;
+    return sc * sd * normal_[std::size_t(c)].dot(normal_[std::size_t(d)]);
   }
   // (ξ A)_cc = ω_i + ω_j + βξ of an active candidate (2 + βξ unweighted).
   double diagonal_entry(std::size_t c) const {

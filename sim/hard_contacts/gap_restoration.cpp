@@ -40,7 +40,7 @@ void GapRestoration<D>::restore(const std::vector<Pair>& pairs, const HeldGaps& 
   regularized_ = false;
   diverged_ = false;
   contacts_.resize(np);
-  work_.assign(n_, Vec<D>::Zero());
+  work_.resize(n_);  // apply_contact_operator clears it
   h_ = Eigen::VectorXd::Zero(Eigen::Index(np));
   length_ = Eigen::VectorXd::Zero(Eigen::Index(np));
   // Under pressure control: zc = P cz for the factor held (cz: the branch lengths it was solved

@@ -83,4 +83,19 @@ BOOST_AUTO_TEST_CASE(gaps_that_cannot_close_together_are_left_within_the_budget_
   BOOST_TEST((s.cache.state() != sim::FactorState::kRestored));
 }
 
+BOOST_AUTO_TEST_CASE(with_the_box_scale_as_a_coordinate_a_state_of_self_stress_is_restored) {
+  // The ring of the case above under pressure control: the box scale closes what no particle
+  // displacement can, the box growing by the 6e-9 the gaps lacked (all three close to zero).
+  Setup s;
+  s.settings.box_scale = true;
+  s.box = sim::LeesEdwardsBox<2>(sim::Vec<2>(3.0 - 6e-9, 10));
+  const std::vector<sim::Pair> pairs{{0, 1}, {0, 2}, {1, 2}};
+  s.cache.set_pattern(pairs, 3);
+  sim::VecArray<2> x{sim::Vec<2>(0.5, 5), sim::Vec<2>(1.5, 5), sim::Vec<2>(2.5 - 6e-9, 5)};
+  sim::GapRestoration<2>(s.cache, s.counters).restore(pairs, {}, {1.0, 1.0, 1.0}, x, s.box, s.settings);
+  BOOST_TEST(s.counters.inexact_restorations == 0u);
+  for (const auto& p : pairs) BOOST_TEST(std::abs(s.gap(x, p.i, p.j)) <= kGapTolerance);
+  BOOST_TEST(std::abs(s.box.lengths()[0] - 3.0) <= 3 * kGapTolerance);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
