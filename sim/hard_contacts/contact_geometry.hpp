@@ -50,9 +50,8 @@ struct ContactGeometry {
 };
 
 /// Scans the listed pairs (sorted): the pairs with gap < contact_gap go to g, those with gap <
-/// window (≥ contact_gap) to `near`, in list order. Most listed pairs are beyond the window
-/// (about two in three of a Verlet list at N = 256, 𝓙 = 1e-3): they are passed over on the
-/// squared distance, without a square root.
+/// window (≥ contact_gap) to `near`, in list order. Most pairs of a Verlet list are beyond the
+/// window: they are passed over on the squared distance, without a square root.
 template <int D>
 void scan_contacts(const std::vector<Pair>& listed, const VecArray<D>& position,
                    const std::vector<double>& diameter, const LeesEdwardsBox<D>& box, double window,
