@@ -26,15 +26,12 @@ add_subdirectory(minimize)
 add_subdirectory(hard_contacts)
 add_subdirectory(engines)
 
-# The engines' descriptors are compiled here, beside the registry that lists them.
 add_library(jamscale_sim STATIC
   src/scene.cpp
   src/engines.cpp
-  engines/registry.cpp
-  engines/overdamped_soft/descriptor.cpp
-  engines/overdamped_hard/descriptor.cpp)
+  engines/registry.cpp)
 target_link_libraries(jamscale_sim
-  PUBLIC jamscale_sim_core jamscale_minimize jamscale_engine_overdamped_soft jamscale_engine_overdamped_hard
+  PUBLIC jamscale_sim_core jamscale_engine_overdamped_soft jamscale_engine_overdamped_hard
   PRIVATE tomlplusplus::tomlplusplus jamscale::cli)
 add_library(jamscale::sim ALIAS jamscale_sim)
 

@@ -6,6 +6,7 @@
 
 #include "engines/overdamped_hard/overdamped_hard.hpp"
 #include "jamscale/sim/particles.hpp"
+#include "minimize/remove_overlaps.hpp"
 
 namespace hard_test {
 

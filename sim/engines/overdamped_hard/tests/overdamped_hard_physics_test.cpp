@@ -8,6 +8,7 @@
 #include "engines/overdamped_hard/overdamped_hard.hpp"
 #include "engines/overdamped_hard/tests/hard_engine_fixtures.hpp"
 #include "jamscale/sim/particles.hpp"
+#include "minimize/remove_overlaps.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;

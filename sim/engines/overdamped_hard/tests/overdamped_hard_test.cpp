@@ -11,6 +11,7 @@
 #include "engines/overdamped_hard/tests/hard_engine_fixtures.hpp"
 #include "jamscale/sim/state_io.hpp"
 #include "jamscale/sim/particles.hpp"
+#include "minimize/remove_overlaps.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;

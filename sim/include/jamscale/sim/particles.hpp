@@ -57,8 +57,3 @@ Particles<D> random_particles(const std::vector<double>& diameters, const LeesEd
                               double density, std::uint64_t seed);
 
 }  // namespace jamscale::sim
-
-// Transitional: remove_overlaps moved to the minimize/ component (jamscale_minimize). Its header
-// is included here until the callers that found it through this header (the engine factory, the
-// hard engine's tests) include "minimize/remove_overlaps.hpp" themselves.
-#include "minimize/remove_overlaps.hpp"
