@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "jamscale/test_support.hpp"
@@ -359,6 +360,34 @@ BOOST_AUTO_TEST_CASE(interrupted_and_killed_runs_resume_to_the_same_numbers) {
                    nlohmann::json::parse(slurp(ref / "summary.json"))["observables"]["velocity_decorrelation_strain"]["mean"],
                sig);
   }
+}
+
+BOOST_AUTO_TEST_CASE(the_engines_command_lists_every_engine_and_every_key_with_its_default_range_and_doc) {
+  using jamscale::testing::run_captured;
+  const auto list = run_captured(exe() + " engines", kDir);
+  BOOST_TEST(list.exit_code == 0);
+  for (const char* name : {"overdamped-hard", "overdamped-soft"}) {
+    BOOST_TEST(list.out.find(name) != std::string::npos, name);
+    const auto r = run_captured(exe() + " engines " + name + " --format json", kDir);
+    BOOST_TEST(r.exit_code == 0, name);
+    const auto j = nlohmann::json::parse(r.out);
+    BOOST_TEST(j["name"] == name);
+    BOOST_TEST((j["dimensions"] == nlohmann::json::array({2, 3})));
+    std::set<std::string> keys;
+    for (const auto& k : j["keys"]) {
+      keys.insert(k["section"].get<std::string>() + "." + k["key"].get<std::string>());
+      for (const char* f : {"type", "default", "range", "doc"}) BOOST_TEST(!k[f].get<std::string>().empty(), name << " " << k.dump());
+    }
+    for (const char* k : {"model.drag", "numerics.skin", "numerics.max_overlap", "drive.viscous_number", "system.particles"}) {
+      BOOST_TEST(keys.count(k) == 1u, name << " lacks " << k);
+    }
+    BOOST_TEST(keys.count("drive.inertial_number") == 0u, name << ": the overdamped engines take no inertial number");
+    BOOST_TEST(!j["observables"].empty());
+    const auto text = run_captured(exe() + " engines " + name, kDir);
+    BOOST_TEST(text.out.find("max_overlap  (number, default ") != std::string::npos, text.out);
+  }
+  BOOST_TEST(run_captured(exe() + " engines overdamped-hrad", kDir).exit_code == 2);
+  BOOST_TEST(run_captured(exe() + " engines overdamped-hrad", kDir).err.find("known: overdamped-hard, overdamped-soft") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(checkpoints_of_the_positional_format_resume_to_the_same_trajectory) {
