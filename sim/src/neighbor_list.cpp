@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -124,6 +125,9 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
     }
     std::sort(pairs_.begin(), pairs_.end());
   }
+  // The engines merge on this order (sorted, i < j, no pair twice).
+  assert(std::adjacent_find(pairs_.begin(), pairs_.end(),
+                            [](const Pair& a, const Pair& b) { return !(a < b); }) == pairs_.end());
   reference_ = position;
   reference_strain_ = box.strain();
   reference_lengths_ = box.lengths();

@@ -1,6 +1,7 @@
 #include "jamscale/sim/observables.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "jamscale/sim/particles.hpp"
@@ -13,6 +14,7 @@ Mat<D> contact_stress(const std::vector<Contact<D>>& contacts, double volume) {
   Mat<D> s = Mat<D>::Zero();
   for (const auto& c : contacts) {
     const double r = c.branch.norm();
+    assert(r > 0.0 && c.i != c.j);
     s += (c.force / r) * c.branch * c.branch.transpose();  // f r_a n_b, n = r/|r|
   }
   return s / volume;
@@ -54,6 +56,8 @@ Coordination<D> coordination(std::size_t n, const std::vector<Contact<D>>& conta
 template <int D>
 std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
   const std::size_t n = s.diameter.size();
+  assert(s.position.empty() || s.position.size() == n);
+  assert(s.nonaffine_velocity.empty() || s.nonaffine_velocity.size() == n);
   const double volume = s.box.volume();
   const double dmean = mean_diameter(s.diameter);
   const Mat<D> sigma = contact_stress<D>(s.contacts, volume);

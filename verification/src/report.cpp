@@ -156,7 +156,10 @@ std::vector<ReportRow> paper_check_rows(double theta_e) {
                                     (n.note.empty() ? std::string() : ": " + n.note)
                               : "agrees at θe = " + at + (n.note.empty() ? "" : " (" + n.note + ")");
     if (agrees != n.agrees_at) r.reason += " [CHANGED from the recorded agrees_at]";
-    r.extra = {{"printed", n.printed}, {"agrees_at", agrees}, {"checks", checks}};
+    // θe itself is the theory's input, not one of its predictions (ctest label theory_input).
+    const bool input = n.key.rfind("theta_e.", 0) == 0;
+    if (input) r.reason = "the theory's input, not a prediction: " + r.reason;
+    r.extra = {{"printed", n.printed}, {"theory_input", input}, {"agrees_at", agrees}, {"checks", checks}};
     r.runtime_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rows.push_back(std::move(r));

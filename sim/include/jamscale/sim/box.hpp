@@ -7,6 +7,7 @@
 /// Invariants: lengths > 0; positions handed to wrap() end up in [0, L) componentwise; the offset
 /// is kept in [−L_x/2, L_x/2), so the tilt t = δ/L_y satisfies |t| ≤ L_x/(2 L_y).
 
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 
@@ -69,6 +70,7 @@ class LeesEdwardsBox {
 
   /// Rescales every length by `factor` (> 0), keeping the strain. Positions are the caller's.
   void scale(double factor) {
+    assert(std::isfinite(factor) && factor > 0.0);
     lengths_ *= factor;
     offset_origin_ *= factor;
     set_strain(strain_);
@@ -101,6 +103,11 @@ class LeesEdwardsBox {
       if (r[a] >= lengths_[a]) r[a] -= lengths_[a];  // round-off at the upper edge
     }
     if (r[kGradient] >= ly) r[kGradient] -= ly;
+#ifndef NDEBUG
+    // In [0, L) up to the round-off of r − floor(r/L) L (which can leave −ε for r just below a
+    // multiple of L); a NaN fails it.
+    for (int a = 0; a < D; ++a) assert(r[a] >= -1e-12 * lengths_[a] && r[a] < lengths_[a]);
+#endif
     return static_cast<int>(ny);
   }
 
