@@ -20,6 +20,8 @@ std::string fmt(double x) {
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
+}  // namespace
+
 KeySpec number_key(std::string section, std::string key, double def, Range range, std::string unit,
                    std::string doc) {
   KeySpec k;
@@ -61,8 +63,6 @@ KeySpec string_key(std::string section, std::string key, std::string def,
   k.doc = std::move(doc);
   return k;
 }
-
-}  // namespace
 
 const char* key_type_name(KeyType t) {
   switch (t) {

@@ -16,26 +16,11 @@ namespace defaults = overdamped_hard_defaults;
 constexpr std::size_t kDenseSolverMaxParticles = 2000;
 
 KeySpec numerics(std::string key, double def, Range range, std::string doc) {
-  KeySpec k;
-  k.section = "numerics";
-  k.key = std::move(key);
-  k.type = KeyType::kNumber;
-  k.default_value = def;
-  k.range = range;
-  k.unit = "d_s";
-  k.doc = std::move(doc);
-  return k;
+  return number_key("numerics", std::move(key), def, range, "d_s", std::move(doc));
 }
 
 KeySpec choice(std::string key, std::string def, std::vector<Choice> choices, std::string doc) {
-  KeySpec k;
-  k.section = "numerics";
-  k.key = std::move(key);
-  k.type = KeyType::kString;
-  k.default_value = std::move(def);
-  k.choices = std::move(choices);
-  k.doc = std::move(doc);
-  return k;
+  return string_key("numerics", std::move(key), std::move(def), std::move(choices), std::move(doc));
 }
 
 std::vector<KeySpec> keys() {

@@ -18,28 +18,15 @@ namespace defaults = overdamped_soft_defaults;
 constexpr double kPhiJ2D = 0.8434;
 constexpr double kPhiJ3D = 0.648;
 
-KeySpec number(std::string section, std::string key, double def, Range range, std::string unit,
-               std::string doc) {
-  KeySpec k;
-  k.section = std::move(section);
-  k.key = std::move(key);
-  k.type = KeyType::kNumber;
-  k.default_value = def;
-  k.range = range;
-  k.unit = std::move(unit);
-  k.doc = std::move(doc);
-  return k;
-}
-
 std::vector<KeySpec> keys() {
   return {
       drag_key(defaults::kDrag),
-      number("model", "stiffness", defaults::kStiffness, positive(), "",
+      number_key("model", "stiffness", defaults::kStiffness, positive(), "",
              "contact stiffness k: f = k δ for an overlap δ (the hard limit is p/k → 0; 3D: p d_s/k)"),
-      number("numerics", "tolerance", defaults::kTolerance, closed(1e-14, 1e-2), "d_s",
+      number_key("numerics", "tolerance", defaults::kTolerance, closed(1e-14, 1e-2), "d_s",
              "local error per Heun step (the embedded Euler estimate); steps adapt to it"),
       skin_key(defaults::kSkin),
-      number("numerics", "max_overlap", defaults::kMaxOverlap, closed(1e-6, 0.9), "d_s",
+      number_key("numerics", "max_overlap", defaults::kMaxOverlap, closed(1e-6, 0.9), "d_s",
              "stop with an error above this overlap (armed once the largest overlap has first "
              "fallen below it, so a random start may overlap more)"),
       pressure_relaxation_key(defaults::kPressureRelaxationStrain),

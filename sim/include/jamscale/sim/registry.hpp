@@ -77,6 +77,14 @@ struct KeySpec {
   std::string default_text() const;
 };
 
+/// Builders of key declarations (descriptors use them; a default note is added with noted()).
+KeySpec number_key(std::string section, std::string key, double def, Range range, std::string unit,
+                   std::string doc);
+KeySpec integer_key(std::string section, std::string key, std::int64_t def, Range range, std::string doc);
+KeySpec string_key(std::string section, std::string key, std::string def, std::vector<Choice> choices,
+                   std::string doc);
+KeySpec noted(KeySpec k, std::string note);
+
 /// Keys that several engines declare alike (one doc string each).
 KeySpec drag_key(double default_drag);
 KeySpec skin_key(double default_skin);
