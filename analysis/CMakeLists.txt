@@ -9,6 +9,7 @@ add_library(jamscale_analysis STATIC
   src/blocking.cpp
   src/bootstrap.cpp
   src/critical_fit.cpp
+  src/estimators.cpp
   src/fit_points.cpp
   src/fit_uncertainty.cpp
   src/gsl_support.cpp

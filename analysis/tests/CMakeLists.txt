@@ -3,7 +3,7 @@
 jamscale_add_boost_test(NAME analysis_gsl_test SOURCES gsl_test.cpp
                         LIBS jamscale_analysis_deps LABELS unit)
 
-foreach(_name blocking autocorrelation power_law_fit fit_uncertainty bootstrap tsv_table)
+foreach(_name blocking estimators autocorrelation power_law_fit fit_uncertainty bootstrap tsv_table)
   jamscale_add_boost_test(NAME analysis_${_name}_test SOURCES ${_name}_test.cpp
                           LIBS jamscale::analysis LABELS unit)
 endforeach()
@@ -18,3 +18,6 @@ add_dependencies(analysis_cli_test jamscale-analyze)
 # test, built on demand: cmake --build BUILD --target analysis_blocking_calibration.
 add_executable(analysis_blocking_calibration EXCLUDE_FROM_ALL blocking_calibration.cpp)
 target_link_libraries(analysis_blocking_calibration PRIVATE jamscale::analysis)
+# The same for the ratio-of-means jackknife (estimators.hpp, estimators_test.cpp's bands).
+add_executable(analysis_estimators_calibration EXCLUDE_FROM_ALL estimators_calibration.cpp)
+target_link_libraries(analysis_estimators_calibration PRIVATE jamscale::analysis)
