@@ -86,7 +86,14 @@ class DecorrelationStrain final : public RunAccumulator<D> {
   sim::VelocityCorrelation c_;
 };
 
-// ℓ_c: first minimum of the transverse velocity correlation C_⊥(x).
+// Half-width m of the parabola fitted around C_⊥'s first minimum: 5 bins, the fewest that leave
+// the parabola's three parameters two degrees of freedom, so that one noisy bin does not set the
+// vertex alone; a wider window adds the bias of C_⊥'s asymmetry about its minimum (the cubic term).
+constexpr std::size_t kCorrelationHalfWindow = 2;
+
+// ℓ_c: the vertex of a parabola through C_⊥(x) around its first minimum (sim::parabola_minimum),
+// not quantized by the bins; its error is a jackknife over the error blocks, each leave-one-out
+// sample located and fitted by the same rule.
 template <int D>
 class CorrelationLength final : public RunAccumulator<D> {
  public:
@@ -110,9 +117,36 @@ class CorrelationLength final : public RunAccumulator<D> {
     write_atomic(dir / "transverse_velocity_correlation.tsv", t.str());
   }
   json summary() const override {
-    std::vector<double> per_block;
-    for (std::size_t b = 0; b < c_.blocks(); ++b) per_block.push_back(c_.first_minimum(c_.block_correlation(b)));
-    return over_blocks(c_.first_minimum(c_.correlation()), per_block, "first minimum of C_perp(x)");
+    const double w = c_.bin_width();
+    const auto all = sim::parabola_minimum(c_.correlation(), w, kCorrelationHalfWindow);
+    const auto wider = sim::parabola_minimum(c_.correlation(), w, kCorrelationHalfWindow + 1);
+    std::vector<double> leave_one_out;
+    for (std::size_t b = 0; b < c_.blocks(); ++b) {
+      leave_one_out.push_back(
+          sim::parabola_minimum(c_.correlation_without(b), w, kCorrelationHalfWindow).position);
+    }
+    const auto jk = sim::jackknife_error(leave_one_out);
+    const double first_bin = c_.first_minimum(c_.correlation());
+    json j = {
+        {"mean", number_or_null(all.position)},
+        {"error", number_or_null(std::isfinite(all.position) ? jk.error : std::nan(""))},
+        {"samples", jk.used},
+        // Converged when every leave-one-block-out sample gave an estimate.
+        {"error_converged", std::isfinite(all.position) && jk.used == c_.blocks() && jk.used > 1},
+        {"definition",
+         "vertex of a least-squares parabola through the " +
+             std::to_string(2 * kCorrelationHalfWindow + 1) +
+             " bins of C_perp(x) centred on the first bin that is the lowest of them; "
+             "error: jackknife over the error blocks"},
+        {"error_method", "jackknife"},
+        {"half_window_bins", kCorrelationHalfWindow},
+        {"bin_width", w},
+        {"window", {number_or_null(all.window_min), number_or_null(all.window_max)}},
+        {"curvature", number_or_null(all.curvature)},
+        {"first_minimum_bin", number_or_null(first_bin >= 0 ? first_bin : std::nan(""))},
+        {"mean_wider_window", number_or_null(wider.position)}};
+    if (!all.reason.empty()) j["reason"] = all.reason;
+    return j;
   }
 
  private:
@@ -120,7 +154,18 @@ class CorrelationLength final : public RunAccumulator<D> {
   sim::TransverseCorrelation c_;
 };
 
-// d𝓛/dγ ∼ −𝓛³ between collisions (lever_rate.tsv): the engine's lever trace, binned.
+json fit_json(const sim::LeverRateFit& f) {
+  return {{"exponent", number_or_null(f.exponent)},
+          {"error", number_or_null(f.error)},
+          {"error_unscaled", number_or_null(f.error_unscaled)},
+          {"chi2_dof", number_or_null(f.chi2_dof)},
+          {"bins", f.bins},
+          {"lever_min", number_or_null(f.lever_min)},
+          {"lever_max", number_or_null(f.lever_max)}};
+}
+
+// d𝓛/dγ ∼ −𝓛³ between collisions (lever_rate.tsv): the engine's lever trace, binned; the exponent
+// over the bins above the lower cut of sim::LeverRateHistogram::fit_above_cut.
 template <int D>
 class LeverRate final : public RunAccumulator<D> {
  public:
@@ -135,20 +180,55 @@ class LeverRate final : public RunAccumulator<D> {
   void save(std::ostream& out) const override { h_.save(out); }
   void load(std::istream& in) override { h_.load(in); }
   void write_tables(const fs::path& dir) const override {
+    const auto fit = h_.exponent();
     std::ostringstream t;
     t << "# -dL/dgamma between collisions against L (rms non-affine velocity / (rate <d>)), "
-         "binned in log L; a bin enters the fitted exponent with count >= 20 and a positive mean\n"
-      << "lever\tminus_dlever_dstrain\terror\tcount\n";
+         "binned in log L; a bin is usable with count >= "
+      << h_.min_count() << " and a positive mean\n"
+      << "# fitted: the usable bins with L in [" << row_value(fit.window.lever_min) << ", "
+      << row_value(fit.window.lever_max)
+      << "] (lower cut by the rule in summary.json), column fitted\n"
+      << "lever\tminus_dlever_dstrain\terror\tcount\tfitted\n";
     for (const auto& b : h_.bins()) {
-      t << row_value(b.lever) << '\t' << row_value(b.rate) << '\t' << row_value(b.rate_error) << '\t'
-        << b.count << '\n';
+      const bool usable = b.count >= h_.min_count() && b.rate > 0 && b.rate_error > 0;
+      const bool fitted =
+          usable && b.lever >= fit.window.lever_min && b.lever <= fit.window.lever_max;
+      t << row_value(b.lever) << '\t' << row_value(b.rate) << '\t' << row_value(b.rate_error)
+        << '\t' << b.count << '\t' << (fitted ? 1 : 0) << '\n';
     }
     write_atomic(dir / "lever_rate.tsv", t.str());
   }
   json summary() const override {
-    const auto fit = h_.exponent();
-    return {{"mean", number_or_null(fit.exponent)}, {"error", number_or_null(fit.error)},
-            {"samples", fit.bins}, {"rates", h_.segments_rates()}, {"error_converged", false}};
+    const sim::LeverRateHistogram::WindowRule rule;
+    const auto fit = h_.exponent(rule);
+    std::ostringstream r;
+    r << "lower cut: the smallest j such that the fit over usable bins j..last agrees with the fit "
+         "from every higher cut q within "
+      << rule.z << " sigma of their difference, |n_q - n_j| <= " << rule.z
+      << " max(1, sqrt(chi2_q/dof)) sqrt(s_q^2 - s_j^2) (s the unscaled errors), each fit keeping "
+         ">= "
+      << rule.min_bins << " bins; upper end: the last usable bin (count >= " << h_.min_count()
+      << "); errors scaled by sqrt(chi2/dof) when chi2/dof > 1";
+    json j = {{"mean", number_or_null(fit.window.exponent)},
+              {"error", number_or_null(fit.window.error)},
+              {"samples", fit.window.bins},
+              {"rates", h_.segments_rates()},
+              // The bins' errors treat the rates of one segment as independent: not a converged
+              // block error, even after the χ² scaling.
+              {"error_converged", false},
+              {"definition",
+               "slope of log<-dL/dgamma> against log L over the usable bins above a lower cut "
+               "chosen by a rule (window_rule)"},
+              {"window_rule", r.str()},
+              {"lever_min", number_or_null(fit.window.lever_min)},
+              {"lever_max", number_or_null(fit.window.lever_max)},
+              {"bins", fit.window.bins},
+              {"chi2_dof", number_or_null(fit.window.chi2_dof)},
+              {"error_unscaled", number_or_null(fit.window.error_unscaled)},
+              {"usable_bins", h_.usable_bins().size()},
+              {"all_bins", fit_json(fit.all_bins)}};
+    if (!fit.reason.empty()) j["reason"] = fit.reason;
+    return j;
   }
 
  private:

@@ -268,12 +268,13 @@ std::vector<double> TransverseCorrelation::block_correlation(std::size_t block) 
   return c;
 }
 
-std::vector<double> TransverseCorrelation::correlation() const {
+std::vector<double> TransverseCorrelation::correlation_of(std::size_t skipped_block) const {
   std::size_t bins = 0;
   for (const auto& b : num_) bins = std::max(bins, b.size());
   std::vector<double> num(bins, 0.0), count(bins, 0.0);
   double norm = 0.0, norm_count = 0.0;
   for (std::size_t b = 0; b < num_.size(); ++b) {
+    if (b == skipped_block) continue;
     for (std::size_t k = 0; k < num_[b].size(); ++k) {
       num[k] += num_[b][k];
       count[k] += count_[b][k];
@@ -288,6 +289,15 @@ std::vector<double> TransverseCorrelation::correlation() const {
   return c;
 }
 
+std::vector<double> TransverseCorrelation::correlation() const {
+  return correlation_of(num_.size());  // no block skipped
+}
+
+std::vector<double> TransverseCorrelation::correlation_without(std::size_t block) const {
+  assert(block < num_.size());
+  return correlation_of(block);
+}
+
 double TransverseCorrelation::first_minimum(const std::vector<double>& c) const {
   for (std::size_t k = 1; k + 1 < c.size(); ++k) {
     if (std::isfinite(c[k]) && c[k] < c[k - 1] && c[k] <= c[k + 1]) {
@@ -295,6 +305,84 @@ double TransverseCorrelation::first_minimum(const std::vector<double>& c) const 
     }
   }
   return -1.0;
+}
+
+BinnedMinimum parabola_minimum(const std::vector<double>& c, double bin_width,
+                               std::size_t half_window) {
+  BinnedMinimum out;
+  out.half_window = half_window;
+  const std::size_t m = half_window;
+  const std::size_t n = c.size();
+  if (m == 0 || n < 2 * m + 1) {
+    out.reason = "fewer bins than the window of " + std::to_string(2 * m + 1);
+    return out;
+  }
+  // The first bin that is the lowest of the 2m+1 finite bins centred on it.
+  std::size_t centre = n;
+  for (std::size_t k = m; k + m < n && centre == n; ++k) {
+    bool lowest = std::isfinite(c[k]);
+    for (std::size_t j = k - m; j <= k + m && lowest; ++j) {
+      if (j == k) continue;
+      lowest = std::isfinite(c[j]) && (j < k ? c[k] < c[j] : c[k] <= c[j]);
+    }
+    if (lowest) centre = k;
+  }
+  if (centre == n) {
+    out.reason = "no interior minimum: no bin is the lowest of the " + std::to_string(2 * m + 1) +
+                 " bins around it (C is monotonic there, or its lowest point is within " +
+                 std::to_string(m) + " bins of an end or of an empty bin)";
+    return out;
+  }
+  const double xk = (double(centre) + 0.5) * bin_width;
+  out.bin_centre = xk;
+  out.window_min = xk - double(m) * bin_width;
+  out.window_max = xk + double(m) * bin_width;
+  // Least squares in t = (x − x_k)/bin_width ∈ {−m … m}: the odd moments vanish, so the normal
+  // equations split into b = Σ t c / Σ t² and a 2×2 system for (c0, a).
+  double s0 = 0, s2 = 0, s4 = 0, y0 = 0, y1 = 0, y2 = 0;
+  for (std::size_t j = centre - m; j <= centre + m; ++j) {
+    const double t = double(j) - double(centre);
+    s0 += 1;
+    s2 += t * t;
+    s4 += t * t * t * t;
+    y0 += c[j];
+    y1 += t * c[j];
+    y2 += t * t * c[j];
+  }
+  const double b = y1 / s2;
+  const double a = (s0 * y2 - s2 * y0) / (s0 * s4 - s2 * s2);
+  out.curvature = a / (bin_width * bin_width);
+  if (!(a > 0)) {
+    out.reason = "the parabola through the " + std::to_string(2 * m + 1) +
+                 " bins around the minimum opens downward";
+    return out;
+  }
+  const double vertex = -b / (2 * a);  // in bins from the centre
+  if (std::abs(vertex) > double(m)) {
+    out.reason = "the parabola's vertex lies outside the fitted bins";
+    return out;
+  }
+  out.position = xk + vertex * bin_width;
+  return out;
+}
+
+JackknifeError jackknife_error(const std::vector<double>& leave_one_out) {
+  JackknifeError out;
+  double mean = 0;
+  for (double x : leave_one_out) {
+    if (!std::isfinite(x)) continue;
+    mean += x;
+    ++out.used;
+  }
+  if (out.used < 2) return out;
+  mean /= double(out.used);
+  double ss = 0;
+  for (double x : leave_one_out) {
+    if (std::isfinite(x)) ss += (x - mean) * (x - mean);
+  }
+  const double n = double(out.used);
+  out.error = std::sqrt((n - 1) / n * ss);
+  return out;
 }
 
 void TransverseCorrelation::save(std::ostream& out) const {
@@ -350,28 +438,90 @@ std::vector<LeverRateHistogram::Bin> LeverRateHistogram::bins() const {
   return out;
 }
 
-LeverRateHistogram::Fit LeverRateHistogram::exponent() const {
-  // Weighted least squares of y = log10⟨−d𝓛/dγ⟩ against x = log10 𝓛, σ_y = σ/(⟨⟩ ln 10).
-  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-  Fit f;
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::usable_bins() const {
+  std::vector<Bin> out;
   for (const auto& b : bins()) {
-    if (b.count < min_count_ || !(b.rate > 0) || !(b.rate_error > 0)) continue;
-    const double x = std::log10(b.lever), y = std::log10(b.rate);
-    const double sig = b.rate_error / (b.rate * std::log(10.0));
-    const double w = 1.0 / (sig * sig);
-    sw += w;
-    sx += w * x;
-    sy += w * y;
-    sxx += w * x * x;
-    sxy += w * x * y;
-    ++f.bins;
+    if (b.count >= min_count_ && b.rate > 0 && b.rate_error > 0) out.push_back(b);
   }
-  if (f.bins < 3) return f;
+  return out;
+}
+
+LeverRateFit LeverRateHistogram::fit(const std::vector<Bin>& usable, std::size_t first,
+                                     std::size_t last) {
+  LeverRateFit f;
+  if (last >= usable.size() || last < first + 2) return f;  // a line and one dof at least
+  std::vector<double> x, y, w;
+  for (std::size_t k = first; k <= last; ++k) {
+    const auto& b = usable[k];
+    const double sig = b.rate_error / (b.rate * std::log(10.0));
+    x.push_back(std::log10(b.lever));
+    y.push_back(std::log10(b.rate));
+    w.push_back(1.0 / (sig * sig));
+  }
+  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    sw += w[k];
+    sx += w[k] * x[k];
+    sy += w[k] * y[k];
+    sxx += w[k] * x[k] * x[k];
+    sxy += w[k] * x[k] * y[k];
+  }
   const double det = sw * sxx - sx * sx;
   if (!(det > 0)) return f;
-  f.exponent = (sw * sxy - sx * sy) / det;
-  f.error = std::sqrt(sw / det);
+  const double slope = (sw * sxy - sx * sy) / det;
+  const double intercept = (sy - slope * sx) / sw;
+  double chi2 = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    chi2 += w[k] * std::pow(y[k] - intercept - slope * x[k], 2);
+  }
+  f.bins = x.size();
+  f.exponent = slope;
+  f.error_unscaled = std::sqrt(sw / det);
+  f.chi2_dof = chi2 / double(f.bins - 2);
+  f.error = f.error_unscaled * std::max(1.0, std::sqrt(f.chi2_dof));
+  f.lever_min = usable[first].lever;
+  f.lever_max = usable[last].lever;
   return f;
+}
+
+LeverRateHistogram::Fit LeverRateHistogram::fit_above_cut(const std::vector<Bin>& usable,
+                                                          const WindowRule& rule) {
+  Fit out;
+  const std::size_t min_bins = std::max<std::size_t>(rule.min_bins, 3);
+  if (!usable.empty()) out.all_bins = fit(usable, 0, usable.size() - 1);
+  if (usable.size() < min_bins) {
+    out.reason = "fewer than " + std::to_string(min_bins) + " usable bins (" +
+                 std::to_string(usable.size()) + ")";
+    return out;
+  }
+  const std::size_t last = usable.size() - 1;
+  std::vector<LeverRateFit> from;  // from[j]: the fit over bins j … last
+  for (std::size_t j = 0; j + min_bins <= usable.size(); ++j) from.push_back(fit(usable, j, last));
+  for (std::size_t j = 0; j < from.size(); ++j) {
+    if (!std::isfinite(from[j].exponent)) continue;
+    bool settled = true;
+    for (std::size_t q = j + 1; q < from.size() && settled; ++q) {
+      if (!std::isfinite(from[q].exponent)) continue;
+      // Both errors scaled by the higher cut's scatter (where the power law is assumed to hold
+      // if the drift has stopped), so that the difference of the variances stays ≥ 0.
+      const double scale2 = std::max(1.0, from[q].chi2_dof);
+      const double var =
+          scale2 * (std::pow(from[q].error_unscaled, 2) - std::pow(from[j].error_unscaled, 2));
+      settled =
+          std::abs(from[q].exponent - from[j].exponent) <= rule.z * std::sqrt(std::max(var, 0.0));
+    }
+    if (settled) {
+      out.window = from[j];
+      out.cut = j;
+      return out;
+    }
+  }
+  out.reason = "no finite fit above any cut";
+  return out;
+}
+
+LeverRateHistogram::Fit LeverRateHistogram::exponent() const {
+  return exponent(WindowRule{});
 }
 
 void LeverRateHistogram::save(std::ostream& out) const {

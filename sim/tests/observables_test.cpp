@@ -1,6 +1,7 @@
 // Observables on hand-built contact sets.
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <random>
 
 #include "jamscale/sim/observables.hpp"
 
@@ -12,6 +13,28 @@ constexpr double kRoundOff = 1e-12;
 
 sim::Contact<2> contact(std::uint32_t i, std::uint32_t j, double rx, double ry, double f) {
   return {i, j, sim::Vec<2>(rx, ry), f, 0.0};
+}
+
+// A standard normal from mt19937 by Box–Muller (std::normal_distribution is not specified
+// bit-for-bit; mt19937 is).
+double gaussian(std::mt19937& rng) {
+  const double u1 = (double(rng()) + 1.0) / 4294967297.0, u2 = double(rng()) / 4294967296.0;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// Lever-rate bins of rate = A 𝓛³ (1 + c/𝓛) at 8 bins per decade from 𝓛 = 1.26 to 126, relative
+// error rel (𝓛/𝓛_0)^0.3 (fewer rates per bin at large 𝓛, as in the runs), and Gaussian noise of
+// `noise` times the stated error.
+std::vector<sim::LeverRateHistogram::Bin> cube_law_bins(double c, double rel, double noise,
+                                                        std::mt19937& rng) {
+  std::vector<sim::LeverRateHistogram::Bin> out;
+  for (int j = 0; j <= 16; ++j) {
+    const double lever = std::pow(10.0, j / 8.0 + 0.1);
+    const double rate = 2.0 * std::pow(lever, 3) * (1.0 + c / lever);
+    const double err = rel * std::pow(lever / 1.26, 0.3) * rate;
+    out.push_back({lever, rate + noise * err * gaussian(rng), err, 1000});
+  }
+  return out;
 }
 }  // namespace
 
@@ -98,11 +121,127 @@ BOOST_AUTO_TEST_CASE(lever_rate_histogram_recovers_the_cube_law_and_ignores_coll
   }
   sim::LeverRateHistogram h;
   h.add(trace);
-  const auto fit = h.exponent();
+  const auto fit = h.exponent().all_bins;
   BOOST_TEST(fit.bins >= 3u);
   BOOST_TEST(std::abs(fit.exponent - 3.0) < 0.01, fit.exponent);
   // A histogram fed with the jumps counted would see huge negative rates at the collisions.
   for (const auto& b : h.bins()) BOOST_TEST(b.rate > 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(parabola_vertex_finds_a_minimum_between_bin_centres) {
+  // C(x) = e^(−x/ℓ) cos(kx), ℓ = 4, k = 0.6 (a minimum near 4.6 d_s, as C_⊥ has in the quick
+  // runs): C' = 0 at x* = (π − atan(1/(kℓ)))/k = 4.578, 0.81 of a bin past the centre 4.375, so
+  // the lowest bin (centre 4.625) is off by 0.19 bins.
+  const double w = 0.25, ell = 4.0, k = 0.6;
+  const double x_min = (M_PI - std::atan(1.0 / (k * ell))) / k;
+  std::vector<double> c;
+  for (int j = 0; j < 40; ++j) {
+    const double x = (j + 0.5) * w;
+    c.push_back(std::exp(-x / ell) * std::cos(k * x));
+  }
+  // The parabola's bias is the cubic term of C about its minimum over ±2 bins: 0.07 bins for
+  // this C, so a tenth of a bin is met and the bin centre (0.19 bins off) is not.
+  constexpr double kTenthOfABin = 0.1;
+  const auto m = sim::parabola_minimum(c, w, 2);
+  BOOST_TEST(m.reason.empty(), m.reason);
+  BOOST_TEST(std::abs(m.position - x_min) / w < kTenthOfABin, m.position << " vs " << x_min);
+  BOOST_TEST(std::abs(m.bin_centre - x_min) / w > kTenthOfABin);
+  BOOST_TEST(m.curvature > 0.0);
+  BOOST_TEST(m.window_min == m.bin_centre - 2 * w, tt::tolerance(kRoundOff));
+}
+
+BOOST_AUTO_TEST_CASE(parabola_vertex_of_a_sampled_parabola_is_exact) {
+  // c = (x − 1.3)² at centres 0.125, 0.375, …: the least-squares parabola is the parabola itself.
+  const double w = 0.25;
+  std::vector<double> c;
+  for (int j = 0; j < 12; ++j) c.push_back(std::pow((j + 0.5) * w - 1.3, 2));
+  BOOST_TEST(sim::parabola_minimum(c, w, 2).position == 1.3, tt::tolerance(kRoundOff));
+}
+
+BOOST_AUTO_TEST_CASE(parabola_vertex_is_no_estimate_with_a_reason_instead_of_the_bin_centre) {
+  const double w = 0.25;
+  // Monotonic: no bin is the lowest of its window.
+  const auto mono = sim::parabola_minimum({1.0, 0.8, 0.6, 0.4, 0.3, 0.2, 0.1, 0.0}, w, 2);
+  BOOST_TEST(std::isnan(mono.position));
+  BOOST_TEST(mono.reason.find("no interior minimum") != std::string::npos, mono.reason);
+  // The lowest point within 2 bins of the end.
+  BOOST_TEST(
+      std::isnan(sim::parabola_minimum({1.0, 0.8, 0.6, 0.4, 0.3, 0.2, 0.1, 0.2}, w, 2).position));
+  // Empty bins (NaN, e.g. below the contact distance) inside the window: not fitted across.
+  const double nan = std::nan("");
+  BOOST_TEST(std::isnan(sim::parabola_minimum({nan, 1.0, 0.5, nan, 0.4, 0.6, 0.9}, w, 2).position));
+  // Window −0.9, 0, −1, 0, −0.9: bin 4 is the lowest, but the least-squares parabola has
+  // a ∝ Σ (t² − 2) c = −1.6 < 0: it opens downward.
+  const auto down = sim::parabola_minimum({1.0, 1.0, -0.9, 0.0, -1.0, 0.0, -0.9, 1.0, 1.0}, w, 2);
+  BOOST_TEST(std::isnan(down.position));
+  BOOST_TEST(down.reason.find("opens downward") != std::string::npos, down.reason);
+  BOOST_TEST(down.bin_centre == 4.5 * w, tt::tolerance(kRoundOff));
+}
+
+BOOST_AUTO_TEST_CASE(jackknife_error_of_three_estimates_by_hand) {
+  // θ = 1, 2, 3 (the NaN block gave no estimate): θ̄ = 2, Σ(θ − θ̄)² = 2, σ² = (2/3)·2.
+  const auto jk = sim::jackknife_error({1.0, 2.0, std::nan(""), 3.0});
+  BOOST_TEST(jk.used == 3u);
+  BOOST_TEST(jk.error == std::sqrt(4.0 / 3.0), tt::tolerance(kRoundOff));
+  BOOST_TEST(std::isnan(sim::jackknife_error({1.0, std::nan("")}).error));
+}
+
+BOOST_AUTO_TEST_CASE(lever_rate_window_excludes_the_small_lever_correction_and_recovers_three) {
+  // rate = 2 𝓛³ (1 + 0.5/𝓛): the local slope is 3 − 0.5/(𝓛 + 0.5), 2.72 at the first bin and
+  // 2.996 at the last. Over 200 noisy copies the all-bins fit is biased every time (by more than
+  // 3 of its χ²-scaled errors), while the rule's window recovers 3 within 2 of its errors in most
+  // copies: an unbiased estimate with right errors would do so in 95 %; the correction left
+  // above the cut and the χ² scaling on few bins make it 0.8 here (a measured rate, checked with
+  // a margin: at least 0.7). Stochastic check: the seeds are fixed.
+  constexpr double kCorrection = 0.5, kRelativeError = 0.03;
+  constexpr double kMinCoverage = 0.7;
+  constexpr double kMaxMeanPull = 1.0;  // the window's residual bias, in its own errors
+  std::mt19937 rng(20150615);
+  int covered = 0, biased = 0;
+  double pull_sum = 0;
+  const int copies = 200;
+  for (int n = 0; n < copies; ++n) {
+    const auto bins = cube_law_bins(kCorrection, kRelativeError, 1.0, rng);
+    const auto fit = sim::LeverRateHistogram::fit_above_cut(bins, {});
+    BOOST_REQUIRE(std::isfinite(fit.window.exponent));
+    const double pull = (fit.window.exponent - 3.0) / fit.window.error;
+    covered += std::abs(pull) <= 2.0;
+    pull_sum += pull;
+    biased += (3.0 - fit.all_bins.exponent) / fit.all_bins.error > 3.0;
+    BOOST_TEST(fit.window.lever_min > bins.front().lever);  // the first bin is always cut
+  }
+  BOOST_TEST_MESSAGE("window within 2 sigma of 3: " << covered << "/" << copies << ", mean pull "
+                                                    << pull_sum / copies
+                                                    << "; all-bins fits biased: " << biased);
+  BOOST_TEST(biased == copies);
+  BOOST_TEST(double(covered) / copies >= kMinCoverage,
+             "stochastic: " << covered << " of " << copies << " windows within 2 sigma of 3");
+  BOOST_TEST(std::abs(pull_sum / copies) <= kMaxMeanPull,
+             "stochastic: mean pull " << pull_sum / copies);
+}
+
+BOOST_AUTO_TEST_CASE(lever_rate_errors_are_scaled_by_chi2_when_the_bins_scatter_more) {
+  // A pure cube law with noise three times the stated errors: χ²/dof ≈ 9, and the error is the
+  // unscaled one times √(χ²/dof). Without noise χ² = 0 and the error is left as it is.
+  std::mt19937 rng(7);
+  const auto noisy = sim::LeverRateHistogram::fit(cube_law_bins(0.0, 0.02, 3.0, rng), 0, 16);
+  BOOST_TEST(noisy.chi2_dof > 2.0);  // 15 dof: χ²/dof of 9 cannot fall below 2 by chance
+  BOOST_TEST(noisy.error == noisy.error_unscaled * std::sqrt(noisy.chi2_dof),
+             tt::tolerance(kRoundOff));
+  const auto exact = sim::LeverRateHistogram::fit(cube_law_bins(0.0, 0.02, 0.0, rng), 0, 16);
+  BOOST_TEST(exact.exponent == 3.0, tt::tolerance(1e-10));
+  BOOST_TEST(exact.chi2_dof < 1e-12);
+  BOOST_TEST(exact.error == exact.error_unscaled);
+}
+
+BOOST_AUTO_TEST_CASE(lever_rate_window_rule_refuses_too_few_bins) {
+  std::mt19937 rng(1);
+  auto bins = cube_law_bins(0.0, 0.02, 1.0, rng);
+  bins.resize(3);
+  const auto fit = sim::LeverRateHistogram::fit_above_cut(bins, {});
+  BOOST_TEST(std::isnan(fit.window.exponent));
+  BOOST_TEST(fit.reason.find("fewer than 4") != std::string::npos, fit.reason);
+  BOOST_TEST(fit.all_bins.bins == 3u);  // the all-bins fit is still reported
 }
 
 BOOST_AUTO_TEST_SUITE_END()

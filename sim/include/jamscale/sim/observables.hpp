@@ -67,9 +67,38 @@ class VelocityCorrelation {
   std::vector<std::vector<double>> num_, den_;  ///< [block][lag]
 };
 
+/// The minimum of a binned curve located between bin centres: a least-squares parabola
+/// c(x) ≈ c0 + b (x − x_k) + a (x − x_k)² through the 2m+1 bins centred on bin k, its vertex
+/// x_k − b/(2a) the estimate. Bin k is the first bin that is the lowest of the 2m+1 finite bins
+/// around it (lower than those before it, not higher than those after it), so the minimum is
+/// looked for on the scale of the fitted window, not of one bin.
+struct BinnedMinimum {
+  double position = std::nan("");    ///< the vertex; NaN when there is no estimate
+  double bin_centre = std::nan("");  ///< centre of bin k (the bin-quantized estimate)
+  double window_min = std::nan(""), window_max = std::nan("");  ///< first and last centres fitted
+  double curvature = std::nan("");                              ///< a (per unit length²)
+  std::size_t half_window = 0;                                  ///< m
+  /// Why position is NaN, empty when it is finite: no bin is the lowest of its window (the curve
+  /// is monotonic, or its lowest point is within m bins of an end or of a missing bin), the
+  /// parabola opens downward (a ≤ 0), or its vertex lies outside the fitted bins. The estimate
+  /// never falls back to the bin centre.
+  std::string reason;
+};
+/// c[k] is the value at (k + 1/2) bin_width; NaN entries are bins without data.
+BinnedMinimum parabola_minimum(const std::vector<double>& c, double bin_width,
+                               std::size_t half_window);
+
+/// Jackknife standard error from the n leave-one-block-out estimates θ_i:
+/// σ² = (n−1)/n Σ (θ_i − θ̄)², over the finite θ_i (`used` of them; σ is NaN below 2).
+struct JackknifeError {
+  double error = std::nan("");
+  std::size_t used = 0;
+};
+JackknifeError jackknife_error(const std::vector<double>& leave_one_out);
+
 /// Transverse velocity correlation along the flow direction (Olsson & Teitel 2007):
 /// C_⊥(x) = ⟨u_y(R) u_y(R + x x̂)⟩ / ⟨u_y²⟩ over pairs in a strip |Δy|, |Δz| < strip, binned in
-/// |Δx| up to L_x/2. ℓ_c is the position of its first minimum.
+/// |Δx| up to L_x/2. ℓ_c is the position of its first minimum (parabola_minimum of correlation()).
 class TransverseCorrelation {
  public:
   TransverseCorrelation(double bin_width, double strip, std::size_t blocks,
@@ -78,15 +107,18 @@ class TransverseCorrelation {
   void add_sample(const Snapshot<D>& s);
   std::vector<double> correlation() const;
   std::vector<double> block_correlation(std::size_t block) const;
+  /// C_⊥ from every block but `block` (the jackknife's leave-one-out sample).
+  std::vector<double> correlation_without(std::size_t block) const;
   std::size_t blocks() const { return num_.size(); }
   double bin_width() const { return bin_width_; }
-  /// Position of the first local minimum of c (bin centres), negative if none.
+  /// Centre of the first bin lower than its two neighbours (bin-quantized), negative if none.
   double first_minimum(const std::vector<double>& c) const;
 
   void save(std::ostream& out) const;
   void load(std::istream& in);
 
  private:
+  std::vector<double> correlation_of(std::size_t skipped_block) const;
   double bin_width_, strip_;
   std::size_t expected_samples_;
   std::size_t samples_ = 0;
@@ -94,12 +126,29 @@ class TransverseCorrelation {
   std::vector<double> norm_, norm_count_;         ///< [block]: Σ u_y², N
 };
 
+/// One weighted least-squares fit of y = log10⟨−d𝓛/dγ⟩ = a + n log10 𝓛 over a range of bins,
+/// σ_y = σ_rate/(rate ln 10). The error is scaled by √(χ²/dof) when χ²/dof > 1: the bins' errors
+/// treat the rates of one collision-free segment as independent, which they are not, and any
+/// curvature left in the window shows up there too.
+struct LeverRateFit {
+  double exponent = std::nan("");
+  double error = std::nan("");           ///< σ_n, scaled by √(χ²/dof) when χ²/dof > 1
+  double error_unscaled = std::nan("");  ///< σ_n from the bins' errors alone
+  double chi2_dof = std::nan("");        ///< χ²/(bins − 2)
+  double lever_min = std::nan(""), lever_max = std::nan("");  ///< levers of the end bins fitted
+  std::size_t bins = 0;
+};
+
 /// −d𝓛/dγ against 𝓛 between collisions (paper Eq. (20), d𝓛/dγ ∼ −𝓛³; Fig. 6b): consecutive
 /// trace points of one collision-free segment give a finite-difference rate at the geometric mean
 /// lever; rates are binned in log 𝓛 (`bins_per_decade`), each bin keeping n, Σ(−rate), Σ rate²
 /// and Σ 𝓛 (the bin's lever is the mean of its samples, not its centre: no binning bias).
-/// exponent() fits log⟨−d𝓛/dγ⟩ against log 𝓛 over the bins with at least `min_count` rates and a
-/// positive mean (weighted least squares, weights from each bin's standard error).
+/// A bin is usable with at least `min_count` rates, a positive mean and a positive error.
+///
+/// exponent() fits the usable bins above a lower cut chosen by a rule (fit_above_cut), because
+/// the cube law is asymptotic: at small 𝓛 a correction bends log⟨−d𝓛/dγ⟩ below it, and a fit
+/// over every bin mixes that correction into the exponent. The fit over every usable bin is
+/// reported beside it.
 class LeverRateHistogram {
  public:
   explicit LeverRateHistogram(int bins_per_decade = 8, std::size_t min_count = 20)
@@ -110,12 +159,37 @@ class LeverRateHistogram {
     double rate, rate_error;  ///< mean of −d𝓛/dγ and its standard error
     std::size_t count;
   };
+  /// Every bin, in increasing 𝓛.
   std::vector<Bin> bins() const;
-  struct Fit {
-    double exponent = std::nan(""), error = std::nan("");
-    std::size_t bins = 0;
+  /// The usable bins, in increasing 𝓛.
+  std::vector<Bin> usable_bins() const;
+
+  /// The lower-cut rule: candidate cuts j = 0, 1, … leave the usable bins j … end, at least
+  /// `min_bins` of them (4: two degrees of freedom for χ²). The exponent has stopped drifting at
+  /// cut j when the fit from j agrees with the fit from every higher cut q within `z` standard
+  /// errors of their difference, |n_q − n_j| ≤ z s_q √(σ_q² − σ_j²): nested fits of the same
+  /// bins, so the variance of the difference is the difference of the variances (Hausman), σ the
+  /// unscaled errors, both scaled by the higher cut's s_q = max(1, √(χ²_q/dof)). z = 1: "agree
+  /// within their errors". The cut is the smallest such j; the upper end is the last usable bin.
+  /// On synthetic bins rate = A 𝓛³ (1 + c/𝓛) (observables_test) the window's exponent is within
+  /// 2σ of 3 in about 80 % of noisy copies, the all-bins fit in none; a z = 2 rule cuts too low
+  /// and covers in 30–45 %.
+  struct WindowRule {
+    std::size_t min_bins = 4;
+    double z = 1.0;
   };
-  Fit exponent() const;
+  struct Fit {
+    LeverRateFit window;    ///< over the bins the rule keeps
+    LeverRateFit all_bins;  ///< over every usable bin
+    std::size_t cut = 0;    ///< index of the first usable bin kept
+    std::string reason;     ///< why window.exponent is NaN (fewer than min_bins usable bins)
+  };
+  static LeverRateFit fit(const std::vector<Bin>& usable, std::size_t first, std::size_t last);
+  static Fit fit_above_cut(const std::vector<Bin>& usable, const WindowRule& rule);
+  Fit exponent(const WindowRule& rule) const { return fit_above_cut(usable_bins(), rule); }
+  Fit exponent() const;  ///< with the default WindowRule
+
+  std::size_t min_count() const { return min_count_; }
   std::size_t segments_rates() const { return rates_; }
   void save(std::ostream& out) const;
   void load(std::istream& in);
