@@ -1,7 +1,9 @@
 #include "cli_support.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <ostream>
@@ -141,6 +143,33 @@ std::string closest_match(std::string_view word, std::span<const std::string> ca
     }
   }
   return best;
+}
+
+std::string executable_build_id(const std::filesystem::path& exe) {
+  // FNV-1a 64 (Fowler, Noll, Vo): the offset basis and prime of the 64-bit variant.
+  constexpr std::uint64_t kOffsetBasis = 0xcbf29ce484222325ULL;
+  constexpr std::uint64_t kPrime = 0x100000001b3ULL;
+  std::ifstream in(exe, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + exe.string() + " for its build id");
+  std::uint64_t h = kOffsetBasis;
+  std::array<char, 1 << 16> buffer{};
+  while (in) {
+    in.read(buffer.data(), buffer.size());
+    const auto got = static_cast<std::size_t>(in.gcount());
+    for (std::size_t i = 0; i < got; ++i) {
+      h ^= static_cast<unsigned char>(buffer[i]);
+      h *= kPrime;
+    }
+  }
+  if (in.bad()) throw std::runtime_error("cannot read " + exe.string() + " for its build id");
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+const std::string& running_build_id() {
+  static const std::string id = executable_build_id("/proc/self/exe");
+  return id;
 }
 
 }  // namespace jamscale::cli

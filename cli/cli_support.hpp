@@ -1,7 +1,8 @@
 #pragma once
 /// \file cli_support.hpp
 /// Small helpers shared by the command-line tools (no dependency beyond the standard library):
-/// aligned text tables that are also written as TSV, number formatting, near-miss suggestions.
+/// aligned text tables that are also written as TSV, number formatting, near-miss suggestions,
+/// the build id of an executable.
 
 #include <filesystem>
 #include <iosfwd>
@@ -43,5 +44,14 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 
 /// The candidate closest to `word` within edit distance 3, or "" (for "did you mean" hints).
 std::string closest_match(std::string_view word, std::span<const std::string> candidates);
+
+/// The build id of an executable: FNV-1a 64 over the bytes of the file, as 16 lowercase hex
+/// digits. A rebuild that changes the binary changes it (up to FNV's 2^-64 collisions), so a
+/// result can say which build made it and a reader can compare it with the binary it would run.
+/// Throws std::runtime_error naming the file if it cannot be read.
+std::string executable_build_id(const std::filesystem::path& exe);
+
+/// The build id of the running executable (/proc/self/exe), computed once per process.
+const std::string& running_build_id();
 
 }  // namespace jamscale::cli

@@ -13,9 +13,11 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "cli_support.hpp"
 #include "jamscale/analysis/blocking.hpp"
+#include "jamscale/analysis/estimators.hpp"
 #include "accumulators.hpp"
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observable_registry.hpp"
@@ -55,18 +57,85 @@ struct Estimate {
   bool converged;
 };
 
-// Block mean and error over the finite samples: a ratio such as μ = σ/p or 𝓙 is undefined
-// (NaN) at an instant without contacts, and such instants are left out and counted.
-Estimate block_estimate(const std::vector<double>& all, std::size_t* undefined = nullptr) {
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+std::vector<double> finite_samples(const std::vector<double>& all) {
   std::vector<double> x;
   x.reserve(all.size());
   for (double v : all) {
     if (std::isfinite(v)) x.push_back(v);
   }
+  return x;
+}
+
+// Block mean and error over the finite samples: a ratio such as μ = σ/p or 𝓙 is undefined
+// (NaN) at an instant without contacts, and such instants are left out and counted.
+Estimate block_estimate(const std::vector<double>& all, std::size_t* undefined = nullptr) {
+  const std::vector<double> x = finite_samples(all);
   if (undefined) *undefined = all.size() - x.size();
   if (x.size() < 2) return {x.empty() ? std::nan("") : x[0], std::nan(""), x.size(), false};
   const auto b = analysis::block_average(x);
   return {b.mean, b.error, b.samples, b.converged};
+}
+
+// √⟨x²⟩ over the finite samples (analysis/estimators.hpp).
+Estimate rms_estimate(const std::vector<double>& all) {
+  const std::vector<double> x = finite_samples(all);
+  if (x.size() < 2) return {x.empty() ? std::nan("") : std::abs(x[0]), std::nan(""), x.size(), false};
+  const auto r = analysis::rms_estimate(x);
+  return {r.value, r.error, r.samples, r.converged};
+}
+
+// (⟨x^k w⟩/⟨w⟩)^{1/k} (observable_registry.hpp, kRatioOfMeans). An instant with w = 0 (where x
+// is undefined: μ and 𝓙 at p = 0) adds 0 to ⟨w⟩ and to the numerator what `at_zero` says: 0 (μ p
+// = σ = 0 without contacts) or the numerator's mean over the other instants (𝓙 p = ξ ε̇/⟨d⟩^{d−2}
+// is set by the drive). An instant with w ≠ 0 and x or w not finite is left out of both. k = 2
+// takes the root by the delta method, σ(√R) = σ(R)/(2√R).
+Estimate ratio_estimate(const std::vector<double>& x, const std::vector<double>& w, int power,
+                        sim::AtZeroWeight at_zero) {
+  std::vector<double> a, b;
+  std::vector<std::size_t> zero_weight;  // positions in a, b of the instants with w = 0
+  a.reserve(x.size());
+  b.reserve(x.size());
+  double held = 0, total_weight = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (w[i] == 0) {
+      zero_weight.push_back(a.size());
+      a.push_back(0);
+      b.push_back(0);
+    } else if (std::isfinite(x[i]) && std::isfinite(w[i])) {
+      a.push_back(w[i] * std::pow(x[i], power));
+      b.push_back(w[i]);
+      held += a.back();
+      total_weight += w[i];
+    }
+  }
+  const std::size_t weighted = a.size() - zero_weight.size();
+  if (a.size() < 2 || weighted == 0 || total_weight == 0) return {std::nan(""), std::nan(""), a.size(), false};
+  if (at_zero == sim::AtZeroWeight::kHeldByDrive) {
+    held /= double(weighted);
+    for (std::size_t i : zero_weight) a[i] = held;
+  }
+  const auto r = analysis::ratio_of_means(a, b);
+  if (power == 1) return {r.value, r.error, r.samples, r.converged};
+  const double root = std::pow(r.value, 1.0 / power);
+  const double error = r.value > 0 ? r.error * root / (power * r.value) : std::nan("");
+  return {root, error, r.samples, r.converged};
+}
+
+json estimate_json(const Estimate& e) {
+  return {{"mean", number_or_null(e.mean)}, {"error", number_or_null(e.error)},
+          {"samples", e.samples}, {"error_converged", e.converged}};
+}
+
+// The running executable's build id (cli_support.hpp), or null where /proc/self/exe cannot be
+// read.
+json build_id_or_null() {
+  try {
+    return jamscale::cli::running_build_id();
+  } catch (const std::exception&) {
+    return nullptr;
+  }
 }
 
 template <int D>
@@ -86,11 +155,12 @@ class Runner {
       const sim::ObservableSpec* spec = find_observable(o);
       if (spec && spec->kind == ObservableKind::kRunLevel) {
         accumulators_.push_back(make_accumulator<D>(o, scene_, averaged, *engine_));
-      } else {
+      } else if (!spec || spec->kind == ObservableKind::kPerSample) {
         columns_.push_back(o);
       }
     }
     series_.assign(columns_.size(), {});
+    choose_internal_series();
     if (options_.resume) {
       load_checkpoint();
     } else {
@@ -183,6 +253,34 @@ class Runner {
     return f & ~unsigned(kLeverTrace);
   }
 
+  // The per-sample observables that the run estimators of the columns read (a ratio's weight,
+  // the series whose zero makes a value 0) and that are not columns themselves: kept for
+  // summary.json and the checkpoint, never written to timeseries.tsv.
+  void choose_internal_series() {
+    auto need = [&](const std::string& name) {
+      if (name.empty() || std::find(columns_.begin(), columns_.end(), name) != columns_.end()) return;
+      if (std::find(internal_.begin(), internal_.end(), name) != internal_.end()) return;
+      internal_.push_back(name);
+    };
+    for (const auto& c : columns_) {
+      if (const sim::ObservableSpec* spec = find_observable(c)) {
+        need(spec->weight);
+        need(spec->zero_with);
+      }
+    }
+    internal_series_.assign(internal_.size(), {});
+  }
+
+  const std::vector<double>& series_of(const std::string& name) const {
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      if (columns_[k] == name) return series_[k];
+    }
+    for (std::size_t k = 0; k < internal_.size(); ++k) {
+      if (internal_[k] == name) return internal_series_[k];
+    }
+    throw std::logic_error("runner: no series of '" + name + "'");
+  }
+
   void start_timeseries() {
     std::ofstream ts(out_ / "timeseries.tsv", std::ios::trunc);
     ts << "# jamscale-sim " << version_string() << " (" << git_commit() << "), scene '" << scene_.name
@@ -209,6 +307,10 @@ class Runner {
       if (averaged) series_[k].push_back(v);
     }
     ts << '\n';
+    for (std::size_t k = 0; k < internal_.size() && averaged; ++k) {
+      const auto it = obs.find(internal_[k]);
+      internal_series_[k].push_back(it == obs.end() ? std::nan("") : it->second);
+    }
     for (auto& a : accumulators_) a->add(s, *engine_, averaged);
     if (scene_.snapshot_every > 0 && s.strain >= next_snapshot_strain_ - 1e-12) {
       std::ostringstream name;
@@ -231,11 +333,16 @@ class Runner {
                 w.value(next_snapshot_strain_);
                 w.value(runtime_before_);
               }));
+    // The columns' series, then the internal ones (choose_internal_series), each under its name.
     c.section("series", kRunSectionVersion, bytes_of([&](StateWriter& w, std::ostream&) {
-                w.value(static_cast<std::uint64_t>(series_.size()));
+                w.value(static_cast<std::uint64_t>(series_.size() + internal_series_.size()));
                 for (std::size_t k = 0; k < series_.size(); ++k) {
                   w.tag(columns_[k]);
                   w.vector(series_[k]);
+                }
+                for (std::size_t k = 0; k < internal_series_.size(); ++k) {
+                  w.tag(internal_[k]);
+                  w.vector(internal_series_[k]);
                 }
               }));
     for (const auto& a : accumulators_) {
@@ -306,10 +413,18 @@ class Runner {
     {
       std::istringstream in(c.bytes("series", kRunSectionVersion), std::ios::binary);
       StateReader r(in);
-      if (r.value<std::uint64_t>() != series_.size()) throw RunError("--resume: checkpoint has a different column set");
+      const auto stored = r.value<std::uint64_t>();
+      if (stored == series_.size() && !internal_.empty()) throw missing_internal_series();
+      if (stored != series_.size() + internal_series_.size()) {
+        throw RunError("--resume: checkpoint has a different column set");
+      }
       for (std::size_t k = 0; k < series_.size(); ++k) {
         r.expect_tag(columns_[k]);
         r.vector(series_[k]);
+      }
+      for (std::size_t k = 0; k < internal_series_.size(); ++k) {
+        r.expect_tag(internal_[k]);
+        r.vector(internal_series_[k]);
       }
     }
     std::size_t sections = 4;  // scene, run, series, engine
@@ -344,6 +459,7 @@ class Runner {
     next_snapshot_strain_ = r.value<double>();
     runtime_before_ = r.value<double>();
     if (r.value<std::uint64_t>() != series_.size()) throw RunError("--resume: checkpoint has a different column set");
+    if (!internal_.empty()) throw missing_internal_series();
     for (auto& s : series_) r.vector(s);
     for (const char* o : {"velocity_decorrelation_strain", "correlation_length", "lever_rate_exponent"}) {
       RunAccumulator<D>* a = nullptr;
@@ -354,6 +470,14 @@ class Runner {
       if (a) a->load(in);
     }
     engine_->load_state(in);
+  }
+
+  // A checkpoint of a build that kept only the columns cannot give the ratios their weights.
+  RunError missing_internal_series() const {
+    std::string names;
+    for (const auto& n : internal_) names += (names.empty() ? "" : ", ") + n;
+    return RunError("--resume: the checkpoint in " + out_.string() + " holds no series of " + names +
+                    ", which this build's run estimators need (start the run again with another --out)");
   }
 
   void progress(std::chrono::steady_clock::time_point start) {
@@ -378,12 +502,16 @@ class Runner {
   void write_summary(const std::string& status, const std::string& failure, double runtime) {
     json obs = json::object();
     for (std::size_t k = 0; k < columns_.size(); ++k) {
-      std::size_t undefined = 0;
-      const Estimate e = block_estimate(series_[k], &undefined);
-      obs[columns_[k]] = {{"mean", std::isfinite(e.mean) ? json(e.mean) : json(nullptr)},
-                          {"error", std::isfinite(e.error) ? json(e.error) : json(nullptr)},
-                          {"samples", e.samples}, {"error_converged", e.converged}};
-      if (undefined) obs[columns_[k]]["undefined_samples"] = undefined;
+      obs[columns_[k]] = summary_entry(find_observable(columns_[k]), series_[k]);
+    }
+    // Other estimates of recorded columns (kSummaryOnly: the lever group's lever_particle and
+    // lever_mean).
+    for (const auto& spec : observable_specs()) {
+      if (spec.kind != ObservableKind::kSummaryOnly) continue;
+      const auto c = std::find(columns_.begin(), columns_.end(), spec.source);
+      if (c == columns_.end()) continue;
+      obs[spec.name] = summary_entry(&spec, series_[std::size_t(c - columns_.begin())]);
+      obs[spec.name]["source"] = spec.source;
     }
     for (const auto& a : accumulators_) obs[a->observable()] = a->summary();
     // The dimensionless numbers of the state point: those observables the registry marks so,
@@ -412,9 +540,43 @@ class Runner {
            {"events", events},
            {"status", status},
            {"generated_by", {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
-                             {"git_commit", std::string(git_commit())}}}};
+                             {"git_commit", std::string(git_commit())},
+                             {"build_id", build_id_or_null()}}}};
     if (!failure.empty()) j["error"] = failure;
     write_atomic(out_ / "summary.json", j.dump(2) + "\n");
+  }
+
+  // The summary.json entry of a per-sample series x under its run estimator (observable_registry.hpp):
+  // {mean (the value), error, samples, error_converged, estimator}, and for rms and ratio entries
+  // the time mean of the instantaneous value as time_mean and time_mean_error. undefined_samples
+  // counts the instants where x is undefined (left out of time means; weightless in a ratio).
+  json summary_entry(const sim::ObservableSpec* spec, const std::vector<double>& x) const {
+    const RunEstimator how = spec ? spec->estimator : RunEstimator::kMean;
+    std::size_t undefined = 0;
+    const Estimate time_mean = block_estimate(x, &undefined);
+    json entry;
+    if (how == RunEstimator::kMean && spec && !spec->zero_with.empty()) {
+      std::vector<double> filled = x;
+      const std::vector<double>& zero = series_of(spec->zero_with);
+      for (std::size_t i = 0; i < filled.size(); ++i) {
+        if (zero[i] == 0) filled[i] = 0;
+      }
+      entry = estimate_json(block_estimate(filled, &undefined));
+    } else if (how == RunEstimator::kMean) {
+      entry = estimate_json(time_mean);
+    } else if (how == RunEstimator::kRms) {
+      entry = estimate_json(rms_estimate(x));
+    } else {
+      entry = estimate_json(ratio_estimate(x, series_of(spec->weight), spec->power, spec->at_zero_weight));
+      entry["weight"] = spec->weight;
+    }
+    entry["estimator"] = run_estimator_name(how);
+    if (how != RunEstimator::kMean) {
+      entry["time_mean"] = number_or_null(time_mean.mean);
+      entry["time_mean_error"] = number_or_null(time_mean.error);
+    }
+    if (undefined) entry["undefined_samples"] = undefined;
+    return entry;
   }
 
   const Scene& scene_;
@@ -427,6 +589,8 @@ class Runner {
   double runtime_before_ = 0.0;
   std::vector<std::string> columns_;
   std::vector<std::vector<double>> series_;
+  std::vector<std::string> internal_;  ///< series kept for the run estimators, not columns
+  std::vector<std::vector<double>> internal_series_;
   std::vector<std::unique_ptr<RunAccumulator<D>>> accumulators_;
   std::uint64_t timeseries_size_ = 0;  ///< of the checkpoint being resumed
   bool progress_shown_ = false;

@@ -2,22 +2,53 @@
 
 namespace jamscale::sim {
 
+const char* run_estimator_name(RunEstimator e) {
+  switch (e) {
+    case RunEstimator::kMean:
+      return "mean";
+    case RunEstimator::kRms:
+      return "rms";
+    case RunEstimator::kRatioOfMeans:
+      return "ratio-of-means";
+  }
+  return "mean";
+}
+
 const std::vector<ObservableSpec>& observable_specs() {
   using K = ObservableKind;
+  using E = RunEstimator;
   constexpr unsigned c = kContacts, v = kVelocities, x = kPositions;
   static const std::vector<ObservableSpec> s{
       {"pressure", K::kPerSample, c, "p = tr σ/d, contact stress (INTERFACE.md § Conventions)"},
       {"shear_stress", K::kPerSample, c, "σ = −σ_xy"},
-      {"mu", K::kPerSample, c, "σ/p of the sample (undefined, and left out, where p = 0)"},
+      {.name = "mu", .kind = K::kPerSample, .needs = c,
+       .doc = "σ/p of the sample (undefined where p = 0); over the run ⟨σ⟩/⟨p⟩ = ⟨μ p⟩/⟨p⟩, where "
+              "an instant with p = 0 weighs nothing",
+       .estimator = E::kRatioOfMeans, .weight = "pressure"},
       {"packing_fraction", K::kPerSample, 0, "φ = Σ v_i/Ω"},
       {"coordination", K::kPerSample, c, "z of the non-rattlers"},
       {"coordination_deficit", K::kPerSample, c, "δz = 2d − z"},
       {"rattler_fraction", K::kPerSample, c, "fraction of particles removed as rattlers"},
-      {"lever", K::kPerSample, c | v, "𝓛 = V_r/(ε̇ ⟨d⟩), V_r the rms relative velocity of contacts"},
-      {"nonaffine_velocity", K::kPerSample, c | v, "rms non-affine velocity / (ε̇ ⟨d⟩)"},
-      {"viscosity", K::kPerSample, c, "η/η0 = μ/𝓙"},
-      {"viscous_number", K::kPerSample, c, "𝓙 = ξ ε̇/(p ⟨d⟩^{d−2})", true},
-      {"inertial_number", K::kPerSample, c | kMasses, "𝓘 = ε̇ ⟨d⟩ √(ρ/p)", true},
+      {.name = "lever", .kind = K::kPerSample, .needs = c | v,
+       .doc = "𝓛_r = V_r/(ε̇ ⟨d⟩), V_r the rms relative non-affine velocity of contacting pairs; "
+              "over the run √⟨𝓛_r²⟩ (0 at an instant without contacts)",
+       .estimator = E::kRms},
+      {.name = "nonaffine_velocity", .kind = K::kPerSample, .needs = c | v,
+       .doc = "𝓛_U: rms single-particle non-affine velocity / (ε̇ ⟨d⟩); over the run √⟨𝓛_U²⟩",
+       .estimator = E::kRms},
+      {.name = "viscosity", .kind = K::kPerSample, .needs = c,
+       .doc = "η/η0 = μ/𝓙 = σ ⟨d⟩^{d−2}/(ξ ε̇): linear in σ at the constant rate of every drive "
+              "here, so its time mean is already the ratio of means, ⟨σ⟩ ⟨d⟩^{d−2}/(ξ ε̇), the run's "
+              "μ over its 𝓙; an instant with p = 0 (no contact, σ = 0) enters as 0",
+       .zero_with = "pressure"},
+      {.name = "viscous_number", .kind = K::kPerSample, .needs = c,
+       .doc = "𝓙 = ξ ε̇/(p ⟨d⟩^{d−2}); over the run ⟨𝓙 p⟩/⟨p⟩ = ξ ε̇/(⟨p⟩ ⟨d⟩^{d−2})",
+       .dimensionless = true, .estimator = E::kRatioOfMeans, .weight = "pressure",
+       .at_zero_weight = AtZeroWeight::kHeldByDrive},
+      {.name = "inertial_number", .kind = K::kPerSample, .needs = c | kMasses,
+       .doc = "𝓘 = ε̇ ⟨d⟩ √(ρ/p); over the run (⟨𝓘² p⟩/⟨p⟩)^{1/2} = ε̇ ⟨d⟩ √(ρ/⟨p⟩)",
+       .dimensionless = true, .estimator = E::kRatioOfMeans, .weight = "pressure", .power = 2,
+       .at_zero_weight = AtZeroWeight::kHeldByDrive},
       {"power_injected", K::kPerSample, c | v, "power per particle by the shear and the barostat"},
       {"power_dissipated", K::kPerSample, c | v, "power per particle dissipated by the drag"},
       {"kinetic_energy", K::kPerSample, v | kMasses, "kinetic energy per particle"},
@@ -29,6 +60,12 @@ const std::vector<ObservableSpec>& observable_specs() {
       {"correlation_length", K::kRunLevel, x | v, "ℓ_c: first minimum of C_⊥(x)"},
       {"lever_rate_exponent", K::kRunLevel, kLeverTrace,
        "exponent of −d𝓛/dγ against 𝓛 between collisions (paper Eq. (20))"},
+      {.name = "lever_particle", .kind = K::kSummaryOnly,
+       .doc = "𝓛_U = √⟨𝓛_U²⟩ of the nonaffine_velocity column (the same number as its value)",
+       .estimator = E::kRms, .source = "nonaffine_velocity"},
+      {.name = "lever_mean", .kind = K::kSummaryOnly,
+       .doc = "time mean of the instantaneous 𝓛_r of the lever column (≤ the lever, √⟨𝓛_r²⟩)",
+       .source = "lever"},
   };
   return s;
 }
@@ -44,7 +81,7 @@ const std::vector<ObservableGroup>& observable_groups() {
   static const std::vector<ObservableGroup> g{
       {"stress", {"pressure", "shear_stress", "mu", "viscosity"}, {"viscous_number", "inertial_number"}},
       {"coordination", {"coordination", "coordination_deficit", "rattler_fraction"}, {}},
-      {"lever", {"lever", "nonaffine_velocity"}, {}},
+      {"lever", {"lever", "nonaffine_velocity"}, {}, {"lever_particle", "lever_mean"}},
       {"power", {"power_injected", "power_dissipated"}, {}},
       {"energy", {"kinetic_energy", "granular_temperature", "collision_rate"}, {}},
   };

@@ -4,12 +4,16 @@
 #include <sys/wait.h>
 
 #include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "jamscale/test_support.hpp"
 
@@ -38,6 +42,52 @@ fs::path write_scene(const std::string& name, const std::string& extra = "") {
                    << "[numerics]\ncheckpoint_every = 0.05\n"
                    << extra;
   return p;
+}
+
+// A dilute 3D suspension (φ = 0.01, N = 64) under the soft engine at constant volume: contacts
+// come and go, p fluctuates by orders of magnitude and is 0 at about a third of the samples, so
+// the ratio of the run's means differs from the time mean of σ/p. 0.2 s.
+fs::path write_dilute_scene(const std::string& name, const std::string& observables) {
+  fs::create_directories(kDir);
+  const fs::path p = kDir / (name + ".toml");
+  std::ofstream(p) << "name = \"" << name << "\"\n[system]\ndimension = 3\nparticles = 64\nseed = 3\n"
+                   << "[model]\nengine = \"overdamped-soft\"\n"
+                   << "[drive]\ncontrol = \"volume\"\npacking_fraction = 0.01\nshear_rate = 1e-2\n"
+                   << "strain = 4.0\ntransient = 0.5\n"
+                   << "[measure]\nevery = 0.01\nobservables = " << observables << "\n";
+  return p;
+}
+
+// The averaged rows of a timeseries.tsv (strain > transient), column name → values.
+std::map<std::string, std::vector<double>> averaged_columns(const fs::path& tsv, double transient) {
+  std::map<std::string, std::vector<double>> c;
+  std::vector<std::string> names;
+  std::istringstream in(slurp(tsv));
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::vector<std::string> f;
+    for (std::string w; std::getline(ls, w, '\t');) f.push_back(w);
+    if (names.empty()) {
+      names = f;
+      continue;
+    }
+    if (std::stod(f[0]) <= transient + 1e-9) continue;
+    for (std::size_t k = 0; k < f.size(); ++k) c[names[k]].push_back(std::stod(f[k]));
+  }
+  return c;
+}
+
+// FNV-1a 64 of a file's bytes, byte by byte: the twin of executable_build_id.
+std::string fnv1a_hex(const fs::path& file) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : slurp(file)) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 struct Cleanup {
@@ -463,6 +513,122 @@ BOOST_AUTO_TEST_CASE(a_run_interrupted_in_its_transient_writes_an_interrupted_su
   BOOST_TEST(summary["status"] == "interrupted");
   BOOST_TEST(summary["strain_done"].get<double>() < 2.9);
   BOOST_TEST(summary["observables"]["pressure"]["mean"].is_null());
+}
+
+BOOST_AUTO_TEST_CASE(where_p_fluctuates_mu_and_the_viscous_number_are_ratios_of_the_run_means) {
+  const fs::path out = kDir / "dilute";
+  BOOST_REQUIRE(sh(exe() + " run " + write_dilute_scene("dilute", "[\"stress\", \"lever\"]").string() +
+                   " --out " + out.string() + " --quiet") == 0);
+  const auto o = nlohmann::json::parse(slurp(out / "summary.json"))["observables"];
+  auto c = averaged_columns(out / "timeseries.tsv", 0.5);
+  const std::size_t n = c["pressure"].size();
+  BOOST_REQUIRE(n == 350u);  // (4.0 − 0.5)/0.01
+  double sum_p = 0, sum_sigma = 0, sum_mu = 0, jp = 0;
+  std::size_t defined = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sum_p += c["pressure"][i];
+    sum_sigma += c["shear_stress"][i];
+    if (c["pressure"][i] > 0) {
+      sum_mu += c["mu"][i];
+      ++defined;
+      jp = c["viscous_number"][i] * c["pressure"][i];  // ξ ε̇/⟨d⟩, the same at every instant
+    }
+  }
+  // The rows are printed with 17 digits and μ p = σ to an ulp: sums of 350 such terms.
+  constexpr double kRounding = 1e-12;
+  const auto& mu = o["mu"];
+  BOOST_TEST(mu["estimator"] == "ratio-of-means");
+  BOOST_TEST(mu["weight"] == "pressure");
+  BOOST_TEST(mu["mean"].get<double>() == sum_sigma / sum_p, boost::test_tools::tolerance(kRounding));
+  BOOST_TEST(mu["time_mean"].get<double>() == sum_mu / double(defined),
+             boost::test_tools::tolerance(kRounding));
+  // Instants without contacts (p = 0, μ undefined) weigh nothing in the ratio, are left out of
+  // the time mean, and are counted.
+  BOOST_TEST(defined < n);
+  BOOST_TEST(mu["samples"].get<std::size_t>() == n);
+  BOOST_TEST(mu["undefined_samples"].get<std::size_t>() == n - defined);
+  // This seed: ⟨σ⟩/⟨p⟩ = 0.837 against ⟨σ/p⟩ = 0.694; the two must not be the same number.
+  BOOST_TEST(std::abs(mu["mean"].get<double>() / mu["time_mean"].get<double>() - 1) > 0.05);
+  // 𝓙 = ξ ε̇/(⟨p⟩ ⟨d⟩) in 3D, and η/η0 = μ/𝓙 holds between the run values.
+  const auto& J = o["viscous_number"];
+  BOOST_TEST(J["estimator"] == "ratio-of-means");
+  BOOST_TEST(J["mean"].get<double>() == jp / (sum_p / double(n)), boost::test_tools::tolerance(kRounding));
+  BOOST_TEST(o["viscosity"]["estimator"] == "mean");
+  BOOST_TEST(o["viscosity"]["mean"].get<double>() == mu["mean"].get<double>() / J["mean"].get<double>(),
+             boost::test_tools::tolerance(kRounding));
+  BOOST_TEST(o["pressure"]["estimator"] == "mean");
+  BOOST_TEST(!o["pressure"].contains("time_mean"));
+}
+
+BOOST_AUTO_TEST_CASE(the_levers_are_roots_of_the_run_mean_square_and_the_time_mean_stays_as_lever_mean) {
+  const fs::path out = kDir / "levers";
+  BOOST_REQUIRE(sh(exe() + " run " + write_dilute_scene("levers", "[\"lever\"]").string() + " --out " +
+                   out.string() + " --quiet") == 0);
+  const auto o = nlohmann::json::parse(slurp(out / "summary.json"))["observables"];
+  auto c = averaged_columns(out / "timeseries.tsv", 0.5);
+  auto rms = [](const std::vector<double>& x) {
+    double s = 0;
+    for (double v : x) s += v * v;
+    return std::sqrt(s / double(x.size()));
+  };
+  auto mean = [](const std::vector<double>& x) {
+    double s = 0;
+    for (double v : x) s += v;
+    return s / double(x.size());
+  };
+  constexpr double kRounding = 1e-12;  // 17-digit rows, sums of 350 terms
+  BOOST_TEST(o["lever"]["estimator"] == "rms");
+  BOOST_TEST(o["lever"]["mean"].get<double>() == rms(c["lever"]), boost::test_tools::tolerance(kRounding));
+  BOOST_TEST(o["lever"]["time_mean"].get<double>() == mean(c["lever"]),
+             boost::test_tools::tolerance(kRounding));
+  BOOST_TEST(o["lever_mean"]["mean"].get<double>() == mean(c["lever"]),
+             boost::test_tools::tolerance(kRounding));
+  BOOST_TEST(o["lever_mean"]["estimator"] == "mean");
+  BOOST_TEST(o["lever_mean"]["source"] == "lever");
+  BOOST_TEST(o["nonaffine_velocity"]["mean"].get<double>() == rms(c["nonaffine_velocity"]),
+             boost::test_tools::tolerance(kRounding));
+  // lever_particle is INTERFACE's name for 𝓛_U: the same number as nonaffine_velocity's value.
+  BOOST_TEST(o["lever_particle"]["mean"] == o["nonaffine_velocity"]["mean"]);
+  BOOST_TEST(o["lever_particle"]["error"] == o["nonaffine_velocity"]["error"]);
+  // A bursty lever: the rms is well above the time mean (0.20 against 0.14 for this seed).
+  BOOST_TEST(o["lever"]["mean"].get<double>() > 1.2 * o["lever_mean"]["mean"].get<double>());
+  // Summary-only entries add no column.
+  const std::string header = slurp(out / "timeseries.tsv");
+  BOOST_TEST(header.find("lever_mean") == std::string::npos);
+  BOOST_TEST(header.find("lever_particle") == std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(mu_without_a_pressure_column_keeps_the_pressure_internally_and_through_a_resume) {
+  const fs::path full = kDir / "mu-full", alone = kDir / "mu-alone", resumed = kDir / "mu-resumed";
+  BOOST_REQUIRE(sh(exe() + " run " + write_dilute_scene("mu-full", "[\"stress\"]").string() + " --out " +
+                   full.string() + " --quiet") == 0);
+  const fs::path scene = write_dilute_scene("mu-alone", "[\"mu\"]");
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + alone.string() + " --quiet") == 0);
+  const std::string ts = slurp(alone / "timeseries.tsv");
+  BOOST_TEST(ts.find("\tpressure") == std::string::npos, "a column the scene did not ask for");
+  BOOST_TEST(ts.find("\tmu\n") != std::string::npos);
+  const auto mu = nlohmann::json::parse(slurp(alone / "summary.json"))["observables"]["mu"];
+  // The same trajectory: the same ratio, from the pressure series kept outside the table.
+  BOOST_TEST(mu == nlohmann::json::parse(slurp(full / "summary.json"))["observables"]["mu"]);
+  BOOST_TEST(!nlohmann::json::parse(slurp(alone / "summary.json"))["observables"].contains("pressure"));
+  // The checkpoint holds that series: resuming the finished run recomputes the same summary.
+  fs::copy(alone, resumed, fs::copy_options::recursive);
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + resumed.string() + " --resume --quiet") == 0);
+  BOOST_TEST(nlohmann::json::parse(slurp(resumed / "summary.json"))["observables"]["mu"] == mu);
+}
+
+BOOST_AUTO_TEST_CASE(the_build_id_is_the_fnv1a_of_the_binary_and_the_same_across_runs) {
+  const fs::path a = kDir / "id-a", b = kDir / "id-b";
+  const fs::path scene = write_dilute_scene("id", "[\"mu\"]");
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + a.string() + " --quiet") == 0);
+  BOOST_REQUIRE(sh(exe() + " run " + scene.string() + " --out " + b.string() + " --quiet") == 0);
+  const auto id = nlohmann::json::parse(slurp(a / "summary.json"))["generated_by"]["build_id"];
+  BOOST_REQUIRE(id.is_string());
+  const std::string s = id.get<std::string>();
+  BOOST_TEST(s.size() == 16u);
+  BOOST_TEST(s.find_first_not_of("0123456789abcdef") == std::string::npos, s);
+  BOOST_TEST(nlohmann::json::parse(slurp(b / "summary.json"))["generated_by"]["build_id"] == id);
+  BOOST_TEST(s == fnv1a_hex(exe()), "the id of " << exe());
 }
 
 BOOST_AUTO_TEST_SUITE_END()
