@@ -1,5 +1,6 @@
 // Observables on hand-built contact sets.
 #include <boost/test/unit_test.hpp>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -176,6 +177,31 @@ BOOST_AUTO_TEST_CASE(parabola_vertex_is_no_estimate_with_a_reason_instead_of_the
   BOOST_TEST(std::isnan(down.position));
   BOOST_TEST(down.reason.find("opens downward") != std::string::npos, down.reason);
   BOOST_TEST(down.bin_centre == 4.5 * w, tt::tolerance(kRoundOff));
+}
+
+BOOST_AUTO_TEST_CASE(transverse_correlation_leaves_one_block_out_by_hand) {
+  // Three particles on y = 0 at x = 0, 1.5, 3.2 in a 10 × 10 box, bins of 1 up to L_x/2: pairs
+  // (0,1) and (1,2) in bin 1, (0,2) in bin 3. Sample A (block 0): u_y = 1, 2, −1, ⟨u_y²⟩ = 2;
+  // bin 1: (2 − 2)/2 / 2 = 0, bin 3: −1/2 = −0.5. Sample B (block 1): u_y = 1, −1, 1,
+  // ⟨u_y²⟩ = 1; bin 1: −2/2 = −1, bin 3: 1. Leaving block 0 out leaves B, and the other way
+  // round; all together: bin 1 (−2/4)/(9/6) = −1/3, bin 3 0/1.5 = 0.
+  sim::TransverseCorrelation tc(1.0, 0.5, 2, 2);
+  sim::Snapshot<2> s;
+  s.box = sim::LeesEdwardsBox<2>(sim::Vec<2>(10, 10));
+  s.position = {sim::Vec<2>(0, 0), sim::Vec<2>(1.5, 0), sim::Vec<2>(3.2, 0)};
+  for (const auto& uy : {std::array<double, 3>{1, 2, -1}, std::array<double, 3>{1, -1, 1}}) {
+    s.nonaffine_velocity = {sim::Vec<2>(0, uy[0]), sim::Vec<2>(0, uy[1]), sim::Vec<2>(0, uy[2])};
+    tc.add_sample<2>(s);
+  }
+  const auto without_a = tc.correlation_without(0), without_b = tc.correlation_without(1);
+  const auto all = tc.correlation();
+  BOOST_TEST(without_a[1] == -1.0, tt::tolerance(kRoundOff));
+  BOOST_TEST(without_a[3] == 1.0, tt::tolerance(kRoundOff));
+  BOOST_TEST(without_b[1] == 0.0, tt::tolerance(kRoundOff));
+  BOOST_TEST(without_b[3] == -0.5, tt::tolerance(kRoundOff));
+  BOOST_TEST(all[1] == -1.0 / 3.0, tt::tolerance(kRoundOff));
+  BOOST_TEST(all[3] == 0.0, tt::tolerance(kRoundOff));
+  BOOST_TEST(std::isnan(all[0]));  // no pair closer than 1
 }
 
 BOOST_AUTO_TEST_CASE(jackknife_error_of_three_estimates_by_hand) {
