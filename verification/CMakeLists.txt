@@ -1,5 +1,5 @@
 # verification/: claims as data, the report, and jamscale-verify. May use every other module.
-add_library(jamscale_verification STATIC src/claims.cpp src/report.cpp src/figures.cpp src/convergence.cpp
+add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/envelopes.cpp src/report.cpp src/figures.cpp src/convergence.cpp
             src/campaign.cpp src/claim_fit.cpp src/results_page.cpp)
 target_include_directories(jamscale_verification PUBLIC include)
 target_link_libraries(jamscale_verification
@@ -16,7 +16,8 @@ target_compile_definitions(jamscale-verify PRIVATE
   JAMSCALE_DEFAULT_REPORT_DIR="${CMAKE_BINARY_DIR}/report"
   JAMSCALE_DEFAULT_RUNS_DIR="${CMAKE_BINARY_DIR}/verification-runs"
   JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>"
-  JAMSCALE_CLAIMS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/claims.toml")
+  JAMSCALE_CLAIMS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/claims.toml"
+  JAMSCALE_ENVELOPES_FILE="${CMAKE_CURRENT_SOURCE_DIR}/envelopes.toml")
 
 # One ctest per claim of the quick tier, labelled `verification`, enumerated by the built binary
 # (`jamscale-verify --list --tier quick`) when ctest reads its test files, as CMake's

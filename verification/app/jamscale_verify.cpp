@@ -17,6 +17,7 @@
 #include "jamscale/theory/theta.hpp"
 #include "jamscale/verification/claims.hpp"
 #include "jamscale/verification/convergence.hpp"
+#include "jamscale/verification/envelopes.hpp"
 #include "jamscale/verification/figures.hpp"
 #include "jamscale/verification/report.hpp"
 #include "jamscale/verification/results_page.hpp"
@@ -72,6 +73,30 @@ int write_results_page(const fs::path& page, const fs::path& from, const fs::pat
   return 0;
 }
 
+// --update-envelopes: the envelopes of the report's tier replaced by its rows; the other tier's
+// kept. Prints what changed; writes the file atomically.
+int update_envelopes(const fs::path& file, const fs::path& from) {
+  v::ResultsSource source = v::read_results_source(from);
+  const std::string tier_text = source.report.value("tier", std::string());
+  if (tier_text != "quick" && tier_text != "full") {
+    throw v::VerificationError("--from: " + source.description + " has tier '" + tier_text +
+                               "' (accepted: quick, full)");
+  }
+  const v::Tier tier = tier_text == "quick" ? v::Tier::kQuick : v::Tier::kFull;
+  const v::Envelopes before = v::load_envelopes(file);
+  v::Envelopes after;
+  after.n_sigma = before.n_sigma;
+  for (const auto& r : before.rows) {
+    if (r.tier != tier) after.rows.push_back(r);
+  }
+  for (auto& r : v::envelopes_from_report(source.report, tier)) after.rows.push_back(std::move(r));
+  const std::string diff = v::envelope_diff(before, after);
+  std::cout << (diff.empty() ? std::string("no change\n") : diff);
+  v::write_atomic(file, v::envelopes_toml(after));
+  std::cout << "envelopes: " << file.string() << " (" << source.description << ")\n";
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"jamscale-verify: measure the claims of the paper's Table 1 and Appendix C and\n"
                "check every number the paper prints; writes verification.md, verification.json\n"
@@ -81,7 +106,8 @@ int run(int argc, char** argv) {
                "  jamscale-verify --only viscous.gamma_mu --out /tmp/report\n"
                "  jamscale-verify --figures-only\n"
                "  jamscale-verify --list --tier quick\n"
-               "  jamscale-verify --results-markdown docs/results.md --from build/report",
+               "  jamscale-verify --results-markdown docs/results.md --from build/report\n"
+               "  jamscale-verify --update-envelopes --from build/verification-ctest",
                "jamscale-verify"};
   app.set_version_flag("--version", std::string("jamscale-verify ") +
                                         std::string(jamscale::version_string()) + " (" +
@@ -97,6 +123,8 @@ int run(int argc, char** argv) {
   fs::path results_page;
   fs::path results_from = JAMSCALE_DEFAULT_REPORT_DIR;
   std::string results_note;
+  fs::path envelopes_file = JAMSCALE_ENVELOPES_FILE;
+  bool update = false;
   const std::map<std::string, v::Tier> tiers{{"quick", v::Tier::kQuick}, {"full", v::Tier::kFull}};
   app.add_option("--tier", tier, "quick | full")
       ->transform(CLI::CheckedTransformer(tiers))
@@ -119,6 +147,10 @@ int run(int argc, char** argv) {
   app.add_option("--note", results_note,
                  "with --results-markdown: one line for the page's header (e.g. how loaded the "
                  "machine was while the runs were made)");
+  app.add_option("--envelopes", envelopes_file, "regression envelopes file (envelopes.hpp)")
+      ->capture_default_str();
+  app.add_flag("--update-envelopes", update,
+               "rewrite --envelopes from the report in --from (its tier), print the changes, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -132,6 +164,7 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file, results_note);
+  if (update) return update_envelopes(envelopes_file, results_from);
 
   v::Report report;
   report.tier = tier;
@@ -206,22 +239,32 @@ int run(int argc, char** argv) {
     v::write_atomic(out / ("claim-" + only + ".json"), v::to_json(report).dump(2) + "\n");
   }
   std::cout << v::to_text(report);
-  // Reused runs made by another build are flagged: their numbers may predate a change of engine.
-  int stale = 0;
-  for (const auto& row : report.rows) {
-    if (!row.extra.contains("points")) continue;
-    for (const auto& p : row.extra["points"]) {
-      stale += p.value("reused", false) && p.value("sim_commit", "") != jamscale::git_commit();
+  // Regression envelopes: a claim row that moved out of its recorded envelope, and a check that
+  // failed, fail the run (and so the claim's ctest).
+  const v::Envelopes envelopes = v::load_envelopes(envelopes_file);
+  const nlohmann::json rows_json = v::to_json(report)["claims"];
+  bool tier_recorded = false;
+  for (const auto& e : envelopes.rows) tier_recorded = tier_recorded || e.tier == tier;
+  bool regressed = false;
+  if (tier_recorded) {
+    for (const auto& why : v::envelope_violations(envelopes, tier, rows_json)) {
+      std::cout << "ENVELOPE " << why << '\n';
+      regressed = true;
     }
+  } else {
+    std::cout << "note: " << envelopes_file.string() << " records no envelope for the " << v::tier_name(tier)
+              << " tier: nothing to compare\n";
   }
-  if (stale) {
-    std::cout << "note: " << stale << " point(s) were reused from runs made by another build of "
-              << "jamscale-sim; delete " << runs.string() << " (or use --runs) to rerun them\n";
+  for (const auto& row : report.rows) {
+    if (row.kind == "check" && row.verdict == v::Verdict::kFail && row.extra.value("check_of", "") == "engine") {
+      std::cout << "CHECK FAILED " << row.id << ": " << row.reason << '\n';
+      regressed = true;
+    }
   }
   bool failed = convergence_failed;
   for (const auto& row : report.rows) failed = failed || row.extra.value("evaluation_failed", false);
   if (only.empty()) std::cout << "report: " << (out / "verification.md").string() << '\n';
-  if (failed) return 1;
+  if (failed || regressed) return 1;
   if (!only.empty() && report.rows.front().verdict == v::Verdict::kNotRun) return kExitNotRun;
   return 0;
 }

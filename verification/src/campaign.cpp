@@ -1,5 +1,7 @@
 #include "jamscale/verification/campaign.hpp"
 
+#include "cli_support.hpp"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/wait.h>
@@ -7,6 +9,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <iostream>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -126,6 +129,9 @@ std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const
   fs::create_directories(root);
   const FileLock lock(root / ".lock");
 
+  // A finished run is reused, and an interrupted one resumed, only when the jamscale-sim that made
+  // it is the one that would run now (summary.json generated_by.build_id: a hash of the binary).
+  const std::string build = cli::executable_build_id(sim_exe);
   std::vector<PointResult> results(ct.points.size());
   std::vector<std::size_t> todo;
   for (std::size_t k = 0; k < ct.points.size(); ++k) {
@@ -135,15 +141,26 @@ std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const
     const std::string text = scene_text(ct, p);
     results[k] = {p.id, dir, nullptr, false};
     const bool same_scene = fs::exists(scene) && slurp(scene) == text;
+    bool same_build = false;
     if (same_scene && fs::exists(dir / "summary.json")) {
       const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"), nullptr, false);
-      if (!summary.is_discarded() && summary.value("status", "") == "completed") {
+      const std::string made_by = summary.is_discarded() || !summary.contains("generated_by")
+                                      ? std::string()
+                                      : summary["generated_by"].value("build_id", std::string());
+      same_build = made_by == build;
+      if (same_build && summary.value("status", "") == "completed") {
         results[k].summary = summary;
         results[k].reused = true;
         continue;
       }
+      if (!same_build) {
+        std::cerr << "jamscale-verify: " << campaign.id << "/" << p.id << ": the run was made by build "
+                  << (made_by.empty() ? std::string("(none recorded)") : made_by) << ", not by " << build
+                  << " (" << sim_exe.string() << "): running it again\n";
+      }
     }
-    if (!same_scene) {
+    if (!same_scene || !same_build) {
+      // A changed scene, or a run (or checkpoint) of another build: start again from nothing.
       fs::remove_all(dir);
       std::ofstream(scene) << text;
     }

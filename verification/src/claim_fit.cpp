@@ -1,7 +1,10 @@
 #include "jamscale/verification/claim_fit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+
+#include "cli_support.hpp"
 
 #include "jamscale/analysis/blocking.hpp"
 #include "jamscale/analysis/error.hpp"
@@ -17,34 +20,39 @@ using nlohmann::json;
 
 namespace {
 
-// Multiples of σ that separate the verdicts (claim_fit.hpp).
-constexpr double kConsistentSigma = 2.0;
-constexpr double kTensionSigma = 3.0;
-
-// The verdict of a measurement |measured − predicted| / σ = pull, recorded in the row.
-void set_verdict(ReportRow& row, double pull) {
-  row.extra["pull_sigma"] = pull;
-  row.verdict = pull <= kConsistentSigma ? Verdict::kConsistent
-                : pull <= kTensionSigma  ? Verdict::kTension
-                                         : Verdict::kInconsistent;
-}
-
 struct Observed {
-  double mean, error;
+  double mean = std::nan(""), error = std::nan("");
+  bool converged = true;
 };
 
-Observed observed(const PointResult& p, const std::string& name) {
-  const json& obs = p.summary["observables"];
-  if (!obs.contains(name)) {
-    throw VerificationError("point '" + p.id + "' (" + p.dir.string() + ") has no observable '" + name + "'");
+Observed observed(const PointObservables& p, const std::string& name) {
+  if (!p.observables.contains(name)) {
+    throw VerificationError("point '" + p.id + "' has no observable '" + name + "'");
   }
-  const auto& o = obs[name];
-  const double mean = o["mean"].is_number() ? o["mean"].get<double>() : std::nan("");
-  const double err = o["error"].is_number() ? o["error"].get<double>() : std::nan("");
-  return {mean, err};
+  const auto& o = p.observables[name];
+  Observed r;
+  if (o.contains("mean") && o["mean"].is_number()) r.mean = o["mean"].get<double>();
+  if (o.contains("error") && o["error"].is_number()) r.error = o["error"].get<double>();
+  r.converged = o.value("error_converged", true);
+  return r;
 }
 
-const PointResult& find_point(const std::vector<PointResult>& points, const std::string& id) {
+// y as a product of powers: value Π v^p, relative error √Σ (p σ/v)² (factors taken as independent).
+Observed observed_product(const PointObservables& p, const std::vector<ObservableTerm>& terms) {
+  if (terms.size() == 1 && terms[0].power == 1.0) return observed(p, terms[0].name);
+  Observed r{1.0, 0.0, true};
+  double rel2 = 0.0;
+  for (const auto& t : terms) {
+    const Observed o = observed(p, t.name);
+    r.mean *= std::pow(o.mean, t.power);
+    rel2 += std::pow(t.power * o.error / o.mean, 2);
+    r.converged = r.converged && o.converged;
+  }
+  r.error = std::abs(r.mean) * std::sqrt(rel2);
+  return r;
+}
+
+const PointObservables& find_point(const std::vector<PointObservables>& points, const std::string& id) {
   for (const auto& p : points) {
     if (p.id == id) return p;
   }
@@ -61,11 +69,12 @@ struct XErrorFit {
 };
 XErrorFit fit_with_x_errors(const std::vector<double>& x, const std::vector<double>& y,
                             const std::vector<double>& sx, const std::vector<double>& sy,
-                            const ClaimTierSpec& spec, const an::PowerLawModel& model) {
+                            const std::string& x_name, const std::string& y_name,
+                            const an::PowerLawModel& model) {
   constexpr int kPasses = 4;  // the effective variance settles in two or three
   XErrorFit r{{}, sy};
   for (int pass = 0; pass < kPasses; ++pass) {
-    const an::FitData d{x, y, r.sigma_eff, spec.x, spec.y, spec.y + "_error"};
+    const an::FitData d{x, y, r.sigma_eff, x_name, y_name, y_name + "_error"};
     const std::optional<double> guess =
         pass > 0 && r.fit.converged() ? std::optional<double>(r.fit.x_c) : std::nullopt;
     r.fit = an::fit_power_law_model(d, {model.critical, guess});
@@ -81,8 +90,11 @@ XErrorFit fit_with_x_errors(const std::vector<double>& x, const std::vector<doub
 
 // The measured quantity and its error from the fitted exponent b (b itself, or 1/b).
 std::pair<double, double> measured_from(const ClaimTierSpec& spec, double b, double error) {
-  if (spec.measure == "inverse-exponent") return {1.0 / b, error / (b * b)};
-  return {b, error};
+  if (spec.measure == "inverse-exponent") {
+    b = 1.0 / b;
+    error = error * b * b;
+  }
+  return {spec.map_scale * b + spec.map_offset, std::abs(spec.map_scale) * error};
 }
 
 // Error against run time: the same fit using only the first `fraction` of every point's averaged
@@ -93,10 +105,14 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
   json out = json::array();
   std::vector<an::TsvTable> tables;
   std::vector<double> transients, runtimes;
+  if (spec.y.size() != 1 || spec.y[0].power != 1.0) return out;  // a product has no column
+  const std::string y_col = spec.y[0].name;
   for (const auto& id : spec.points) {
-    const PointResult& p = find_point(points, id);
+    const auto it = std::find_if(points.begin(), points.end(), [&](const PointResult& p) { return p.id == id; });
+    if (it == points.end()) return out;
+    const PointResult& p = *it;
     tables.push_back(an::TsvTable::read(p.dir / "timeseries.tsv"));
-    if (!tables.back().has_column(spec.x) || !tables.back().has_column(spec.y)) return out;
+    if (!tables.back().has_column(spec.x) || !tables.back().has_column(y_col)) return out;
     transients.push_back(p.summary["scene"]["drive"]["transient"].get<double>());
     runtimes.push_back(p.summary.value("runtime_s", 0.0));
   }
@@ -105,7 +121,7 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
     double runtime = 0.0;
     for (std::size_t k = 0; k < tables.size(); ++k) {
       const auto strain = tables[k].column("strain");
-      const auto cx = tables[k].column(spec.x), cy = tables[k].column(spec.y);
+      const auto cx = tables[k].column(spec.x), cy = tables[k].column(y_col);
       std::vector<double> vx, vy;
       for (std::size_t r = 0; r < strain.size(); ++r) {
         if (strain[r] > transients[k] + 1e-12) {
@@ -126,7 +142,7 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
     }
     json row{{"fraction", f}, {"runtime_s", runtime}};
     try {
-      const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec, model).fit;
+      const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec.x, spec.y_name, model).fit;
       row["status"] = std::string(an::to_string(fit.status));
       const auto [b, e] = measured_from(spec, fit.exponent, fit.exponent_error);
       row["measured"] = fit.converged() ? json(b) : json(nullptr);
@@ -141,49 +157,95 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
   return out;
 }
 
+// The prediction compared with: the theory at θe for the spec's key; and the rule with its
+// alternative's value filled in when the alternative is the theory at another θe.
+VerdictRule rule_for(const Claim& claim, const ClaimTierSpec& spec) {
+  VerdictRule r = claim.rule.verdict;
+  if (claim.rule.alternative_theta_e && r.alternative) {
+    r.alternative->value = theory::find_exponent(spec.compare)->value(*claim.rule.alternative_theta_e);
+  }
+  return r;
+}
+
+// The row's verdict from its measurement (verdict.hpp), recorded in the row.
+void apply_verdict(ReportRow& row, const Measurement& m, double predicted, const VerdictRule& rule) {
+  VerdictResult v = decide_claim(m, predicted, rule);
+  row.verdict = v.verdict;
+  row.verdict_rule = std::move(v.rule);
+  row.reason = v.explanation + (row.reason.empty() ? "" : "; " + row.reason);
+}
+
 }  // namespace
 
-ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
-                        const VerifyContext& ctx) {
+ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
+                        const std::vector<PointObservables>& points) {
   ReportRow row;
-  const auto campaign = ctx.campaigns.find(spec.campaign);
-  if (campaign == ctx.campaigns.end()) {
-    throw VerificationError("claim '" + claim.id + "' names campaign '" + spec.campaign + "', which is not defined");
-  }
-  const auto points = run_campaign(campaign->second, tier, ctx.runs_dir, ctx.sim_exe);
-
   std::vector<double> x, y, sy, sx;
+  std::vector<std::string> unconverged;
   json point_rows = json::array();
   double runtime = 0.0;
   for (const auto& id : spec.points) {
-    const PointResult& p = find_point(points, id);
-    const Observed ox = observed(p, spec.x), oy = observed(p, spec.y);
+    const PointObservables& p = find_point(points, id);
+    const Observed ox = observed(p, spec.x), oy = observed_product(p, spec.y);
     x.push_back(ox.mean);
     y.push_back(oy.mean);
     sy.push_back(oy.error);
     sx.push_back(std::isfinite(ox.error) ? ox.error : 0.0);
-    runtime += p.summary.value("runtime_s", 0.0);
+    if (!ox.converged) unconverged.push_back(id + " (" + spec.x + ")");
+    if (!oy.converged) unconverged.push_back(id + " (" + spec.y_name + ")");
+    runtime += p.runtime_s;
     point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},
-                          {spec.y, oy.mean}, {spec.y + "_error", oy.error},
-                          {"runtime_s", p.summary.value("runtime_s", 0.0)}, {"reused", p.reused},
-                          {"sim_commit", p.summary["generated_by"].value("git_commit", "unknown")}});
-    row.scenes.push_back((p.dir.parent_path() / (id + ".toml")).string());
+                          {spec.y_name, oy.mean}, {spec.y_name + "_error", oy.error},
+                          {"errors_converged", ox.converged && oy.converged},
+                          {"runtime_s", p.runtime_s}, {"reused", p.reused}, {"sim_commit", p.sim_commit}});
+    if (!p.scene.empty()) row.scenes.push_back(p.scene);
   }
   row.runtime_s = runtime;
   row.extra["points"] = point_rows;
   row.extra["x"] = spec.x;
-  row.extra["y"] = spec.y;
+  row.extra["y"] = spec.y_name;
   row.extra["model"] = spec.model;
   row.extra["measure"] = spec.measure;
-  row.extra["band"] = spec.band;
+  if (spec.map_scale != 1.0 || spec.map_offset != 0.0) {
+    row.extra["exponent_map"] = {{"scale", spec.map_scale}, {"offset", spec.map_offset}};
+  }
   if (!spec.note.empty()) row.extra["tier_note"] = spec.note;
+
+  if (claim.kind == "check") {
+    // Each point's y/x against the expected value (an identity of the engine).
+    std::vector<CheckPoint> cps;
+    json values = json::array();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double r = y[k] / x[k];
+      const double e = std::abs(r) * std::hypot(sy[k] / y[k], sx[k] / x[k]);
+      cps.push_back({spec.points[k], r, e});
+      values.push_back({{"id", spec.points[k]}, {"value", r}, {"error", e}});
+    }
+    VerdictResult v = decide_check(cps, claim.check);
+    row.verdict = v.verdict;
+    row.verdict_rule = std::move(v.rule);
+    row.reason = v.explanation;
+    row.extra["check_values"] = values;
+    double worst = 0.0;
+    for (const auto& c : cps) {
+      if (c.value && std::abs(*c.value - claim.check.expected) >= std::abs(worst - claim.check.expected)) worst = *c.value;
+    }
+    row.measured = worst;  // the point furthest from the expected value
+    row.error = claim.check.tolerance;
+    return row;
+  }
+
+  const VerdictRule rule = rule_for(claim, spec);
+  const double predicted = theory::find_exponent(spec.compare)->value(theta_e);
+  row.extra["compared_with"] = {{"key", spec.compare}, {"value", predicted}};
+  Measurement m;
+  m.errors_converged = unconverged.empty();
+  m.unconverged = unconverged;
 
   if (spec.model == "mean") {
     // Each point measured the exponent itself (e.g. lever_rate_exponent, fitted within the run):
     // their weighted mean, the error scaled up by √(χ²/dof) when the points scatter more than
     // their errors say.
-    const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
-    row.extra["compared_with"] = {{"key", claim.predicts.front()}, {"value", predicted}};
     double sw = 0, swy = 0;
     std::size_t used = 0;
     for (std::size_t k = 0; k < y.size(); ++k) {
@@ -193,8 +255,8 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
       ++used;
     }
     if (used == 0) {
-      row.verdict = Verdict::kTension;
-      row.reason = "no measurement: no point has a finite " + spec.y + " with an error";
+      m.undetermined_reason = "no point has a finite " + spec.y_name + " with an error";
+      apply_verdict(row, m, predicted, rule);
       return row;
     }
     const double mean = swy / sw;
@@ -208,11 +270,10 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.error = sigma;
     row.extra["error_scale"] = scale;
     row.extra["points_used"] = used;
-    const double pull = std::abs(mean - predicted) / sigma;
-    set_verdict(row, pull);
-    row.reason = "weighted mean of " + std::to_string(used) + " points: " + std::to_string(mean) +
-                 " ± " + std::to_string(sigma) + " (scatter scale " + std::to_string(scale) +
-                 ") vs predicted " + std::to_string(predicted) + ": " + std::to_string(pull) + "σ";
+    m.value = mean;
+    m.error = sigma;
+    row.reason = "weighted mean of " + std::to_string(used) + " points (scatter scale " + cli::format_g(scale, 3) + ")";
+    apply_verdict(row, m, predicted, rule);
     return row;
   }
   // A log–log fit needs y > 0; say which points are not (a finding, e.g. δz < 0 when soft
@@ -220,53 +281,49 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   std::string nonpositive;
   for (std::size_t k = 0; k < y.size(); ++k) {
     if (!(y[k] > 0.0)) {
-      nonpositive += (nonpositive.empty() ? "" : ", ") + spec.points[k] + " (" + spec.y + " = " +
-                     std::to_string(y[k]) + " ± " + std::to_string(sy[k]) + ")";
+      nonpositive += (nonpositive.empty() ? "" : ", ") + spec.points[k] + " (" + spec.y_name + " = " +
+                     cli::format_g(y[k], 4) + " ± " + cli::format_g(sy[k], 2) + ")";
     }
   }
   if (!nonpositive.empty()) {
-    row.verdict = Verdict::kTension;
-    row.reason = "no measurement: " + spec.y + " is not positive at " + nonpositive +
-                 ", so it is not a power law of " + spec.x + " over these points";
+    m.undetermined_reason = spec.y_name + " is not positive at " + nonpositive +
+                            ", so it is not a power law of " + spec.x + " over these points";
+    apply_verdict(row, m, predicted, rule);
     return row;
   }
   const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
                                                               : an::CriticalPoint::kNone,
                                 std::nullopt};
-  const double predicted = theory::find_exponent(claim.predicts.front())->value(theta_e);
-  row.extra["compared_with"] = {{"key", claim.predicts.front()}, {"value", predicted}};
   an::PowerLawFit fit;
   std::vector<double> s_eff;
   try {
-    auto r = fit_with_x_errors(x, y, sx, sy, spec, model);
+    auto r = fit_with_x_errors(x, y, sx, sy, spec.x, spec.y_name, model);
     fit = r.fit;
     s_eff = std::move(r.sigma_eff);
   } catch (const an::AnalysisError& e) {
-    row.verdict = Verdict::kTension;
-    row.reason = std::string("no measurement: the fit could not be made: ") + e.what();
+    m.undetermined_reason = std::string("the fit could not be made: ") + e.what();
+    apply_verdict(row, m, predicted, rule);
     return row;
   }
   row.extra["effective_y_errors"] = s_eff;
+  const bool free_xc = model.critical == an::CriticalPoint::kFree;
   row.fit_window = {{"x", spec.x}, {"x_first", fit.x_first}, {"x_last", fit.x_last},
                     {"points", fit.points}};
   row.extra["fit"] = {{"status", std::string(an::to_string(fit.status))},
                       {"exponent", fit.exponent}, {"exponent_error", fit.exponent_error},
-                      {"amplitude", fit.amplitude}, {"x_c", fit.converged() && model.critical == an::CriticalPoint::kFree ? json(fit.x_c) : json(nullptr)},
-                      {"x_c_error", fit.converged() && model.critical == an::CriticalPoint::kFree ? json(fit.x_c_error) : json(nullptr)},
+                      {"amplitude", fit.amplitude}, {"x_c", fit.converged() && free_xc ? json(fit.x_c) : json(nullptr)},
+                      {"x_c_error", fit.converged() && free_xc ? json(fit.x_c_error) : json(nullptr)},
                       {"chi2_per_dof", std::isfinite(fit.chi2_per_dof()) ? json(fit.chi2_per_dof()) : json(nullptr)},
                       {"error_scale", fit.error_scale}};
   if (!fit.converged()) {
-    row.verdict = Verdict::kTension;
-    row.reason = "no measurement: the fit did not converge (" + std::string(an::to_string(fit.status)) +
-                 "): the " + tier_name(tier) + "-tier points do not determine the exponent";
+    m.undetermined_reason = "the fit did not converge (" + std::string(an::to_string(fit.status)) +
+                            "): the " + tier_name(tier) + "-tier points do not determine the exponent" +
+                            (free_xc ? " (nor the critical value " + spec.x + "_c)" : "");
+    apply_verdict(row, m, predicted, rule);
     return row;
   }
-  try {
-    row.extra["error_vs_runtime"] = error_vs_runtime(spec, points, model, {0.25, 0.5, 1.0});
-  } catch (const an::AnalysisError& e) {
-    row.extra["error_vs_runtime"] = {{"error", e.what()}};
-  }
-  const an::FitData data{x, y, s_eff, spec.x, spec.y, spec.y + "_error"};
+  if (free_xc) row.extra["critical_value"] = {{"name", spec.x + "_c"}, {"value", fit.x_c}, {"error", fit.x_c_error}};
+  const an::FitData data{x, y, s_eff, spec.x, spec.y_name, spec.y_name + "_error"};
   // Systematic: the exponent's spread over fit windows.
   double window_sigma = 0.0;
   std::string window_note;
@@ -285,45 +342,108 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     window_note = " (window scan failed: no window systematic)";
   }
   const auto [measured, sigma_fit] = measured_from(spec, fit.exponent, fit.exponent_error);
-  const double sigma_win = measured_from(spec, fit.exponent, window_sigma).second;
-  const double sigma = std::hypot(sigma_fit, sigma_win);
+  const double sigma_win = std::abs(measured_from(spec, fit.exponent, window_sigma).second);
+  double sigma = std::hypot(sigma_fit, sigma_win);
   row.measured = measured;
   row.error = sigma;
   row.extra["error_fit"] = sigma_fit;
   row.extra["error_window"] = sigma_win;
-  const double pull = std::abs(measured - predicted) / sigma;
-  set_verdict(row, pull);
-  row.reason = "measured " + std::to_string(measured) + " ± " + std::to_string(sigma) +
-               " (fit " + std::to_string(sigma_fit) + ", window " + std::to_string(sigma_win) +
-               ")" + window_note + " vs predicted " + std::to_string(predicted) + ": " +
-               std::to_string(pull) + "σ";
+  row.reason = "fit error " + cli::format_g(sigma_fit, 2) + ", window " + cli::format_g(sigma_win, 2) + window_note;
+
+  double predicted_here = predicted;
+  if (!spec.correction_observable.empty()) {
+    // The leading correction: factor · d ln(obs)/d ln x over the same points.
+    std::vector<double> c, sc;
+    for (const auto& id : spec.points) {
+      const Observed o = observed(find_point(points, id), spec.correction_observable);
+      c.push_back(o.mean);
+      sc.push_back(o.error);
+      if (!o.converged) m.unconverged.push_back(id + " (" + spec.correction_observable + ")");
+    }
+    m.errors_converged = m.unconverged.empty();
+    try {
+      const an::PowerLawFit cf = an::fit_power_law_model(
+          an::FitData{x, c, sc, spec.x, spec.correction_observable, spec.correction_observable + "_error"},
+          {an::CriticalPoint::kNone, std::nullopt});
+      if (!cf.converged()) throw an::AnalysisError("the fit did not converge");
+      const double shift = spec.correction_factor * cf.exponent;
+      const double shift_error = std::abs(spec.correction_factor) * cf.exponent_error;
+      predicted_here = predicted + shift;
+      sigma = std::hypot(sigma, shift_error);
+      row.extra["correction"] = {{"observable", spec.correction_observable}, {"factor", spec.correction_factor},
+                                 {"slope", cf.exponent}, {"slope_error", cf.exponent_error},
+                                 {"predicted_asymptotic", predicted}, {"predicted_here", predicted_here},
+                                 {"shift", shift}, {"shift_error", shift_error}};
+      row.reason += "; leading correction " + cli::format_g(spec.correction_factor, 2) + " · d ln " +
+                    spec.correction_observable + "/d ln " + spec.x + " = " + cli::format_g(shift, 3) +
+                    " ± " + cli::format_g(shift_error, 2) + " moves the prediction from " +
+                    cli::format_g(predicted, 4) + " to " + cli::format_g(predicted_here, 4);
+    } catch (const an::AnalysisError& e) {
+      m.undetermined_reason = "the leading correction d ln " + spec.correction_observable + "/d ln " + spec.x +
+                              " could not be fitted: " + e.what();
+      row.measured.reset();
+      apply_verdict(row, m, predicted, rule);
+      return row;
+    }
+  }
+  m.value = measured;
+  m.error = sigma;
 
   if (spec.hard_limit.size() == 2) {
     // The hard limit: x and y of the reference point against the same point at half p/k.
-    const PointResult& ref = find_point(points, spec.hard_limit[0]);
-    const PointResult& half = find_point(points, spec.hard_limit[1]);
+    const PointObservables& ref = find_point(points, spec.hard_limit[0]);
+    const PointObservables& half = find_point(points, spec.hard_limit[1]);
     json checks = json::array();
     bool converged = true;
     std::string moves;
-    for (const std::string& name : {spec.x, spec.y}) {
-      const Observed a = observed(ref, name), b = observed(half, name);
+    auto check = [&](const std::string& name, const Observed& a, const Observed& b) {
       const double shift = b.mean - a.mean;
       const double shift_sigma = std::hypot(a.error, b.error);
-      const bool ok = std::abs(shift) <= kConsistentSigma * shift_sigma;
+      const bool ok = std::abs(shift) <= rule.consistent_sigma * shift_sigma;
       converged = converged && ok;
-      moves += (moves.empty() ? "" : ", ") + name + " moves by " + std::to_string(shift) + " ± " +
-               std::to_string(shift_sigma) + (ok ? "" : " (more than 2σ)");
+      moves += (moves.empty() ? "" : ", ") + name + " moves by " + cli::format_g(shift, 3) + " ± " +
+               cli::format_g(shift_sigma, 2) + (ok ? "" : " (beyond consistent_sigma)");
       checks.push_back({{"observable", name}, {"value", a.mean}, {"value_at_half_p_over_k", b.mean},
                         {"shift", shift}, {"shift_error", shift_sigma},
                         {"relative_shift", shift / a.mean}, {"converged", ok}});
-    }
+    };
+    check(spec.x, observed(ref, spec.x), observed(half, spec.x));
+    check(spec.y_name, observed_product(ref, spec.y), observed_product(half, spec.y));
     row.extra["hard_limit"] = {{"reference", spec.hard_limit[0]},
                                {"half_p_over_k", spec.hard_limit[1]},
                                {"checks", checks},
                                {"converged", converged}};
-    if (!converged && row.verdict == Verdict::kConsistent) row.verdict = Verdict::kTension;
-    row.reason += std::string("; hard limit ") + (converged ? "converged" : "NOT converged") +
-                  " at " + spec.hard_limit[0] + " when p/k is halved: " + moves;
+    const std::string what = "hard limit at " + spec.hard_limit[0] + " when p/k is halved: " + moves;
+    if (!converged) m.caps.push_back(what);
+    row.reason += std::string("; hard limit ") + (converged ? "converged" : "NOT converged") + ": " + moves;
+  }
+  apply_verdict(row, m, predicted_here, rule);
+  return row;
+}
+
+ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
+                        const VerifyContext& ctx) {
+  const auto campaign = ctx.campaigns.find(spec.campaign);
+  if (campaign == ctx.campaigns.end()) {
+    throw VerificationError("claim '" + claim.id + "' names campaign '" + spec.campaign + "', which is not defined");
+  }
+  const auto results = run_campaign(campaign->second, tier, ctx.runs_dir, ctx.sim_exe);
+  std::vector<PointObservables> points;
+  for (const auto& p : results) {
+    points.push_back({p.id, p.summary.value("observables", json::object()), p.summary.value("runtime_s", 0.0),
+                      p.reused, p.summary["generated_by"].value("git_commit", "unknown"),
+                      (p.dir.parent_path() / (p.id + ".toml")).string()});
+  }
+  ReportRow row = measure_claim(claim, spec, tier, theta_e, points);
+  if (row.fit_window.is_object() && claim.kind == "claim") {
+    const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
+                                                                : an::CriticalPoint::kNone,
+                                  std::nullopt};
+    try {
+      row.extra["error_vs_runtime"] = error_vs_runtime(spec, results, model, {0.25, 0.5, 1.0});
+    } catch (const an::AnalysisError& e) {
+      row.extra["error_vs_runtime"] = {{"error", e.what()}};
+    }
   }
   return row;
 }

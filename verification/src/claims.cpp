@@ -4,6 +4,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "cli_support.hpp"
 #include "toml_file.hpp"
 
 #include "jamscale/theory/exponents.hpp"
@@ -11,6 +12,101 @@
 namespace jamscale::verification {
 
 const char* tier_name(Tier tier) { return tier == Tier::kQuick ? "quick" : "full"; }
+
+namespace {
+
+// y = "name" or y = { name = power, ... } (a product of powers, shown as name^power · …).
+void parse_y(const toml::table& tt, const std::string& where, ClaimTierSpec& spec,
+             std::vector<std::string>& problems) {
+  if (auto one = tt["y"].value<std::string>(); one && !one->empty()) {
+    spec.y = {{*one, 1.0}};
+    spec.y_name = *one;
+    return;
+  }
+  if (const toml::table* terms = tt["y"].as_table(); terms && !terms->empty()) {
+    for (const auto& [name, power] : *terms) {
+      auto p = power.value<double>();
+      if (!p || *p == 0.0) {
+        problems.push_back(where + ": y." + std::string(name.str()) + " must be a non-zero power");
+        continue;
+      }
+      spec.y.push_back({std::string(name.str()), *p});
+      spec.y_name += (spec.y_name.empty() ? "" : "·") + std::string(name.str()) +
+                     (*p == 1.0 ? std::string() : "^" + cli::format_g(*p, 3));
+    }
+    return;
+  }
+  problems.push_back(where + ": 'y' must be an observable name or a table {name = power, ...}");
+}
+
+// [claim.rule] of a claim, [claim.check] of a check.
+void parse_rule(const toml::table& t, const std::string& where, Claim& c, std::vector<std::string>& problems) {
+  const toml::table* rule = t["rule"].as_table();
+  const toml::table* check = t["check"].as_table();
+  const bool measured = t["quick"] || t["full"];
+  if (c.kind == "check") {
+    if (rule) problems.push_back(where + ": a check has [claim.check], not [claim.rule]");
+    if (!check) {
+      if (measured) problems.push_back(where + ": a check needs [claim.check] {expected, tolerance, reason}");
+      return;
+    }
+    const std::set<std::string> known{"expected", "tolerance", "tolerance_sigma", "reason"};
+    for (const auto& [k, v] : *check) {
+      if (!known.count(std::string(k.str()))) problems.push_back(where + ".check: unknown key '" + std::string(k.str()) + "'");
+    }
+    auto e = (*check)["expected"].value<double>();
+    auto tol = (*check)["tolerance"].value<double>();
+    auto why = (*check)["reason"].value<std::string>();
+    if (!e || !tol || !(*tol >= 0) || !why || why->empty()) {
+      problems.push_back(where + ".check: needs expected, tolerance >= 0 and a reason");
+      return;
+    }
+    c.check = {*e, *tol, (*check)["tolerance_sigma"].value_or(0.0), *why};
+    return;
+  }
+  if (check) problems.push_back(where + ": [claim.check] belongs to a check (kind = \"check\")");
+  if (!rule) {
+    if (measured) problems.push_back(where + ": a measured claim needs [claim.rule] (the verdict rule as data)");
+    return;
+  }
+  const std::set<std::string> known{"consistent_sigma", "tension_sigma", "resolve_sigma",
+                                    "alternative",      "resolution",    "resolution_reason"};
+  for (const auto& [k, v] : *rule) {
+    if (!known.count(std::string(k.str()))) problems.push_back(where + ".rule: unknown key '" + std::string(k.str()) + "'");
+  }
+  VerdictRule& r = c.rule.verdict;
+  r.consistent_sigma = (*rule)["consistent_sigma"].value_or(r.consistent_sigma);
+  r.tension_sigma = (*rule)["tension_sigma"].value_or(r.tension_sigma);
+  r.resolve_sigma = (*rule)["resolve_sigma"].value_or(r.resolve_sigma);
+  if (!(r.consistent_sigma > 0 && r.tension_sigma >= r.consistent_sigma && r.resolve_sigma > 0)) {
+    problems.push_back(where + ".rule: needs 0 < consistent_sigma <= tension_sigma and resolve_sigma > 0");
+  }
+  if (const toml::table* alt = (*rule)["alternative"].as_table()) {
+    Alternative a;
+    a.name = (*alt)["name"].value_or(std::string());
+    a.source = (*alt)["source"].value_or(std::string());
+    auto value = (*alt)["value"].value<double>();
+    auto theta = (*alt)["theta_e"].value<double>();
+    if (a.name.empty() || a.source.empty() || (value.has_value() == theta.has_value())) {
+      problems.push_back(where + ".rule.alternative: needs name, source and one of value or theta_e");
+    }
+    if (value) a.value = *value;
+    c.rule.alternative_theta_e = theta;
+    r.alternative = a;
+  }
+  if (auto res = (*rule)["resolution"].value<double>()) {
+    r.resolution = *res;
+    r.resolution_reason = (*rule)["resolution_reason"].value_or(std::string());
+    if (!(*res > 0) || r.resolution_reason.empty()) {
+      problems.push_back(where + ".rule: 'resolution' must be > 0, with its 'resolution_reason'");
+    }
+  }
+  if (r.alternative.has_value() == r.resolution.has_value()) {
+    problems.push_back(where + ".rule: give either 'alternative' (the value a resolved measurement must be told from) or 'resolution' (the largest sigma that counts as resolved, with its reason), not both or neither");
+  }
+}
+
+}  // namespace
 
 std::vector<Claim> load_claims(const std::filesystem::path& file) {
   const toml::table doc = read_toml(file);
@@ -21,11 +117,12 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
   for (const auto& [key, value] : doc) {
     if (key.str() != "claim" && key.str() != "campaign" && key.str() != "convergence") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
   }
-  const std::set<std::string> known{"id",         "relation", "paper_ref", "predicts",
-                                    "literature", "needs",    "quick",     "full"};
-  const std::set<std::string> known_tier{"label",   "size_partner", "campaign", "points",
-                                         "x",       "y",            "model",    "measure",
-                                         "hard_limit", "band",      "note"};
+  const std::set<std::string> known{"id",    "kind",  "relation", "paper_ref", "predicts", "literature",
+                                    "needs", "rule",  "check",    "quick",     "full"};
+  const std::set<std::string> known_tier{"label",     "size_partner", "campaign",   "points",
+                                         "x",         "y",            "model",      "measure",
+                                         "hard_limit", "note",        "compare",    "exponent_map",
+                                         "correction"};
   std::set<std::string> ids;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const toml::table* t = list->get(i)->as_table();
@@ -54,6 +151,10 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
     str("paper_ref", c.paper_ref, false);
     str("literature", c.literature, true);
     str("needs", c.needs, false);
+    if (auto k = (*t)["kind"].value<std::string>()) c.kind = *k;
+    if (c.kind != "claim" && c.kind != "check") {
+      problems.push_back(where + " (" + c.id + "): kind '" + c.kind + "' must be claim or check");
+    }
     if (const toml::array* p = (*t)["predicts"].as_array()) {
       for (const auto& k : *p) {
         auto s = k.value<std::string>();
@@ -66,6 +167,10 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
     } else {
       problems.push_back(where + ": 'predicts' must be an array of exponent keys");
     }
+    if (c.kind == "claim" && (*t)["predicts"].as_array() && (*t)["predicts"].as_array()->empty()) {
+      problems.push_back(where + " (" + c.id + "): 'predicts' is empty: a claim must name the exponent it predicts");
+    }
+    parse_rule(*t, where + " (" + c.id + ")", c, problems);
     for (const char* tier_key : {"quick", "full"}) {
       // One table ([claim.quick]) or an array of them ([[claim.full]]).
       std::vector<const toml::table*> tables;
@@ -102,11 +207,39 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       };
       tstr("campaign", spec.campaign, false);
       tstr("x", spec.x, false);
-      tstr("y", spec.y, false);
+      parse_y(*tt, tw, spec, problems);
       tstr("model", spec.model, false);
       tstr("measure", spec.measure, false);
-      tstr("band", spec.band, false);
       tstr("note", spec.note, true);
+      tstr("compare", spec.compare, true);
+      if (spec.compare.empty()) {
+        if (c.predicts.size() > 1) {
+          problems.push_back(tw + ": 'compare' must name which of the claim's " +
+                             std::to_string(c.predicts.size()) + " predicts this measurement tests");
+        } else if (!c.predicts.empty()) {
+          spec.compare = c.predicts.front();
+        }
+      } else if (std::find(c.predicts.begin(), c.predicts.end(), spec.compare) == c.predicts.end()) {
+        problems.push_back(tw + ": 'compare' = '" + spec.compare + "' is not one of the claim's predicts");
+      }
+      if (const toml::array* em = (*tt)["exponent_map"].as_array()) {
+        if (em->size() != 2 || !(*em)[0].is_number() || !(*em)[1].is_number()) {
+          problems.push_back(tw + ": 'exponent_map' is [scale, offset] (measured = scale b + offset)");
+        } else {
+          spec.map_scale = (*em)[0].value<double>().value();
+          spec.map_offset = (*em)[1].value<double>().value();
+        }
+      }
+      if (const toml::table* corr = (*tt)["correction"].as_table()) {
+        auto o = (*corr)["observable"].value<std::string>();
+        auto f = (*corr)["factor"].value<double>();
+        if (!o || !f || corr->size() != 2) {
+          problems.push_back(tw + ": 'correction' is { observable = NAME, factor = NUMBER }");
+        } else {
+          spec.correction_observable = *o;
+          spec.correction_factor = *f;
+        }
+      }
       tstr("label", spec.label, true);
       tstr("size_partner", spec.size_partner, true);
       if (tables.size() > 1 && spec.label.empty() &&
@@ -115,11 +248,23 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       }
       tlist("points", spec.points);
       tlist("hard_limit", spec.hard_limit);
-      if (spec.points.size() < (spec.model == "mean" ? 1u : 3u)) {
-        problems.push_back(tw + ": 'points' needs at least 3 state points (1 for model = mean)");
+      // A fit needs a degree of freedom left over: points ≥ parameters + 1 (power law: A, b;
+      // critical-free: A, b, x_c; mean: the mean, and a second point for its scatter).
+      const std::size_t needed = spec.model == "critical-free" ? 4u
+                                 : spec.model == "power-law"   ? 3u
+                                 : spec.model == "mean"        ? 2u
+                                                               : 1u;
+      if (spec.points.size() < needed) {
+        problems.push_back(tw + ": 'points' has " + std::to_string(spec.points.size()) + " for model " +
+                           spec.model + ", which needs at least " + std::to_string(needed) +
+                           " (parameters + 1: a zero-dof fit has no error estimate)");
       }
-      if (!spec.model.empty() && spec.model != "power-law" && spec.model != "critical-free" && spec.model != "mean") {
-        problems.push_back(tw + ": model '" + spec.model + "' must be power-law, critical-free or mean");
+      if (!spec.model.empty() && spec.model != "power-law" && spec.model != "critical-free" &&
+          spec.model != "mean" && spec.model != "ratio") {
+        problems.push_back(tw + ": model '" + spec.model + "' must be power-law, critical-free, mean or ratio");
+      }
+      if ((spec.model == "ratio") != (c.kind == "check")) {
+        problems.push_back(tw + ": model 'ratio' is the model of a check, and a check has only that model");
       }
       if (!spec.measure.empty() && spec.measure != "exponent" && spec.measure != "inverse-exponent") {
         problems.push_back(tw + ": measure '" + spec.measure + "' must be exponent or inverse-exponent");

@@ -17,16 +17,6 @@ namespace jamscale::verification {
 namespace th = jamscale::theory;
 using nlohmann::json;
 
-const char* verdict_name(Verdict v) {
-  switch (v) {
-    case Verdict::kConsistent: return "consistent";
-    case Verdict::kTension: return "tension";
-    case Verdict::kInconsistent: return "inconsistent";
-    case Verdict::kNotRun: return "not-run";
-  }
-  return "?";
-}
-
 namespace {
 
 json literature_for(const std::string& row) {
@@ -62,17 +52,33 @@ std::string literature_cell(const json& lit) {
   return s;
 }
 
+bool is_paper_check(const ReportRow& r) {
+  return r.extra.is_object() && r.extra.value("check_of", std::string()) == "paper";
+}
+
+std::string rule_cell(const json& rule) {
+  return rule.is_object() && rule.contains("applied") ? rule["applied"].get<std::string>() : std::string("—");
+}
+
+std::string resolution_cell(const json& rule) {
+  if (!rule.is_object() || !rule.contains("resolution_sigma_needed")) return "—";
+  return "≤ " + cli::format_g(rule["resolution_sigma_needed"].get<double>(), 2);
+}
+
 }  // namespace
 
-void finite_size_check(ReportRow& row, const ReportRow& partner) {
+void finite_size_check(ReportRow& row, const ReportRow& partner, double consistent_sigma) {
   if (!row.measured || !row.error || !partner.measured || !partner.error) return;
   const double shift = *partner.measured - *row.measured;
   const double sigma = std::hypot(*row.error, *partner.error);
-  const bool converged = std::abs(shift) <= 2.0 * sigma;  // the consistent band of claim_fit.hpp
+  const bool converged = std::abs(shift) <= consistent_sigma * sigma;
   row.extra["finite_size"] = {{"partner", partner.id},          {"partner_measured", *partner.measured},
                               {"partner_error", *partner.error}, {"shift", shift},
                               {"shift_error", sigma},           {"converged", converged}};
-  if (!converged && row.verdict == Verdict::kConsistent) row.verdict = Verdict::kTension;
+  if (!converged && row.verdict == Verdict::kConsistent) {
+    row.verdict = Verdict::kTension;
+    if (row.verdict_rule.is_object()) row.verdict_rule["applied"] = "consistent, capped at tension (finite size)";
+  }
   row.reason += std::string("; finite size ") + (converged ? "converged" : "NOT converged") +
                 ": " + partner.id + " gives " + cli::format_g(*partner.measured, 4) + " ± " +
                 cli::format_g(*partner.error, 2) + " (shift " + cli::format_g(shift, 3) + " ± " +
@@ -107,7 +113,8 @@ std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double thet
       row.reason = "not implemented at the " + std::string(tier_name(tier)) + " tier: needs " + claim.needs;
     }
     row.id = claim.id + (spec && !spec->label.empty() && specs.size() > 1 ? "@" + spec->label : "");
-    row.kind = "simulation";
+    row.kind = claim.kind;
+    if (claim.kind == "check") row.extra["check_of"] = "engine";
     row.relation = claim.relation;
     row.paper_ref = claim.paper_ref;
     row.predicted = json::object();
@@ -123,7 +130,9 @@ std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double thet
   for (std::size_t i = 0; i < specs.size(); ++i) {
     if (!specs[i] || specs[i]->size_partner.empty()) continue;
     for (std::size_t j = 0; j < specs.size(); ++j) {
-      if (j != i && specs[j]->label == specs[i]->size_partner) finite_size_check(rows[i], rows[j]);
+      if (j != i && specs[j]->label == specs[i]->size_partner) {
+        finite_size_check(rows[i], rows[j], claim.rule.verdict.consistent_sigma);
+      }
     }
   }
   return rows;
@@ -135,7 +144,7 @@ std::vector<ReportRow> paper_check_rows(double theta_e) {
     const auto start = std::chrono::steady_clock::now();
     ReportRow r;
     r.id = "paper." + n.id;
-    r.kind = "paper-check";
+    r.kind = "check";
     r.paper_ref = n.provenance;
     const auto* e = th::find_exponent(n.key);
     r.relation = e ? std::string(e->relation) : n.key;
@@ -149,7 +158,10 @@ std::vector<ReportRow> paper_check_rows(double theta_e) {
       checks.push_back({{"theta_name", c.theta_name}, {"theta_e", c.theta_e},
                         {"theory", c.theory}, {"agrees", c.agrees}});
     }
-    r.verdict = agrees.empty() ? Verdict::kInconsistent : Verdict::kConsistent;
+    r.verdict = agrees.empty() ? Verdict::kFail : Verdict::kPass;
+    r.verdict_rule = {{"expected", "the theory module's value at θe = 0.44 (numerics) or 0.42311 (replica)"},
+                      {"tolerance", n.tolerance()},
+                      {"reason", "half a unit of the printed number's last digit"}};
     std::string at;
     for (const auto& a : agrees) at += (at.empty() ? "" : ", ") + a;
     r.reason = agrees.empty() ? "printed number is not what the formula gives at any named θe" +
@@ -159,7 +171,8 @@ std::vector<ReportRow> paper_check_rows(double theta_e) {
     // θe itself is the theory's input, not one of its predictions (ctest label theory_input).
     const bool input = n.key.rfind("theta_e.", 0) == 0;
     if (input) r.reason = "the theory's input, not a prediction: " + r.reason;
-    r.extra = {{"printed", n.printed}, {"theory_input", input}, {"agrees_at", agrees}, {"checks", checks}};
+    r.extra = {{"printed", n.printed}, {"theory_input", input}, {"agrees_at", agrees}, {"checks", checks},
+               {"check_of", "paper"}};
     r.runtime_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rows.push_back(std::move(r));
@@ -180,6 +193,7 @@ json to_json(const Report& report) {
            {"literature", r.literature},
            {"runtime_s", r.runtime_s},
            {"verdict", verdict_name(r.verdict)},
+           {"verdict_rule", r.verdict_rule},
            {"reason", r.reason},
            {"scenes", r.scenes},
            {"fit_window", r.fit_window}};
@@ -215,17 +229,18 @@ std::string to_markdown(const Report& report) {
      << "Generated by jamscale-verify " << version_string() << " (" << git_commit()
      << "). Predictions at θe = " << cli::format_g(report.theta_e) << ".\n\n"
      << "## Table 1 and Appendix C claims\n\n";
-  cli::TextTable sim{{"id", "relation", "paper", "predicted", "measured", "error", "literature",
-                      "runtime_s", "verdict", "reason"},
+  cli::TextTable sim{{"id", "kind", "relation", "paper", "predicted", "measured", "error", "literature",
+                      "runtime_s", "verdict", "rule", "σ needed", "reason"},
                      {}};
   cli::TextTable paper{{"id", "relation", "paper", "theory", "printed", "tolerance", "verdict",
                         "note"},
                        {}};
   for (const auto& r : report.rows) {
-    if (r.kind == "simulation") {
-      sim.rows.push_back({r.id, r.relation, r.paper_ref, predicted_cell(r.predicted),
+    if (!is_paper_check(r)) {
+      sim.rows.push_back({r.id, r.kind, r.relation, r.paper_ref, predicted_cell(r.predicted),
                           fmt(r.measured), fmt(r.error), literature_cell(r.literature),
-                          cli::format_fixed(r.runtime_s, 3), verdict_name(r.verdict), r.reason});
+                          cli::format_fixed(r.runtime_s, 3), verdict_name(r.verdict), rule_cell(r.verdict_rule),
+                          resolution_cell(r.verdict_rule), r.reason});
     } else {
       paper.rows.push_back({r.id, r.relation, r.paper_ref, predicted_cell(r.predicted),
                             fmt(r.measured), fmt(r.error, 2), verdict_name(r.verdict), r.reason});
@@ -259,7 +274,7 @@ std::string to_markdown(const Report& report) {
           "spread).\n\n";
     cli::TextTable across{{"id", "tier", "points", "runtime_s", "measured", "error", "verdict"}, {}};
     auto add = [&](const ReportRow& r, Tier t) {
-      if (r.kind != "simulation" || r.verdict == Verdict::kNotRun) return;
+      if (is_paper_check(r) || r.verdict == Verdict::kNotRun) return;
       const std::size_t n = r.extra.contains("points") ? r.extra["points"].size() : 0;
       across.rows.push_back({r.id, tier_name(t), std::to_string(n), cli::format_fixed(r.runtime_s, 0),
                              fmt(r.measured), fmt(r.error, 2), verdict_name(r.verdict)});
@@ -288,20 +303,25 @@ std::string to_markdown(const Report& report) {
 std::string to_text(const Report& report) {
   std::ostringstream out;
   cli::TextTable t{{"id", "kind", "predicted", "measured", "±", "verdict", "runtime_s"}, {}};
-  int counts[4] = {0, 0, 0, 0};
+  int counts[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   for (const auto& r : report.rows) {
     t.rows.push_back({r.id, r.kind, predicted_cell(r.predicted), fmt(r.measured), fmt(r.error, 2),
                       verdict_name(r.verdict), cli::format_fixed(r.runtime_s, 3)});
     ++counts[static_cast<int>(r.verdict)];
   }
   t.print_text(out);
-  out << "\n" << counts[0] << " consistent, " << counts[1] << " tension, " << counts[2]
-      << " inconsistent, " << counts[3] << " not-run\n";
+  out << "\n";
+  for (int v = 0; v < 8; ++v) {
+    out << (v ? ", " : "") << counts[v] << ' ' << verdict_name(static_cast<Verdict>(v));
+  }
+  out << "\n";
   for (const auto& r : report.rows) {
     if (r.verdict == Verdict::kNotRun) out << "  not-run " << r.id << ": " << r.reason << "\n";
   }
   for (const auto& r : report.rows) {
-    if (r.verdict == Verdict::kInconsistent) out << "  inconsistent " << r.id << ": " << r.reason << "\n";
+    if (r.verdict == Verdict::kInconsistent || r.verdict == Verdict::kFail) {
+      out << "  " << verdict_name(r.verdict) << " " << r.id << ": " << r.reason << "\n";
+    }
   }
   return out.str();
 }

@@ -17,3 +17,5 @@ add_test(NAME verification_results_page_check_names_the_claim_without_a_row
                  -P ${PROJECT_SOURCE_DIR}/verification/cmake/check_results_page.cmake)
 set_tests_properties(verification_results_page_check_names_the_claim_without_a_row PROPERTIES
                      LABELS unit PASS_REGULAR_EXPRESSION "claims without a row: b\\.two_more\n")
+jamscale_add_boost_test(NAME verification_verdict_test SOURCES verdict_test.cpp
+                        LIBS jamscale_verification jamscale::theory LABELS unit)

@@ -67,10 +67,10 @@ BOOST_AUTO_TEST_CASE(a_malformed_claims_file_is_refused_with_every_problem_liste
 BOOST_AUTO_TEST_CASE(several_measurements_of_a_tier_need_labels_and_real_size_partners) {
   const fs::path file = fs::temp_directory_path() / "jamscale_multi_claims.toml";
   const std::string spec = "campaign = \"c\"\npoints = [\"a\", \"b\", \"c\"]\nx = \"mu\"\n"
-                           "y = \"viscous_number\"\nmodel = \"power-law\"\nmeasure = \"exponent\"\n"
-                           "band = \"b\"\n";
+                           "y = \"viscous_number\"\nmodel = \"power-law\"\nmeasure = \"exponent\"\n";
   std::ofstream(file) << "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\n"
                          "predicts = [\"gamma_mu\"]\nliterature = \"\"\nneeds = \"x\"\n"
+                         "[claim.rule]\nresolution = 0.1\nresolution_reason = \"test\"\n"
                       << "[[claim.full]]\nlabel = \"N1\"\nsize_partner = \"N3\"\n" << spec
                       << "[[claim.full]]\n" << spec << "[[claim.full]]\n" << spec;
   try {

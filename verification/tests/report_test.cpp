@@ -82,6 +82,9 @@ paper_ref = "Eq. (2)"
 predicts = ["lever_vs_J"]
 literature = ""
 needs = "x"
+[claim.rule]
+resolution = 1.0
+resolution_reason = "machinery only"
 [claim.quick]
 campaign = "tiny"
 points = ["a", "b", "c"]
@@ -89,7 +92,6 @@ x = "viscous_number"
 y = "lever"
 model = "power-law"
 measure = "exponent"
-band = "2 and 3 sigma"
 
 [[campaign]]
 id = "tinyhard"
@@ -119,6 +121,9 @@ paper_ref = "Eq. (20)"
 predicts = ["dlever_dgamma_power"]
 literature = ""
 needs = "x"
+[claim.rule]
+resolution = 1.0
+resolution_reason = "machinery only"
 [claim.quick]
 campaign = "tinyhard"
 points = ["p1", "p2"]
@@ -126,7 +131,6 @@ x = "viscous_number"
 y = "lever_rate_exponent"
 model = "mean"
 measure = "exponent"
-band = "2 and 3 sigma"
 
 [[convergence]]
 id = "tiny_limit"
@@ -160,12 +164,21 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   int paper = 0;
   for (const auto& c : j["claims"]) {
     for (const char* field : {"id", "relation", "paper_ref", "predicted", "measured", "error",
-                              "literature", "runtime_s", "verdict", "scenes", "fit_window"}) {
+                              "literature", "runtime_s", "kind", "verdict", "verdict_rule", "scenes",
+                              "fit_window"}) {
       BOOST_TEST(c.contains(field), c["id"] << " lacks " << field);
     }
     const std::string verdict = c["verdict"];
-    BOOST_TEST((verdict == "consistent" || verdict == "tension" || verdict == "inconsistent" ||
-                verdict == "not-run"));
+    const std::string kind = c["kind"];
+    BOOST_TEST((kind == "claim" || kind == "check"));
+    if (kind == "claim") {
+      BOOST_TEST((verdict == "consistent" || verdict == "tension" || verdict == "inconsistent" ||
+                  verdict == "unresolved" || verdict == "undetermined" || verdict == "not-run"));
+    } else {
+      BOOST_TEST((verdict == "pass" || verdict == "fail"));
+    }
+    // A comparison's verdict comes with the rule that made it.
+    if (verdict != "not-run") BOOST_TEST(c["verdict_rule"].is_object(), c["id"]);
     if (c["id"] == "cannot.run") {
       BOOST_TEST(verdict == "not-run");
       BOOST_TEST(c["reason"].get<std::string>().find("needs an engine that does not exist") != std::string::npos);
@@ -185,7 +198,7 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
       ++paper;
       const auto* n = jamscale::theory::find_paper_number(c["id"].get<std::string>().substr(6));
       BOOST_REQUIRE(n);
-      BOOST_TEST((verdict == "inconsistent") == n->agrees_at.empty(), c["id"]);
+      BOOST_TEST((verdict == "fail") == n->agrees_at.empty(), c["id"]);
     }
   }
   BOOST_TEST(paper == static_cast<int>(jamscale::theory::paper_numbers().size()));

@@ -23,10 +23,12 @@ json report_with(const std::string& tier, double theta_e, const std::string& com
 }
 
 json claim_row(const std::string& id, const std::string& verdict, json measured, json error) {
-  return {{"id", id},           {"kind", "simulation"}, {"relation", "δz ∼ 𝓙^γz"},
+  json rule = verdict == "not-run" ? json(nullptr)
+                                   : json{{"applied", "pull <= consistent_sigma"}, {"resolution_sigma_needed", 0.0225}};
+  return {{"id", id},           {"kind", "claim"}, {"relation", "δz ∼ 𝓙^γz"},
           {"paper_ref", "Table 1"}, {"predicted", {{"gamma_z", 0.295082}}},
           {"measured", measured}, {"error", error},       {"runtime_s", 44.0},
-          {"verdict", verdict},   {"reason", "fit over 6 points"}};
+          {"verdict", verdict},   {"verdict_rule", rule}, {"reason", "fit over 6 points"}};
 }
 
 struct TempDir {
@@ -106,10 +108,11 @@ BOOST_AUTO_TEST_CASE(the_page_prints_each_row_with_its_measurement_verdict_tier_
   src.generators = {"0.1.0 (0123456789abcdef)"};
   src.description = "test";
   const std::string page = v::results_markdown(src, {"2026-01-01 00:00 UTC", "cmd", "writer", "runs made beside two builds"});
-  BOOST_TEST(page.find("| viscous.gamma_z@hard | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | 0.4312 ± 0.081 | "
-                       "consistent | 44 | quick | 0123456789abcdef |") != std::string::npos);
+  BOOST_TEST(page.find("| viscous.gamma_z@hard | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | 0.4312 ± 0.081 | "
+                       "consistent | pull <= consistent_sigma | ≤ 0.022 | 44 | quick | 0123456789abcdef |") !=
+             std::string::npos, page);
   // A not-run row's run time is only the time taken to say so: shown as "—".
-  BOOST_TEST(page.find("| inertial.alpha_mu | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | not-run | — | quick |") !=
+  BOOST_TEST(page.find("| inertial.alpha_mu | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | not-run | — | — | — | quick |") !=
              std::string::npos);
   BOOST_TEST(page.find("2026-01-01 00:00 UTC") != std::string::npos);
   BOOST_TEST(page.find("- **Note**: runs made beside two builds") != std::string::npos);

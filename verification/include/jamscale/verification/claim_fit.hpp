@@ -1,25 +1,48 @@
 #pragma once
 /// \file claim_fit.hpp
-/// Measuring a claim from a campaign: y against x over the campaign's points (the mean and block
-/// error of each point's summary.json), fitted as a power law (jamscale::analysis), the exponent
-/// compared with the theory.
+/// Measuring a claim from a campaign: y against x over the campaign's points (each point's
+/// summary.json value and block error), fitted as a power law (jamscale::analysis), the exponent
+/// compared with the theory by the claim's rule (verdict.hpp).
 ///
-/// The errors of x enter by effective variance, σ_eff² = σ_y² + (dy/dx σ_x)², iterated with the
-/// fitted b and x_c (four passes).
+/// The measurement (measure_claim) is a pure function of the points' summary observables, so it
+/// is unit-tested on synthetic campaigns; run_fit_claim runs (or reuses) the campaign first.
 ///
-/// Errors and verdict (documented in README § Verification):
-///   σ_fit  the fit's 1σ exponent error (covariance, scaled up by √(χ²/dof) when the fit is worse
-///          than the point errors say);
-///   σ_win  half the spread of the exponent over all contiguous fit windows (systematic);
-///   σ = √(σ_fit² + σ_win²). |measured − predicted| ≤ 2σ: consistent; ≤ 3σ: tension; beyond:
-///   inconsistent. A fit that does not converge gives no measurement: tension, with the reason.
-///   When the hard limit is checked (the same point at half p/k), a y that moves by more than 2σ
-///   of the difference means the soft value is not converged: the verdict is at most tension.
+/// - y may be a product of powers of observables (the exact combinations of the power balance,
+///   𝓛²𝓙/μ and ε_v μ/𝓙); its error combines the factors' relative errors in quadrature, as if
+///   they were independent (the factors come from one run, so this is an estimate).
+/// - The errors of x enter by effective variance, σ_eff² = σ_y² + (dy/dx σ_x)², iterated with the
+///   fitted b and x_c (four passes).
+/// - σ_fit is the fit's 1σ exponent error (covariance, scaled up by √(χ²/dof) when the fit is
+///   worse than the point errors say); σ_win half the spread of the exponent over all contiguous
+///   fit windows (systematic); σ = √(σ_fit² + σ_win²).
+/// - A `correction` shifts the prediction by factor · d ln(obs)/d ln x fitted over the same points,
+///   and its error enters σ.
+/// - Hard limit (the same point at half p/k) or a size partner moving by more than
+///   consistent_sigma of the difference caps a consistent verdict at tension.
+/// - A point whose x or y block error did not converge makes the row at most unresolved.
 
 #include "jamscale/verification/report.hpp"
 
 namespace jamscale::verification {
 
+/// One state point as the measurement sees it: its summary.json `observables` object, and
+/// where it came from.
+struct PointObservables {
+  std::string id;
+  nlohmann::json observables = nlohmann::json::object();
+  double runtime_s = 0.0;
+  bool reused = false;
+  std::string sim_commit = "unknown";
+  std::string scene;  ///< the point's scene file, for the report
+};
+
+/// The row of one measurement of `claim` from its points (every point of the campaign may be
+/// given; those of `spec` are used). Pure: no files, no runs.
+ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
+                        const std::vector<PointObservables>& points);
+
+/// Runs (or reuses) the campaign, then measure_claim, then the error-against-run-time refits
+/// from each point's timeseries.tsv.
 ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
                         const VerifyContext& ctx);
 

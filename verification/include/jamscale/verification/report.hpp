@@ -17,12 +17,11 @@
 
 namespace jamscale::verification {
 
-enum class Verdict { kConsistent, kTension, kInconsistent, kNotRun };
-const char* verdict_name(Verdict v);
-
 struct ReportRow {
   std::string id;
-  std::string kind;  ///< "simulation" (a Table 1 / Appendix C claim) or "paper-check"
+  /// "claim" (a prediction of the paper, measured) or "check" (an exact identity of an engine, or
+  /// a number the paper prints recomputed by the theory: `check_of` in extra says which).
+  std::string kind;
   std::string relation;
   std::string paper_ref;
   nlohmann::json predicted;  ///< {key: value at θe}
@@ -32,6 +31,7 @@ struct ReportRow {
   double runtime_s = 0.0;
   Verdict verdict = Verdict::kNotRun;
   std::string reason;  ///< why not run, or how the verdict was reached
+  nlohmann::json verdict_rule = nullptr;  ///< the rule that gave the verdict, as applied (verdict.hpp)
   nlohmann::json scenes = nlohmann::json::array();
   nlohmann::json fit_window = nullptr;
   nlohmann::json extra = nlohmann::json::object();
@@ -70,8 +70,9 @@ std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double thet
                                       const VerifyContext& ctx);
 /// The finite-size check between two measurements of one exponent at different N: the shift of
 /// the measured value and its 1σ error are recorded in `row.extra["finite_size"]`; a shift beyond
-/// 2σ caps the row's verdict at tension and says so. Rows without a measurement are left alone.
-void finite_size_check(ReportRow& row, const ReportRow& partner);
+/// `consistent_sigma` of the difference caps a consistent verdict at tension and says so. Rows
+/// without a measurement are left alone.
+void finite_size_check(ReportRow& row, const ReportRow& partner, double consistent_sigma = 2.0);
 /// One row per printed number of the paper (paper-checks/paper_numbers.tsv).
 std::vector<ReportRow> paper_check_rows(double theta_e);
 
