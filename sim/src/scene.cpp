@@ -488,8 +488,9 @@ void read_measure(Reader& r, const EngineDescriptor* info, Scene& s) {
       for (const auto& x : g->if_supplied) {
         if (info && info->supplies(x)) add(x);
       }
-    } else if (find_observable(o)) {
-      add(o);
+    } else if (const ObservableSpec* spec = find_observable(o)) {
+      // A summary-only entry (lever_particle, lever_mean) comes with the column it estimates.
+      add(spec->kind == ObservableKind::kSummaryOnly ? spec->source : o);
     } else {
       std::string near;
       for (const auto& c : observable_and_group_names()) {

@@ -1,9 +1,9 @@
 #include "jamscale/verification/envelopes.hpp"
 
+#include <toml++/toml.h>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "cli_support.hpp"
 #include "toml_file.hpp"
@@ -25,12 +25,14 @@ Envelopes load_envelopes(const std::filesystem::path& file) {
   const toml::table doc = read_toml(file);
   std::vector<std::string> problems;
   for (const auto& [key, value] : doc) {
-    if (key.str() != "n_sigma" && key.str() != "envelope") problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
+    if (key.str() != "n_sigma" && key.str() != "envelope")
+      problems.push_back("unknown top-level key '" + std::string(key.str()) + "'");
   }
   if (auto n = doc["n_sigma"].value<double>()) e.n_sigma = *n;
   if (!(e.n_sigma > 0)) problems.push_back("n_sigma must be > 0");
   if (const toml::array* list = doc["envelope"].as_array()) {
-    const std::set<std::string> known{"id", "tier", "measured", "error", "critical", "critical_error", "verdict"};
+    const std::set<std::string> known{"id",       "tier",           "measured", "error",
+                                      "critical", "critical_error", "verdict"};
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table* t = list->get(i)->as_table();
       const std::string where = "envelope[" + std::to_string(i) + "]";
@@ -39,13 +41,15 @@ Envelopes load_envelopes(const std::filesystem::path& file) {
         continue;
       }
       for (const auto& [k, v] : *t) {
-        if (!known.count(std::string(k.str()))) problems.push_back(where + ": unknown key '" + std::string(k.str()) + "'");
+        if (!known.count(std::string(k.str())))
+          problems.push_back(where + ": unknown key '" + std::string(k.str()) + "'");
       }
       Envelope r;
       r.id = (*t)["id"].value_or(std::string());
       const std::string tier = (*t)["tier"].value_or(std::string());
       if (r.id.empty()) problems.push_back(where + ": 'id' must be a non-empty string");
-      if (tier != "quick" && tier != "full") problems.push_back(where + " (" + r.id + "): tier '" + tier + "' must be quick or full");
+      if (tier != "quick" && tier != "full")
+        problems.push_back(where + " (" + r.id + "): tier '" + tier + "' must be quick or full");
       r.tier = tier == "full" ? Tier::kFull : Tier::kQuick;
       auto num = [&](const char* k) -> std::optional<double> { return (*t)[k].value<double>(); };
       r.measured = num("measured");
@@ -53,8 +57,10 @@ Envelopes load_envelopes(const std::filesystem::path& file) {
       r.critical = num("critical");
       r.critical_error = num("critical_error");
       r.verdict = (*t)["verdict"].value_or(std::string());
-      if (r.measured.has_value() != r.error.has_value()) problems.push_back(where + " (" + r.id + "): 'measured' and 'error' go together");
-      if (r.critical.has_value() != r.critical_error.has_value()) problems.push_back(where + " (" + r.id + "): 'critical' and 'critical_error' go together");
+      if (r.measured.has_value() != r.error.has_value())
+        problems.push_back(where + " (" + r.id + "): 'measured' and 'error' go together");
+      if (r.critical.has_value() != r.critical_error.has_value())
+        problems.push_back(where + " (" + r.id + "): 'critical' and 'critical_error' go together");
       e.rows.push_back(r);
     }
   }
@@ -75,22 +81,29 @@ std::string number(double x) {
   if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // a TOML float, not an integer
   return t;
 }
-std::string opt(const std::optional<double>& x) { return x ? cli::format_g(*x, 5) : std::string("none"); }
+std::string opt(const std::optional<double>& x) {
+  return x ? cli::format_g(*x, 5) : std::string("none");
+}
 }  // namespace
 
 std::string envelopes_toml(const Envelopes& e) {
   std::ostringstream out;
-  out << "# Regression envelopes of the verification claims (envelopes.hpp): each claim row's recorded\n"
+  out << "# Regression envelopes of the verification claims (envelopes.hpp): each claim row's "
+         "recorded\n"
          "# measurement. A verification ctest fails when its row leaves the envelope:\n"
-         "# |measured - recorded| > n_sigma * sqrt(error^2 + recorded error^2) (likewise the critical\n"
+         "# |measured - recorded| > n_sigma * sqrt(error^2 + recorded error^2) (likewise the "
+         "critical\n"
          "# value), or a number appears or vanishes. Written by\n"
          "#   jamscale-verify --update-envelopes --from DIR\n"
          "# from a report; review the printed changes before committing them.\n\n"
       << "n_sigma = " << number(e.n_sigma) << "\n";
   for (const auto& r : e.rows) {
     out << "\n[[envelope]]\nid = \"" << r.id << "\"\ntier = \"" << tier_name(r.tier) << "\"\n";
-    if (r.measured) out << "measured = " << number(*r.measured) << "\nerror = " << number(*r.error) << "\n";
-    if (r.critical) out << "critical = " << number(*r.critical) << "\ncritical_error = " << number(*r.critical_error) << "\n";
+    if (r.measured)
+      out << "measured = " << number(*r.measured) << "\nerror = " << number(*r.error) << "\n";
+    if (r.critical)
+      out << "critical = " << number(*r.critical)
+          << "\ncritical_error = " << number(*r.critical_error) << "\n";
     if (!r.verdict.empty()) out << "verdict = \"" << r.verdict << "\"\n";
   }
   return out.str();
@@ -102,7 +115,8 @@ Envelope envelope_of(const json& row, Tier tier) {
   e.id = row.value("id", std::string());
   e.tier = tier;
   e.verdict = row.value("verdict", std::string());
-  if (row.contains("measured") && row["measured"].is_number() && row.contains("error") && row["error"].is_number()) {
+  if (row.contains("measured") && row["measured"].is_number() && row.contains("error") &&
+      row["error"].is_number()) {
     e.measured = row["measured"].get<double>();
     e.error = row["error"].get<double>();
   }
@@ -116,7 +130,8 @@ Envelope envelope_of(const json& row, Tier tier) {
   return e;
 }
 bool enveloped(const json& row) {
-  return row.value("kind", std::string()) == "claim" && row.value("verdict", std::string()) != "not-run";
+  return row.value("kind", std::string()) == "claim" &&
+         row.value("verdict", std::string()) != "not-run";
 }
 }  // namespace
 
@@ -128,7 +143,8 @@ std::vector<Envelope> envelopes_from_report(const json& report, Tier tier) {
   return out;
 }
 
-std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier, const json& report_rows) {
+std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier,
+                                             const json& report_rows) {
   std::vector<std::string> out;
   for (const auto& row : report_rows) {
     if (!enveloped(row)) continue;
@@ -139,8 +155,9 @@ std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier, cons
                     " tier (record it with jamscale-verify --update-envelopes --from DIR)");
       continue;
     }
-    auto compare = [&](const char* what, const std::optional<double>& v, const std::optional<double>& s,
-                       const std::optional<double>& rv, const std::optional<double>& rs) {
+    auto compare = [&](const char* what, const std::optional<double>& v,
+                       const std::optional<double>& s, const std::optional<double>& rv,
+                       const std::optional<double>& rs) {
       if (v.has_value() != rv.has_value()) {
         out.push_back(now.id + ": " + what + " was " + opt(rv) + " and is " + opt(v) + " now");
         return;
@@ -149,9 +166,10 @@ std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier, cons
       const double sigma = std::hypot(*s, *rs);
       const double dev = std::abs(*v - *rv);
       if (dev > e.n_sigma * sigma) {
-        out.push_back(now.id + ": " + what + " " + cli::format_g(*v, 5) + " ± " + cli::format_g(*s, 2) +
-                      " left its envelope " + cli::format_g(*rv, 5) + " ± " + cli::format_g(*rs, 2) + " (" +
-                      cli::format_g(dev / sigma, 3) + " combined σ > " + cli::format_g(e.n_sigma, 2) + ")");
+        out.push_back(now.id + ": " + what + " " + cli::format_g(*v, 5) + " ± " +
+                      cli::format_g(*s, 2) + " left its envelope " + cli::format_g(*rv, 5) + " ± " +
+                      cli::format_g(*rs, 2) + " (" + cli::format_g(dev / sigma, 3) +
+                      " combined σ > " + cli::format_g(e.n_sigma, 2) + ")");
       }
     };
     compare("measured", now.measured, now.error, rec->measured, rec->error);
@@ -164,15 +182,19 @@ std::string envelope_diff(const Envelopes& before, const Envelopes& after) {
   std::ostringstream out;
   for (const auto& a : after.rows) {
     const Envelope* b = before.find(a.id, a.tier);
-    const std::string now = opt(a.measured) + (a.error ? " ± " + cli::format_g(*a.error, 2) : "") + " (" + a.verdict + ")";
+    const std::string now = opt(a.measured) + (a.error ? " ± " + cli::format_g(*a.error, 2) : "") +
+                            " (" + a.verdict + ")";
     if (!b) {
       out << "+ " << tier_name(a.tier) << " " << a.id << ": " << now << "\n";
       continue;
     }
-    const std::string was = opt(b->measured) + (b->error ? " ± " + cli::format_g(*b->error, 2) : "") + " (" + b->verdict + ")";
+    const std::string was = opt(b->measured) +
+                            (b->error ? " ± " + cli::format_g(*b->error, 2) : "") + " (" +
+                            b->verdict + ")";
     if (was != now || opt(a.critical) != opt(b->critical)) {
       out << "~ " << tier_name(a.tier) << " " << a.id << ": " << was << " -> " << now;
-      if (a.critical || b->critical) out << "; critical " << opt(b->critical) << " -> " << opt(a.critical);
+      if (a.critical || b->critical)
+        out << "; critical " << opt(b->critical) << " -> " << opt(a.critical);
       out << "\n";
     }
   }

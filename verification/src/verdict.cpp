@@ -10,36 +10,50 @@ using nlohmann::json;
 
 const char* verdict_name(Verdict v) {
   switch (v) {
-    case Verdict::kConsistent: return "consistent";
-    case Verdict::kTension: return "tension";
-    case Verdict::kInconsistent: return "inconsistent";
-    case Verdict::kUnresolved: return "unresolved";
-    case Verdict::kUndetermined: return "undetermined";
-    case Verdict::kNotRun: return "not-run";
-    case Verdict::kPass: return "pass";
-    case Verdict::kFail: return "fail";
+    case Verdict::kConsistent:
+      return "consistent";
+    case Verdict::kTension:
+      return "tension";
+    case Verdict::kInconsistent:
+      return "inconsistent";
+    case Verdict::kUnresolved:
+      return "unresolved";
+    case Verdict::kUndetermined:
+      return "undetermined";
+    case Verdict::kNotRun:
+      return "not-run";
+    case Verdict::kPass:
+      return "pass";
+    case Verdict::kFail:
+      return "fail";
   }
   return "?";
 }
 
-bool is_claim_verdict(Verdict v) { return v != Verdict::kPass && v != Verdict::kFail; }
+bool is_claim_verdict(Verdict v) {
+  return v != Verdict::kPass && v != Verdict::kFail;
+}
 bool is_check_verdict(Verdict v) {
   return v == Verdict::kPass || v == Verdict::kFail || v == Verdict::kNotRun;
 }
 
 namespace {
 
-std::string g(double x, int sig = 4) { return cli::format_g(x, sig); }
+std::string g(double x, int sig = 4) {
+  return cli::format_g(x, sig);
+}
 
 json rule_json(const VerdictRule& r) {
   json j{{"consistent_sigma", r.consistent_sigma},
          {"tension_sigma", r.tension_sigma},
          {"resolve_sigma", r.resolve_sigma}};
   if (r.alternative) {
-    j["alternative"] = {{"value", r.alternative->value}, {"name", r.alternative->name},
+    j["alternative"] = {{"value", r.alternative->value},
+                        {"name", r.alternative->name},
                         {"source", r.alternative->source}};
   }
-  if (r.resolution) j["resolution"] = {{"max_sigma", *r.resolution}, {"reason", r.resolution_reason}};
+  if (r.resolution)
+    j["resolution"] = {{"max_sigma", *r.resolution}, {"reason", r.resolution_reason}};
   return j;
 }
 
@@ -49,11 +63,13 @@ VerdictResult decide_claim(const Measurement& m, double predicted, const Verdict
   VerdictResult out;
   out.rule = rule_json(rule);
   out.rule["predicted"] = predicted;
-  if (!m.value || !std::isfinite(*m.value) || !m.error || !std::isfinite(*m.error) || !(*m.error > 0)) {
+  if (!m.value || !std::isfinite(*m.value) || !m.error || !std::isfinite(*m.error) ||
+      !(*m.error > 0)) {
     out.verdict = Verdict::kUndetermined;
-    out.explanation = m.undetermined_reason.empty()
-                          ? std::string("no number could be measured (no finite value with a positive error)")
-                          : m.undetermined_reason;
+    out.explanation =
+        m.undetermined_reason.empty()
+            ? std::string("no number could be measured (no finite value with a positive error)")
+            : m.undetermined_reason;
     out.rule["applied"] = "undetermined: no measurement";
     return out;
   }
@@ -65,18 +81,19 @@ VerdictResult decide_claim(const Measurement& m, double predicted, const Verdict
   std::string against;
   if (rule.alternative) {
     max_sigma = std::abs(predicted - rule.alternative->value) / rule.resolve_sigma;
-    against = "the alternative " + g(rule.alternative->value) + " (" + rule.alternative->name + ", " +
-              rule.alternative->source + ") lies " + g(std::abs(predicted - rule.alternative->value) / sigma, 3) +
-              "σ from the prediction";
+    against = "the alternative " + g(rule.alternative->value) + " (" + rule.alternative->name +
+              ", " + rule.alternative->source + ") lies " +
+              g(std::abs(predicted - rule.alternative->value) / sigma, 3) + "σ from the prediction";
   } else if (rule.resolution) {
     max_sigma = *rule.resolution;
-    against = "the stated resolution is σ ≤ " + g(*rule.resolution, 3) + " (" + rule.resolution_reason + ")";
+    against = "the stated resolution is σ ≤ " + g(*rule.resolution, 3) + " (" +
+              rule.resolution_reason + ")";
   }
   const bool resolved = sigma <= max_sigma;
   out.rule["resolved"] = resolved;
   out.rule["resolution_sigma_needed"] = max_sigma;
-  const std::string measured = g(value) + " ± " + g(sigma, 2) + " against " + g(predicted) + " (" +
-                               g(pull, 3) + "σ)";
+  const std::string measured =
+      g(value) + " ± " + g(sigma, 2) + " against " + g(predicted) + " (" + g(pull, 3) + "σ)";
   if (!m.errors_converged) {
     std::string which;
     for (const auto& u : m.unconverged) which += (which.empty() ? "" : ", ") + u;
@@ -115,8 +132,10 @@ VerdictResult decide_claim(const Measurement& m, double predicted, const Verdict
 
 VerdictResult decide_check(const std::vector<CheckPoint>& points, const CheckRule& rule) {
   VerdictResult out;
-  out.rule = {{"expected", rule.expected}, {"tolerance", rule.tolerance},
-              {"tolerance_sigma", rule.tolerance_sigma}, {"reason", rule.reason}};
+  out.rule = {{"expected", rule.expected},
+              {"tolerance", rule.tolerance},
+              {"tolerance_sigma", rule.tolerance_sigma},
+              {"reason", rule.reason}};
   if (points.empty()) {
     out.verdict = Verdict::kFail;
     out.explanation = "no point to check";
@@ -132,7 +151,9 @@ VerdictResult decide_check(const std::vector<CheckPoint>& points, const CheckRul
     const double err = p.error && std::isfinite(*p.error) ? *p.error : 0.0;
     const double allowed = rule.tolerance + rule.tolerance_sigma * err;
     const double dev = std::abs(*p.value - rule.expected);
-    if (dev > allowed) failed += (failed.empty() ? "" : ", ") + p.id + " (off by " + g(dev, 3) + " > " + g(allowed, 3) + ")";
+    if (dev > allowed)
+      failed += (failed.empty() ? "" : ", ") + p.id + " (off by " + g(dev, 3) + " > " +
+                g(allowed, 3) + ")";
     const double ratio = allowed > 0 ? dev / allowed : (dev > 0 ? INFINITY : 0.0);
     if (ratio > worst) {
       worst = ratio;
@@ -144,9 +165,10 @@ VerdictResult decide_check(const std::vector<CheckPoint>& points, const CheckRul
   out.verdict = failed.empty() ? Verdict::kPass : Verdict::kFail;
   out.explanation = failed.empty()
                         ? "every point within " + g(rule.tolerance, 3) +
-                              (rule.tolerance_sigma > 0 ? " + " + g(rule.tolerance_sigma, 2) + "σ" : std::string()) +
-                              " of " + g(rule.expected) + " (worst " + worst_id + " at " + g(worst, 2) +
-                              " of its tolerance: " + rule.reason + ")"
+                              (rule.tolerance_sigma > 0 ? " + " + g(rule.tolerance_sigma, 2) + "σ"
+                                                        : std::string()) +
+                              " of " + g(rule.expected) + " (worst " + worst_id + " at " +
+                              g(worst, 2) + " of its tolerance: " + rule.reason + ")"
                         : "outside the tolerance: " + failed + " (" + rule.reason + ")";
   return out;
 }

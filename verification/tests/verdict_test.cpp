@@ -13,7 +13,9 @@
 
 namespace jamscale::verification {
 // Boost.Test prints the verdicts it compares.
-std::ostream& operator<<(std::ostream& out, Verdict v) { return out << verdict_name(v); }
+std::ostream& operator<<(std::ostream& out, Verdict v) {
+  return out << verdict_name(v);
+}
 }  // namespace jamscale::verification
 
 namespace v = jamscale::verification;
@@ -70,7 +72,8 @@ json obs(double mean, double error, bool converged = true) {
 
 // n points of y = 0.8 x^b over 𝓙 = 1e-2 … 1e-5, each y with relative error `rel` and Gaussian
 // noise of that size (a fixed seed: the same campaign every time).
-std::vector<v::PointObservables> campaign(double b, double rel, std::size_t n = 8, bool converged = true) {
+std::vector<v::PointObservables> campaign(double b, double rel, std::size_t n = 8,
+                                          bool converged = true) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<v::PointObservables> pts;
@@ -113,8 +116,10 @@ BOOST_AUTO_TEST_CASE(an_error_too_wide_to_tell_the_alternative_is_unresolved_wha
   v::VerdictRule by_resolution;
   by_resolution.resolution = 0.05;
   by_resolution.resolution_reason = "test";
-  BOOST_TEST(v::decide_claim(measured(2.0, 0.06), 2.0, by_resolution).verdict == v::Verdict::kUnresolved);
-  BOOST_TEST(v::decide_claim(measured(2.0, 0.04), 2.0, by_resolution).verdict == v::Verdict::kConsistent);
+  BOOST_TEST(v::decide_claim(measured(2.0, 0.06), 2.0, by_resolution).verdict ==
+             v::Verdict::kUnresolved);
+  BOOST_TEST(v::decide_claim(measured(2.0, 0.04), 2.0, by_resolution).verdict ==
+             v::Verdict::kConsistent);
 }
 
 BOOST_AUTO_TEST_CASE(unconverged_point_errors_make_a_row_at_most_unresolved) {
@@ -135,8 +140,9 @@ BOOST_AUTO_TEST_CASE(no_measurement_is_undetermined_with_its_reason_never_tensio
   // A value without a usable error is no measurement either.
   BOOST_TEST(v::decide_claim(measured(0.3, 0.0), 0.3, rule_with_alternative(0.5)).verdict ==
              v::Verdict::kUndetermined);
-  BOOST_TEST(v::decide_claim(measured(0.3, std::nan("")), 0.3, rule_with_alternative(0.5)).verdict ==
-             v::Verdict::kUndetermined);
+  BOOST_TEST(
+      v::decide_claim(measured(0.3, std::nan("")), 0.3, rule_with_alternative(0.5)).verdict ==
+      v::Verdict::kUndetermined);
 }
 
 BOOST_AUTO_TEST_CASE(a_cap_turns_consistent_into_tension_and_leaves_the_others) {
@@ -144,16 +150,19 @@ BOOST_AUTO_TEST_CASE(a_cap_turns_consistent_into_tension_and_leaves_the_others) 
   m.caps = {"the size partner moved"};
   BOOST_TEST(v::decide_claim(m, 0.0, rule_with_alternative(1.0)).verdict == v::Verdict::kTension);
   m.value = 0.5;
-  BOOST_TEST(v::decide_claim(m, 0.0, rule_with_alternative(1.0)).verdict == v::Verdict::kInconsistent);
+  BOOST_TEST(v::decide_claim(m, 0.0, rule_with_alternative(1.0)).verdict ==
+             v::Verdict::kInconsistent);
 }
 
 BOOST_AUTO_TEST_CASE(a_check_passes_within_its_tolerance_and_fails_beyond_or_without_a_value) {
   const v::CheckRule rule{1.0, 1e-8, 0.0, "test"};
-  BOOST_TEST(v::decide_check({{"a", 1.0 + 1e-9, 0.1}, {"b", 1.0 - 5e-9, 0.1}}, rule).verdict == v::Verdict::kPass);
+  BOOST_TEST(v::decide_check({{"a", 1.0 + 1e-9, 0.1}, {"b", 1.0 - 5e-9, 0.1}}, rule).verdict ==
+             v::Verdict::kPass);
   const auto fail = v::decide_check({{"a", 1.0, 0.1}, {"b", 1.0 + 1e-6, 0.1}}, rule);
   BOOST_TEST(fail.verdict == v::Verdict::kFail);
   BOOST_TEST(fail.explanation.find("b (off by") != std::string::npos, fail.explanation);
-  BOOST_TEST(v::decide_check({{"a", std::nullopt, std::nullopt}}, rule).verdict == v::Verdict::kFail);
+  BOOST_TEST(v::decide_check({{"a", std::nullopt, std::nullopt}}, rule).verdict ==
+             v::Verdict::kFail);
   BOOST_TEST(v::decide_check({}, rule).verdict == v::Verdict::kFail);
   // tolerance_sigma widens each point's tolerance by its own error.
   const v::CheckRule statistical{1.0, 0.0, 2.0, "test"};
@@ -166,7 +175,8 @@ BOOST_AUTO_TEST_CASE(a_known_power_law_with_noise_is_consistent) {
                                     campaign(kGammaZ, 0.01));
   BOOST_TEST_MESSAGE(row.reason);
   BOOST_TEST(row.verdict == v::Verdict::kConsistent, row.reason);
-  BOOST_TEST(row.verdict_rule["alternative"]["value"].get<double>() == 0.25, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(row.verdict_rule["alternative"]["value"].get<double>() == 0.25,
+             boost::test_tools::tolerance(1e-12));
 }
 
 BOOST_AUTO_TEST_CASE(a_shifted_power_law_is_inconsistent) {
@@ -191,7 +201,8 @@ BOOST_AUTO_TEST_CASE(unconverged_block_errors_at_a_point_make_the_fit_unresolved
 BOOST_AUTO_TEST_CASE(a_nonpositive_y_is_undetermined_and_says_where) {
   auto pts = campaign(kGammaZ, 0.01);
   pts[3].observables["coordination_deficit"] = obs(-0.01, 0.002);
-  const auto row = v::measure_claim(gamma_z_claim(), power_law_spec(8), v::Tier::kQuick, kThetaE, pts);
+  const auto row =
+      v::measure_claim(gamma_z_claim(), power_law_spec(8), v::Tier::kQuick, kThetaE, pts);
   BOOST_TEST(row.verdict == v::Verdict::kUndetermined);
   BOOST_TEST(row.reason.find("p3") != std::string::npos, row.reason);
   BOOST_TEST(!row.measured.has_value());
@@ -204,7 +215,8 @@ BOOST_AUTO_TEST_CASE(a_product_of_observables_and_an_exponent_map_measure_the_cl
   spec.y = {{"coordination_deficit", 2.0}};
   spec.y_name = "coordination_deficit^2";
   spec.map_scale = 0.5;
-  const auto row = v::measure_claim(gamma_z_claim(), spec, v::Tier::kQuick, kThetaE, campaign(kGammaZ, 0.01));
+  const auto row =
+      v::measure_claim(gamma_z_claim(), spec, v::Tier::kQuick, kThetaE, campaign(kGammaZ, 0.01));
   BOOST_TEST(*row.measured == kGammaZ, boost::test_tools::tolerance(0.02));
   BOOST_TEST(row.verdict == v::Verdict::kConsistent, row.reason);
 }
@@ -215,13 +227,15 @@ BOOST_AUTO_TEST_CASE(a_correction_moves_the_prediction_by_the_fitted_slope) {
   auto spec = power_law_spec(8);
   spec.correction_observable = "mu";
   spec.correction_factor = 0.5;
-  const auto row = v::measure_claim(gamma_z_claim(), spec, v::Tier::kQuick, kThetaE, campaign(kGammaZ, 0.01));
+  const auto row =
+      v::measure_claim(gamma_z_claim(), spec, v::Tier::kQuick, kThetaE, campaign(kGammaZ, 0.01));
   const double shift = row.extra["correction"]["shift"].get<double>();
   BOOST_TEST(shift > 0.01);
   BOOST_TEST(row.extra["correction"]["predicted_here"].get<double>() == kGammaZ + shift,
              boost::test_tools::tolerance(1e-12));
   // The data follow the uncorrected law, so the corrected prediction is off by `shift`.
-  BOOST_TEST(row.verdict_rule["predicted"].get<double>() == kGammaZ + shift, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(row.verdict_rule["predicted"].get<double>() == kGammaZ + shift,
+             boost::test_tools::tolerance(1e-12));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
@@ -231,7 +245,8 @@ BOOST_AUTO_TEST_SUITE(claims_validator)
 namespace {
 std::string refusal(const std::string& claim_tables) {
   const fs::path file = fs::temp_directory_path() / "jamscale_verdict_test_claims.toml";
-  std::ofstream(file) << "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\nliterature = \"\"\nneeds = \"x\"\n"
+  std::ofstream(file) << "[[claim]]\nid = \"a\"\nrelation = \"r\"\npaper_ref = \"p\"\nliterature = "
+                         "\"\"\nneeds = \"x\"\n"
                       << claim_tables;
   try {
     v::load_claims(file);
@@ -241,7 +256,8 @@ std::string refusal(const std::string& claim_tables) {
   return "";
 }
 const char* kRule = "[claim.rule]\nresolution = 0.1\nresolution_reason = \"test\"\n";
-const char* kSpec = "campaign = \"c\"\nx = \"viscous_number\"\ny = \"lever\"\nmeasure = \"exponent\"\n";
+const char* kSpec =
+    "campaign = \"c\"\nx = \"viscous_number\"\ny = \"lever\"\nmeasure = \"exponent\"\n";
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(a_well_formed_claim_is_accepted) {
@@ -250,37 +266,45 @@ BOOST_AUTO_TEST_CASE(a_well_formed_claim_is_accepted) {
 }
 
 BOOST_AUTO_TEST_CASE(a_fit_without_a_degree_of_freedom_is_refused) {
-  const std::string msg = refusal(std::string("predicts = [\"gamma_z\"]\n") + kRule + "[claim.quick]\n" + kSpec +
-                                  "model = \"critical-free\"\npoints = [\"a\", \"b\", \"c\"]\n");
+  const std::string msg =
+      refusal(std::string("predicts = [\"gamma_z\"]\n") + kRule + "[claim.quick]\n" + kSpec +
+              "model = \"critical-free\"\npoints = [\"a\", \"b\", \"c\"]\n");
   BOOST_TEST(msg.find("needs at least 4") != std::string::npos, msg);
-  const std::string two = refusal(std::string("predicts = [\"gamma_z\"]\n") + kRule + "[claim.quick]\n" + kSpec +
-                                  "model = \"power-law\"\npoints = [\"a\", \"b\"]\n");
+  const std::string two =
+      refusal(std::string("predicts = [\"gamma_z\"]\n") + kRule + "[claim.quick]\n" + kSpec +
+              "model = \"power-law\"\npoints = [\"a\", \"b\"]\n");
   BOOST_TEST(two.find("needs at least 3") != std::string::npos, two);
 }
 
 BOOST_AUTO_TEST_CASE(an_empty_predicts_is_refused) {
-  const std::string msg = refusal(std::string("predicts = []\n") + kRule + "[claim.quick]\n" + kSpec +
-                                  "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
+  const std::string msg =
+      refusal(std::string("predicts = []\n") + kRule + "[claim.quick]\n" + kSpec +
+              "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
   BOOST_TEST(msg.find("'predicts' is empty") != std::string::npos, msg);
 }
 
 BOOST_AUTO_TEST_CASE(several_predicts_need_the_tier_to_say_which_it_compares) {
-  const std::string msg = refusal(std::string("predicts = [\"eps_v_vs_lever\", \"eps_v_vs_J\"]\n") + kRule +
-                                  "[claim.quick]\n" + kSpec + "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
+  const std::string msg = refusal(std::string("predicts = [\"eps_v_vs_lever\", \"eps_v_vs_J\"]\n") +
+                                  kRule + "[claim.quick]\n" + kSpec +
+                                  "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
   BOOST_TEST(msg.find("'compare' must name which") != std::string::npos, msg);
-  const std::string ok = refusal(std::string("predicts = [\"eps_v_vs_lever\", \"eps_v_vs_J\"]\n") + kRule +
-                                 "[claim.quick]\n" + kSpec +
-                                 "model = \"power-law\"\ncompare = \"eps_v_vs_J\"\npoints = [\"a\", \"b\", \"c\"]\n");
+  const std::string ok = refusal(
+      std::string("predicts = [\"eps_v_vs_lever\", \"eps_v_vs_J\"]\n") + kRule + "[claim.quick]\n" +
+      kSpec + "model = \"power-law\"\ncompare = \"eps_v_vs_J\"\npoints = [\"a\", \"b\", \"c\"]\n");
   BOOST_TEST(ok == "");
 }
 
 BOOST_AUTO_TEST_CASE(a_measured_claim_without_a_rule_or_with_both_kinds_of_resolution_is_refused) {
-  const std::string none = refusal(std::string("predicts = [\"gamma_z\"]\n[claim.quick]\n") + kSpec +
-                                   "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
+  const std::string none =
+      refusal(std::string("predicts = [\"gamma_z\"]\n[claim.quick]\n") + kSpec +
+              "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
   BOOST_TEST(none.find("needs [claim.rule]") != std::string::npos, none);
-  const std::string both = refusal(std::string("predicts = [\"gamma_z\"]\n[claim.rule]\nresolution = 0.1\n"
-                                               "resolution_reason = \"t\"\nalternative = { value = 0.2, name = \"n\", source = \"s\" }\n"
-                                               "[claim.quick]\n") + kSpec + "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
+  const std::string both = refusal(
+      std::string(
+          "predicts = [\"gamma_z\"]\n[claim.rule]\nresolution = 0.1\n"
+          "resolution_reason = \"t\"\nalternative = { value = 0.2, name = \"n\", source = \"s\" }\n"
+          "[claim.quick]\n") +
+      kSpec + "model = \"power-law\"\npoints = [\"a\", \"b\", \"c\"]\n");
   BOOST_TEST(both.find("not both or neither") != std::string::npos, both);
 }
 

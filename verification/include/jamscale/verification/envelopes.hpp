@@ -47,7 +47,8 @@ std::string envelopes_toml(const Envelopes& e);
 std::vector<Envelope> envelopes_from_report(const nlohmann::json& report, Tier tier);
 
 /// The rows of `report_rows` (a report's claims JSON) that leave their envelope, each with why.
-std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier, const nlohmann::json& report_rows);
+std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier,
+                                             const nlohmann::json& report_rows);
 
 /// What replacing `before` by `after` changes, one line per row ("" when nothing).
 std::string envelope_diff(const Envelopes& before, const Envelopes& after);

@@ -66,9 +66,9 @@ struct Measurement {
   std::optional<double> value;  ///< absent: nothing could be measured
   std::optional<double> error;  ///< 1σ
   std::string undetermined_reason;
-  bool errors_converged = true;        ///< every point's block error reached its plateau
+  bool errors_converged = true;          ///< every point's block error reached its plateau
   std::vector<std::string> unconverged;  ///< which point errors did not (for the reason)
-  std::vector<std::string> caps;       ///< reasons that cap a consistent verdict at tension
+  std::vector<std::string> caps;         ///< reasons that cap a consistent verdict at tension
 };
 
 struct VerdictResult {
