@@ -124,6 +124,7 @@ int run(int argc, char** argv) {
   fs::path results_from = JAMSCALE_DEFAULT_REPORT_DIR;
   std::string results_note;
   fs::path envelopes_file = JAMSCALE_ENVELOPES_FILE;
+  fs::path sim_exe = JAMSCALE_SIM_EXE;
   bool update = false;
   const std::map<std::string, v::Tier> tiers{{"quick", v::Tier::kQuick}, {"full", v::Tier::kFull}};
   app.add_option("--tier", tier, "quick | full")
@@ -147,6 +148,9 @@ int run(int argc, char** argv) {
   app.add_option("--note", results_note,
                  "with --results-markdown: one line for the page's header (e.g. how loaded the "
                  "machine was while the runs were made)");
+  app.add_option("--sim", sim_exe, "the jamscale-sim that runs the campaigns (e.g. a copy kept while rebuilding)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
   app.add_option("--envelopes", envelopes_file, "regression envelopes file (envelopes.hpp)")
       ->capture_default_str();
   app.add_flag("--update-envelopes", update,
@@ -170,7 +174,7 @@ int run(int argc, char** argv) {
   report.tier = tier;
   report.theta_e = th::parse_theta_e(theta_text);
   const auto claims = v::load_claims(claims_file);
-  const v::VerifyContext ctx{v::load_campaigns(claims_file), runs, JAMSCALE_SIM_EXE};
+  const v::VerifyContext ctx{v::load_campaigns(claims_file), runs, sim_exe};
 
   if (!only.empty()) {
     std::vector<std::string> ids;

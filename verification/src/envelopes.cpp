@@ -1,6 +1,7 @@
 #include "jamscale/verification/envelopes.hpp"
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -32,7 +33,7 @@ Envelopes load_envelopes(const std::filesystem::path& file) {
   if (!(e.n_sigma > 0)) problems.push_back("n_sigma must be > 0");
   if (const toml::array* list = doc["envelope"].as_array()) {
     const std::set<std::string> known{"id",       "tier",           "measured", "error",
-                                      "critical", "critical_error", "verdict"};
+                                      "critical", "critical_error", "verdict",  "points"};
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table* t = list->get(i)->as_table();
       const std::string where = "envelope[" + std::to_string(i) + "]";
@@ -61,6 +62,25 @@ Envelopes load_envelopes(const std::filesystem::path& file) {
         problems.push_back(where + " (" + r.id + "): 'measured' and 'error' go together");
       if (r.critical.has_value() != r.critical_error.has_value())
         problems.push_back(where + " (" + r.id + "): 'critical' and 'critical_error' go together");
+      if (const toml::array* pts = (*t)["points"].as_array()) {
+        for (const auto& pt : *pts) {
+          const toml::table* q = pt.as_table();
+          PointEnvelope pe;
+          auto get = [&](const char* k, double& out) {
+            if (auto v = q ? (*q)[k].value<double>() : std::nullopt)
+              out = *v;
+            else
+              problems.push_back(where + " (" + r.id +
+                                 "): a point needs numbers id, x, x_error, y, y_error");
+          };
+          pe.id = q ? (*q)["id"].value_or(std::string()) : std::string();
+          get("x", pe.x);
+          get("x_error", pe.x_error);
+          get("y", pe.y);
+          get("y_error", pe.y_error);
+          r.points.push_back(pe);
+        }
+      }
       e.rows.push_back(r);
     }
   }
@@ -105,6 +125,15 @@ std::string envelopes_toml(const Envelopes& e) {
       out << "critical = " << number(*r.critical)
           << "\ncritical_error = " << number(*r.critical_error) << "\n";
     if (!r.verdict.empty()) out << "verdict = \"" << r.verdict << "\"\n";
+    if (!r.points.empty()) {
+      out << "points = [\n";
+      for (const auto& p : r.points) {
+        out << "  { id = \"" << p.id << "\", x = " << number(p.x)
+            << ", x_error = " << number(p.x_error) << ", y = " << number(p.y)
+            << ", y_error = " << number(p.y_error) << " },\n";
+      }
+      out << "]\n";
+    }
   }
   return out.str();
 }
@@ -119,6 +148,16 @@ Envelope envelope_of(const json& row, Tier tier) {
       row["error"].is_number()) {
     e.measured = row["measured"].get<double>();
     e.error = row["error"].get<double>();
+  }
+  // The state points (claim_fit.cpp's "points": id, x, x_error, y, y_error under their names).
+  const std::string xn = row.value("x", std::string()), yn = row.value("y", std::string());
+  for (const auto& p : row.value("points", json::array())) {
+    auto num = [&](const std::string& k) {
+      return p.contains(k) && p[k].is_number() ? p[k].get<double>() : NAN;
+    };
+    const PointEnvelope pe{p.value("id", std::string()), num(xn), num(xn + "_error"), num(yn),
+                           num(yn + "_error")};
+    if (std::isfinite(pe.x) && std::isfinite(pe.y)) e.points.push_back(pe);
   }
   if (row.contains("critical_value") && row["critical_value"].is_object()) {
     const auto& c = row["critical_value"];
@@ -174,6 +213,18 @@ std::vector<std::string> envelope_violations(const Envelopes& e, Tier tier,
     };
     compare("measured", now.measured, now.error, rec->measured, rec->error);
     compare("critical value", now.critical, now.critical_error, rec->critical, rec->critical_error);
+    for (const auto& p : now.points) {
+      const auto r = std::find_if(rec->points.begin(), rec->points.end(),
+                                  [&](const PointEnvelope& q) { return q.id == p.id; });
+      if (r == rec->points.end()) {
+        out.push_back(now.id + ": point " + p.id + " has no recorded envelope");
+        continue;
+      }
+      auto err = [](double v) { return std::isfinite(v) ? v : 0.0; };
+      const std::string xn = row.value("x", std::string()), yn = row.value("y", std::string());
+      compare((p.id + " " + xn).c_str(), p.x, err(p.x_error), r->x, err(r->x_error));
+      compare((p.id + " " + yn).c_str(), p.y, err(p.y_error), r->y, err(r->y_error));
+    }
   }
   return out;
 }

@@ -19,3 +19,5 @@ set_tests_properties(verification_results_page_check_names_the_claim_without_a_r
                      LABELS unit PASS_REGULAR_EXPRESSION "claims without a row: b\\.two_more\n")
 jamscale_add_boost_test(NAME verification_verdict_test SOURCES verdict_test.cpp
                         LIBS jamscale_verification jamscale::theory LABELS unit)
+jamscale_add_boost_test(NAME verification_envelopes_test SOURCES envelopes_test.cpp
+                        LIBS jamscale_verification LABELS unit)

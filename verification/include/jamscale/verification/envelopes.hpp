@@ -4,7 +4,9 @@
 /// row of a tier, so that a verification ctest fails when a physics change moves a measured value
 /// out of its envelope. A row leaves its envelope when
 ///     |measured − recorded| > n_sigma · √(σ² + σ_recorded²)
-/// (the same for the fitted critical value μ_c or φ_c when the row has one), when it had a number
+/// (the same for the fitted critical value μ_c or φ_c when the row has one, and for each state
+/// point's x and y, so that a change that leaves exponents alone, e.g. a constant rescaled in one
+/// engine, still shows), when it had a number
 /// and has none now or the other way round, or when it has no recorded envelope at all. With the
 /// same seed and build a measurement repeats exactly; across builds and machines the trajectories
 /// part and two measurements of one quantity are independent, so their difference has the
@@ -22,12 +24,19 @@
 
 namespace jamscale::verification {
 
+/// One state point of a row: its x and y with their 1σ errors.
+struct PointEnvelope {
+  std::string id;
+  double x = 0, x_error = 0, y = 0, y_error = 0;
+};
+
 struct Envelope {
   std::string id;  ///< the report row id (claim id, or id@label)
   Tier tier = Tier::kQuick;
   std::optional<double> measured, error;
   std::optional<double> critical, critical_error;  ///< the fit's x_c when it has one
   std::string verdict;                             ///< recorded for the diff, not checked
+  std::vector<PointEnvelope> points;
 };
 
 struct Envelopes {
