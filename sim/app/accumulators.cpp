@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -169,7 +170,10 @@ json fit_json(const sim::LeverRateFit& f) {
 template <int D>
 class LeverRate final : public RunAccumulator<D> {
  public:
-  explicit LeverRate(sim::Engine<D>& engine) { engine.enable_lever_trace(); }
+  LeverRate(const sim::Scene& scene, std::size_t averaged, sim::Engine<D>& engine)
+      : h_(8, 20, scene.error_blocks, averaged) {
+    engine.enable_lever_trace();
+  }
   std::string observable() const override { return "lever_rate_exponent"; }
   std::string component() const override { return "lever-rate-histogram"; }
   void add(const sim::Snapshot<D>&, sim::Engine<D>& engine, bool averaged) override {
@@ -181,20 +185,22 @@ class LeverRate final : public RunAccumulator<D> {
   void load(std::istream& in) override { h_.load(in); }
   void write_tables(const fs::path& dir) const override {
     const auto fit = h_.exponent();
+    std::set<int> fitted;
+    for (const auto& b : h_.robust_bins()) {
+      if (b.index >= fit.window.first_index && b.index <= fit.window.last_index)
+        fitted.insert(b.index);
+    }
     std::ostringstream t;
     t << "# -dL/dgamma between collisions against L (rms non-affine velocity / (rate <d>)), "
          "binned in log L; a bin is usable with count >= "
-      << h_.min_count() << " and a positive mean\n"
+      << h_.min_count() << " and a positive mean, in every leave-one-block-out sample\n"
       << "# fitted: the usable bins with L in [" << row_value(fit.window.lever_min) << ", "
       << row_value(fit.window.lever_max)
       << "] (lower cut by the rule in summary.json), column fitted\n"
       << "lever\tminus_dlever_dstrain\terror\tcount\tfitted\n";
     for (const auto& b : h_.bins()) {
-      const bool usable = b.count >= h_.min_count() && b.rate > 0 && b.rate_error > 0;
-      const bool fitted =
-          usable && b.lever >= fit.window.lever_min && b.lever <= fit.window.lever_max;
       t << row_value(b.lever) << '\t' << row_value(b.rate) << '\t' << row_value(b.rate_error)
-        << '\t' << b.count << '\t' << (fitted ? 1 : 0) << '\n';
+        << '\t' << b.count << '\t' << (fitted.count(b.index) ? 1 : 0) << '\n';
     }
     write_atomic(dir / "lever_rate.tsv", t.str());
   }
@@ -202,20 +208,33 @@ class LeverRate final : public RunAccumulator<D> {
     const sim::LeverRateHistogram::WindowRule rule;
     const auto fit = h_.exponent(rule);
     std::ostringstream r;
-    r << "lower cut: the smallest j such that the fit over usable bins j..last agrees with the fit "
+    r << "bins: usable (count >= " << h_.min_count()
+      << ", positive mean) in every leave-one-block-out sample; "
+         "lower cut: the smallest j such that the fit over those bins j..last agrees with the fit "
          "from every higher cut q within "
       << rule.z << " sigma of their difference, |n_q - n_j| <= " << rule.z
       << " max(1, sqrt(chi2_q/dof)) sqrt(s_q^2 - s_j^2) (s the unscaled errors), each fit keeping "
          ">= "
-      << rule.min_bins << " bins; upper end: the last usable bin (count >= " << h_.min_count()
-      << "); errors scaled by sqrt(chi2/dof) when chi2/dof > 1";
+      << rule.min_bins
+      << " bins; upper end: the last such bin; fit errors scaled by sqrt(chi2/dof) when "
+         "chi2/dof > 1";
+    // The error: the larger of the χ²-scaled fit error and a jackknife over the time blocks
+    // (the window held fixed), which sees the correlation of the rates of one segment that the
+    // bins' errors ignore; converged when every leave-one-block-out sample gave an exponent.
+    const auto jk = h_.jackknife(fit.window.first_index, fit.window.last_index);
+    const bool jk_complete = std::isfinite(jk.error) && jk.used == h_.blocks();
+    const double error = std::isfinite(fit.window.error) && jk_complete
+                             ? std::max(fit.window.error, jk.error)
+                             : fit.window.error;
     json j = {{"mean", number_or_null(fit.window.exponent)},
-              {"error", number_or_null(fit.window.error)},
+              {"error", number_or_null(error)},
               {"samples", fit.window.bins},
               {"rates", h_.segments_rates()},
-              // The bins' errors treat the rates of one segment as independent: not a converged
-              // block error, even after the χ² scaling.
-              {"error_converged", false},
+              {"error_converged", std::isfinite(fit.window.exponent) && jk_complete},
+              {"error_method", "max(chi2-scaled fit error, jackknife over the error blocks)"},
+              {"error_chi2_scaled", number_or_null(fit.window.error)},
+              {"error_jackknife", number_or_null(jk.error)},
+              {"jackknife_blocks", jk.used},
               {"definition",
                "slope of log<-dL/dgamma> against log L over the usable bins above a lower cut "
                "chosen by a rule (window_rule)"},
@@ -226,12 +245,29 @@ class LeverRate final : public RunAccumulator<D> {
               {"chi2_dof", number_or_null(fit.window.chi2_dof)},
               {"error_unscaled", number_or_null(fit.window.error_unscaled)},
               {"usable_bins", h_.usable_bins().size()},
-              {"all_bins", fit_json(fit.all_bins)}};
+              {"robust_bins", h_.robust_bins().size()},
+              {"all_bins", fit_json(fit.all_bins)},
+              {"cuts", cuts(fit.window.last_index)}};
     if (!fit.reason.empty()) j["reason"] = fit.reason;
     return j;
   }
 
  private:
+  // Every candidate lower cut (the fit from it to the last usable bin, with its jackknife): how
+  // much the exponent and its errors move with the cut, for the reader of summary.json.
+  json cuts(int last_index) const {
+    json out = json::array();
+    const auto usable = h_.robust_bins();
+    for (std::size_t j = 0; j + 3 <= usable.size(); ++j) {
+      const auto f = sim::LeverRateHistogram::fit(usable, j, usable.size() - 1);
+      const auto jk = h_.jackknife(usable[j].index, last_index);
+      auto row = fit_json(f);
+      row["error_jackknife"] = number_or_null(jk.error);
+      row["jackknife_blocks"] = jk.used;
+      out.push_back(row);
+    }
+    return out;
+  }
   sim::LeverRateHistogram h_;
 };
 
@@ -242,7 +278,8 @@ std::unique_ptr<RunAccumulator<D>> make_accumulator(const std::string& observabl
                                                     std::size_t averaged, sim::Engine<D>& engine) {
   if (observable == "velocity_decorrelation_strain") return std::make_unique<DecorrelationStrain<D>>(scene, averaged);
   if (observable == "correlation_length") return std::make_unique<CorrelationLength<D>>(scene, averaged);
-  if (observable == "lever_rate_exponent") return std::make_unique<LeverRate<D>>(engine);
+  if (observable == "lever_rate_exponent")
+    return std::make_unique<LeverRate<D>>(scene, averaged, engine);
   throw std::logic_error("no accumulator for the run-level observable '" + observable + "'");
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "jamscale/sim/particles.hpp"
 #include "jamscale/sim/state_io.hpp"
@@ -410,40 +412,100 @@ void TransverseCorrelation::load(std::istream& in) {
 }
 
 void LeverRateHistogram::add(const std::vector<LeverTracePoint>& trace) {
+  const std::size_t nb = block_sums_.size();
+  Sums* block = nb ? &block_sums_[std::min(samples_ * nb / expected_samples_, nb - 1)] : nullptr;
   for (const auto& p : trace) {
     if (have_last_ && !p.after_closing && p.strain > last_.strain && p.lever > 0 && last_.lever > 0) {
       const double rate = (p.lever - last_.lever) / (p.strain - last_.strain);
       const double lever = std::sqrt(p.lever * last_.lever);
       const int bin = static_cast<int>(std::floor(std::log10(lever) * per_decade_));
-      auto& b = sums_[bin];
-      b[0] += 1.0;
-      b[1] += -rate;
-      b[2] += rate * rate;
-      b[3] += lever;
+      for (Sums* sums : {&sums_, block}) {
+        if (!sums) continue;
+        auto& b = (*sums)[bin];
+        b[0] += 1.0;
+        b[1] += -rate;
+        b[2] += rate * rate;
+        b[3] += lever;
+      }
       ++rates_;
     }
     last_ = p;
     have_last_ = true;
   }
+  ++samples_;
 }
 
-std::vector<LeverRateHistogram::Bin> LeverRateHistogram::bins() const {
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::bins_of(const Sums& sums) const {
   std::vector<Bin> out;
-  for (const auto& [bin, b] : sums_) {
-    const double n = b[0], mean = b[1] / n;
+  for (const auto& [bin, b] : sums) {
+    const double n = b[0];
+    if (!(n > 0)) continue;
+    const double mean = b[1] / n;
     const double var = n > 1 ? std::max(0.0, (b[2] - n * mean * mean) / (n - 1)) : std::nan("");
-    (void)bin;
-    out.push_back({b[3] / n, mean, std::sqrt(var / n), std::size_t(n)});
+    out.push_back({b[3] / n, mean, std::sqrt(var / n), std::size_t(std::llround(n)), bin});
   }
   return out;
 }
 
-std::vector<LeverRateHistogram::Bin> LeverRateHistogram::usable_bins() const {
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::usable_of(
+    const std::vector<Bin>& all) const {
   std::vector<Bin> out;
-  for (const auto& b : bins()) {
+  for (const auto& b : all) {
     if (b.count >= min_count_ && b.rate > 0 && b.rate_error > 0) out.push_back(b);
   }
   return out;
+}
+
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::bins() const {
+  return bins_of(sums_);
+}
+
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::usable_bins() const {
+  return usable_of(bins());
+}
+
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::usable_bins_without(
+    std::size_t block) const {
+  assert(block < block_sums_.size());
+  Sums rest = sums_;
+  for (const auto& [bin, b] : block_sums_[block]) {
+    for (int k = 0; k < 4; ++k) rest[bin][k] -= b[k];
+  }
+  return usable_of(bins_of(rest));
+}
+
+std::vector<LeverRateHistogram::Bin> LeverRateHistogram::robust_bins() const {
+  auto usable = usable_bins();
+  if (block_sums_.size() < 2 || !blocks_complete_) return usable;
+  std::vector<Bin> out;
+  for (const auto& b : usable) {
+    bool robust = true;
+    for (const auto& sums : block_sums_) {
+      const auto it = sums.find(b.index);
+      const double in_block = it == sums.end() ? 0.0 : it->second[0];
+      robust = robust && double(b.count) - in_block >= double(min_count_);
+    }
+    if (robust) out.push_back(b);
+  }
+  return out;
+}
+
+LeverRateFit LeverRateHistogram::fit_indices(const std::vector<Bin>& usable, int first_index,
+                                             int last_index) {
+  std::vector<Bin> kept;
+  for (const auto& b : usable) {
+    if (b.index >= first_index && b.index <= last_index) kept.push_back(b);
+  }
+  return kept.empty() ? LeverRateFit{} : fit(kept, 0, kept.size() - 1);
+}
+
+JackknifeError LeverRateHistogram::jackknife(int first_index, int last_index) const {
+  if (block_sums_.size() < 2 || !blocks_complete_) return {};
+  std::vector<double> leave_one_out;
+  for (std::size_t b = 0; b < block_sums_.size(); ++b) {
+    leave_one_out.push_back(fit_indices(usable_bins_without(b), first_index, last_index).exponent);
+  }
+  return jackknife_error(leave_one_out);
 }
 
 LeverRateFit LeverRateHistogram::fit(const std::vector<Bin>& usable, std::size_t first,
@@ -481,6 +543,8 @@ LeverRateFit LeverRateHistogram::fit(const std::vector<Bin>& usable, std::size_t
   f.error = f.error_unscaled * std::max(1.0, std::sqrt(f.chi2_dof));
   f.lever_min = usable[first].lever;
   f.lever_max = usable[last].lever;
+  f.first_index = usable[first].index;
+  f.last_index = usable[last].index;
   return f;
 }
 
@@ -490,7 +554,7 @@ LeverRateHistogram::Fit LeverRateHistogram::fit_above_cut(const std::vector<Bin>
   const std::size_t min_bins = std::max<std::size_t>(rule.min_bins, 3);
   if (!usable.empty()) out.all_bins = fit(usable, 0, usable.size() - 1);
   if (usable.size() < min_bins) {
-    out.reason = "fewer than " + std::to_string(min_bins) + " usable bins (" +
+    out.reason = "fewer than " + std::to_string(min_bins) + " bins to fit (" +
                  std::to_string(usable.size()) + ")";
     return out;
   }
@@ -520,6 +584,13 @@ LeverRateHistogram::Fit LeverRateHistogram::fit_above_cut(const std::vector<Bin>
   return out;
 }
 
+LeverRateHistogram::Fit LeverRateHistogram::exponent(const WindowRule& rule) const {
+  Fit f = fit_above_cut(robust_bins(), rule);
+  const auto usable = usable_bins();
+  f.all_bins = usable.empty() ? LeverRateFit{} : fit(usable, 0, usable.size() - 1);
+  return f;
+}
+
 LeverRateHistogram::Fit LeverRateHistogram::exponent() const {
   return exponent(WindowRule{});
 }
@@ -537,6 +608,19 @@ void LeverRateHistogram::save(std::ostream& out) const {
   w.value(last_.strain);
   w.value(last_.lever);
   w.value(last_.after_closing);
+  // Appended by builds that keep per-block sums; a checkpoint without it still loads.
+  if (block_sums_.empty()) return;
+  w.tag("lever-rate-blocks");
+  w.value(static_cast<std::uint64_t>(block_sums_.size()));
+  w.value(static_cast<std::uint64_t>(samples_));
+  w.value(blocks_complete_);
+  for (const auto& sums : block_sums_) {
+    w.value(static_cast<std::uint64_t>(sums.size()));
+    for (const auto& [bin, b] : sums) {
+      w.value(bin);
+      for (double x : b) w.value(x);
+    }
+  }
 }
 
 void LeverRateHistogram::load(std::istream& in) {
@@ -554,6 +638,29 @@ void LeverRateHistogram::load(std::istream& in) {
   last_.strain = r.value<double>();
   last_.lever = r.value<double>();
   last_.after_closing = r.value<bool>();
+  for (auto& sums : block_sums_) sums.clear();
+  if (r.optional_tag("lever-rate-blocks")) {
+    const auto blocks = r.value<std::uint64_t>();
+    if (blocks != block_sums_.size()) {
+      throw std::runtime_error("checkpoint: lever-rate histogram with " + std::to_string(blocks) +
+                               " blocks, the scene asks for " + std::to_string(block_sums_.size()));
+    }
+    samples_ = r.value<std::uint64_t>();
+    blocks_complete_ = r.value<bool>();
+    for (auto& sums : block_sums_) {
+      const auto m = r.value<std::uint64_t>();
+      for (std::uint64_t k = 0; k < m; ++k) {
+        const int bin = r.value<int>();
+        auto& b = sums[bin];
+        for (double& x : b) x = r.value<double>();
+      }
+    }
+  } else {
+    // An older checkpoint: the rates so far are in no block. The sample count is not known
+    // either, so the blocks stay unused unless nothing had been accumulated yet.
+    samples_ = 0;
+    blocks_complete_ = rates_ == 0;
+  }
 }
 
 #define JAMSCALE_INSTANTIATE(D)                                                                \

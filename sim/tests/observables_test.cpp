@@ -1,8 +1,9 @@
 // Observables on hand-built contact sets.
-#include <boost/test/unit_test.hpp>
 #include <array>
+#include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "jamscale/sim/observables.hpp"
 
@@ -266,8 +267,82 @@ BOOST_AUTO_TEST_CASE(lever_rate_window_rule_refuses_too_few_bins) {
   bins.resize(3);
   const auto fit = sim::LeverRateHistogram::fit_above_cut(bins, {});
   BOOST_TEST(std::isnan(fit.window.exponent));
-  BOOST_TEST(fit.reason.find("fewer than 4") != std::string::npos, fit.reason);
+  BOOST_TEST(fit.reason.find("fewer than 4 bins") != std::string::npos, fit.reason);
   BOOST_TEST(fit.all_bins.bins == 3u);  // the all-bins fit is still reported
+}
+
+namespace {
+// One collision-free segment of d𝓛/dγ = −c 𝓛³ exactly, 𝓛(γ) = (𝓛0⁻² + 2cγ)^(−1/2), from 𝓛0
+// down to 𝓛0/2, started by a collision (after_closing: the jump into it is not a rate).
+void cube_law_segment(std::vector<sim::LeverTracePoint>& trace, double& g, double l0) {
+  const double c = 0.05, dg = 1e-4;
+  for (int k = 0;; ++k) {
+    const double l = 1.0 / std::sqrt(1.0 / (l0 * l0) + 2 * c * k * dg);
+    if (l < l0 / 2) break;
+    trace.push_back({g, l, k == 0});
+    g += dg;
+  }
+}
+
+// Four samples of segments from 𝓛0 = 2 … 4 (every sample), and in sample 2 a burst: segments
+// from 𝓛0 = 40, whose rates fill the bins of 𝓛 in [20, 40] in that block only.
+sim::LeverRateHistogram histogram_with_a_burst() {
+  sim::LeverRateHistogram h(8, 20, 4, 4);
+  double g = 0;
+  for (int sample = 0; sample < 4; ++sample) {
+    std::vector<sim::LeverTracePoint> trace;
+    for (int seg = 0; seg < 20; ++seg) cube_law_segment(trace, g, 2.0 + 0.1 * seg);
+    if (sample == 2) {
+      for (int seg = 0; seg < 20; ++seg) cube_law_segment(trace, g, 40.0);
+    }
+    h.add(trace);
+  }
+  return h;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(lever_rate_bins_filled_by_one_burst_are_left_out_of_the_fit) {
+  const auto h = histogram_with_a_burst();
+  std::size_t usable_above_10 = 0, robust_above_10 = 0;
+  for (const auto& b : h.usable_bins()) usable_above_10 += b.lever > 10;
+  for (const auto& b : h.robust_bins()) robust_above_10 += b.lever > 10;
+  BOOST_TEST(usable_above_10 >= 3u);  // the burst's bins have the counts
+  BOOST_TEST(robust_above_10 == 0u);  // but all from one block
+  const auto fit = h.exponent();
+  BOOST_TEST(fit.window.lever_max < 10.0);
+  // The rates are an exact cube law: every leave-one-block-out fit gives 3 up to the finite
+  // differences (≪ 0.01), so the jackknife error is small and uses every block.
+  const auto jk = h.jackknife(fit.window.first_index, fit.window.last_index);
+  BOOST_TEST(jk.used == 4u);
+  BOOST_TEST(jk.error < 0.01);
+  BOOST_TEST(std::abs(fit.window.exponent - 3.0) < 0.01, fit.window.exponent);
+}
+
+BOOST_AUTO_TEST_CASE(lever_rate_blocks_survive_a_checkpoint_and_old_checkpoints_have_none) {
+  const auto h = histogram_with_a_burst();
+  std::stringstream bytes;
+  h.save(bytes);
+  sim::LeverRateHistogram back(8, 20, 4, 4);
+  back.load(bytes);
+  BOOST_TEST(back.blocks_complete());
+  BOOST_TEST(back.robust_bins().size() == h.robust_bins().size());
+  const auto fit = h.exponent();
+  BOOST_TEST(back.jackknife(fit.window.first_index, fit.window.last_index).error ==
+             h.jackknife(fit.window.first_index, fit.window.last_index).error);
+  // A histogram saved without blocks (the format of earlier builds) loads, but its rates are in
+  // no block: no jackknife, and every usable bin counts as robust.
+  sim::LeverRateHistogram old_format;
+  double g = 0;
+  std::vector<sim::LeverTracePoint> trace;
+  for (int seg = 0; seg < 20; ++seg) cube_law_segment(trace, g, 2.0 + 0.1 * seg);
+  old_format.add(trace);
+  std::stringstream old_bytes;
+  old_format.save(old_bytes);
+  sim::LeverRateHistogram resumed(8, 20, 4, 4);
+  resumed.load(old_bytes);
+  BOOST_TEST(!resumed.blocks_complete());
+  BOOST_TEST(std::isnan(resumed.jackknife(0, 100).error));
+  BOOST_TEST(resumed.robust_bins().size() == resumed.usable_bins().size());
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -3,12 +3,13 @@
 /// Observables from a snapshot (names as in INTERFACE.md). All lengths in d_s; D in the
 /// dimensionless numbers is the mean diameter ⟨d⟩.
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
-#include <cmath>
-#include <array>
 
 #include "jamscale/sim/engine.hpp"
 
@@ -136,6 +137,7 @@ struct LeverRateFit {
   double error_unscaled = std::nan("");  ///< σ_n from the bins' errors alone
   double chi2_dof = std::nan("");        ///< χ²/(bins − 2)
   double lever_min = std::nan(""), lever_max = std::nan("");  ///< levers of the end bins fitted
+  int first_index = 0, last_index = -1;  ///< LeverRateHistogram::Bin::index of the end bins
   std::size_t bins = 0;
 };
 
@@ -149,20 +151,40 @@ struct LeverRateFit {
 /// the cube law is asymptotic: at small 𝓛 a correction bends log⟨−d𝓛/dγ⟩ below it, and a fit
 /// over every bin mixes that correction into the exponent. The fit over every usable bin is
 /// reported beside it.
+///
+/// With `blocks` > 0 the rates are also kept per block of consecutive samples (each add() is one
+/// sample, `expected_samples` of them in the run), for a jackknife of the exponent over time
+/// blocks: the bins' own errors treat the rates of one collision-free segment as independent.
 class LeverRateHistogram {
  public:
-  explicit LeverRateHistogram(int bins_per_decade = 8, std::size_t min_count = 20)
-      : per_decade_(bins_per_decade), min_count_(min_count) {}
+  explicit LeverRateHistogram(int bins_per_decade = 8, std::size_t min_count = 20,
+                              std::size_t blocks = 0, std::size_t expected_samples = 1)
+      : per_decade_(bins_per_decade),
+        min_count_(min_count),
+        expected_samples_(std::max<std::size_t>(expected_samples, 1)),
+        block_sums_(blocks) {}
+  /// The trace of one sample.
   void add(const std::vector<LeverTracePoint>& trace);
   struct Bin {
     double lever;  ///< mean lever of the bin's rates
     double rate, rate_error;  ///< mean of −d𝓛/dγ and its standard error
     std::size_t count;
+    int index = 0;  ///< ⌊bins_per_decade · log10 𝓛⌋ of the bin's rates
   };
   /// Every bin, in increasing 𝓛.
   std::vector<Bin> bins() const;
   /// The usable bins, in increasing 𝓛.
   std::vector<Bin> usable_bins() const;
+  /// The usable bins of the rates of every block but `block` (the jackknife's sample).
+  std::vector<Bin> usable_bins_without(std::size_t block) const;
+  /// The usable bins that stay usable without any one block (all usable bins when there are no
+  /// complete blocks): a bin filled by the rates of one burst is one event, not a statistic, and
+  /// at large 𝓛 a few bursts fill the bins.
+  std::vector<Bin> robust_bins() const;
+  std::size_t blocks() const { return block_sums_.size(); }
+  /// False when the run was resumed from a checkpoint without per-block sums: the blocks then
+  /// miss the rates before the resume, and there is no jackknife.
+  bool blocks_complete() const { return blocks_complete_; }
 
   /// The lower-cut rule: candidate cuts j = 0, 1, … leave the usable bins j … end, at least
   /// `min_bins` of them (4: two degrees of freedom for χ²). The exponent has stopped drifting at
@@ -185,9 +207,17 @@ class LeverRateHistogram {
     std::string reason;     ///< why window.exponent is NaN (fewer than min_bins usable bins)
   };
   static LeverRateFit fit(const std::vector<Bin>& usable, std::size_t first, std::size_t last);
+  /// The fit over the usable bins whose index lies in [first_index, last_index].
+  static LeverRateFit fit_indices(const std::vector<Bin>& usable, int first_index, int last_index);
   static Fit fit_above_cut(const std::vector<Bin>& usable, const WindowRule& rule);
-  Fit exponent(const WindowRule& rule) const { return fit_above_cut(usable_bins(), rule); }
+  /// fit_above_cut of robust_bins(); its all_bins is the fit over every usable bin (robust or
+  /// not: the estimator of earlier builds, for comparison).
+  Fit exponent(const WindowRule& rule) const;
   Fit exponent() const;  ///< with the default WindowRule
+  /// Jackknife over the blocks of the exponent fitted over the bins [first_index, last_index]
+  /// (the window of the whole run, held fixed so that the rule's discrete cut does not jump
+  /// between samples). No estimate (NaN) without blocks or with incomplete ones.
+  JackknifeError jackknife(int first_index, int last_index) const;
 
   std::size_t min_count() const { return min_count_; }
   std::size_t segments_rates() const { return rates_; }
@@ -195,9 +225,16 @@ class LeverRateHistogram {
   void load(std::istream& in);
 
  private:
+  using Sums = std::map<int, std::array<double, 4>>;  ///< bin → {n, Σ(−rate), Σ rate², Σ 𝓛}
+  std::vector<Bin> bins_of(const Sums& sums) const;
+  std::vector<Bin> usable_of(const std::vector<Bin>& all) const;
   int per_decade_;
   std::size_t min_count_;
-  std::map<int, std::array<double, 4>> sums_;  ///< bin → {n, Σ(−rate), Σ rate², Σ 𝓛}
+  std::size_t expected_samples_;
+  std::size_t samples_ = 0;
+  Sums sums_;
+  std::vector<Sums> block_sums_;  ///< [block]
+  bool blocks_complete_ = true;
   std::size_t rates_ = 0;
   bool have_last_ = false;
   LeverTracePoint last_{};
