@@ -147,10 +147,10 @@ struct LeverRateFit {
 /// and Σ 𝓛 (the bin's lever is the mean of its samples, not its centre: no binning bias).
 /// A bin is usable with at least `min_count` rates, a positive mean and a positive error.
 ///
-/// exponent() fits the usable bins above a lower cut chosen by a rule (fit_above_cut), because
-/// the cube law is asymptotic: at small 𝓛 a correction bends log⟨−d𝓛/dγ⟩ below it, and a fit
-/// over every bin mixes that correction into the exponent. The fit over every usable bin is
-/// reported beside it.
+/// exponent() fits the robust bins (robust_bins) above a lower cut chosen by a rule
+/// (fit_above_cut), because the cube law is asymptotic: at small 𝓛 a correction bends
+/// log⟨−d𝓛/dγ⟩ below it, and a fit over every bin mixes that correction into the exponent. The
+/// fit over every usable bin is reported beside it.
 ///
 /// With `blocks` > 0 the rates are also kept per block of consecutive samples (each add() is one
 /// sample, `expected_samples` of them in the run), for a jackknife of the exponent over time
@@ -186,13 +186,13 @@ class LeverRateHistogram {
   /// miss the rates before the resume, and there is no jackknife.
   bool blocks_complete() const { return blocks_complete_; }
 
-  /// The lower-cut rule: candidate cuts j = 0, 1, … leave the usable bins j … end, at least
+  /// The lower-cut rule: candidate cuts j = 0, 1, … leave the bins j … end, at least
   /// `min_bins` of them (4: two degrees of freedom for χ²). The exponent has stopped drifting at
   /// cut j when the fit from j agrees with the fit from every higher cut q within `z` standard
   /// errors of their difference, |n_q − n_j| ≤ z s_q √(σ_q² − σ_j²): nested fits of the same
   /// bins, so the variance of the difference is the difference of the variances (Hausman), σ the
   /// unscaled errors, both scaled by the higher cut's s_q = max(1, √(χ²_q/dof)). z = 1: "agree
-  /// within their errors". The cut is the smallest such j; the upper end is the last usable bin.
+  /// within their errors". The cut is the smallest such j; the upper end is the last bin.
   /// On synthetic bins rate = A 𝓛³ (1 + c/𝓛) (observables_test) the window's exponent is within
   /// 2σ of 3 in about 80 % of noisy copies, the all-bins fit in none; a z = 2 rule cuts too low
   /// and covers in 30–45 %.
@@ -203,8 +203,8 @@ class LeverRateHistogram {
   struct Fit {
     LeverRateFit window;    ///< over the bins the rule keeps
     LeverRateFit all_bins;  ///< over every usable bin
-    std::size_t cut = 0;    ///< index of the first usable bin kept
-    std::string reason;     ///< why window.exponent is NaN (fewer than min_bins usable bins)
+    std::size_t cut = 0;    ///< position of the first bin kept among those fitted
+    std::string reason;     ///< why window.exponent is NaN (fewer than min_bins bins to fit)
   };
   static LeverRateFit fit(const std::vector<Bin>& usable, std::size_t first, std::size_t last);
   /// The fit over the usable bins whose index lies in [first_index, last_index].
