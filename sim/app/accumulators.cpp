@@ -242,6 +242,10 @@ class LeverRate final : public RunAccumulator<D> {
               {"lever_min", number_or_null(fit.window.lever_min)},
               {"lever_max", number_or_null(fit.window.lever_max)},
               {"bins", fit.window.bins},
+              {"candidate_cuts", fit.candidates},
+              // False when the window is the last candidate (min_bins bins at the top): no higher
+              // cut was compared with it.
+              {"drift_tested", std::isfinite(fit.window.exponent) && fit.cut + 1 < fit.candidates},
               {"chi2_dof", number_or_null(fit.window.chi2_dof)},
               {"error_unscaled", number_or_null(fit.window.error_unscaled)},
               {"usable_bins", h_.usable_bins().size()},

@@ -561,6 +561,7 @@ LeverRateHistogram::Fit LeverRateHistogram::fit_above_cut(const std::vector<Bin>
   const std::size_t last = usable.size() - 1;
   std::vector<LeverRateFit> from;  // from[j]: the fit over bins j … last
   for (std::size_t j = 0; j + min_bins <= usable.size(); ++j) from.push_back(fit(usable, j, last));
+  out.candidates = from.size();
   for (std::size_t j = 0; j < from.size(); ++j) {
     if (!std::isfinite(from[j].exponent)) continue;
     bool settled = true;

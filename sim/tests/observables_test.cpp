@@ -236,6 +236,7 @@ BOOST_AUTO_TEST_CASE(lever_rate_window_excludes_the_small_lever_correction_and_r
     pull_sum += pull;
     biased += (3.0 - fit.all_bins.exponent) / fit.all_bins.error > 3.0;
     BOOST_TEST(fit.window.lever_min > bins.front().lever);  // the first bin is always cut
+    BOOST_TEST(fit.candidates == bins.size() - 3);          // 17 bins, windows of >= 4
   }
   BOOST_TEST_MESSAGE("window within 2 sigma of 3: " << covered << "/" << copies << ", mean pull "
                                                     << pull_sum / copies

@@ -204,6 +204,9 @@ class LeverRateHistogram {
     LeverRateFit window;    ///< over the bins the rule keeps
     LeverRateFit all_bins;  ///< over every usable bin
     std::size_t cut = 0;    ///< position of the first bin kept among those fitted
+    /// Candidate cuts (bins − min_bins + 1). When cut is the last of them, no higher cut was
+    /// compared with it: the window is what is left, its drift not tested.
+    std::size_t candidates = 0;
     std::string reason;     ///< why window.exponent is NaN (fewer than min_bins bins to fit)
   };
   static LeverRateFit fit(const std::vector<Bin>& usable, std::size_t first, std::size_t last);
