@@ -191,7 +191,8 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     y.push_back(oy.mean);
     sy.push_back(oy.error);
     sx.push_back(std::isfinite(ox.error) ? ox.error : 0.0);
-    if (!ox.converged) unconverged.push_back(id + " (" + spec.x + ")");
+    // A "mean" claim averages y alone (x only labels the points): only y's errors count.
+    if (!ox.converged && spec.model != "mean") unconverged.push_back(id + " (" + spec.x + ")");
     if (!oy.converged) unconverged.push_back(id + " (" + spec.y_name + ")");
     runtime += p.runtime_s;
     point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},

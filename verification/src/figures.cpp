@@ -121,7 +121,8 @@ fs::path start_claim_data(const fs::path& report_dir, const ReportRow& row, std:
 }
 
 // The lever-rate claim (model = mean of per-run slopes): the binned −d𝓛/dγ of every point, read
-// from the lever_rate.tsv next to each point's scene, bins with at least 20 rates (as fitted).
+// from the lever_rate.tsv next to each point's scene: the bins the run's exponent was fitted over
+// (column `fitted`; files without it: bins with at least 20 rates).
 std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const ReportRow& row) {
   std::ostringstream t;
   const fs::path data_dir = start_claim_data(report_dir, row, t);
@@ -138,8 +139,10 @@ std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const R
     for (std::string line; std::getline(in, line);) {
       if (line.empty() || line[0] == '#' || line.rfind("lever", 0) == 0) continue;
       std::istringstream ls(line);
-      double l, r, e, c;
-      if (!(ls >> l >> r >> e >> c) || c < 20 || !(r > 0)) continue;
+      double l, r, e, c, fitted = -1;
+      if (!(ls >> l >> r >> e >> c) || !(r > 0)) continue;
+      if (!(ls >> fitted)) fitted = c >= 20 ? 1 : 0;
+      if (fitted != 1) continue;
       t << l << '\t' << r << '\t' << e << '\t' << c << '\n';
       lx += std::log(l);
       ly += std::log(r);

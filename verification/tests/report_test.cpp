@@ -106,13 +106,13 @@ engine = "overdamped-hard"
 control = "volume"
 packing_fraction = {phi}
 shear_rate = 1.0
-strain = 0.3
+strain = 2.0
 transient = 0.05
 [measure]
 every = 0.01
 observables = ["stress", "lever", "lever_rate_exponent"]
 """
-points = [ { id = "p1", phi = 0.81 }, { id = "p2", phi = 0.815 } ]
+points = [ { id = "p1", phi = 0.80 }, { id = "p2", phi = 0.805 } ]
 
 [[claim]]
 id = "tiny.lever_rate"
