@@ -207,4 +207,44 @@ BOOST_AUTO_TEST_CASE(a_row_addition_that_closes_a_state_of_self_stress_is_report
   }
 }
 
+BOOST_AUTO_TEST_CASE(a_dense_3d_factor_agrees_with_the_dense_operator_through_row_updates) {
+  // A random network (no geometry: its contact graph has no small separators) of 400 particles
+  // and 1120 contacts in 3D, whose factor is dense (about 225 flops per entry of L, above the 80
+  // where the numeric factorization is cholmod_factorize's and not FixedPatternLdl's, as in 3D
+  // flows). Solves after factorizations, after row deletions and additions, and of a regularized
+  // factorization, against the operator formed from S.
+  namespace ref = hard_reference;
+  std::mt19937_64 rng(29);
+  const std::size_t n = 400;
+  const double drag = 1.3;
+  const auto all = ref::random_contacts<3>(n, 14 * n / 5, rng);
+  std::vector<sim::Pair> pairs;
+  for (const auto& c : all) pairs.push_back({c.i, c.j});
+  auto solver = sim::make_contact_solver<3>("cholmod");
+  solver->set_pattern(pairs, n);
+  std::bernoulli_distribution keep(0.8);
+  for (int round = 0; round < 8; ++round) {
+    std::vector<sim::SolverContact<3>> set;
+    for (const auto& c : all) {
+      if (round == 0 || keep(rng)) set.push_back(c);
+    }
+    const double beta = round == 7 ? 1e-3 : 0.0;
+    if (round % 3 == 0 || round == 7) {
+      BOOST_REQUIRE(solver->factor(set, n, drag, beta));
+    } else {
+      BOOST_REQUIRE(solver->update(set));
+    }
+    if (round == 0) BOOST_REQUIRE_MESSAGE(solver->flops_per_entry() > 80.0, solver->flops_per_entry());
+    const Eigen::VectorXd b = Eigen::VectorXd::Random(Eigen::Index(set.size()));
+    Eigen::VectorXd x;
+    solver->solve(b, x);
+    // (S Sᵀ/ξ + βI) x from the dense S, product by product.
+    const Eigen::MatrixXd s = ref::contact_matrix<3>(set, n);
+    const Eigen::VectorXd ax = s * (s.transpose() * x) / drag + beta * x;
+    // Round-off through factors of a random network (condition ≲ 1e5): 1e-9 relative.
+    BOOST_TEST((ax - b).norm() <= 1e-9 * b.norm(), "round " << round << ": " << (ax - b).norm());
+  }
+  BOOST_TEST(solver->analyses() == 1u);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

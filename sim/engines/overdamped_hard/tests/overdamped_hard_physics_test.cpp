@@ -1,12 +1,14 @@
 // overdamped-hard, the physics label: the many-body checks that take seconds (the dilute limit
 // against the two-body solution) and the factor policy on 3D flows.
 #include <boost/test/unit_test.hpp>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 
 #include "engines/overdamped_hard/overdamped_hard.hpp"
 #include "engines/overdamped_hard/tests/hard_engine_fixtures.hpp"
+#include "hard_contacts/contact_solver.hpp"
 #include "jamscale/sim/particles.hpp"
 #include "minimize/remove_overlaps.hpp"
 
@@ -120,5 +122,40 @@ BOOST_AUTO_TEST_CASE(numerics_factor_auto_reuses_the_factor_where_a_factorizatio
   same(flat, run2d(F::kFresh));
 }
 
+
+BOOST_AUTO_TEST_CASE(a_dense_3d_factor_gives_the_dense_references_forces) {
+  // A 3D state (N = 600, φ = 0.62, relaxed from random positions) whose factor is dense (over 150
+  // flops per entry of L, like the 3D N = 1000 flows: cholmod_factorize's numeric factorization
+  // and the stale-factor reuse of numerics.factor = "auto"). The engine's contact forces (CHOLMOD)
+  // against the dense reference's solve of the same active set, S Sᵀ/ξ f = −g with the affine
+  // closing rates g_c = ε̇ n_x r_y: equal to round-off amplified by the conditioning (1e-9 of the
+  // largest force allowed, as for the 2D comparison in overdamped_hard_test).
+  const std::size_t n = 600;
+  const double rate = 1.0;
+  const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, 5);
+  auto box = sim::box_for_packing_fraction<3>(d, 0.62);
+  auto p = sim::random_particles<3>(d, box, 1.0, 5);
+  BOOST_REQUIRE(sim::remove_overlaps<3>(p, box, 1e-9) <= 1e-9);
+  const auto prm = params(rate, "cholmod");
+  sim::OverdampedHard<3> engine(p, box, prm);
+  const auto& a = engine.solve_now();
+  BOOST_REQUIRE(engine.counters().at("factor_flops_per_entry") > 150.0);
+  BOOST_REQUIRE(a.active.size() > 500u);  // a real network
+  std::vector<sim::SolverContact<3>> contacts;
+  Eigen::VectorXd b(Eigen::Index(a.active.size()));
+  for (std::size_t k = 0; k < a.active.size(); ++k) {
+    const sim::Vec<3> nk = a.branch[k].normalized();
+    contacts.push_back({a.active[k].i, a.active[k].j, nk});
+    b[Eigen::Index(k)] = -rate * nk[0] * a.branch[k][1];
+  }
+  auto dense = sim::make_contact_solver<3>("dense");
+  BOOST_REQUIRE(dense->factor(contacts, n, prm.drag));
+  Eigen::VectorXd f;
+  dense->solve(b, f);
+  double fmax = 0.0, worst = 0.0;
+  for (double x : a.force) fmax = std::max(fmax, x);
+  for (std::size_t k = 0; k < a.force.size(); ++k) worst = std::max(worst, std::abs(a.force[k] - f[Eigen::Index(k)]));
+  BOOST_TEST(worst <= 1e-9 * fmax, "largest difference " << worst << " of forces up to " << fmax);
+}
 
 BOOST_AUTO_TEST_SUITE_END()
