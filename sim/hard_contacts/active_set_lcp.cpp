@@ -57,6 +57,7 @@ void ActiveSetLcp<D>::solve(const LcpInput<D>& in, const LcpSettings& settings, 
   exact_cg_failed_ = false;
   edot_ = 0.0;
   work_.resize(in.particles);  // apply_contact_operator clears it
+  idx_.clear();
   warm_start();
   const int nt = int(nt_);
   const int max_iter = kMaxLcpIterationsFloor + kMaxLcpIterationsPerContact * nt;
@@ -124,6 +125,8 @@ void ActiveSetLcp<D>::warm_start() {
 
 template <int D>
 void ActiveSetLcp<D>::gather_set() {
+  idx_prev_.swap(idx_);
+  f_prev_.swap(f_);
   idx_.clear();
   contacts_.clear();
   pairs_.clear();
@@ -159,6 +162,28 @@ void ActiveSetLcp<D>::precondition_rhs() {
   } else {
     precondition(b_, f_);
   }
+}
+
+template <int D>
+bool ActiveSetLcp<D>::start_from_previous_set() {
+  // CG on a stale factor starts from the previous set's forces (the set differs by a contact:
+  // most forces barely change), the joining contact at zero, instead of from P b; under pressure
+  // control z = P u is still needed, alone. Only where stale factors serve between events (the
+  // other policies keep their trajectories), and not for a solve's first set.
+  if (!cache_.reuse_between_events() || idx_prev_.empty() || f_prev_.size() != Eigen::Index(idx_prev_.size())) {
+    return false;
+  }
+  const std::size_t na = idx_.size();
+  f_.setZero(Eigen::Index(na));
+  for (std::size_t k = 0, q = 0; k < na && q < idx_prev_.size(); ++k) {  // both ascending: a merge
+    while (q < idx_prev_.size() && idx_prev_[q] < idx_[k]) ++q;
+    if (q < idx_prev_.size() && idx_prev_[q] == idx_[k]) f_[Eigen::Index(k)] = f_prev_[Eigen::Index(q)];
+  }
+  if (set_->dilation.on) {
+    cache_.solver().solve(u_, z_);
+    denom_ = set_->dilation.drag + u_.dot(z_);
+  }
+  return true;
 }
 
 template <int D>
@@ -230,7 +255,7 @@ void ActiveSetLcp<D>::solve_set(int iteration, bool regularize_lcp) {
     } else {
       factor_fresh(iteration, regularize_lcp);
     }
-    precondition_rhs();
+    if (attempt != Attempt::kStaleFactor || !start_from_previous_set()) precondition_rhs();
     if (attempt == Attempt::kFreshFactor && !(beta_ > 0.0) && !regularize_lcp) {
       polished_ = false;
       return;

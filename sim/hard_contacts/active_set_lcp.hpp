@@ -98,6 +98,7 @@ class ActiveSetLcp {
   void solve_set(int iteration, bool regularize_lcp);
   void factor_fresh(int iteration, bool regularize_lcp);
   void precondition_rhs();
+  bool start_from_previous_set();
   Pivot check_and_polish(bool least_index, bool regularize_lcp);
   void record(LcpSolution<D>& out);
   void apply(const Eigen::VectorXd& x, Eigen::VectorXd& out);
@@ -118,6 +119,8 @@ class ActiveSetLcp {
   double beta_ = 0.0, denom_ = 1.0, edot_ = 0.0, fmax_ = 0.0, min_rate_ = 0.0;
   std::vector<char> on_;
   std::vector<std::size_t> idx_;
+  std::vector<std::size_t> idx_prev_;  ///< the previous set of this solve (ascending; empty: none)
+  Eigen::VectorXd f_prev_;             ///< its forces
   std::vector<SolverContact<D>> contacts_;
   std::vector<Pair> pairs_;
   Eigen::VectorXd b_, u_, z_, f_;

@@ -55,7 +55,8 @@ Eigen::VectorXd enumerate(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, in
 }
 
 template <int D>
-void check_problem(const std::string& backend, bool weighted, bool dilation, bool warm, std::mt19937_64& rng) {
+void check_problem(const std::string& backend, bool weighted, bool dilation, bool warm, std::mt19937_64& rng,
+                   bool stale = false) {
   const std::size_t n = 6, m = 7;
   const double drag = 1.5;
   const auto contacts = ref::random_contacts<D>(n, m, rng);
@@ -87,9 +88,21 @@ void check_problem(const std::string& backend, bool weighted, bool dilation, boo
   const Eigen::VectorXd expected = enumerate(mm, q, solutions);
   BOOST_REQUIRE_MESSAGE(solutions == 1, solutions << " complementary sets (a positive definite M has one)");
 
-  sim::FactorCache<D> cache(sim::make_contact_solver<D>(backend), sim::FactorPolicy::kFresh);
+  sim::FactorCache<D> cache(sim::make_contact_solver<D>(backend),
+                            stale ? sim::FactorPolicy::kReuse : sim::FactorPolicy::kFresh);
   cache.solver().set_weights(w);
   cache.set_pattern(touching, n);
+  if (stale) {
+    // A factor of every pair with normals a step old (turned by ~1e-2): every set is solved by
+    // CG on it, moved by row updates, each after the first from the previous set's forces.
+    std::normal_distribution<double> turn(0.0, 1e-2);
+    std::vector<sim::SolverContact<D>> old = contacts;
+    for (auto& c : old) {
+      for (int k = 0; k < D; ++k) c.normal[k] += turn(rng);
+      c.normal.normalize();
+    }
+    BOOST_REQUIRE(cache.factor_exact(old, touching, n, drag, sim::FactorState::kFresh));
+  }
   sim::HardContactCounters counters;
   std::vector<sim::Pair> warm_start;
   if (warm) {  // any set: here every other pair
@@ -114,6 +127,7 @@ void check_problem(const std::string& backend, bool weighted, bool dilation, boo
   }
   BOOST_TEST(out.min_rate >= -kForceAgreement * fscale);
   BOOST_TEST(counters.active_set_iterations >= 1u);
+  if (stale) BOOST_TEST(counters.stale_factor_solves >= 1u);
   BOOST_TEST_MESSAGE("active " << out.active.size() << " of " << m << ", iterations " << counters.active_set_iterations);
 }
 
@@ -131,6 +145,16 @@ BOOST_AUTO_TEST_CASE(the_forces_are_those_of_the_one_complementary_set_of_all_2_
           check_problem<3>(backend, weighted, dilation, trial % 2 == 0, rng);
         }
       }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sets_solved_on_a_stale_factor_from_the_previous_sets_forces_find_the_same_forces) {
+  std::mt19937_64 rng(13);
+  for (int trial = 0; trial < 6; ++trial) {
+    for (const bool dilation : {false, true}) {
+      check_problem<2>("cholmod", trial % 3 == 2, dilation, trial % 2 == 1, rng, true);
+      check_problem<3>("cholmod", trial % 3 == 1, dilation, trial % 2 == 0, rng, true);
     }
   }
 }
