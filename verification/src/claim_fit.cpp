@@ -182,6 +182,7 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   ReportRow row;
   std::vector<double> x, y, sy, sx;
   std::vector<std::string> unconverged;
+  std::vector<std::size_t> x_unconverged;  // indices of points whose x error did not converge
   json point_rows = json::array();
   double runtime = 0.0;
   for (const auto& id : spec.points) {
@@ -191,8 +192,9 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     y.push_back(oy.mean);
     sy.push_back(oy.error);
     sx.push_back(std::isfinite(ox.error) ? ox.error : 0.0);
-    // A "mean" claim averages y alone (x only labels the points): only y's errors count.
-    if (!ox.converged && spec.model != "mean") unconverged.push_back(id + " (" + spec.x + ")");
+    // A "mean" claim averages y alone (x only labels the points): only y's errors count. For a
+    // fit, an unconverged x error counts unless it is negligible (decided after the fit).
+    if (!ox.converged && spec.model != "mean") x_unconverged.push_back(x.size() - 1);
     if (!oy.converged) unconverged.push_back(id + " (" + spec.y_name + ")");
     runtime += p.runtime_s;
     point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},
@@ -227,7 +229,7 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.verdict_rule = std::move(v.rule);
     row.reason = v.explanation;
     row.extra["check_values"] = values;
-    double worst = 0.0;
+    double worst = claim.check.expected;
     for (const auto& c : cps) {
       if (c.value && std::abs(*c.value - claim.check.expected) >= std::abs(worst - claim.check.expected)) worst = *c.value;
     }
@@ -307,6 +309,23 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     return row;
   }
   row.extra["effective_y_errors"] = s_eff;
+  // An unconverged error is a lower bound. x's enters σ_eff² as (dy/dx σ_x)²; when even ten times
+  // that term (σ_x three times larger) stays below σ_y² it cannot move the fit, so it does not
+  // cap the verdict (𝓙 under pressure control: p held to 1 % gives σ_𝓙/𝓙 ~ 1e-4).
+  {
+    const double xc = fit.converged() && model.critical == an::CriticalPoint::kFree ? fit.x_c : 0.0;
+    json negligible = json::array();
+    for (std::size_t k : x_unconverged) {
+      const double term = fit.converged() ? std::abs(fit.exponent * y[k] / (x[k] - xc)) * sx[k] : INFINITY;
+      if (std::sqrt(10.0) * term < sy[k]) {
+        negligible.push_back(spec.points[k]);
+      } else {
+        m.unconverged.push_back(spec.points[k] + " (" + spec.x + ")");
+      }
+    }
+    m.errors_converged = m.unconverged.empty();
+    if (!negligible.empty()) row.extra["unconverged_but_negligible_x_errors"] = negligible;
+  }
   const bool free_xc = model.critical == an::CriticalPoint::kFree;
   row.fit_window = {{"x", spec.x}, {"x_first", fit.x_first}, {"x_last", fit.x_last},
                     {"points", fit.points}};
