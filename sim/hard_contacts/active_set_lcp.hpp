@@ -24,7 +24,9 @@
 /// Each set is solved with the factor the FactorCache holds (the rank-one dilation term by
 /// Sherman–Morrison): a fresh factor's P b where the pivots are clear, polished by conjugate
 /// gradients on the exact operator once the set looks settled; a stale one (normals a step old)
-/// or the restoration's as CG's preconditioner; a regularized one for a singular set.
+/// or the restoration's as CG's preconditioner; a regularized one for a singular set. Where stale
+/// factors serve between events, CG on a solve's later sets starts from the previous set's forces
+/// (one contact in or out: most forces barely move) rather than from P b.
 ///
 /// Limits (EngineError): kJammed when the closing rates stay incompatible with a singular network;
 /// kUnstable when the set does not settle or the forces are not finite.
