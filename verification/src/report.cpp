@@ -256,7 +256,7 @@ std::string to_markdown(const Report& report) {
      << "Each measured claim fitted again with only the first 25 % and 50 % of every state point's "
         "averaged samples (block errors from timeseries.tsv; fit error only, no window scan): how "
         "the exponent's error shrinks with the simulation time spent. Claims on run-level "
-        "observables (ε_v, ℓ_c) have no per-sample series and are not listed.\n\n";
+        "observables (ε_v, ℓ_c) and products of observables (𝓛²𝓙/μ) have no per-sample series and are not listed.\n\n";
   cli::TextTable ert{{"id", "tier", "fraction", "runtime_s", "measured", "error (fit)", "status"}, {}};
   for (const auto& r : report.rows) {
     if (!r.extra.contains("error_vs_runtime") || !r.extra["error_vs_runtime"].is_array()) continue;
