@@ -155,7 +155,9 @@ BOOST_AUTO_TEST_SUITE(report)
 BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   ReportDir d;
   const fs::path claims = write_test_claims(d.dir / "in");
-  const std::string common = " --claims " + claims.string() + " --runs " + (d.dir / "runs").string();
+  // The test's own (absent) envelopes file: the repository's records the real claims.
+  const std::string common = " --claims " + claims.string() + " --runs " + (d.dir / "runs").string() +
+                             " --envelopes " + (d.dir / "envelopes.toml").string();
   BOOST_REQUIRE(run_verify("--tier quick --out " + d.dir.string() + common) == 0);
   const json j = json::parse(slurp(d.dir / "verification.json"));
   BOOST_TEST(j["tier"] == "quick");
@@ -245,6 +247,26 @@ BOOST_AUTO_TEST_CASE(figures_are_drawn_from_the_data_files) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(a_measurement_that_leaves_its_recorded_envelope_fails_its_claim) {
+  ReportDir d;
+  const fs::path claims = write_test_claims(d.dir / "in");
+  const fs::path env = d.dir / "envelopes.toml";
+  const std::string common = " --claims " + claims.string() + " --runs " + (d.dir / "runs").string() +
+                             " --envelopes " + env.string();
+  BOOST_REQUIRE(run_verify("--tier quick --only tiny.lever --out " + d.dir.string() + common) == 0);
+  // Recorded from the run itself: the same runs stay inside it.
+  BOOST_REQUIRE(run_verify("--update-envelopes --from " + d.dir.string() + common) == 0);
+  BOOST_TEST(slurp(env).find("id = \"tiny.lever\"") != std::string::npos);
+  BOOST_TEST(run_verify("--tier quick --only tiny.lever --out " + d.dir.string() + common) == 0);
+  // The same file with the recorded exponent moved far away: the claim now fails.
+  std::string text = slurp(env);
+  const auto at = text.find("measured = ");
+  BOOST_REQUIRE(at != std::string::npos);
+  text.replace(at, text.find('\n', at) - at, "measured = 25.0");
+  std::ofstream(env) << text;
+  BOOST_TEST(run_verify("--tier quick --only tiny.lever --out " + d.dir.string() + common) == 1);
+}
+
 BOOST_AUTO_TEST_CASE(the_correlation_collapse_scales_each_lag_by_its_lever_squared) {
   // Two state points with C = exp(−lag 𝓛²) and 𝓛 = 2 and 4: in the figure's data the third
   // column is lag·𝓛², so both series reach C = e⁻¹ at lag·𝓛² = 1, and the caption gives the
@@ -311,7 +333,7 @@ BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
   std::ofstream(d.dir / "in2/claims.toml") << broken;
   BOOST_TEST(run_verify("--only tiny.lever --out " + d.dir.string() + " --claims " +
                         (d.dir / "in2/claims.toml").string() + " --runs " +
-                        (d.dir / "runs").string()) == 1);
+                        (d.dir / "runs").string() + " --envelopes " + (d.dir / "none.toml").string()) == 1);
   const json j = json::parse(slurp(d.dir / "claim-tiny.lever.json"));
   BOOST_TEST(j["claims"][0]["reason"].get<std::string>().find("no observable 'lebber'") !=
              std::string::npos);
