@@ -40,24 +40,29 @@ std::string utc_now() {
   return buf;
 }
 
-// --results-markdown: the results page from a report (results_page.hpp). Every claim of the
-// report's tier must have a row, else nothing is written and the missing ids are named.
-int write_results_page(const fs::path& page, const fs::path& from, const fs::path& claims_file,
-                       const std::string& note) {
-  v::ResultsSource source = v::read_results_source(from);
+// The tier of a report read with --from (quick or full; anything else is refused).
+v::Tier report_tier(const v::ResultsSource& source) {
   const std::string tier_text = source.report.value("tier", std::string());
   if (tier_text != "quick" && tier_text != "full") {
     throw v::VerificationError("--from: " + source.description + " has tier '" + tier_text +
                                "' (accepted: quick, full)");
   }
-  const v::Tier tier = tier_text == "quick" ? v::Tier::kQuick : v::Tier::kFull;
+  return tier_text == "quick" ? v::Tier::kQuick : v::Tier::kFull;
+}
+
+// --results-markdown: the results page from a report (results_page.hpp). Every claim of the
+// report's tier must have a row, else nothing is written and the missing ids are named.
+int write_results_page(const fs::path& page, const fs::path& from, const fs::path& claims_file,
+                       const std::string& note) {
+  v::ResultsSource source = v::read_results_source(from);
+  const v::Tier tier = report_tier(source);
   const auto claim_ids = v::tier_claim_ids(v::load_claims(claims_file), tier);
   const auto missing = v::missing_claims(source.report, claim_ids);
   if (!missing.empty()) {
     std::string ids;
     for (const auto& id : missing) ids += (ids.empty() ? "" : ", ") + id;
     throw v::VerificationError("--from: " + source.description + " has no row for " +
-                               std::to_string(missing.size()) + " claim(s) of the " + tier_text +
+                               std::to_string(missing.size()) + " claim(s) of the " + v::tier_name(tier) +
                                " tier in " + claims_file.string() + ": " + ids);
   }
   v::order_rows_by_claims(source.report, claim_ids);
@@ -77,12 +82,7 @@ int write_results_page(const fs::path& page, const fs::path& from, const fs::pat
 // kept. Prints what changed; writes the file atomically.
 int update_envelopes(const fs::path& file, const fs::path& from) {
   v::ResultsSource source = v::read_results_source(from);
-  const std::string tier_text = source.report.value("tier", std::string());
-  if (tier_text != "quick" && tier_text != "full") {
-    throw v::VerificationError("--from: " + source.description + " has tier '" + tier_text +
-                               "' (accepted: quick, full)");
-  }
-  const v::Tier tier = tier_text == "quick" ? v::Tier::kQuick : v::Tier::kFull;
+  const v::Tier tier = report_tier(source);
   const v::Envelopes before = v::load_envelopes(file);
   v::Envelopes after;
   after.n_sigma = before.n_sigma;
@@ -235,18 +235,19 @@ int run(int argc, char** argv) {
   }
   if (figures_only) return 0;
 
+  const nlohmann::json report_json = v::to_json(report);
   if (only.empty()) {
-    v::write_atomic(out / "verification.json", v::to_json(report).dump(2) + "\n");
+    v::write_atomic(out / "verification.json", report_json.dump(2) + "\n");
     v::write_atomic(out / "verification.md", v::to_markdown(report));
   } else {
     // One claim: its own files, so that a ctest run does not overwrite the full report.
-    v::write_atomic(out / ("claim-" + only + ".json"), v::to_json(report).dump(2) + "\n");
+    v::write_atomic(out / ("claim-" + only + ".json"), report_json.dump(2) + "\n");
   }
   std::cout << v::to_text(report);
   // Regression envelopes: a claim row that moved out of its recorded envelope, and a check that
   // failed, fail the run (and so the claim's ctest).
   const v::Envelopes envelopes = v::load_envelopes(envelopes_file);
-  const nlohmann::json rows_json = v::to_json(report)["claims"];
+  const nlohmann::json& rows_json = report_json["claims"];
   bool tier_recorded = false;
   for (const auto& e : envelopes.rows) tier_recorded = tier_recorded || e.tier == tier;
   bool regressed = false;

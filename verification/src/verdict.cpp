@@ -30,13 +30,6 @@ const char* verdict_name(Verdict v) {
   return "?";
 }
 
-bool is_claim_verdict(Verdict v) {
-  return v != Verdict::kPass && v != Verdict::kFail;
-}
-bool is_check_verdict(Verdict v) {
-  return v == Verdict::kPass || v == Verdict::kFail || v == Verdict::kNotRun;
-}
-
 namespace {
 
 std::string g(double x, int sig = 4) {

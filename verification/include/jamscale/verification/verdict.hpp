@@ -38,9 +38,6 @@ enum class Verdict {
   kFail,
 };
 const char* verdict_name(Verdict v);
-/// The verdicts a claims row may have and those a check row may have (INTERFACE.md).
-bool is_claim_verdict(Verdict v);
-bool is_check_verdict(Verdict v);
 
 /// The value a resolved measurement must be told apart from: the nearest literature value with
 /// another mechanism, or the theory at another θe (mean field, θe = 0).
