@@ -6,6 +6,7 @@
 #                            the registries' types, observables, snapshots and checkpoints
 #   jamscale_minimize        minimize/: energy minimization (FIRE)
 #   jamscale_hard_contacts   hard_contacts/: the contact operator and its sparse factor (CHOLMOD)
+#   jamscale_force_network   force_network/: force networks of packings (SuiteSparseQR), Appendix C
 #   jamscale_engine_<name>   engines/<name>/: one engine with its descriptor
 #   jamscale_sim             the registry of built-in engines (engines/registry.cpp) and scene
 #                            validation: what applications link (jamscale::sim)
@@ -24,6 +25,7 @@ target_link_libraries(jamscale_sim_core PUBLIC Eigen3::Eigen nlohmann_json::nloh
 
 add_subdirectory(minimize)
 add_subdirectory(hard_contacts)
+add_subdirectory(force_network)
 add_subdirectory(engines)
 
 add_library(jamscale_sim STATIC
