@@ -1,2 +1,8 @@
 # sim/force_network/: hard-particle force networks of packings (the equilibrium operator's null
-# space by SuiteSparseQR) and the Appendix C quantities. Filled in by issue 15.
+# space by SuiteSparseQR, with a dense twin), the Appendix C algebra as pure functions of vectors
+# (appendix_c.hpp) and non-negative least squares (nnls.hpp), the third route to the forces.
+# SuiteSparse stays PRIVATE: no CHOLMOD/SPQR header leaks out of this folder (STYLE.md).
+add_library(jamscale_force_network STATIC force_network.cpp appendix_c.cpp nnls.cpp)
+target_link_libraries(jamscale_force_network PUBLIC jamscale_sim_core Eigen3::Eigen
+                      PRIVATE SuiteSparse::SPQR SuiteSparse::CHOLMOD)
+add_subdirectory(tests)

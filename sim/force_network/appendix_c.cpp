@@ -1,0 +1,160 @@
+#include "force_network/appendix_c.hpp"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace jamscale::sim {
+
+ForceBasis force_basis(const Eigen::MatrixXd& space, const Eigen::VectorXd& f_true,
+                       const Eigen::VectorXd& l) {
+  if (f_true.size() != space.rows() || l.size() != space.rows()) {
+    throw std::invalid_argument("force_basis: f_true, l and the space need one entry per contact");
+  }
+  ForceBasis out;
+  const Eigen::Index k = space.cols();
+  if (k == 0) {
+    out.note = "no self-stress: the space is empty";
+    return out;
+  }
+  const Eigen::VectorXd c = space.transpose() * f_true;  // coordinates of the projection
+  const double cn = c.norm();
+  if (!(cn > 0.0)) {
+    out.note = "f_true is orthogonal to the self-stress space";
+    return out;
+  }
+  const Eigen::VectorXd projection = space * c;
+  out.angle = std::atan2((f_true - projection).norm(), projection.norm());
+  out.f1 = projection / projection.norm();
+  out.valid = true;
+  if (k == 1) {
+    out.note = "dimension 1: f1 only";
+    return out;
+  }
+  // An orthonormal k × k matrix whose first column is c/|c|: its other columns are the
+  // complement in the space's coordinates.
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(c / cn);
+  const Eigen::MatrixXd h = qr.householderQ() * Eigen::MatrixXd::Identity(k, k);
+  out.complement = space * h.rightCols(k - 1);
+  for (Eigen::Index q = 0; q < out.complement.cols(); ++q) {
+    if (out.complement.col(q).dot(l) < 0.0) out.complement.col(q) *= -1.0;
+  }
+  out.note = k == 2 ? "dimension 2: f1 and f2"
+                    : "dimension " + std::to_string(k) +
+                          " > 2: f1 and the whole orthonormal complement (its column 0 is one "
+                          "choice of f2, not a special one)";
+  return out;
+}
+
+IsostaticForces isostatic_forces(const Eigen::MatrixXd& space) {
+  IsostaticForces out;
+  if (space.cols() != 1) {
+    out.verdict = "self-stress space of dimension " + std::to_string(space.cols()) +
+                  ": no unique force vector without the true forces";
+    return out;
+  }
+  out.f = space.col(0);
+  if (out.f.sum() < 0.0) out.f *= -1.0;
+  const double mean = out.f.mean();
+  out.min_over_mean = out.f.minCoeff() / mean;
+  Eigen::Index non_positive = 0;
+  for (Eigen::Index c = 0; c < out.f.size(); ++c) non_positive += !(out.f[c] > 0.0);
+  out.repulsive = non_positive == 0;
+  out.verdict = out.repulsive ? "repulsive network"
+                              : "not a repulsive network: " + std::to_string(non_positive) +
+                                    " of " + std::to_string(out.f.size()) +
+                                    " forces are <= 0 (min f/<f> = " +
+                                    std::to_string(out.min_over_mean) + ")";
+  return out;
+}
+
+AppendixC appendix_c(const Eigen::VectorXd& f1, const Eigen::VectorXd& f2, const Eigen::VectorXd& r,
+                     const Eigen::VectorXd& l, double volume, int dimension) {
+  const Eigen::Index nc = f1.size();
+  if (f2.size() != nc || r.size() != nc || l.size() != nc || nc == 0) {
+    throw std::invalid_argument("appendix_c: f1, f2, r, l need the same non-zero length");
+  }
+  AppendixC out;
+  out.f1_r = f1.dot(r);
+  out.f1_l = f1.dot(l);
+  out.f2_r = f2.dot(r);
+  out.f2_l = f2.dot(l);
+  // (A003)-(A004): β1 ⟨f1|l⟩ + β2 ⟨f2|l⟩ = Ω δσ, β1 ⟨f1|r⟩ + β2 ⟨f2|r⟩ = 0, with δσ = 1.
+  const double det = out.f1_l * out.f2_r - out.f2_l * out.f1_r;
+  out.beta1 = volume * out.f2_r / det;
+  out.beta2 = -volume * out.f1_r / det;
+  out.delta_f2 = (out.beta1 * f1 + out.beta2 * f2).squaredNorm() / double(nc);
+  const double d = dimension;
+  out.mu_f1 = -d * out.f1_l / out.f1_r;
+  if (!(out.f1_r > 0.0) || f1.minCoeff() < 0.0) {
+    out.note = "f1 is not a non-negative force vector with <f1|r> > 0: no interval of mu";
+    return out;
+  }
+  // The family at fixed ⟨f|r⟩: f(t) = f1 + t g with ⟨g|r⟩ = 0, μ(t) = μ(f1) + t dμ/dt.
+  const Eigen::VectorXd g = f2 - (out.f2_r / out.f1_r) * f1;
+  const double slope = -d * g.dot(l) / out.f1_r;
+  const double inf = std::numeric_limits<double>::infinity();
+  double t_max = inf, t_min = -inf;
+  std::size_t c_max = kNoContact, c_min = kNoContact;
+  for (Eigen::Index c = 0; c < nc; ++c) {
+    if (g[c] < 0.0 && f1[c] / -g[c] < t_max) {
+      t_max = f1[c] / -g[c];
+      c_max = std::size_t(c);
+    } else if (g[c] > 0.0 && -f1[c] / g[c] > t_min) {
+      t_min = -f1[c] / g[c];
+      c_min = std::size_t(c);
+    }
+  }
+  if (slope == 0.0) {
+    out.note = "mu does not change along the family (<g|l> = 0)";
+    return out;
+  }
+  const auto mu_at = [&](double t) { return out.mu_f1 + t * slope; };  // ±∞ for t = ±∞
+  if (slope > 0.0) {
+    out.mu_max = mu_at(t_max);
+    out.opens_at_max = c_max;
+    out.mu_min = mu_at(t_min);
+    out.opens_at_min = c_min;
+  } else {
+    out.mu_max = mu_at(t_min);
+    out.opens_at_max = c_min;
+    out.mu_min = mu_at(t_max);
+    out.opens_at_min = c_max;
+  }
+  out.delta_mu_plus = out.mu_max - out.mu_f1;
+  out.delta_mu_minus = out.mu_f1 - out.mu_min;
+  out.valid = true;
+  if (out.opens_at_max == kNoContact || out.opens_at_min == kNoContact) {
+    out.note = "the interval of mu is unbounded on one side (no force decreases that way)";
+  }
+  return out;
+}
+
+double shared_particle_correlation(const Eigen::VectorXd& x, const std::vector<std::uint32_t>& i,
+                                   const std::vector<std::uint32_t>& j, std::size_t particles) {
+  if (i.size() != std::size_t(x.size()) || j.size() != i.size()) {
+    throw std::invalid_argument("shared_particle_correlation: one value per contact expected");
+  }
+  std::vector<std::vector<Eigen::Index>> at(particles);
+  for (std::size_t c = 0; c < i.size(); ++c) {
+    at[i[c]].push_back(Eigen::Index(c));
+    at[j[c]].push_back(Eigen::Index(c));
+  }
+  const double mean = x.mean();
+  const double var = (x.array() - mean).square().mean();
+  double sum = 0.0;
+  std::size_t pairs = 0;
+  for (const auto& list : at) {
+    for (std::size_t a = 0; a < list.size(); ++a) {
+      for (std::size_t b = a + 1; b < list.size(); ++b) {
+        sum += (x[list[a]] - mean) * (x[list[b]] - mean);
+        ++pairs;
+      }
+    }
+  }
+  return pairs > 0 && var > 0.0 ? sum / (double(pairs) * var) : std::nan("");
+}
+
+}  // namespace jamscale::sim

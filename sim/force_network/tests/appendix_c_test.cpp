@@ -1,0 +1,142 @@
+// The Appendix C algebra as pure functions of vectors: a synthetic 3-contact force space whose
+// μ interval, β's and δf² are computed by hand below, the f1/f2 basis from "true" forces, and the
+// spatial-correlation diagnostic on fields whose correlation is known.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <random>
+
+#include "force_network/appendix_c.hpp"
+#include "force_network/force_network.hpp"
+#include "force_network/tests/networks.hpp"
+
+namespace sim = jamscale::sim;
+namespace fx = network_fixtures;
+
+namespace {
+
+// Hand-computed values of a few square roots and quotients: a few ulps of round-off.
+constexpr double kExact = 1e-13;
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd out(Eigen::Index(v.size()));
+  Eigen::Index k = 0;
+  for (double x : v) out[k++] = x;
+  return out;
+}
+
+// The synthetic space: three contacts with r = (1, 1, 1), l = (1, 0, −1), D = 2, Ω = 1, and the
+// force space spanned by the true forces (2, 1, 1) and (1, 0, −1). f1 = (2, 1, 1)/√6 and its
+// orthonormal complement f2 = [(1, 0, −1) − (2, 1, 1)/6] normalized = (4, −1, −7)/√66.
+struct Synthetic {
+  Eigen::VectorXd r = vec({1, 1, 1}), l = vec({1, 0, -1});
+  Eigen::VectorXd f1 = vec({2, 1, 1}) / std::sqrt(6.0);
+  Eigen::VectorXd f2 = vec({4, -1, -7}) / std::sqrt(66.0);
+};
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(appendix_c)
+
+BOOST_AUTO_TEST_CASE(mu_interval_of_a_synthetic_three_contact_space_is_the_hand_one) {
+  // By hand: every f of the space with ⟨f|r⟩ = ⟨(2,1,1)|r⟩ = 4 is f = (2 + s, 1, 1 − s)
+  // ((1, 0, −1) ⟂ r). f ≥ 0 ⇔ s ∈ [−2, 1]; ⟨f|l⟩ = 1 + 2s, μ = −D ⟨f|l⟩/⟨f|r⟩ = −(1 + 2s)/2:
+  // μ(f1) = −1/2 (s = 0), μ_max = 3/2 at s = −2 (contact 0 opens), μ_min = −3/2 at s = 1
+  // (contact 2 opens); δμ+ = 2, δμ− = 1.
+  const Synthetic v;
+  const auto a = sim::appendix_c(v.f1, v.f2, v.r, v.l, 1.0, 2);
+  BOOST_TEST_REQUIRE(a.valid);
+  BOOST_TEST(std::abs(a.mu_f1 + 0.5) <= kExact);
+  BOOST_TEST(std::abs(a.mu_max - 1.5) <= kExact);
+  BOOST_TEST(std::abs(a.mu_min + 1.5) <= kExact);
+  BOOST_TEST(a.opens_at_max == 0u);
+  BOOST_TEST(a.opens_at_min == 2u);
+  BOOST_TEST(std::abs(a.delta_mu_plus - 2.0) <= kExact);
+  BOOST_TEST(std::abs(a.delta_mu_minus - 1.0) <= kExact);
+  // The interval does not depend on the sign or scale of f2.
+  const auto b = sim::appendix_c(v.f1, -3.0 * v.f2, v.r, v.l, 1.0, 2);
+  BOOST_TEST(std::abs(b.mu_max - 1.5) <= kExact);
+  BOOST_TEST(std::abs(b.mu_min + 1.5) <= kExact);
+}
+
+BOOST_AUTO_TEST_CASE(betas_and_delta_f_of_the_synthetic_space_are_the_hand_ones) {
+  // ⟨f1|r⟩ = 4/√6, ⟨f1|l⟩ = 1/√6, ⟨f2|r⟩ = −4/√66, ⟨f2|l⟩ = 11/√66. The increment with
+  // ⟨δf|r⟩ = 0 is along (1, 0, −1); ⟨δf|l⟩ = Ω δσ = 1 gives δf = (1, 0, −1)/2, so
+  // β1 = ⟨δf|f1⟩ = 1/(2√6), β2 = ⟨δf|f2⟩ = 11/(2√66), δf² = |δf|²/N_c = (1/2)/3 = 1/6.
+  const Synthetic v;
+  const auto a = sim::appendix_c(v.f1, v.f2, v.r, v.l, 1.0, 2);
+  BOOST_TEST(std::abs(a.f1_r - 4 / std::sqrt(6.0)) <= kExact);
+  BOOST_TEST(std::abs(a.f1_l - 1 / std::sqrt(6.0)) <= kExact);
+  BOOST_TEST(std::abs(a.f2_r + 4 / std::sqrt(66.0)) <= kExact);
+  BOOST_TEST(std::abs(a.f2_l - 11 / std::sqrt(66.0)) <= kExact);
+  BOOST_TEST(std::abs(a.beta1 - 1 / (2 * std::sqrt(6.0))) <= kExact);
+  BOOST_TEST(std::abs(a.beta2 - 11 / (2 * std::sqrt(66.0))) <= kExact);
+  BOOST_TEST(std::abs(a.delta_f2 - 1.0 / 6.0) <= kExact);
+  // δσ scales with 1/Ω at fixed δf: twice the volume, twice the β's.
+  const auto b = sim::appendix_c(v.f1, v.f2, v.r, v.l, 2.0, 2);
+  BOOST_TEST(std::abs(b.beta2 - 2 * a.beta2) <= kExact);
+}
+
+BOOST_AUTO_TEST_CASE(an_f1_with_a_negative_force_has_no_mu_interval) {
+  const Synthetic v;
+  const auto a = sim::appendix_c(vec({1, -0.1, 1}), v.f2, v.r, v.l, 1.0, 2);
+  BOOST_TEST(!a.valid);
+  BOOST_TEST(!a.note.empty());
+}
+
+BOOST_AUTO_TEST_CASE(force_basis_puts_f1_along_the_true_forces_and_f2_with_positive_l) {
+  // The space given by a rotated basis; the true forces (2, 1, 1) plus ε times the normal
+  // n = (2, 1, 1) × (1, 0, −1) = (−1, 3, −1) of the space: the angle is atan(ε |n| / |(2,1,1)|).
+  const Synthetic v;
+  Eigen::MatrixXd space(3, 2);
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  space.col(0) = c * v.f1 + s * v.f2;
+  space.col(1) = -s * v.f1 + c * v.f2;
+  const double eps = 1e-3;
+  const Eigen::VectorXd f_true = vec({2, 1, 1}) + eps * vec({-1, 3, -1});
+  const auto basis = sim::force_basis(space, f_true, v.l);
+  BOOST_TEST_REQUIRE(basis.valid);
+  BOOST_TEST(basis.complement.cols() == 1);
+  BOOST_TEST((basis.f1 - v.f1).norm() <= kExact);
+  BOOST_TEST((basis.f2() - v.f2).norm() <= kExact);
+  BOOST_TEST(std::abs(basis.angle - std::atan(eps * std::sqrt(11.0 / 6.0))) <= kExact);
+}
+
+BOOST_AUTO_TEST_CASE(force_basis_returns_the_whole_complement_above_dimension_two) {
+  const Eigen::MatrixXd space = Eigen::MatrixXd::Identity(5, 3);
+  const Eigen::VectorXd f_true = vec({1, 2, 2, 0, 0});
+  const Eigen::VectorXd l = vec({0, 1, -1, 0, 0});
+  const auto basis = sim::force_basis(space, f_true, l);
+  BOOST_TEST(basis.complement.cols() == 2);
+  BOOST_TEST(basis.note.find("> 2") != std::string::npos);
+  BOOST_TEST(std::abs(basis.angle) <= kExact);  // f_true lies in the space
+  // The complement is orthonormal and orthogonal to f1.
+  const Eigen::MatrixXd q = basis.complement;
+  BOOST_TEST((q.transpose() * q - Eigen::MatrixXd::Identity(2, 2)).norm() <= kExact);
+  BOOST_TEST((q.transpose() * basis.f1).norm() <= kExact);
+  for (Eigen::Index k = 0; k < 2; ++k) BOOST_TEST(q.col(k).dot(l) >= -kExact);
+}
+
+BOOST_AUTO_TEST_CASE(shared_particle_correlation_is_one_half_for_a_particle_field) {
+  // On the square lattice (each disk 4 contacts, 6 pairs of contacts per disk): x_c = g_i + g_j
+  // for independent g has Corr(x_c, x_c′) = var g/(2 var g) = 1/2 for contacts sharing a disk,
+  // while independent x_c give 0. 20 × 20 disks: 2400 pairs, statistical error ≈ 1/√2400 = 0.02;
+  // the tolerance is 5 of those (stochastic, fixed seed).
+  constexpr double kStatistical = 0.1;
+  const auto lattice = fx::cubic_lattice<2>(20);
+  const auto net = sim::contact_network<2>(lattice.box, lattice.position, lattice.contacts);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal;
+  Eigen::VectorXd g(Eigen::Index(net.particles)), field(Eigen::Index(net.contacts())),
+      noise(Eigen::Index(net.contacts()));
+  for (auto& x : g) x = normal(rng);
+  for (std::size_t c = 0; c < net.contacts(); ++c) {
+    field[Eigen::Index(c)] = g[net.i[c]] + g[net.j[c]];
+    noise[Eigen::Index(c)] = normal(rng);
+  }
+  const double cf = sim::shared_particle_correlation(field, net.i, net.j, net.particles);
+  const double cn = sim::shared_particle_correlation(noise, net.i, net.j, net.particles);
+  BOOST_TEST(std::abs(cf - 0.5) <= kStatistical, "stochastic (seed 3): " << cf);
+  BOOST_TEST(std::abs(cn) <= kStatistical, "stochastic (seed 3): " << cn);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
