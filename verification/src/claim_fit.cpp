@@ -23,6 +23,7 @@ namespace {
 struct Observed {
   double mean = std::nan(""), error = std::nan("");
   bool converged = true;
+  bool window_tested = true;  ///< false: the observable's own fit window was not drift-tested
 };
 
 Observed observed(const PointObservables& p, const std::string& name) {
@@ -34,6 +35,7 @@ Observed observed(const PointObservables& p, const std::string& name) {
   if (o.contains("mean") && o["mean"].is_number()) r.mean = o["mean"].get<double>();
   if (o.contains("error") && o["error"].is_number()) r.error = o["error"].get<double>();
   r.converged = o.value("error_converged", true);
+  r.window_tested = o.value("drift_tested", true);
   return r;
 }
 
@@ -47,6 +49,7 @@ Observed observed_product(const PointObservables& p, const std::vector<Observabl
     r.mean *= std::pow(o.mean, t.power);
     rel2 += std::pow(t.power * o.error / o.mean, 2);
     r.converged = r.converged && o.converged;
+    r.window_tested = r.window_tested && o.window_tested;
   }
   r.error = std::abs(r.mean) * std::sqrt(rel2);
   return r;
@@ -183,6 +186,7 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   std::vector<double> x, y, sy, sx;
   std::vector<std::string> unconverged;
   std::vector<std::size_t> x_unconverged;  // indices of points whose x error did not converge
+  std::vector<std::string> untested_windows;
   json point_rows = json::array();
   double runtime = 0.0;
   for (const auto& id : spec.points) {
@@ -196,6 +200,7 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     // fit, an unconverged x error counts unless it is negligible (decided after the fit).
     if (!ox.converged && spec.model != "mean") x_unconverged.push_back(x.size() - 1);
     if (!oy.converged) unconverged.push_back(id + " (" + spec.y_name + ")");
+    if (!oy.window_tested) untested_windows.push_back(id + " (" + spec.y_name + ")");
     runtime += p.runtime_s;
     point_rows.push_back({{"id", id}, {spec.x, ox.mean}, {spec.x + "_error", ox.error},
                           {spec.y_name, oy.mean}, {spec.y_name + "_error", oy.error},
@@ -244,6 +249,7 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   Measurement m;
   m.errors_converged = unconverged.empty();
   m.unconverged = unconverged;
+  m.untested_windows = untested_windows;
 
   if (spec.model == "mean") {
     // Each point measured the exponent itself (e.g. lever_rate_exponent, fitted within the run):

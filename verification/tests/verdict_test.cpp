@@ -131,6 +131,17 @@ BOOST_AUTO_TEST_CASE(unconverged_point_errors_make_a_row_at_most_unresolved) {
   BOOST_TEST(r.explanation.find("J1e-3 (mu)") != std::string::npos, r.explanation);
 }
 
+BOOST_AUTO_TEST_CASE(a_fit_window_not_shown_to_stop_drifting_makes_a_row_at_most_unresolved) {
+  // Without the untested window this measurement is resolved and consistent (pull 0).
+  BOOST_TEST(v::decide_claim(measured(3.0, 0.05), 3.0, rule_with_alternative(2.0)).verdict ==
+             v::Verdict::kConsistent);
+  auto m = measured(3.0, 0.05);
+  m.untested_windows = {"phi0.830 (lever_rate_exponent)"};
+  const auto r = v::decide_claim(m, 3.0, rule_with_alternative(2.0));
+  BOOST_TEST(r.verdict == v::Verdict::kUnresolved);
+  BOOST_TEST(r.explanation.find("phi0.830 (lever_rate_exponent)") != std::string::npos, r.explanation);
+}
+
 BOOST_AUTO_TEST_CASE(no_measurement_is_undetermined_with_its_reason_never_tension) {
   v::Measurement m;
   m.undetermined_reason = "the fit did not converge";
@@ -196,6 +207,22 @@ BOOST_AUTO_TEST_CASE(unconverged_block_errors_at_a_point_make_the_fit_unresolved
   const auto row = v::measure_claim(gamma_z_claim(), power_law_spec(8), v::Tier::kQuick, kThetaE,
                                     campaign(kGammaZ, 0.01, 8, false));
   BOOST_TEST(row.verdict == v::Verdict::kUnresolved, row.reason);
+}
+
+BOOST_AUTO_TEST_CASE(a_point_whose_own_window_is_not_drift_tested_makes_a_mean_claim_unresolved) {
+  // A "mean" claim of an exponent each run fitted itself (as general.dlever_dgamma): consistent
+  // when every point's window was tested, unresolved when one was not (summary field drift_tested).
+  v::ClaimTierSpec s = power_law_spec(2);
+  s.y = {{"coordination_deficit", 1.0}};
+  s.model = "mean";
+  auto pts = campaign(kGammaZ, 0.01, 2);
+  for (auto& p : pts) p.observables["coordination_deficit"] = obs(kGammaZ, 0.01);
+  BOOST_TEST(v::measure_claim(gamma_z_claim(), s, v::Tier::kQuick, kThetaE, pts).verdict ==
+             v::Verdict::kConsistent);
+  pts[1].observables["coordination_deficit"]["drift_tested"] = false;
+  const auto row = v::measure_claim(gamma_z_claim(), s, v::Tier::kQuick, kThetaE, pts);
+  BOOST_TEST(row.verdict == v::Verdict::kUnresolved, row.reason);
+  BOOST_TEST(row.reason.find("p1 (coordination_deficit)") != std::string::npos, row.reason);
 }
 
 BOOST_AUTO_TEST_CASE(a_nonpositive_y_is_undetermined_and_says_where) {

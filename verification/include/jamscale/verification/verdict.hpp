@@ -65,6 +65,10 @@ struct Measurement {
   std::string undetermined_reason;
   bool errors_converged = true;          ///< every point's block error reached its plateau
   std::vector<std::string> unconverged;  ///< which point errors did not (for the reason)
+  /// Points whose own fit window could not be shown to stop drifting (an exponent measured
+  /// within each run, e.g. lever_rate_exponent with drift_tested = false): the σ leaves out the
+  /// drift, so the row is at most unresolved.
+  std::vector<std::string> untested_windows;
   std::vector<std::string> caps;         ///< reasons that cap a consistent verdict at tension
 };
 
