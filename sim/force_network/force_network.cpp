@@ -266,6 +266,29 @@ ForceNetwork<D> force_network(const LeesEdwardsBox<D>& box, const VecArray<D>& p
   return out;
 }
 
+template <int D>
+PackingAppendixC appendix_c_of(const ForceNetwork<D>& fn) {
+  const auto& net = fn.network;
+  PackingAppendixC out;
+  out.pressure = network_pressure(net.force, net.r, fn.volume, D);
+  out.sigma_xy = network_sigma_xy(net.force, net.l, fn.volume);
+  out.basis = force_basis(fn.space.basis, net.force, net.l);
+  if (!out.basis.valid || out.basis.complement.cols() == 0) {
+    out.quantities.note = "no f2: " + out.basis.note;
+    return out;
+  }
+  // A contact at zero force can come out slightly negative in f1: the projection moves each
+  // entry of the unit f1 by at most sin(angle). Those are zero for the interval.
+  Eigen::VectorXd f1 = out.basis.f1;
+  const double floor = 2.0 * std::sin(out.basis.angle) + 1e-14;
+  for (auto& x : f1) {
+    if (x < 0.0 && x > -floor) x = 0.0;
+  }
+  out.quantities = appendix_c(f1, out.basis.f2(), net.r, net.l, fn.volume, D);
+  if (out.basis.complement.cols() > 1) out.quantities.note += (out.quantities.note.empty() ? "" : "; ") + out.basis.note;
+  return out;
+}
+
 #define JAMSCALE_FORCE_NETWORK_INSTANTIATE(D)                                                    \
   template ContactNetwork<D> contact_network<D>(std::size_t, const std::vector<Contact<D>>&,    \
                                                 RattlerRule);                                   \
@@ -274,7 +297,8 @@ ForceNetwork<D> force_network(const LeesEdwardsBox<D>& box, const VecArray<D>& p
   template Eigen::SparseMatrix<double> equilibrium_matrix<D>(const ContactNetwork<D>&);          \
   template Eigen::VectorXd net_forces<D>(const ContactNetwork<D>&, const Eigen::VectorXd&);     \
   template ForceNetwork<D> force_network<D>(const LeesEdwardsBox<D>&, const VecArray<D>&,       \
-                                            const std::vector<Contact<D>>&, RattlerRule);
+                                            const std::vector<Contact<D>>&, RattlerRule); \
+  template PackingAppendixC appendix_c_of<D>(const ForceNetwork<D>&);
 JAMSCALE_FORCE_NETWORK_INSTANTIATE(2)
 JAMSCALE_FORCE_NETWORK_INSTANTIATE(3)
 #undef JAMSCALE_FORCE_NETWORK_INSTANTIATE

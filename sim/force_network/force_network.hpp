@@ -44,6 +44,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "force_network/appendix_c.hpp"
 #include "jamscale/sim/box.hpp"
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/vec.hpp"
@@ -128,5 +129,16 @@ template <int D>
 ForceNetwork<D> force_network(const LeesEdwardsBox<D>& box, const VecArray<D>& position,
                               const std::vector<Contact<D>>& contacts,
                               RattlerRule rule = RattlerRule::kRemove);
+
+/// Appendix C on a packing's network: the basis from its contacts' (true, soft) forces, the
+/// stress measures of those forces, and — when the space has dimension ≥ 2 — the Appendix C
+/// quantities of (f1, f2) (f2 = the first complement column: say so when dimension > 2).
+struct PackingAppendixC {
+  ForceBasis basis;
+  AppendixC quantities;  ///< valid only when basis.complement has a column and f1 ≥ 0
+  double pressure = 0.0, sigma_xy = 0.0;  ///< of the true forces, Eqs. (A001)–(A002)
+};
+template <int D>
+PackingAppendixC appendix_c_of(const ForceNetwork<D>& fn);
 
 }  // namespace jamscale::sim

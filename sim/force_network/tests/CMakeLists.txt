@@ -4,7 +4,7 @@
 jamscale_add_boost_test(NAME sim_force_network_test SOURCES force_network_test.cpp
                         LIBS jamscale_force_network LABELS unit)
 jamscale_add_boost_test(NAME sim_force_network_appendix_c_test SOURCES appendix_c_test.cpp
-                        LIBS jamscale_force_network LABELS unit)
+                        LIBS jamscale_force_network jamscale_minimize LABELS unit)
 jamscale_add_boost_test(NAME sim_force_network_nnls_test SOURCES nnls_test.cpp
                         LIBS jamscale_force_network jamscale_minimize LABELS unit)
 add_executable(force_network_bench force_network_bench.cpp)

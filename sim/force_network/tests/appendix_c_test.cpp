@@ -1,6 +1,7 @@
 // The Appendix C algebra as pure functions of vectors: a synthetic 3-contact force space whose
 // μ interval, β's and δf² are computed by hand below, the f1/f2 basis from "true" forces, and the
-// spatial-correlation diagnostic on fields whose correlation is known.
+// spatial-correlation diagnostic on fields whose correlation is known; on a soft packing with one
+// contact added at zero force (a two-dimensional space, as at a shear-jamming contact).
 #include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <random>
@@ -137,6 +138,52 @@ BOOST_AUTO_TEST_CASE(shared_particle_correlation_is_one_half_for_a_particle_fiel
   const double cn = sim::shared_particle_correlation(noise, net.i, net.j, net.particles);
   BOOST_TEST(std::abs(cf - 0.5) <= kStatistical, "stochastic (seed 3): " << cf);
   BOOST_TEST(std::abs(cn) <= kStatistical, "stochastic (seed 3): " << cn);
+}
+
+BOOST_AUTO_TEST_CASE(a_contact_added_at_zero_force_ends_the_mu_interval_at_the_true_forces) {
+  // The isostatic packing of nnls_test plus the closest open pair of the backbone as a contact
+  // at zero force: ker Sᵀ gains a dimension (2), f1 = the true forces has f1_c = 0 there, so
+  // that contact opens at one end of the μ interval, at μ(f1) itself, and the other end is away.
+  constexpr double kFireResidual = 1e-14;
+  auto packing = fx::packing_near_jamming<2>(16, 4, 1e-4, kFireResidual);
+  const auto iso = sim::force_network<2>(packing.box, packing.position, packing.contacts);
+  BOOST_TEST_REQUIRE(iso.space.dimension() == 1);
+  std::vector<bool> backbone(packing.position.size(), false);
+  for (auto q : iso.network.particle) backbone[q] = true;
+  double best = 1e300;
+  sim::Contact<2> added{};
+  for (std::uint32_t i = 0; i < packing.position.size(); ++i) {
+    for (std::uint32_t j = i + 1; j < packing.position.size(); ++j) {
+      const sim::Vec<2> r = packing.box.minimum_image(packing.position[j] - packing.position[i]);
+      const double gap = r.norm() - 0.5 * (packing.diameter[i] + packing.diameter[j]);
+      if (backbone[i] && backbone[j] && gap > 0.0 && gap < best) {
+        best = gap;
+        added = {i, j, r, 0.0, -gap};
+      }
+    }
+  }
+  packing.contacts.push_back(added);
+  const auto fn = sim::force_network<2>(packing.box, packing.position, packing.contacts);
+  BOOST_TEST_REQUIRE(fn.space.dimension() == 2);
+  const auto a = sim::appendix_c_of<2>(fn);
+  BOOST_TEST_REQUIRE(a.quantities.valid, a.quantities.note);
+  const std::size_t last = fn.network.contacts() - 1;  // contacts keep their order
+  BOOST_TEST(fn.network.source[last] == packing.contacts.size() - 1);
+  // f1 is zero there to FIRE's residual over the typical force (~1e-9), times dμ/dt = O(1).
+  constexpr double kAtTrueForces = 1e-6;
+  const auto& q = a.quantities;
+  const bool at_max = q.opens_at_max == last, at_min = q.opens_at_min == last;
+  BOOST_TEST((at_max || at_min));
+  BOOST_TEST((at_max ? q.delta_mu_plus : q.delta_mu_minus) <= kAtTrueForces);
+  BOOST_TEST((at_max ? q.delta_mu_minus : q.delta_mu_plus) > 1e3 * kAtTrueForces);
+  // The β's solve (A003)-(A004) and δf² = (β1² + β2²)/N_c for the orthonormal pair.
+  const double omega = fn.volume;
+  BOOST_TEST(std::abs(q.beta1 * q.f1_l + q.beta2 * q.f2_l - omega) <= kExact * omega * 1e3);
+  BOOST_TEST(std::abs(q.beta1 * q.f1_r + q.beta2 * q.f2_r) <= kExact * omega * 1e3);
+  const double beta2_sum = (q.beta1 * q.beta1 + q.beta2 * q.beta2) / double(fn.network.contacts());
+  BOOST_TEST(std::abs(q.delta_f2 - beta2_sum) <= 1e-10 * beta2_sum);
+  // μ(f1) is the packing's own μ = −σ_xy/p.
+  BOOST_TEST(std::abs(q.mu_f1 + a.sigma_xy / a.pressure) <= 1e-8);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

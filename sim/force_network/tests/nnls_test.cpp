@@ -69,38 +69,62 @@ BOOST_AUTO_TEST_CASE(nnls_of_a_random_problem_meets_the_kkt_conditions) {
   BOOST_TEST(passive < 20);  // some constraint binds: the problem tests the active set
 }
 
-BOOST_AUTO_TEST_CASE(isostatic_soft_packing_forces_agree_three_ways) {
-  // 16 bidisperse disks at fixed box, bisected in φ to 1e-4 above jamming and relaxed to a
-  // largest net force of kFireResidual (overlaps ~1e-5: p/k ~ 1e-5). The seed is one whose
-  // packing is isostatic (N_c = 2(N′ − 1) + 1, checked): one self-stress.
+namespace {
+
+// One soft packing of n bidisperse particles at fixed box, bisected in φ to 1e-4 above jamming
+// and relaxed to a largest net force of kFireResidual (overlaps ~1e-5: p/k ~ 1e-5). When it is
+// isostatic (N_c = D(N′ − 1) + 1: one self-stress) its forces are compared three ways: the soft
+// f = kδ, the SPQR null space, NNLS. Returns whether it was isostatic.
+template <int D>
+bool forces_agree_three_ways(std::size_t n, std::uint64_t seed) {
   constexpr double kFireResidual = 1e-14;
-  const auto packing = fx::packing_near_jamming<2>(16, 4, 1e-4, kFireResidual);
-  const auto fn = sim::force_network<2>(packing.box, packing.position, packing.contacts);
+  const auto packing = fx::packing_near_jamming<D>(n, seed, 1e-4, kFireResidual);
+  const auto fn = sim::force_network<D>(packing.box, packing.position, packing.contacts);
   const auto& net = fn.network;
-  BOOST_TEST_REQUIRE(net.particles > 0u);
-  BOOST_TEST_REQUIRE(net.contacts() == 2 * (net.particles - 1) + 1);
-  BOOST_TEST_REQUIRE(fn.space.dimension() == 1);
-  BOOST_TEST(fn.space.residual <= 1e-12);  // the module's promise on packings
+  const std::string what = std::to_string(D) + "D seed " + std::to_string(seed);
+  BOOST_TEST_MESSAGE(what << ": N' = " << net.particles << ", N_c = " << net.contacts()
+                          << ", dim ker S^T = " << fn.space.dimension());
+  // A jammed packing at fixed box has no floppy mode but the translations: every contact beyond
+  // D(N′ − 1) is one self-stress, isostatic or not.
+  BOOST_TEST(fn.space.dimension() == Eigen::Index(net.contacts()) - D * Eigen::Index(net.particles - 1), what);
+  if (net.particles == 0 || net.contacts() != D * (net.particles - 1) + 1) return false;
+  BOOST_TEST_REQUIRE(fn.space.dimension() == 1, what);  // isostatic: exactly one self-stress
+  BOOST_TEST(fn.space.residual <= 1e-12, what);       // the module's promise on packings
   const auto iso = sim::isostatic_forces(fn.space.basis);
-  BOOST_TEST(iso.repulsive, iso.verdict);
-  // The soft forces f = kδ balance with the same normals up to FIRE's residual, relative to the
-  // typical force; a factor 100 for the conditioning of S on 31 contacts.
+  BOOST_TEST(iso.repulsive, what << ": " << iso.verdict);
+  // The soft forces balance with the same normals up to FIRE's residual, relative to the
+  // typical force; a factor 100 for the conditioning of S on a few tens of contacts.
   const double soft_vs_hard = 100.0 * kFireResidual / net.force.mean();
   const auto basis = sim::force_basis(fn.space.basis, net.force, net.l);
-  BOOST_TEST(basis.angle <= soft_vs_hard);
-  BOOST_TEST((basis.f1 - iso.f).norm() <= soft_vs_hard);
+  BOOST_TEST(basis.angle <= soft_vs_hard, what);
+  BOOST_TEST((basis.f1 - iso.f).norm() <= soft_vs_hard, what);
   // NNLS with ⟨f|r⟩ = D Ω p of the soft packing: the same vector, scaled.
   const double norm = net.force.dot(net.r);
-  const auto nn = sim::nonnegative_forces(sim::equilibrium_matrix<2>(net), net.r, norm);
-  BOOST_TEST(nn.converged);
+  const auto nn = sim::nonnegative_forces(sim::equilibrium_matrix<D>(net), net.r, norm);
+  BOOST_TEST(nn.converged, what);
   // Round-off of the QR solves on a matrix with entries ≤ 1 and a modest condition number.
   constexpr double kNnlsVsNullSpace = 1e-10;
   const Eigen::VectorXd hard = iso.f * (norm / iso.f.dot(net.r));
-  BOOST_TEST((nn.x - hard).norm() <= kNnlsVsNullSpace * hard.norm());
-  BOOST_TEST_MESSAGE("N' = " << net.particles << ", N_c = " << net.contacts() << ", angle "
-                             << basis.angle << ", mean f " << net.force.mean() << ", NNLS "
-                             << (nn.x - hard).norm() / hard.norm() << " in " << nn.iterations
-                             << " iterations, residual " << fn.space.residual);
+  BOOST_TEST((nn.x - hard).norm() <= kNnlsVsNullSpace * hard.norm(), what);
+  BOOST_TEST_MESSAGE(what << ": angle " << basis.angle << ", mean f " << net.force.mean()
+                          << ", NNLS " << (nn.x - hard).norm() / hard.norm() << " in "
+                          << nn.iterations << " iterations, residual " << fn.space.residual);
+  return true;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(isostatic_soft_packing_forces_agree_three_ways_2d) {
+  // Seeds 1–4 of 16 disks (24 spheres below): the comparison needs at least one isostatic one.
+  int isostatic = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) isostatic += forces_agree_three_ways<2>(16, seed);
+  BOOST_TEST(isostatic >= 1);
+}
+
+BOOST_AUTO_TEST_CASE(isostatic_soft_packing_forces_agree_three_ways_3d) {
+  int isostatic = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) isostatic += forces_agree_three_ways<3>(24, seed);
+  BOOST_TEST(isostatic >= 1);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
