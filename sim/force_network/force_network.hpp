@@ -31,9 +31,12 @@
 /// self_stress_dense (the SVD, rank by σ_k > tol σ_max with the same kind of relative rule) is
 /// the oracle the tests compare subspaces with.
 ///
-/// **Sizes and time.** 2D random networks (all pairs within a cutoff, z ≈ 5, rattlers removed):
-/// N′ = 256, 1024, 4096 were tried; the null space costs milliseconds to a few tenths of a
-/// second (force_network_bench prints them). The dense twin is for N′ ≲ 300.
+/// **Sizes and time** (force_network_bench, one core). Forming the basis applies Q to
+/// k = dim ker Sᵀ unit vectors (a dense N_c × k block), so the time grows with k. 2D packings
+/// near jamming (k = 1–20): N′ ≈ 250, 1000, 4000 take about 1 ms, 7 ms, 0.1 s. Random networks
+/// (all pairs within a cutoff: thousands of self-stresses) are the worst case: N′ = 3221 with
+/// k = 2849 takes about 20 s, and the residual there grows to the tolerance (1e-10). The dense
+/// twin (two-sided Jacobi SVD) is for N′ ≲ 300.
 ///
 /// Library functions never print and never throw on a physical outcome (no contacts, a
 /// non-repulsive network): those are reported in the results. Input errors (an index out of

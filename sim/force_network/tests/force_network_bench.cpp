@@ -2,6 +2,8 @@
 // cutoff r_c of random points at unit density, z ≈ π r_c² before rattler removal; rattlers
 // removed):
 //   force_network_bench [--cutoff r_c] [N ...]   (default r_c = 1.26, N = 256 1024 4096)
+// or, with --packing, on bidisperse soft packings bisected to 1e-4 in φ above jamming by FIRE
+// (networks.hpp; their preparation is not timed).
 // prints N, N′, N_c, rank, dim ker Sᵀ, residual and the wall time of the network, of S and of
 // the null space (the best of three repetitions).
 #include <chrono>
@@ -17,7 +19,12 @@ int main(int argc, char** argv) {
   namespace sim = jamscale::sim;
   std::vector<std::size_t> sizes;
   double cutoff = 1.26;
+  bool packing = false;
   for (int k = 1; k < argc; ++k) {
+    if (std::string(argv[k]) == "--packing") {
+      packing = true;
+      continue;
+    }
     if (std::string(argv[k]) == "--cutoff" && k + 1 < argc) {
       cutoff = std::atof(argv[++k]);
       continue;
@@ -28,7 +35,8 @@ int main(int argc, char** argv) {
   std::printf("%8s %8s %8s %8s %6s %10s %10s %10s\n", "N", "N'", "N_c", "rank", "dim", "residual",
               "build_s", "spqr_s");
   for (std::size_t n : sizes) {
-    const auto c = network_fixtures::random_network<2>(n, cutoff, 0.0, 1);
+    const auto c = packing ? network_fixtures::packing_near_jamming<2>(n, 1, 1e-4, 1e-13)
+                           : network_fixtures::random_network<2>(n, cutoff, 0.0, 1);
     double best_build = 1e300, best_spqr = 1e300;
     sim::SelfStressSpace space;
     sim::ContactNetwork<2> net;

@@ -2,6 +2,7 @@
 // Networks for the force-network tests and the benchmark: periodic lattices, hand-built
 // clusters, random networks (all pairs within a cutoff of a random configuration) and soft
 // packings brought close to jamming by FIRE.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -9,6 +10,7 @@
 
 #include "jamscale/sim/box.hpp"
 #include "jamscale/sim/engine.hpp"
+#include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/vec.hpp"
 #include "minimize/fire.hpp"
 
@@ -97,32 +99,37 @@ Configuration<D> random_network(std::size_t n, double cutoff, double strain, std
 template <int D>
 std::vector<sim::Contact<D>> soft_contacts(const Configuration<D>& c) {
   std::vector<sim::Contact<D>> out;
-  for (std::uint32_t i = 0; i < c.position.size(); ++i) {
-    for (std::uint32_t j = i + 1; j < c.position.size(); ++j) {
-      const sim::Vec<D> r = c.box.minimum_image(c.position[j] - c.position[i]);
-      const double overlap = 0.5 * (c.diameter[i] + c.diameter[j]) - r.norm();
-      if (overlap > 0.0) out.push_back({i, j, r, overlap, overlap});
-    }
+  const double largest = *std::max_element(c.diameter.begin(), c.diameter.end());
+  for (const auto& p : sim::brute_force_pairs<D>(c.position, c.box, largest)) {
+    const sim::Vec<D> r = c.box.minimum_image(c.position[p.j] - c.position[p.i]);
+    const double overlap = 0.5 * (c.diameter[p.i] + c.diameter[p.j]) - r.norm();
+    if (overlap > 0.0) out.push_back({p.i, p.j, r, overlap, overlap});
   }
   return out;
 }
 
-/// FIRE on the harmonic energy at fixed box until the largest net force is ≤ tolerance.
+/// FIRE on the harmonic energy at fixed box until the largest net force is ≤ tolerance (pairs
+/// from the cell/Verlet list of the sim core).
 template <int D>
 sim::FireResult relax(Configuration<D>& c, double tolerance) {
+  const double largest = *std::max_element(c.diameter.begin(), c.diameter.end());
+  sim::NeighborList<D> list(largest, 0.2 * largest);
   sim::FireProblem<D> problem;
   problem.evaluate = [&](const sim::VecArray<D>& x, sim::VecArray<D>& force) {
     std::fill(force.begin(), force.end(), sim::Vec<D>::Zero());
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      for (std::size_t j = i + 1; j < x.size(); ++j) {
-        const sim::Vec<D> r = c.box.minimum_image(x[j] - x[i]);
-        const double sigma = 0.5 * (c.diameter[i] + c.diameter[j]);
-        if (r.squaredNorm() >= sigma * sigma) continue;
-        const double d = r.norm();
-        const sim::Vec<D> f = ((sigma - d) / d) * r;  // repulsion on j, along r
-        force[j] += f;
-        force[i] -= f;
-      }
+    // The list needs a box of at least twice its range (minimum image); small boxes use all pairs.
+    const bool small = c.box.lengths().minCoeff() < 2.0 * list.range();
+    if (!small) list.update(x, c.box);
+    std::vector<sim::Pair> all;
+    const auto& pairs = small ? (all = sim::brute_force_pairs<D>(x, c.box, largest)) : list.pairs();
+    for (const auto& p : pairs) {
+      const sim::Vec<D> r = c.box.minimum_image(x[p.j] - x[p.i]);
+      const double sigma = 0.5 * (c.diameter[p.i] + c.diameter[p.j]);
+      if (r.squaredNorm() >= sigma * sigma) continue;
+      const double d = r.norm();
+      const sim::Vec<D> f = ((sigma - d) / d) * r;  // repulsion on j, along r
+      force[p.j] += f;
+      force[p.i] -= f;
     }
     double worst = 0.0;
     for (const auto& f : force) worst = std::max(worst, f.cwiseAbs().maxCoeff());
