@@ -597,9 +597,221 @@ class Runner {
   std::optional<double> start_strain_;
 };
 
+// A packing engine's scene (registry.hpp, EngineKind::kPacking): [system] packings packings from
+// the seeds seed … seed + M − 1, each written into packings/<k>/ (its files, then its
+// summary.json, each atomically: a packing with a summary.json is finished, and --resume skips
+// it), then packings.tsv (one row per packing) and the ensemble's summary.json. A packing that
+// did not converge is an outcome: recorded, the others still made, exit code 3 at the end.
+class PackingRunner {
+ public:
+  PackingRunner(const Scene& scene, const EngineDescriptor& engine, fs::path out, RunOptions options)
+      : scene_(scene), engine_(engine), out_(std::move(out)), options_(options) {}
+
+  int run() {
+    prepare_directory();
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::string status = "completed";
+    std::vector<std::string> failures;
+    for (std::size_t k = 0; k < scene_.packings; ++k) {
+      const fs::path dir = packing_dir(k);
+      json summary;
+      if (fs::exists(dir / "summary.json")) {
+        summary = json::parse(slurp(dir / "summary.json"));
+      } else {
+        if (g_signal) {
+          status = "interrupted";
+          break;
+        }
+        summary = make(k);
+        progress(k);
+      }
+      if (!summary.value("converged", false)) {
+        failures.push_back("packing " + std::to_string(k) + " (seed " + std::to_string(scene_.seed + k) +
+                           "): " + summary.value("status", std::string("?")) + ": " +
+                           summary.value("message", std::string()));
+      }
+      done_.push_back(std::move(summary));
+    }
+    if (progress_shown_) std::cerr << "\n";
+    if (status == "completed" && !failures.empty()) status = "not-converged";
+    write_table();
+    write_summary(status, failures);
+    if (status == "interrupted") {
+      std::cerr << "jamscale-sim: interrupted after " << done_.size() << " of " << scene_.packings
+                << " packings; continue with --resume\n";
+      return kExitInterrupted;
+    }
+    if (!failures.empty()) {
+      std::cerr << "jamscale-sim: " << failures.size() << " of " << scene_.packings
+                << " packings did not converge: " << failures.front() << "\n";
+      return kExitEngineFailure;
+    }
+    return kExitCompleted;
+  }
+
+ private:
+  static std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  fs::path packing_dir(std::size_t k) const {
+    std::ostringstream name;
+    name << std::setw(4) << std::setfill('0') << k;
+    return out_ / "packings" / name.str();
+  }
+
+  // The scene is written first (scene.json); a resumed campaign must have the same one.
+  void prepare_directory() {
+    const fs::path scene_file = out_ / "scene.json";
+    const std::string scene_text = scene_.to_json().dump(2) + "\n";
+    if (options_.resume) {
+      if (!fs::exists(scene_file)) throw RunError("--resume: no packing campaign (scene.json) in " + out_.string());
+      if (slurp(scene_file) != scene_text) {
+        throw RunError("--resume: the packings in " + out_.string() +
+                       " were made from a different scene (compare its scene.json)");
+      }
+      return;
+    }
+    if (fs::exists(out_ / "summary.json") || fs::exists(scene_file) || fs::exists(out_ / "packings")) {
+      throw RunError(out_.string() + " already holds packings: use --resume to continue, or another --out");
+    }
+    fs::create_directories(out_ / "packings");
+    write_atomic(scene_file, scene_text);
+  }
+
+  json make(std::size_t k) {
+    const std::uint64_t seed = scene_.seed + k;
+    const auto start = std::chrono::steady_clock::now();
+    const PackingOutcome o = engine_.make_packing(scene_, seed);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const fs::path dir = packing_dir(k);
+    fs::create_directories(dir);
+    for (const auto& [name, text] : o.files) write_atomic(dir / name, text);
+    json row = json::array({json::array({"seed", seed})});
+    for (const auto& [name, value] : o.row) row.push_back(json::array({name, number_or_null(value)}));
+    row.push_back(json::array({"seconds", seconds}));
+    json summary = o.summary;
+    summary["index"] = k;
+    summary["seed"] = seed;
+    summary["status"] = o.status;
+    summary["converged"] = o.converged;
+    if (!o.message.empty()) summary["message"] = o.message;
+    summary["runtime_s"] = seconds;
+    summary["components"] = o.components;
+    summary["row"] = row;
+    summary["files"] = [&] {
+      json f = json::array();
+      for (const auto& file : o.files) f.push_back(file.first);
+      return f;
+    }();
+    if (components_.empty()) components_ = o.components;
+    write_atomic(dir / "summary.json", summary.dump(2) + "\n");
+    return summary;
+  }
+
+  void progress(std::size_t k) {
+    if (options_.quiet || !isatty(STDERR_FILENO)) return;
+    std::fprintf(stderr, "\rpacking %zu / %zu   ", k + 1, scene_.packings);
+    progress_shown_ = true;
+  }
+
+  // packings.tsv: one row per finished packing, the columns of its summary's `row`.
+  void write_table() const {
+    std::ostringstream t;
+    t << "# jamscale-sim " << version_string() << " (" << git_commit() << "), scene '" << scene_.name
+      << "', engine " << scene_.engine << ", " << scene_.dimension << "D, N = " << scene_.particles << "\n"
+      << "# one row per packing (packings/<k>/summary.json has the rest); isostatic and converged are 1 or 0\n";
+    bool header = false;
+    for (const auto& s : done_) {
+      const json& row = s["row"];
+      if (!header) {
+        for (std::size_t c = 0; c < row.size(); ++c) t << (c ? "\t" : "") << row[c][0].get<std::string>();
+        t << '\n';
+        header = true;
+      }
+      for (std::size_t c = 0; c < row.size(); ++c) {
+        const json& v = row[c][1];
+        t << (c ? "\t" : "") << (v.is_number() ? format_row_value(v.get<double>()) : std::string("nan"));
+      }
+      t << '\n';
+    }
+    write_atomic(out_ / "packings.tsv", t.str());
+  }
+
+  // The ensemble: per column of packings.tsv, the mean over the converged packings and its
+  // standard error (independent packings: σ/√M).
+  void write_summary(const std::string& status, const std::vector<std::string>& failures) const {
+    std::map<std::string, std::vector<double>> columns;
+    std::vector<std::string> order;
+    std::size_t converged = 0, isostatic = 0;
+    double runtime = 0;
+    for (const auto& s : done_) {
+      runtime += s.value("runtime_s", 0.0);
+      if (!s.value("converged", false)) continue;
+      ++converged;
+      for (const auto& c : s["row"]) {
+        const std::string name = c[0].get<std::string>();
+        if (!columns.count(name)) order.push_back(name);
+        if (c[1].is_number()) columns[name].push_back(c[1].get<double>());
+        if (name == "isostatic" && c[1] == 1.0) ++isostatic;
+      }
+    }
+    json means = json::object();
+    for (const auto& name : order) {
+      if (name == "seed") continue;
+      const auto& x = columns[name];
+      double mean = 0, var = 0;
+      for (double v : x) mean += v;
+      mean /= double(x.size());
+      for (double v : x) var += (v - mean) * (v - mean);
+      const double error = x.size() > 1 ? std::sqrt(var / double(x.size() - 1) / double(x.size())) : std::nan("");
+      means[name] = {{"mean", number_or_null(mean)}, {"error", number_or_null(error)}, {"samples", x.size()}};
+    }
+    json j{{"scene", scene_.to_json()},
+           {"kind", engine_kind_name(engine_.kind)},
+           {"components", components_.empty() ? engine_.components : components_},
+           {"packings",
+            {{"requested", scene_.packings}, {"done", done_.size()}, {"converged", converged},
+             {"isostatic", isostatic}, {"table", "packings.tsv"}, {"folders", "packings/<k>/ (k with 4 digits)"}}},
+           {"means", means},
+           {"runtime_s", runtime},
+           {"status", status},
+           {"generated_by", {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
+                             {"git_commit", std::string(git_commit())},
+                             {"build_id", build_id_or_null()}}}};
+    if (!failures.empty()) j["failures"] = failures;
+    // One packing: its summary entries and files also beside the ensemble's summary.json
+    // (INTERFACE.md § Engines: `packing`, packing.xyz, contacts.tsv).
+    if (scene_.packings == 1 && done_.size() == 1) {
+      for (const auto& [key, value] : done_[0].items()) {
+        if (!j.contains(key) && key != "row" && key != "index") j[key] = value;
+      }
+      for (const auto& name : done_[0].value("files", json::array())) {
+        const fs::path from = packing_dir(0) / name.get<std::string>();
+        write_atomic(out_ / name.get<std::string>(), slurp(from));
+      }
+    }
+    write_atomic(out_ / "summary.json", j.dump(2) + "\n");
+  }
+
+  const Scene& scene_;
+  const EngineDescriptor& engine_;
+  fs::path out_;
+  RunOptions options_;
+  std::vector<json> done_;  ///< the summaries of the finished packings, in order
+  std::vector<std::string> components_;
+  bool progress_shown_ = false;
+};
+
 }  // namespace
 
 int run_scene(const Scene& scene, const fs::path& out, const RunOptions& options) {
+  const EngineDescriptor* e = engine_registry().find(scene.engine);
+  if (e && e->kind == EngineKind::kPacking) return PackingRunner(scene, *e, out, options).run();
   if (scene.dimension == 2) return Runner<2>(scene, out, options).run();
   return Runner<3>(scene, out, options).run();
 }

@@ -2,3 +2,4 @@
 # jamscale_engine_<name>, which sim/CMakeLists.txt links into jamscale_sim.
 add_subdirectory(overdamped_soft)
 add_subdirectory(overdamped_hard)
+add_subdirectory(quasistatic)

@@ -1,6 +1,7 @@
 // The built-in engines: one line each (docs/architecture.md, "Adding an engine").
 #include "engines/overdamped_hard/descriptor.hpp"
 #include "engines/overdamped_soft/descriptor.hpp"
+#include "engines/quasistatic/descriptor.hpp"
 #include "jamscale/sim/registry.hpp"
 
 namespace jamscale::sim {
@@ -10,6 +11,7 @@ EngineRegistry& engine_registry() {
     EngineRegistry r;
     r.add(overdamped_hard_descriptor());
     r.add(overdamped_soft_descriptor());
+    r.add(quasistatic_descriptor());
     return r;
   }();
   return registry;

@@ -64,6 +64,10 @@ KeySpec string_key(std::string section, std::string key, std::string def,
   return k;
 }
 
+const char* engine_kind_name(EngineKind kind) {
+  return kind == EngineKind::kPacking ? "packing" : "dynamics";
+}
+
 const char* key_type_name(KeyType t) {
   switch (t) {
     case KeyType::kInteger: return "integer";
@@ -184,7 +188,10 @@ void EngineRegistry::add(EngineDescriptor d) {
     }
   }
   for (int dim : d.dimensions) {
-    if ((dim == 2 && !d.make2) || (dim == 3 && !d.make3) || (dim != 2 && dim != 3)) {
+    const bool has_factory = d.kind == EngineKind::kPacking ? bool(d.make_packing)
+                             : dim == 2                     ? bool(d.make2)
+                                                            : bool(d.make3);
+    if (!has_factory || (dim != 2 && dim != 3)) {
       throw std::invalid_argument(who + "no factory for dimension " + std::to_string(dim));
     }
   }
@@ -205,7 +212,7 @@ std::vector<std::string> EngineRegistry::names() const {
 }
 
 const std::vector<std::string>& planned_engine_names() {
-  static const std::vector<std::string> n{"inertial-soft", "inertial-hard", "quasistatic"};
+  static const std::vector<std::string> n{"inertial-soft", "inertial-hard"};
   return n;
 }
 
@@ -218,11 +225,18 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& p
       {"inertial-hard",
        {{"model", "restitution"}, {"model", "density"}, {"model", "tc_duration"},
         {"system", "temperature"}, {"drive", "collisions_per_particle"}}},
-      {"quasistatic",
-       {{"model", "stiffness"}, {"drive", "protocol"}, {"numerics", "force_tolerance"}}},
   };
   return k;
 }
+
+namespace {
+
+KeySpec scoped(KeySpec k, KeyScope scope) {
+  k.scope = scope;
+  return k;
+}
+
+}  // namespace
 
 const std::vector<KeySpec>& common_keys() {
   static const std::vector<KeySpec> k = [] {
@@ -248,6 +262,10 @@ const std::vector<KeySpec>& common_keys() {
         string_key("system", "initial", "random", {},
                    "\"random\", or the path of an extended-XYZ snapshot (its cell, positions and "
                    "sizes; relative to the scene file)"),
+        scoped(integer_key("system", "packings", 1, closed(1, 1e6),
+                           "number of packings M, made from the seeds seed … seed + M − 1, each in "
+                           "packings/<k>/ of the output"),
+               KeyScope::kPackingEngines),
         noted(string_key("drive", "control", "", {{"pressure", "the box dilates to hold p"},
                                                    {"volume", "constant volume"}},
                          "what is held fixed"),
@@ -301,14 +319,29 @@ const std::vector<KeySpec>& common_keys() {
                          "strain between checkpoints (≥ every)"),
               "max(every, strain/20)"),
     };
+    // A packing is made once, at a target state: the strain, the drive rates, the sampling
+    // ([measure]) and the checkpoints of a run are the dynamics engines'.
+    for (auto& key : v) {
+      const bool drive_run = key.section == "drive" && key.key != "control" && key.key != "pressure" &&
+                             key.key != "packing_fraction";
+      const bool run = drive_run || key.section == "measure" ||
+                       (key.section == "numerics" && key.key == "checkpoint_every");
+      if (run) key.scope = KeyScope::kDynamicsEngines;
+    }
     return v;
   }();
   return k;
 }
 
+bool key_applies_to(const KeySpec& k, EngineKind kind) {
+  return k.scope == KeyScope::kEveryEngine ||
+         (k.scope == KeyScope::kPackingEngines) == (kind == EngineKind::kPacking);
+}
+
 std::vector<KeySpec> common_keys_for(const EngineDescriptor& e) {
   std::vector<KeySpec> out;
   for (const auto& k : common_keys()) {
+    if (!key_applies_to(k, e.kind)) continue;
     const bool rate = k.section == "drive" &&
                       (k.key == "shear_rate" || k.key == "viscous_number" || k.key == "inertial_number");
     if (rate && std::find(e.drive_rates.begin(), e.drive_rates.end(), k.key) == e.drive_rates.end()) continue;
@@ -375,6 +408,7 @@ nlohmann::json describe_engine_json(const EngineDescriptor& e) {
                     {"unit", r[5]}, {"doc", r[6]}});
   }
   return {{"name", e.name},           {"dimensions", e.dimensions},
+          {"kind", engine_kind_name(e.kind)},
           {"summary", e.summary},     {"keys", keys},
           {"observables", e.observables}, {"components", e.components}};
 }

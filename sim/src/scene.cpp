@@ -211,6 +211,20 @@ void check_applicability(const Reader& r, const std::vector<KnownKey>& known, co
   }
 }
 
+// A common key given to an engine of a kind it does not apply to (a strain to a packing
+// engine, a number of packings to a dynamics engine).
+void check_scopes(const Reader& r, const EngineDescriptor& e, std::vector<std::string>& problems) {
+  for (const auto& k : common_keys()) {
+    if (key_applies_to(k, e.kind) || !r.has(k.section, k.key)) continue;
+    std::vector<std::string> engines;
+    for (const auto& other : engine_registry().all()) {
+      if (key_applies_to(k, other.kind)) engines.push_back(other.name);
+    }
+    problems.push_back(dotted(k.section, k.key) + " does not apply to engine '" + e.name + "' (a " +
+                       engine_kind_name(e.kind) + " engine; it applies to: " + join(engines) + ")");
+  }
+}
+
 const KeySpec& common(const std::string& section, const std::string& key) {
   for (const auto& k : common_keys()) {
     if (k.section == section && k.key == key) return k;
@@ -393,12 +407,17 @@ std::optional<double> read_system(Reader& r, const std::filesystem::path& file, 
     if (*v < 0) r.problem("system", "seed", "= " + std::to_string(*v) + " must be >= 0");
     else s.seed = std::uint64_t(*v);
   }
+  s.packings = std::size_t(std::get<std::int64_t>(common("system", "packings").default_value));
+  if (auto v = r.integer("system", "packings"); v && s.kind == EngineKind::kPacking) {
+    if (r.in_range("system", "packings", double(*v), common("system", "packings").range)) s.packings = std::size_t(*v);
+  }
 
   return file_phi;
 }
 
 // [drive]: the control, its target, the rate, the strain.
 void read_drive(Reader& r, std::optional<double> file_phi, Scene& s, std::vector<std::string>& problems) {
+  const bool packing = s.kind == EngineKind::kPacking;
   const auto control = r.string("drive", "control");
   if (!control) {
     if (!r.has("drive", "control")) problems.push_back("[drive] control is required (\"pressure\" or \"volume\")");
@@ -433,6 +452,8 @@ void read_drive(Reader& r, std::optional<double> file_phi, Scene& s, std::vector
   if (s.packing_fraction == 0.0 && s.control == Control::kPressure) {
     s.packing_fraction = s.dimension == 2 ? 0.80 : 0.58;  // initial state only
   }
+  // A packing engine has no drive rate and no strain (the keys are refused by their scope).
+  if (packing) return;
   int rates = 0;
   for (const char* key : {"shear_rate", "viscous_number", "inertial_number"}) {
     if (!r.has("drive", key)) continue;
@@ -464,6 +485,7 @@ void read_drive(Reader& r, std::optional<double> file_phi, Scene& s, std::vector
 // [measure]: sampling, the observables (groups expanded, each checked against the engine), the
 // correlation functions' parameters.
 void read_measure(Reader& r, const EngineDescriptor* info, Scene& s) {
+  if (s.kind == EngineKind::kPacking) return;  // a packing is not sampled
   s.every = default_number("measure", "every");
   if (auto v = r.number("measure", "every")) {
     if (s.strain > 0 && r.in_range("measure", "every", *v, 0, s.strain - s.transient, true, false)) s.every = *v;
@@ -549,14 +571,20 @@ Scene parse_scene(const std::string& toml_text, const std::filesystem::path& fil
     }
   }
   const EngineDescriptor* info = read_engine(r, known, s, problems);
+  if (info) {
+    s.kind = info->kind;
+    check_scopes(r, *info, problems);
+  }
   const std::optional<double> file_phi = read_system(r, file, s, problems);
   read_drive(r, file_phi, s, problems);
   read_measure(r, info, s);
 
   // The engine's own keys ([model], [numerics], ...), by its descriptor.
   if (info) read_engine_keys(r, *info, s, problems);
-  s.checkpoint_every = std::max(s.every, s.strain / 20);
-  if (auto v = r.number("numerics", "checkpoint_every"); v && r.in_range("numerics", "checkpoint_every", *v, s.every, INFINITY, false, true)) s.checkpoint_every = *v;
+  if (s.kind == EngineKind::kDynamics) {
+    s.checkpoint_every = std::max(s.every, s.strain / 20);
+    if (auto v = r.number("numerics", "checkpoint_every"); v && r.in_range("numerics", "checkpoint_every", *v, s.every, INFINITY, false, true)) s.checkpoint_every = *v;
+  }
 
   // Combinations that cannot be run honestly, by the engine's own rules (only once its keys
   // were read without problems: the rules read them).
@@ -585,10 +613,13 @@ nlohmann::json Scene::to_json() const {
                      : dispersity == Dispersity::kMonodisperse ? "monodisperse"
                      : dispersity == Dispersity::kBidisperse ? "bidisperse"
                                                              : "polydisperse";
+  const bool packing = kind == EngineKind::kPacking;
   json drive{{"control", control == Control::kPressure ? "pressure" : "volume"},
-             {"packing_fraction", packing_fraction},
-             {"strain", strain},
-             {"transient", transient}};
+             {"packing_fraction", packing_fraction}};
+  if (!packing) {
+    drive["strain"] = strain;
+    drive["transient"] = transient;
+  }
   if (pressure) drive["pressure"] = *pressure;
   if (shear_rate) drive["shear_rate"] = *shear_rate;
   if (viscous_number) drive["viscous_number"] = *viscous_number;
@@ -603,7 +634,7 @@ nlohmann::json Scene::to_json() const {
     json x = std::visit([](const auto& a) { return json(a); }, v);
     (section == "model" ? model : section == "numerics" ? num : extra[section])[key] = std::move(x);
   }
-  num["checkpoint_every"] = checkpoint_every;
+  if (!packing) num["checkpoint_every"] = checkpoint_every;
   json out{{"name", name},
           {"system",
            {{"dimension", dimension},
@@ -614,16 +645,19 @@ nlohmann::json Scene::to_json() const {
             {"initial", initial}}},
           {"model", model},
           {"drive", drive},
-          {"measure",
-           {{"every", every},
-            {"observables", observables},
-            {"snapshot_every", snapshot_every},
-            {"decorrelation_fraction", decorrelation_fraction},
-            {"correlation_max_strain", correlation_max_strain},
-            {"correlation_bin", correlation_bin},
-            {"correlation_strip", correlation_strip},
-            {"error_blocks", error_blocks}}},
           {"numerics", num}};
+  if (packing) {
+    out["system"]["packings"] = packings;
+  } else {
+    out["measure"] = {{"every", every},
+                      {"observables", observables},
+                      {"snapshot_every", snapshot_every},
+                      {"decorrelation_fraction", decorrelation_fraction},
+                      {"correlation_max_strain", correlation_max_strain},
+                      {"correlation_bin", correlation_bin},
+                      {"correlation_strip", correlation_strip},
+                      {"error_blocks", error_blocks}};
+  }
   for (auto& [section, keys] : extra.items()) out[section].update(keys);
   return out;
 }

@@ -87,7 +87,7 @@ BOOST_AUTO_TEST_CASE(unknown_and_unimplemented_engines_are_refused) {
   const auto unknown = problems(replace(kGood, "\"overdamped-soft\"", "\"overdamped-sofft\""));
   BOOST_TEST(mentions(unknown, "'overdamped-sofft' is unknown (did you mean 'overdamped-soft'?)"));
   BOOST_TEST(mentions(unknown, "known: overdamped-hard, overdamped-soft"));
-  BOOST_TEST(mentions(problems(replace(kGood, "\"overdamped-soft\"", "\"quasistatic\"")),
+  BOOST_TEST(mentions(problems(replace(kGood, "\"overdamped-soft\"", "\"inertial-hard\"")),
                       "is not implemented in this version"));
 }
 
@@ -111,7 +111,7 @@ BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choi
   // A soft-particle key names the engines it belongs to.
   BOOST_TEST(mentions(problems(replace(hard, "[model]", "[model]\nstiffness = 1.0")),
                       "stiffness does not apply to engine 'overdamped-hard' (it applies to: "
-                      "overdamped-soft, inertial-soft, quasistatic)"));
+                      "overdamped-soft, quasistatic, inertial-soft)"));
 }
 
 BOOST_AUTO_TEST_CASE(inconsistent_drives_are_refused) {

@@ -53,6 +53,14 @@ struct Choice {
 /// When a key applies beyond the engine choosing it.
 enum class KeyCondition { kAlways, kPressureControl };
 
+/// What an engine makes: a time series (advanced in strain, sampled, averaged) or packings
+/// (made once each, at a target state; no strain, no samples).
+enum class EngineKind { kDynamics, kPacking };
+const char* engine_kind_name(EngineKind kind);
+
+/// The engines a common key applies to, by their kind (a packing has no strain to sample).
+enum class KeyScope { kEveryEngine, kDynamicsEngines, kPackingEngines };
+
 /// The value a scene gives (or defaults) for a key.
 using KeyValue = std::variant<std::int64_t, double, std::string, std::vector<std::string>>;
 std::string key_value_text(const KeyValue& v);
@@ -68,6 +76,7 @@ struct KeySpec {
   std::string unit;               ///< "d_s", "" for dimensionless
   std::string doc;
   KeyCondition condition = KeyCondition::kAlways;
+  KeyScope scope = KeyScope::kEveryEngine;  ///< common keys: the kinds of engine it applies to
     /// A default that follows from other keys (e.g. "min(0.01, strain − transient)"); then
   /// default_value is only the type's placeholder.
   std::string default_note;
@@ -94,8 +103,28 @@ KeySpec pressure_relaxation_key(double default_strain);
 template <int D>
 using EngineFactory = std::function<std::unique_ptr<Engine<D>>(const Scene&)>;
 
+/// What a packing engine makes of a scene and one seed: the runner writes `files` into the
+/// packing's folder, `summary` into its summary.json (beside the seed, the status and the run
+/// time) and `row` as its line of packings.tsv (after the seed).
+struct PackingOutcome {
+  bool converged = false;
+  std::string status;   ///< "converged", or the outcome that stopped it (the engine's words)
+  std::string message;  ///< why it did not converge (empty when it did)
+  nlohmann::json summary = nlohmann::json::object();
+  std::vector<std::pair<std::string, std::string>> files;  ///< file name → contents
+  std::vector<std::pair<std::string, double>> row;         ///< packings.tsv column → value
+  std::vector<std::string> components;                     ///< what was built
+};
+
+/// A packing engine's factory: one packing of the validated scene with this seed (the scene's
+/// own seed is the first of its packings). Deterministic: the same seed gives the same packing.
+using PackingFactory = std::function<PackingOutcome(const Scene&, std::uint64_t seed)>;
+
 struct EngineDescriptor {
   std::string name;
+  /// kDynamics: make2/make3 build an Engine<D> that the runner advances in strain; kPacking:
+  /// make_packing makes one packing per seed ([system] packings of them).
+  EngineKind kind = EngineKind::kDynamics;
   std::vector<int> dimensions{2, 3};
   std::string summary;
   std::vector<KeySpec> keys;
@@ -117,6 +146,7 @@ struct EngineDescriptor {
       dimensionless;
   EngineFactory<2> make2;
   EngineFactory<3> make3;
+  PackingFactory make_packing;  ///< kPacking (both dimensions)
 
   const KeySpec* find_key(const std::string& section, const std::string& key) const;
   bool supplies(const std::string& observable) const;
@@ -126,7 +156,8 @@ struct EngineDescriptor {
 class EngineRegistry {
  public:
   /// Adds an engine; throws std::invalid_argument if the name is taken, a key is declared twice,
-  /// a default is outside its own range or choices, or a factory is missing for a dimension.
+  /// a default is outside its own range or choices, or a factory is missing for a dimension
+  /// (a packing engine: its packing factory).
   void add(EngineDescriptor descriptor);
   const EngineDescriptor* find(const std::string& name) const;
   std::vector<std::string> names() const;
@@ -147,7 +178,8 @@ const std::vector<std::string>& planned_engine_names();
 /// The keys every scene may give whatever its engine ([system], [drive], [measure], name,
 /// [numerics] checkpoint_every), with their defaults and ranges (scene.cpp reads them with these
 /// specs). The drive rates viscous_number and inertial_number are listed here and apply to the
-/// engines whose drive_rates name them.
+/// engines whose drive_rates name them. A key's scope says which kinds of engine it applies to
+/// (strain, sampling and checkpoints: dynamics engines; [system] packings: packing engines).
 const std::vector<KeySpec>& common_keys();
 
 /// Keys INTERFACE.md gives engines not yet implemented (planned_engine_names()): a scene that
@@ -159,7 +191,10 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& p
 std::string describe_engine_text(const EngineDescriptor& e);
 nlohmann::json describe_engine_json(const EngineDescriptor& e);
 std::string describe_engine_markdown(const EngineDescriptor& e);
-/// The common keys that apply to engine e (the drive rates it accepts; all others).
+/// The common keys that apply to engine e (those of its kind; of the drive rates, those it
+/// accepts).
 std::vector<KeySpec> common_keys_for(const EngineDescriptor& e);
+/// Whether a common key applies to engines of this kind (its scope).
+bool key_applies_to(const KeySpec& k, EngineKind kind);
 
 }  // namespace jamscale::sim

@@ -42,16 +42,18 @@ struct Scene {
   double size_ratio = 1.0;
   std::uint64_t seed = 1;
   std::string initial = "random";
+  std::size_t packings = 1;  ///< packing engines: packings made, from seeds seed … seed + packings − 1
   // [model]
   std::string engine;
+  EngineKind kind = EngineKind::kDynamics;  ///< the engine's kind (registry.hpp)
   // [drive]
   Control control = Control::kVolume;
   std::optional<double> pressure;
   double packing_fraction = 0.0;  ///< constant volume: the value; pressure: the initial value
   std::optional<double> shear_rate, viscous_number, inertial_number;
-  double strain = 0.0;
+  double strain = 0.0;     ///< dynamics engines (0 for a packing engine)
   double transient = 0.0;
-  // [measure]
+  // [measure] (dynamics engines; empty or 0 for a packing engine)
   double every = 0.0;
   std::vector<std::string> observables;  ///< expanded names, always with max_overlap, packing_fraction
   double snapshot_every = 0.0;

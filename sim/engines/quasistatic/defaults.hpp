@@ -1,0 +1,20 @@
+#pragma once
+/// \file defaults.hpp
+/// The defaults of quasistatic's scene keys: the one place they live. The descriptor
+/// (descriptor.cpp) declares them as the scenes' defaults and QuasistaticParams starts from them,
+/// so a scene without the key and a packing made in code agree. Their reasons are the doc strings
+/// in descriptor.cpp.
+
+#include <cstdint>
+
+namespace jamscale::sim::quasistatic_defaults {
+
+inline constexpr double kStiffness = 1.0;            ///< [model] stiffness k
+inline constexpr double kForceTolerance = 1e-9;      ///< [numerics] force_tolerance
+inline constexpr double kPressureTolerance = 1e-9;   ///< [numerics] pressure_tolerance
+inline constexpr double kScheduleStart = 1e-2;       ///< [numerics] schedule_start (p/k)
+inline constexpr double kScheduleFactor = 10.0;      ///< [numerics] schedule_factor
+inline constexpr std::int64_t kMaxIterations = 2'000'000;  ///< [numerics] max_iterations per stage
+inline constexpr double kSkin = 0.3;                 ///< [numerics] skin, d_s
+
+}  // namespace jamscale::sim::quasistatic_defaults

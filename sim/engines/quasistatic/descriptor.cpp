@@ -1,0 +1,180 @@
+#include "engines/quasistatic/descriptor.hpp"
+
+#include <sstream>
+
+#include "engines/quasistatic/defaults.hpp"
+#include "jamscale/sim/initial_state.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
+
+namespace jamscale::sim {
+
+namespace {
+
+namespace defaults = quasistatic_defaults;
+
+// The largest p/k a scene may ask for: beyond overlaps of a tenth of a diameter the harmonic
+// model is no longer a model of nearly hard particles, and the cell may shrink below its
+// neighbour range.
+constexpr double kLargestPressureOverStiffness = 0.1;
+
+std::vector<KeySpec> keys() {
+  return {
+      number_key("model", "stiffness", defaults::kStiffness, positive(), "",
+                 "contact stiffness k: f = k δ for an overlap δ (p/k, p d_s/k in 3D, is the number "
+                 "that matters: the hard limit is p/k → 0)"),
+      string_key("drive", "protocol", "compress",
+                 {{"compress", "from the random initial state at the scene's packing_fraction, the "
+                               "enthalpy minimized in the positions and the volume"}},
+                 "how the packing is made"),
+      number_key("numerics", "force_tolerance", defaults::kForceTolerance, closed(1e-14, 1e-2), "",
+                 "converged when the largest net force on a non-rattler is at most this fraction of "
+                 "the mean contact force (and the pressure within pressure_tolerance)"),
+      number_key("numerics", "pressure_tolerance", defaults::kPressureTolerance, closed(1e-14, 1e-2), "",
+                 "converged when |P − p|/p is at most this (and the forces within force_tolerance)"),
+      number_key("numerics", "schedule_start", defaults::kScheduleStart, closed(1e-12, 0.1), "",
+                 "p/k of the first stage of the pressure schedule (the target's, if larger); each "
+                 "further stage lowers it by schedule_factor from the previous packing"),
+      number_key("numerics", "schedule_factor", defaults::kScheduleFactor, closed(1.5, 1e6), "",
+                 "ratio of the target pressures of successive stages"),
+      integer_key("numerics", "max_iterations", defaults::kMaxIterations, closed(100, 2e9),
+                  "FIRE iterations per stage before the packing is reported as not converged"),
+      skin_key(defaults::kSkin),
+  };
+}
+
+void check(const Scene& s, std::vector<std::string>& problems) {
+  if (s.control != Control::kPressure) {
+    problems.push_back("[drive] control = \"volume\" does not apply to a packing at a target pressure: "
+                       "use control = \"pressure\" and give [drive] pressure");
+    return;
+  }
+  if (!s.pressure) return;  // reported by the scene reader
+  const double pk = *s.pressure / s.number("model", "stiffness");
+  std::ostringstream m;
+  if (pk < kSmallestPressureOverStiffness) {
+    m << "[drive] pressure / [model] stiffness = " << pk << " is below " << kSmallestPressureOverStiffness
+      << ": there the round-off of the particle separations (~1e-15 d_s) exceeds 1e-3 of the "
+         "overlaps, the limit of double precision (docs/engines/quasistatic.md § Limits): accepted p/k in [" << kSmallestPressureOverStiffness << ", "
+      << kLargestPressureOverStiffness << "]";
+    problems.push_back(m.str());
+  } else if (pk > kLargestPressureOverStiffness) {
+    m << "[drive] pressure / [model] stiffness = " << pk << " is above " << kLargestPressureOverStiffness
+      << " (overlaps beyond a tenth of a diameter): accepted p/k in [" << kSmallestPressureOverStiffness
+      << ", " << kLargestPressureOverStiffness << "]";
+    problems.push_back(m.str());
+  }
+}
+
+// What a packing builds (the descriptor lists them; every packing's summary records them).
+std::vector<std::string> components() {
+  return {"lees-edwards-box", "harmonic-repulsion", "verlet-list", "fire-enthalpy-minimizer",
+          "pressure-schedule", "rattler-removal"};
+}
+
+// How the backbone's contact count compares with the isostatic one.
+std::string isostaticity(long excess) {
+  return excess == 0 ? "isostatic" : excess > 0 ? "hyperstatic" : "hypostatic";
+}
+
+template <int D>
+PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
+  const double k = scene.number("model", "stiffness");
+  const Coordination<D>& z = p.coordination;
+  const std::size_t non_rattlers = p.non_rattlers();
+  const long excess = long(p.backbone_contacts()) - long(p.isostatic_contacts());
+  const double mu = p.pressure > 0 ? p.shear_stress / p.pressure : std::nan("");
+  PackingOutcome o;
+  o.converged = p.converged();
+  o.status = p.status;
+  o.message = p.message;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& s : p.stages) {
+    stages.push_back({{"pressure_over_stiffness", s.pressure_over_stiffness}, {"iterations", s.iterations},
+                      {"residual_force", s.residual_force}, {"pressure_error", s.pressure_error},
+                      {"status", s.status}});
+  }
+  auto finite = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  o.summary = {
+      {"packing",
+       {{"contacts", p.backbone_contacts()},
+        {"rattlers", p.diameter.size() - non_rattlers},
+        {"non_rattlers", non_rattlers},
+        {"isostatic_contacts", p.isostatic_contacts()},
+        {"isostatic_count", "D (N' - 1) + 1 (the volume's degree of freedom)"},
+        {"excess_contacts", excess},
+        {"isostaticity", isostaticity(excess)},
+        {"residual_force", finite(p.residual_force)},
+        {"pressure_error", finite(p.pressure_error)},
+        {"position_residual_force", finite(residual_from_positions<D>(p, scene.number("numerics", "skin")))},
+        {"converged", p.converged()}}},
+      {"pressure", p.pressure},
+      {"pressure_over_stiffness", p.pressure / k},
+      {"target_pressure_over_stiffness", *scene.pressure / k},
+      {"shear_stress", p.shear_stress},
+      {"mu", finite(mu)},
+      {"packing_fraction", p.packing_fraction},
+      {"coordination", z.z},
+      {"all_contacts", p.contacts.size()},
+      {"iterations", p.iterations},
+      {"stages", stages},
+  };
+  o.row = {{"non_rattlers", double(non_rattlers)},
+           {"contacts", double(p.backbone_contacts())},
+           {"isostatic", excess == 0 ? 1.0 : 0.0},
+           {"converged", p.converged() ? 1.0 : 0.0},
+           {"pressure", p.pressure},
+           {"mu", mu},
+           {"packing_fraction", p.packing_fraction},
+           {"coordination", z.z},
+           {"iterations", double(p.iterations)}};
+  Snapshot<D> snap;
+  snap.box = p.box;
+  snap.diameter = p.diameter;
+  snap.position = p.position;
+  o.files = {{"packing.xyz", xyz_text<D>(snap)}, {"contacts.tsv", contacts_tsv<D>(p)}};
+  o.components = components();
+  return o;
+}
+
+template <int D>
+PackingOutcome make(const Scene& scene, std::uint64_t seed) {
+  Scene seeded = scene;
+  seeded.seed = seed;
+  const InitialState<D> st = initial_state<D>(seeded);
+  return outcome<D>(scene, make_packing<D>(st.particles, st.box, quasistatic_params(scene)));
+}
+
+}  // namespace
+
+QuasistaticParams quasistatic_params(const Scene& scene) {
+  QuasistaticParams p;
+  p.stiffness = scene.number("model", "stiffness");
+  if (scene.pressure) p.target_pressure = *scene.pressure;
+  p.force_tolerance = scene.number("numerics", "force_tolerance");
+  p.pressure_tolerance = scene.number("numerics", "pressure_tolerance");
+  p.schedule_start = scene.number("numerics", "schedule_start");
+  p.schedule_factor = scene.number("numerics", "schedule_factor");
+  p.max_iterations = scene.integer("numerics", "max_iterations");
+  p.skin = scene.number("numerics", "skin");
+  return p;
+}
+
+EngineDescriptor quasistatic_descriptor() {
+  EngineDescriptor d;
+  d.name = "quasistatic";
+  d.kind = EngineKind::kPacking;
+  d.summary = "jammed packings of soft harmonic particles at a target pressure (FIRE on the "
+              "enthalpy, the volume a degree of freedom); rattlers and the isostatic count";
+  d.keys = keys();
+  d.drive_rates = {};
+  d.observables = {};
+  d.snapshot_fields = kPositions | kContacts;
+  d.components = components();
+  d.check = check;
+  d.make_packing = [](const Scene& scene, std::uint64_t seed) {
+    return scene.dimension == 2 ? make<2>(scene, seed) : make<3>(scene, seed);
+  };
+  return d;
+}
+
+}  // namespace jamscale::sim

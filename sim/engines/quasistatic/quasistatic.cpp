@@ -1,0 +1,289 @@
+#include "engines/quasistatic/quasistatic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "jamscale/sim/neighbor_list.hpp"
+#include "jamscale/sim/pair_loop.hpp"
+#include "minimize/fire.hpp"
+
+namespace jamscale::sim {
+
+namespace {
+
+// Below this residual bound (in units of the tolerance) the exact rattler removal is worth its
+// cost: the bound over particles with ≥ d+1 contacts (an upper bound of the residual over
+// non-rattlers) is cheap; the iterative removal runs only when the bound is near convergence.
+constexpr double kExactRattlerCheckBelow = 1e3;
+// Relative slack when the geometric pressure schedule lands on the target (round-off of the
+// repeated division).
+constexpr double kScheduleSlack = 1e-9;
+
+// The cell became too small for its neighbour range: the target is out of reach.
+struct Unreachable : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The enthalpy H/k of one stage as a function of the FIRE coordinates y (N + 1 entries: the
+// displacements u_i from the reference positions, then q in y[N][0]); see quasistatic.hpp.
+template <int D>
+class EnthalpyProblem {
+ public:
+  EnthalpyProblem(const std::vector<double>& diameter, const QuasistaticParams& params)
+      : diameter_(diameter),
+        params_(params),
+        length_scale_(std::sqrt(double(diameter.size())) * mean_diameter(diameter)),
+        list_(*std::max_element(diameter.begin(), diameter.end()), params.skin) {}
+
+  // A new stage: the reference configuration and the stage's p/k.
+  void rebase(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double pressure_over_stiffness) {
+    reference_ = position;
+    reference_box_ = box;
+    target_ = pressure_over_stiffness;
+  }
+
+  std::size_t size() const { return diameter_.size(); }
+
+  // Fills force (−∇H/k) at y and returns the residual in units of the tolerances (≤ 1:
+  // converged). Throws Unreachable when the cell cannot hold the neighbour range.
+  double evaluate(const VecArray<D>& y, VecArray<D>& force) {
+    const std::size_t n = size();
+    const double eta = std::expm1(y[n][0] / length_scale_);
+    const double scale = 1.0 + eta;
+    box_ = reference_box_;
+    box_.scale(scale);
+    current_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      current_[i] = scale * (reference_[i] + y[i]);
+      box_.wrap(current_[i]);
+    }
+    try {
+      list_.update(current_, box_);
+    } catch (const std::invalid_argument& e) {
+      std::ostringstream m;
+      m << "the cell shrank to " << box_.length(0) << " d_s, too small for the neighbour range "
+        << list_.range() << " d_s of its " << n
+        << " particles: the target pressure cannot be reached with this many particles";
+      throw Unreachable(m.str());
+    }
+    degree_.assign(n, 0);
+    contacts_.clear();
+    double virial = 0.0, force_sum = 0.0;
+    for (const Pair& p : list_.pairs()) {
+      const Vec<D> c = reference_box_.minimum_image(reference_[p.j] - reference_[p.i]);
+      const Vec<D> du = y[p.j] - y[p.i];
+      const Vec<D> s = c + du;
+      const Vec<D> w = reference_box_.minimum_image(s);  // = s unless the image changed
+      const Vec<D> dd = du + (w - s);                    // w − c
+      const double cn = c.norm(), wn = w.norm();
+      const double contact = 0.5 * (diameter_[p.i] + diameter_[p.j]);
+      const double gap = (cn - contact) + (2.0 * c.dot(dd) + dd.squaredNorm()) / (wn + cn) + eta * wn;
+      if (!(gap < 0.0)) {
+        if (std::isnan(gap)) return std::numeric_limits<double>::quiet_NaN();
+        continue;
+      }
+      const double f = -gap;  // f/k = δ
+      const Vec<D> fu = (scale * f / wn) * w;  // −∂(U/k)/∂u_j
+      force[p.i] -= fu;
+      force[p.j] += fu;
+      virial += f * scale * wn;
+      force_sum += f;
+      ++degree_[p.i];
+      ++degree_[p.j];
+      contacts_.push_back({p.i, p.j, scale * w, params_.stiffness * f, f});
+    }
+    const double volume = box_.volume();
+    pressure_ = virial / (D * volume);  // P/k
+    force[n] = Vec<D>::Zero();
+    force[n][0] = (virial - D * target_ * volume) / length_scale_;
+    pressure_error_ = std::abs(pressure_ - target_) / target_;
+    const double mean_force = contacts_.empty() ? 0.0 : force_sum / double(contacts_.size());
+    // The net force on particle i is force[i]/scale (force[i] is the gradient in u).
+    auto ratio = [&](std::size_t i) { return mean_force > 0 ? force[i].norm() / scale / mean_force : 0.0; };
+    double bound = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (degree_[i] >= D + 1) bound = std::max(bound, ratio(i));
+    }
+    residual_force_ = bound;
+    const double pressure_part = pressure_error_ / params_.pressure_tolerance;
+    if (bound > params_.force_tolerance && bound <= kExactRattlerCheckBelow * params_.force_tolerance &&
+        pressure_part <= 1.0) {
+      const Coordination<D> z = coordination<D>(n, contacts_);
+      double exact = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!z.rattler[i]) exact = std::max(exact, ratio(i));
+      }
+      residual_force_ = exact;
+    }
+    const double residual = std::max(residual_force_ / params_.force_tolerance, pressure_part);
+    return std::isfinite(residual) ? residual : std::numeric_limits<double>::quiet_NaN();
+  }
+
+  // The state of the last evaluation.
+  const LeesEdwardsBox<D>& box() const { return box_; }
+  const VecArray<D>& positions() const { return current_; }
+  const std::vector<Contact<D>>& contacts() const { return contacts_; }
+  double residual_force() const { return residual_force_; }
+  double pressure_error() const { return pressure_error_; }
+
+ private:
+  const std::vector<double>& diameter_;
+  const QuasistaticParams& params_;
+  double length_scale_;  ///< ℓ = √N ⟨d⟩
+  NeighborList<D> list_;
+  VecArray<D> reference_;
+  LeesEdwardsBox<D> reference_box_;
+  double target_ = 0.0;  ///< p/k of the stage
+  // The last evaluation.
+  LeesEdwardsBox<D> box_;
+  VecArray<D> current_;
+  std::vector<int> degree_;
+  std::vector<Contact<D>> contacts_;
+  double pressure_ = 0.0, pressure_error_ = 0.0, residual_force_ = 0.0;
+};
+
+// The stages' p/k: schedule_start (or the target, if larger), then divided by schedule_factor
+// while above the target, ending exactly on the target.
+std::vector<double> pressure_schedule(const QuasistaticParams& p) {
+  const double target = p.target_pressure / p.stiffness;
+  std::vector<double> stages;
+  for (double s = std::max(p.schedule_start, target); s > target * (1 + kScheduleSlack); s /= p.schedule_factor) {
+    stages.push_back(s);
+  }
+  stages.push_back(target);
+  return stages;
+}
+
+}  // namespace
+
+template <int D>
+std::size_t Packing<D>::non_rattlers() const {
+  return std::size_t(std::count(coordination.rattler.begin(), coordination.rattler.end(), false));
+}
+
+template <int D>
+std::size_t Packing<D>::isostatic_contacts() const {
+  const std::size_t n = non_rattlers();
+  return n == 0 ? 0 : D * (n - 1) + 1;
+}
+
+template <int D>
+Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& box,
+                        const QuasistaticParams& params) {
+  if (!(params.target_pressure > 0.0) || !(params.stiffness > 0.0)) {
+    throw EngineError(EngineError::Kind::kInvalid, "quasistatic: pressure and stiffness must be > 0");
+  }
+  const std::size_t n = particles.size();
+  Packing<D> out;
+  out.diameter = particles.diameter;
+  out.box = box;
+  out.position = particles.position;
+  for (auto& r : out.position) out.box.wrap(r);
+  EnthalpyProblem<D> problem(out.diameter, params);
+  FireProblem<D> fire;
+  fire.evaluate = [&](const VecArray<D>& y, VecArray<D>& force) { return problem.evaluate(y, force); };
+  FireParams fire_params;
+  fire_params.max_iterations = int(std::min<std::int64_t>(params.max_iterations, std::numeric_limits<int>::max()));
+  for (double stage : pressure_schedule(params)) {
+    problem.rebase(out.position, out.box, stage);
+    VecArray<D> y(n + 1, Vec<D>::Zero()), force(n + 1, Vec<D>::Zero());
+    PackingStage record{stage, 0, 0.0, 0.0, ""};
+    try {
+      const FireResult r = fire_minimize<D>(y, fire, 1.0, fire_params);
+      record.iterations = r.iterations;
+      record.status = std::string(to_string(r.status));
+      // The state at the final coordinates (FIRE's last move follows its last evaluation when it
+      // runs out of iterations).
+      std::fill(force.begin(), force.end(), Vec<D>::Zero());
+      problem.evaluate(y, force);
+      if (!r.converged()) {
+        std::ostringstream m;
+        m << "stage p/k = " << stage << ": " << record.status << " after " << r.iterations
+          << " FIRE iterations (residual force " << problem.residual_force() << " of the mean contact force, "
+          << "tolerance " << params.force_tolerance << "; pressure error " << problem.pressure_error()
+          << ", tolerance " << params.pressure_tolerance << ")";
+        out.message = m.str();
+      }
+    } catch (const Unreachable& e) {
+      record.status = "unreachable";
+      out.message = std::string("stage p/k = ") + std::to_string(stage) + ": " + e.what();
+    }
+    out.iterations += record.iterations;
+    if (record.status == "unreachable") {
+      out.stages.push_back(record);
+      out.status = record.status;
+      break;
+    }
+    record.residual_force = problem.residual_force();
+    record.pressure_error = problem.pressure_error();
+    out.stages.push_back(record);
+    out.status = record.status;
+    out.box = problem.box();
+    out.position = problem.positions();
+    out.contacts = problem.contacts();
+    out.residual_force = record.residual_force;
+    out.pressure_error = record.pressure_error;
+    if (record.status != "converged") break;
+  }
+  out.coordination = coordination<D>(n, out.contacts);
+  const Mat<D> sigma = contact_stress<D>(out.contacts, out.box.volume());
+  out.pressure = sigma.trace() / D;
+  out.shear_stress = -sigma(kFlow, kGradient);
+  out.packing_fraction = sim::packing_fraction<D>(out.diameter, out.box);
+  return out;
+}
+
+template <int D>
+double residual_from_positions(const Packing<D>& p, double skin) {
+  const std::size_t n = p.diameter.size();
+  NeighborList<D> list(*std::max_element(p.diameter.begin(), p.diameter.end()), skin);
+  list.build(p.position, p.box);
+  VecArray<D> force(n, Vec<D>::Zero());
+  const HarmonicRepulsion law{1.0};
+  accumulate_pair_forces<D>(list.pairs(), p.position, p.diameter, p.box, law, force);
+  double sum = 0.0;
+  std::size_t count = 0;
+  for_each_overlap<D>(list.pairs(), p.position, p.diameter, p.box, [&](const PairOverlap<D>& c) {
+    sum += c.overlap;
+    ++count;
+  });
+  if (count == 0) return 0.0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!p.coordination.rattler[i]) worst = std::max(worst, force[i].norm());
+  }
+  return worst / (sum / double(count));
+}
+
+template <int D>
+std::string contacts_tsv(const Packing<D>& packing) {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  s << "# contacts of the packing (i < j; branch r = R_j − R_i, minimum image; force f = k δ > 0 "
+       "repulsive; overlap δ = d_ij − |r|; rattler = 1 when i or j is a rattler)\n";
+  s << "i\tj\trx\try";
+  if (D == 3) s << "\trz";
+  s << "\tforce\toverlap\trattler\n";
+  for (const auto& c : packing.contacts) {
+    s << c.i << '\t' << c.j;
+    for (int a = 0; a < D; ++a) s << '\t' << c.branch[a];
+    s << '\t' << c.force << '\t' << c.overlap << '\t'
+      << int(packing.coordination.rattler[c.i] || packing.coordination.rattler[c.j]) << '\n';
+  }
+  return s.str();
+}
+
+template struct Packing<2>;
+template struct Packing<3>;
+template Packing<2> make_packing<2>(const Particles<2>&, const LeesEdwardsBox<2>&, const QuasistaticParams&);
+template Packing<3> make_packing<3>(const Particles<3>&, const LeesEdwardsBox<3>&, const QuasistaticParams&);
+template double residual_from_positions<2>(const Packing<2>&, double);
+template double residual_from_positions<3>(const Packing<3>&, double);
+template std::string contacts_tsv<2>(const Packing<2>&);
+template std::string contacts_tsv<3>(const Packing<3>&);
+
+}  // namespace jamscale::sim

@@ -1,0 +1,115 @@
+#pragma once
+/// \file quasistatic.hpp
+/// Jammed packings at a target pressure (PHYSICS.md § quasistatic; docs/engines/quasistatic.md):
+/// harmonic frictionless disks or spheres, f = k δ for an overlap δ = d_ij − r_ij > 0, brought to
+/// a target pressure p by minimizing the enthalpy
+///
+///     H(R, V) = Σ_contacts k δ²/2 + p V
+///
+/// over the positions and the volume with FIRE (minimize/fire.hpp). At a minimum every particle
+/// is in force balance and the instantaneous contact pressure P = Σ f r/(d V) equals p.
+///
+/// The volume is one more coordinate: q = ℓ ln(L/L_0), ℓ = √N ⟨d⟩. Its generalized force is
+/// −∂H/∂q = d V (P − p)/ℓ, and its stiffness ∂²H/∂q² ≈ d² V B/ℓ² (B the bulk modulus,
+/// V B ~ N k ⟨d⟩²) is of the order of one contact's k, so one FIRE step suits the particles and
+/// the box alike: ln L itself would be √N ⟨d⟩ times stiffer than a particle and limit the step.
+///
+/// Precision. The geometry of a stage is written relative to a reference configuration (the
+/// packing the stage starts from): R_i = (1 + η)(X_i + u_i), with X_i and the reference cell
+/// fixed and η = e^{q/ℓ} − 1, so that a pair's gap is
+///
+///     g = (|c| − d_ij) + (|c + Δu| − |c|) + η |c + Δu|,   c = X_j − X_i (minimum image),
+///
+/// each term computed without cancellation ((|w| − |c|) = (2 c·Δu + Δu²)/(|w| + |c|)). The
+/// rounding of c is the same at every evaluation: a fixed perturbation of the contact distances
+/// of order 1e-16 d_s, not noise, so FIRE still converges to the minimum. Absolute positions
+/// (wrapped in the box, ~1e-15 round-off at L ~ 20) would limit the relative force residual to
+/// ~1e-15/(p/k) instead. See docs/engines/quasistatic.md § Limits for where it runs out.
+///
+/// Pressure schedule: the first stage converges at p/k = schedule_start (or the target if that
+/// is larger), then the target is lowered by schedule_factor per stage from the previous packing
+/// to the target. Convergence, at every stage: the largest net force on a non-rattler (rattlers
+/// removed iteratively, observables.hpp coordination()) relative to the mean contact force
+/// ≤ force_tolerance, and |P − p|/p ≤ pressure_tolerance.
+///
+/// Outcomes (never a crash): converged; max-iterations (a stage ran out of FIRE iterations);
+/// non-finite; unreachable (the cell became too small to hold the neighbour range of its
+/// particles: too few particles, or a target pressure the harmonic model cannot hold).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engines/quasistatic/defaults.hpp"
+#include "jamscale/sim/box.hpp"
+#include "jamscale/sim/engine.hpp"
+#include "jamscale/sim/observables.hpp"
+#include "jamscale/sim/particles.hpp"
+
+namespace jamscale::sim {
+
+/// The engine's parameters; the defaults are the scene keys' (defaults.hpp).
+struct QuasistaticParams {
+  double stiffness = quasistatic_defaults::kStiffness;  ///< k
+  double target_pressure = 0.0;                         ///< p
+  double force_tolerance = quasistatic_defaults::kForceTolerance;
+  double pressure_tolerance = quasistatic_defaults::kPressureTolerance;
+  double schedule_start = quasistatic_defaults::kScheduleStart;    ///< p/k of the first stage
+  double schedule_factor = quasistatic_defaults::kScheduleFactor;  ///< p ratio between stages
+  std::int64_t max_iterations = quasistatic_defaults::kMaxIterations;  ///< FIRE moves per stage
+  double skin = quasistatic_defaults::kSkin;                       ///< Verlet skin, d_s
+};
+
+/// One stage of the pressure schedule.
+struct PackingStage {
+  double pressure_over_stiffness;  ///< the stage's target p/k
+  std::int64_t iterations;         ///< FIRE moves
+  double residual_force;           ///< max |F| on a non-rattler / mean contact force, at the end
+  double pressure_error;           ///< |P − p|/p at the end
+  std::string status;              ///< converged | max-iterations | non-finite | unreachable
+};
+
+/// A packing and how it was made.
+template <int D>
+struct Packing {
+  LeesEdwardsBox<D> box;
+  VecArray<D> position;  ///< wrapped into the box
+  std::vector<double> diameter;
+  std::vector<Contact<D>> contacts;  ///< every overlapping pair, i < j, f = k δ
+  Coordination<D> coordination;      ///< rattlers removed iteratively
+  double pressure = 0.0;             ///< P = tr σ/d
+  double shear_stress = 0.0;         ///< σ = −σ_xy
+  double packing_fraction = 0.0;
+  double residual_force = 0.0;  ///< of the last stage
+  double pressure_error = 0.0;  ///< of the last stage
+  std::int64_t iterations = 0;  ///< FIRE moves over all stages
+  std::vector<PackingStage> stages;
+  std::string status;   ///< the last stage's status
+  std::string message;  ///< why it did not converge (empty when it did)
+  bool converged() const { return status == "converged"; }
+  /// Non-rattlers N′ and their contacts N_c.
+  std::size_t non_rattlers() const;
+  std::size_t backbone_contacts() const { return coordination.backbone_contacts; }
+  /// D(N′ − 1) + 1: the contacts a packing jammed in the volume needs (N′ ≥ 1), 0 without a
+  /// backbone.
+  std::size_t isostatic_contacts() const;
+};
+
+/// Minimizes the enthalpy of `particles` in `box` to the target pressure (the file comment).
+template <int D>
+Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& box,
+                        const QuasistaticParams& params);
+
+/// The residual force (largest net force on a non-rattler over the mean contact force) computed
+/// afresh from the stored positions in absolute coordinates, by the shared pair loop
+/// (pair_loop.hpp): the independent twin of the minimizer's relative geometry. Its floor is the
+/// round-off of the positions, ~1e-16 L/δ.
+template <int D>
+double residual_from_positions(const Packing<D>& packing, double skin);
+
+/// contacts.tsv: one row per contact (i, j, branch vector, force, overlap, rattler = either
+/// particle is a rattler), a header row of column names, `#` comment lines first.
+template <int D>
+std::string contacts_tsv(const Packing<D>& packing);
+
+}  // namespace jamscale::sim

@@ -1,0 +1,6 @@
+jamscale_add_boost_test(NAME sim_quasistatic_test SOURCES quasistatic_test.cpp
+                        LIBS jamscale_sim_app LABELS unit)
+target_compile_definitions(sim_quasistatic_test PRIVATE JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
+add_dependencies(sim_quasistatic_test jamscale-sim)
+jamscale_add_boost_test(NAME sim_quasistatic_physics_test SOURCES quasistatic_physics_test.cpp
+                        LIBS jamscale::sim LABELS physics)

@@ -1,0 +1,246 @@
+// The quasistatic engine (engines/quasistatic/): crystals compressed to a target pressure with
+// the overlap computed by hand, a target out of reach reported as an outcome, the precision
+// limit and bad keys refused at validation, the same seed giving the same bytes, and a resumed
+// campaign of packings equal to an uninterrupted one.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+#include <numbers>
+#include <string>
+
+#include "engines/quasistatic/descriptor.hpp"
+#include "jamscale/sim/scene.hpp"
+#include "jamscale/test_support.hpp"
+#include "runner.hpp"
+
+namespace sim = jamscale::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The pressure tolerance (1e-9) fixes δ to that relative precision; the lattice's round-off is
+// ~1e-15. Every overlap must equal the hand value to 1e-7, which leaves a margin of 100.
+constexpr double kOverlapTolerance = 1e-7;
+
+// A monodisperse triangular crystal of nx × ny disks (ny even) at spacing a, in a box that fits
+// it periodically.
+sim::Particles<2> triangular_crystal(int nx, int ny, double a, sim::LeesEdwardsBox<2>& box) {
+  sim::Particles<2> p;
+  p.resize(std::size_t(nx * ny));
+  const double row = a * std::sqrt(3.0) / 2;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) p.position[std::size_t(j * nx + i)] = sim::Vec<2>((i + 0.5 * (j % 2)) * a, j * row);
+  }
+  box = sim::LeesEdwardsBox<2>(sim::Vec<2>(nx * a, ny * row));
+  return p;
+}
+
+// A monodisperse fcc crystal of n³ cubic cells (4 spheres each), nearest-neighbour distance r.
+sim::Particles<3> fcc_crystal(int n, double r, sim::LeesEdwardsBox<3>& box) {
+  const double a = r * std::sqrt(2.0);
+  const sim::Vec<3> basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  sim::Particles<3> p;
+  p.resize(std::size_t(4 * n * n * n));
+  std::size_t k = 0;
+  for (int x = 0; x < n; ++x) {
+    for (int y = 0; y < n; ++y) {
+      for (int z = 0; z < n; ++z) {
+        for (const auto& b : basis) p.position[k++] = a * (sim::Vec<3>(x, y, z) + b);
+      }
+    }
+  }
+  box = sim::LeesEdwardsBox<3>(sim::Vec<3>::Constant(n * a));
+  return p;
+}
+
+sim::QuasistaticParams params_at(double pressure_over_stiffness) {
+  sim::QuasistaticParams q;
+  q.stiffness = 2.0;  // not 1, so that a confusion of p with p/k shows
+  q.target_pressure = pressure_over_stiffness * q.stiffness;
+  return q;
+}
+
+template <int D>
+void check_every_overlap(const sim::Packing<D>& p, double overlap, std::size_t contacts) {
+  BOOST_TEST(p.converged());
+  BOOST_TEST(p.contacts.size() == contacts);
+  for (const auto& c : p.contacts) {
+    BOOST_TEST(c.overlap == overlap, boost::test_tools::tolerance(kOverlapTolerance));
+    BOOST_TEST(c.force == 2.0 * c.overlap, boost::test_tools::tolerance(1e-14));
+  }
+}
+
+const std::string kScene = R"(
+name = "qs"
+[system]
+dimension = 2
+particles = 32
+seed = 5
+packings = 3
+[model]
+engine = "quasistatic"
+[drive]
+control = "pressure"
+pressure = 1e-3
+)";
+
+std::vector<std::string> problems(const std::string& text) {
+  try {
+    sim::parse_scene(text, "qs.toml");
+  } catch (const sim::SceneError& e) {
+    return e.problems();
+  }
+  return {};
+}
+
+bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
+  for (const auto& p : ps) {
+    if (p.find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// packings.tsv without its last column (the seconds a packing took).
+std::string table_without_seconds(const fs::path& file) {
+  std::istringstream in(jamscale::testing::slurp(file));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    out += line.substr(0, line.rfind('\t')) + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(quasistatic)
+
+BOOST_AUTO_TEST_CASE(a_triangular_crystal_at_pressure_p_has_the_overlap_computed_by_hand) {
+  // Six contacts per disk, 3N in all, each f = kδ at r = 1 − δ; V = N (√3/2) r², so
+  // P = Σ f r/(2V) = √3 k δ/r and δ = (p/k)/(√3 + p/k). 64 disks: N_c = 192 against the
+  // isostatic 2·63 + 1 = 127.
+  const double pk = 1e-3;
+  sim::LeesEdwardsBox<2> box;
+  const auto crystal = triangular_crystal(8, 8, 1.02, box);
+  const auto p = sim::make_packing<2>(crystal, box, params_at(pk));
+  check_every_overlap(p, pk / (std::sqrt(3.0) + pk), 192);
+  BOOST_TEST(p.pressure == 2.0 * pk, boost::test_tools::tolerance(1e-8));
+  BOOST_TEST(p.non_rattlers() == 64u);
+  BOOST_TEST(p.isostatic_contacts() == 127u);
+  BOOST_TEST(std::abs(p.shear_stress) < 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(an_fcc_crystal_at_pressure_p_has_the_overlap_computed_by_hand) {
+  // Twelve contacts per sphere, 6N; V = N r³/√2, so P = Σ f r/(3V) = 2√2 k δ/r² with
+  // r = 1 − δ: δ solves 2√2 δ = (p/k)(1 − δ)² (Newton's iteration below).
+  const double pk = 1e-3;
+  double delta = 0.0;
+  for (int it = 0; it < 50; ++it) {
+    const double g = 2 * std::sqrt(2.0) * delta - pk * (1 - delta) * (1 - delta);
+    delta -= g / (2 * std::sqrt(2.0) + 2 * pk * (1 - delta));
+  }
+  sim::LeesEdwardsBox<3> box;
+  const auto crystal = fcc_crystal(3, 1.02, box);
+  const auto p = sim::make_packing<3>(crystal, box, params_at(pk));
+  check_every_overlap(p, delta, 6 * 108);
+  BOOST_TEST(p.isostatic_contacts() == 3u * 107u + 1u);
+}
+
+BOOST_AUTO_TEST_CASE(two_particles_cannot_reach_the_target_and_it_is_reported_not_thrown) {
+  // Two disks jam in a cell of ~1.4 d_s, below the 2 × (1.4 + 0.3) d_s that the neighbour range
+  // needs: the cell shrinks until it cannot hold it.
+  sim::Particles<2> two;
+  two.resize(2);
+  two.diameter = {1.0, 1.4};
+  two.position = {sim::Vec<2>(0.5, 0.5), sim::Vec<2>(2.5, 2.5)};
+  const sim::LeesEdwardsBox<2> box(sim::Vec<2>(4.0, 4.0));
+  sim::Packing<2> p;
+  BOOST_CHECK_NO_THROW(p = sim::make_packing<2>(two, box, params_at(1e-4)));
+  BOOST_TEST(!p.converged());
+  BOOST_TEST(p.status == "unreachable");
+  BOOST_TEST(p.message.find("cannot be reached") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(a_pressure_below_the_precision_limit_is_refused_with_the_limit_named) {
+  std::string low = kScene;
+  low.replace(low.find("pressure = 1e-3"), 15, "pressure = 1e-14");
+  const auto ps = problems(low);
+  BOOST_TEST(mentions(ps, "[drive] pressure / [model] stiffness = 1e-14 is below 1e-12"));
+  BOOST_TEST(mentions(ps, "double precision"));
+  BOOST_TEST(problems(kScene).empty());
+}
+
+BOOST_AUTO_TEST_CASE(keys_that_do_not_apply_or_are_out_of_range_name_key_value_and_range) {
+  BOOST_TEST(mentions(problems(kScene + "[numerics]\nforce_tolerance = 1.0\n"),
+                      "[numerics] force_tolerance = 1 is out of range: accepted [1e-14, 0.01]"));
+  BOOST_TEST(mentions(problems(kScene + "strain = 1.0\n"),
+                      "[drive] strain does not apply to engine 'quasistatic' (a packing engine"));
+  BOOST_TEST(mentions(problems(kScene + "[measure]\nevery = 0.1\n"), "[measure] every does not apply"));
+  BOOST_TEST(mentions(problems(kScene + "protocol = \"shake\"\n"), "[drive] protocol = 'shake' is unknown"));
+  std::string volume = kScene;
+  volume.replace(volume.find("control = \"pressure\"\npressure = 1e-3"), 36,
+                 "control = \"volume\"\npacking_fraction = 0.85");
+  BOOST_TEST(mentions(problems(volume), "control = \"volume\" does not apply"));
+  // And the other way round: a number of packings is not a dynamics engine's key.
+  BOOST_TEST(mentions(problems("[system]\nparticles = 64\npackings = 2\n[model]\nengine = \"overdamped-soft\"\n"
+                               "[drive]\ncontrol = \"pressure\"\npressure = 1e-3\nviscous_number = 1e-2\nstrain = 1.0\n"),
+                      "[system] packings does not apply to engine 'overdamped-soft' (a dynamics engine; it "
+                      "applies to: quasistatic)"));
+}
+
+BOOST_AUTO_TEST_CASE(the_same_seed_gives_the_same_bytes) {
+  const sim::Scene scene = sim::parse_scene(kScene, "qs.toml");
+  const sim::EngineDescriptor d = sim::quasistatic_descriptor();
+  const auto a = d.make_packing(scene, 7), b = d.make_packing(scene, 7), c = d.make_packing(scene, 8);
+  BOOST_TEST(a.converged);
+  BOOST_REQUIRE(a.files.size() == 2u);
+  for (std::size_t f = 0; f < a.files.size(); ++f) {
+    BOOST_TEST(a.files[f].second == b.files[f].second);
+    BOOST_TEST(a.files[f].second != c.files[f].second);
+  }
+  BOOST_TEST(a.summary.dump() == b.summary.dump());
+}
+
+BOOST_AUTO_TEST_CASE(a_campaign_resumed_after_its_first_packing_equals_the_uninterrupted_one) {
+  const fs::path tmp = fs::temp_directory_path() / ("jamscale-qs-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  const sim::Scene scene = sim::parse_scene(kScene, "qs.toml");
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_TEST(jamscale::simapp::run_scene(scene, tmp / "whole", quiet) == 0);
+  BOOST_TEST(jamscale::simapp::run_scene(scene, tmp / "cut", quiet) == 0);
+  // As if interrupted after the first packing: the later ones and the ensemble files gone.
+  for (const char* gone : {"packings/0001", "packings/0002", "summary.json", "packings.tsv"}) fs::remove_all(tmp / "cut" / gone);
+  BOOST_CHECK_THROW(jamscale::simapp::run_scene(scene, tmp / "cut", quiet), jamscale::simapp::RunError);
+  jamscale::simapp::RunOptions resume = quiet;
+  resume.resume = true;
+  BOOST_TEST(jamscale::simapp::run_scene(scene, tmp / "cut", resume) == 0);
+  BOOST_TEST(table_without_seconds(tmp / "cut" / "packings.tsv") == table_without_seconds(tmp / "whole" / "packings.tsv"));
+  BOOST_TEST(jamscale::testing::count_lines(table_without_seconds(tmp / "whole" / "packings.tsv")) == 4);
+  for (const char* k : {"0000", "0001", "0002"}) {
+    for (const char* f : {"packing.xyz", "contacts.tsv"}) {
+      BOOST_TEST(jamscale::testing::slurp(tmp / "cut" / "packings" / k / f) ==
+                 jamscale::testing::slurp(tmp / "whole" / "packings" / k / f));
+    }
+  }
+  fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(a_bad_scene_exits_2_naming_the_file_and_the_key) {
+  const fs::path tmp = fs::temp_directory_path() / ("jamscale-qs-bad-" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  {
+    std::ofstream(tmp / "bad.toml") << kScene << "[numerics]\nschedule_factor = 1.0\n";
+  }
+  const auto r = jamscale::testing::run_captured(std::string(JAMSCALE_SIM_EXE) + " run bad.toml --out o", tmp);
+  BOOST_TEST(r.exit_code == 2);
+  BOOST_TEST(r.err.find("bad.toml") != std::string::npos);
+  BOOST_TEST(r.err.find("[numerics] schedule_factor = 1 is out of range: accepted [1.5, 1e+06]") != std::string::npos);
+  BOOST_TEST(!fs::exists(tmp / "o"));
+  fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
