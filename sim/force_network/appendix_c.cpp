@@ -62,11 +62,12 @@ IsostaticForces isostatic_forces(const Eigen::MatrixXd& space) {
   Eigen::Index non_positive = 0;
   for (Eigen::Index c = 0; c < out.f.size(); ++c) non_positive += !(out.f[c] > 0.0);
   out.repulsive = non_positive == 0;
-  out.verdict = out.repulsive ? "repulsive network"
-                              : "not a repulsive network: " + std::to_string(non_positive) +
-                                    " of " + std::to_string(out.f.size()) +
-                                    " forces are <= 0 (min f/<f> = " +
-                                    std::to_string(out.min_over_mean) + ")";
+  out.verdict = out.repulsive
+                    ? "repulsive network"
+                    : "not a repulsive network: " + std::to_string(non_positive) + " of " +
+                          std::to_string(out.f.size()) +
+                          " forces are <= 0 (min f/<f> = " + std::to_string(out.min_over_mean) +
+                          ")";
   return out;
 }
 
@@ -86,10 +87,14 @@ AppendixC appendix_c(const Eigen::VectorXd& f1, const Eigen::VectorXd& f2, const
   out.beta1 = volume * out.f2_r / det;
   out.beta2 = -volume * out.f1_r / det;
   out.delta_f2 = (out.beta1 * f1 + out.beta2 * f2).squaredNorm() / double(nc);
+  if (det == 0.0)
+    out.note = "no shear-stress increment at fixed pressure in this space (beta infinite)";
   const double d = dimension;
   out.mu_f1 = -d * out.f1_l / out.f1_r;
   if (!(out.f1_r > 0.0) || f1.minCoeff() < 0.0) {
-    out.note = "f1 is not a non-negative force vector with <f1|r> > 0: no interval of mu";
+    out.note +=
+        (out.note.empty() ? "" : "; ") +
+        std::string("f1 is not a non-negative force vector with <f1|r> > 0: no interval of mu");
     return out;
   }
   // The family at fixed ⟨f|r⟩: f(t) = f1 + t g with ⟨g|r⟩ = 0, μ(t) = μ(f1) + t dμ/dt.

@@ -26,14 +26,17 @@ inline constexpr std::size_t kNoContact = std::numeric_limits<std::size_t>::max(
 
 /// The orthonormal basis of Appendix C from a self-stress basis and the true forces.
 struct ForceBasis {
-  Eigen::VectorXd f1;  ///< unit, the normalized projection of f_true on the space (oriented with it)
+  Eigen::VectorXd
+      f1;  ///< unit, the normalized projection of f_true on the space (oriented with it)
   /// Orthonormal complement of f1 in the space (columns), each oriented so that ⟨f2|l⟩ ≥ 0:
   /// f2 is column 0 when the space has dimension 2; empty for dimension 1; all of it for > 2.
   Eigen::MatrixXd complement;
-  double angle = 0.0;       ///< angle (rad) between f_true and its projection on the space
-  bool valid = false;       ///< false when the space is empty or f_true ⟂ it
-  std::string note;         ///< what was returned and why (dimension, degeneracies)
-  Eigen::VectorXd f2() const { return complement.cols() > 0 ? complement.col(0) : Eigen::VectorXd(); }
+  double angle = 0.0;  ///< angle (rad) between f_true and its projection on the space
+  bool valid = false;  ///< false when the space is empty or f_true ⟂ it
+  std::string note;    ///< what was returned and why (dimension, degeneracies)
+  Eigen::VectorXd f2() const {
+    return complement.cols() > 0 ? complement.col(0) : Eigen::VectorXd();
+  }
 };
 /// `space`: orthonormal columns spanning ker Sᵀ; `l` fixes the sign of the complement.
 ForceBasis force_basis(const Eigen::MatrixXd& space, const Eigen::VectorXd& f_true,
@@ -41,19 +44,19 @@ ForceBasis force_basis(const Eigen::MatrixXd& space, const Eigen::VectorXd& f_tr
 
 /// The forces of a one-dimensional space without f_true (isostatic).
 struct IsostaticForces {
-  Eigen::VectorXd f;         ///< the unit basis vector oriented so that Σ f > 0
-  bool repulsive = false;    ///< every f_c > 0
+  Eigen::VectorXd f;           ///< the unit basis vector oriented so that Σ f > 0
+  bool repulsive = false;      ///< every f_c > 0
   double min_over_mean = 0.0;  ///< min_c f_c / mean f_c
-  std::string verdict;       ///< "repulsive network", "not a repulsive network: ...", or why none
+  std::string verdict;         ///< "repulsive network", "not a repulsive network: ...", or why none
 };
 IsostaticForces isostatic_forces(const Eigen::MatrixXd& space);
 
 /// Appendix C on the pair (f1, f2) with the contact vectors r, l and the volume Ω.
 struct AppendixC {
   double f1_r = 0, f1_l = 0, f2_r = 0, f2_l = 0;  ///< ⟨f1|r⟩, ⟨f1|l⟩, ⟨f2|r⟩, ⟨f2|l⟩
-  double beta1 = 0, beta2 = 0;  ///< δf = β1 f1 + β2 f2 for δσ_xy = 1 at ⟨δf|r⟩ = 0
-  double delta_f2 = 0;          ///< δf² = (β1² + β2²)/N_c (Eq. (A009)) for δσ_xy = 1
-  double mu_f1 = 0;             ///< μ of f1: −D ⟨f1|l⟩/⟨f1|r⟩
+  double beta1 = 0, beta2 = 0;    ///< δf = β1 f1 + β2 f2 for δσ_xy = 1 at ⟨δf|r⟩ = 0
+  double delta_f2 = 0;            ///< δf² = (β1² + β2²)/N_c (Eq. (A009)) for δσ_xy = 1
+  double mu_f1 = 0;               ///< μ of f1: −D ⟨f1|l⟩/⟨f1|r⟩
   double mu_min = 0, mu_max = 0;  ///< the interval of μ with every force ≥ 0 (±∞ if unbounded)
   std::size_t opens_at_min = kNoContact, opens_at_max = kNoContact;  ///< the contact that vanishes
   double delta_mu_plus = 0, delta_mu_minus = 0;  ///< μ_max − μ(f1), μ(f1) − μ_min

@@ -153,7 +153,8 @@ Eigen::SparseMatrix<double> equilibrium_matrix(const ContactNetwork<D>& network)
       t.emplace_back(Eigen::Index(c), Eigen::Index(D * network.i[c] + a), -network.normal[c][a]);
     }
   }
-  Eigen::SparseMatrix<double> s(Eigen::Index(network.contacts()), Eigen::Index(D * network.particles));
+  Eigen::SparseMatrix<double> s(Eigen::Index(network.contacts()),
+                                Eigen::Index(D * network.particles));
   s.setFromTriplets(t.begin(), t.end());
   s.makeCompressed();
   return s;
@@ -192,9 +193,8 @@ SelfStressSpace self_stress_spqr(const Eigen::SparseMatrix<double>& s, int dimen
   reduced.makeCompressed();
   CholmodCommon cc;
   CholmodSparse a(reduced, cc.get());
-  SuiteSparseQR_factorization<double>* qr =
-      SuiteSparseQR_factorize<double>(SPQR_ORDERING_DEFAULT, tol < 0.0 ? SPQR_DEFAULT_TOL : tol,
-                                      a.get(), cc.get());
+  SuiteSparseQR_factorization<double>* qr = SuiteSparseQR_factorize<double>(
+      SPQR_ORDERING_DEFAULT, tol < 0.0 ? SPQR_DEFAULT_TOL : tol, a.get(), cc.get());
   if (qr == nullptr) {
     throw std::runtime_error("self_stress_spqr: SuiteSparseQR_factorize failed (status " +
                              std::to_string(cc.get()->status) + ")");
@@ -216,7 +216,8 @@ SelfStressSpace self_stress_spqr(const Eigen::SparseMatrix<double>& s, int dimen
     }
     const auto* yv = static_cast<const double*>(y->x);
     for (Eigen::Index c = 0; c < k; ++c) {
-      for (Eigen::Index row = 0; row < m; ++row) out.basis(row, c) = yv[c * Eigen::Index(y->d) + row];
+      for (Eigen::Index row = 0; row < m; ++row)
+        out.basis(row, c) = yv[c * Eigen::Index(y->d) + row];
     }
     cholmod_l_free_dense(&y, cc.get());
   }
@@ -231,7 +232,8 @@ SelfStressSpace self_stress_dense(const Eigen::MatrixXd& s, double rel_tol) {
   out.columns = s.cols();
   const Eigen::Index m = s.rows();
   if (m == 0) return out;
-  if (rel_tol < 0.0) rel_tol = 20.0 * double(s.rows() + s.cols()) * std::numeric_limits<double>::epsilon();
+  if (rel_tol < 0.0)
+    rel_tol = 20.0 * double(s.rows() + s.cols()) * std::numeric_limits<double>::epsilon();
   // Two-sided Jacobi: slow but accurate on the many exactly-zero singular values of lattices
   // (the divide-and-conquer BDCSVD of Eigen 3.4 returned NaN vectors on the cubic lattice).
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(s, Eigen::ComputeFullU);
@@ -285,19 +287,20 @@ PackingAppendixC appendix_c_of(const ForceNetwork<D>& fn) {
     if (x < 0.0 && x > -floor) x = 0.0;
   }
   out.quantities = appendix_c(f1, out.basis.f2(), net.r, net.l, fn.volume, D);
-  if (out.basis.complement.cols() > 1) out.quantities.note += (out.quantities.note.empty() ? "" : "; ") + out.basis.note;
+  if (out.basis.complement.cols() > 1)
+    out.quantities.note += (out.quantities.note.empty() ? "" : "; ") + out.basis.note;
   return out;
 }
 
-#define JAMSCALE_FORCE_NETWORK_INSTANTIATE(D)                                                    \
-  template ContactNetwork<D> contact_network<D>(std::size_t, const std::vector<Contact<D>>&,    \
-                                                RattlerRule);                                   \
-  template ContactNetwork<D> contact_network<D>(const LeesEdwardsBox<D>&, const VecArray<D>&,   \
-                                                const std::vector<Contact<D>>&, RattlerRule);   \
-  template Eigen::SparseMatrix<double> equilibrium_matrix<D>(const ContactNetwork<D>&);          \
-  template Eigen::VectorXd net_forces<D>(const ContactNetwork<D>&, const Eigen::VectorXd&);     \
-  template ForceNetwork<D> force_network<D>(const LeesEdwardsBox<D>&, const VecArray<D>&,       \
-                                            const std::vector<Contact<D>>&, RattlerRule); \
+#define JAMSCALE_FORCE_NETWORK_INSTANTIATE(D)                                                 \
+  template ContactNetwork<D> contact_network<D>(std::size_t, const std::vector<Contact<D>>&,  \
+                                                RattlerRule);                                 \
+  template ContactNetwork<D> contact_network<D>(const LeesEdwardsBox<D>&, const VecArray<D>&, \
+                                                const std::vector<Contact<D>>&, RattlerRule); \
+  template Eigen::SparseMatrix<double> equilibrium_matrix<D>(const ContactNetwork<D>&);       \
+  template Eigen::VectorXd net_forces<D>(const ContactNetwork<D>&, const Eigen::VectorXd&);   \
+  template ForceNetwork<D> force_network<D>(const LeesEdwardsBox<D>&, const VecArray<D>&,     \
+                                            const std::vector<Contact<D>>&, RattlerRule);     \
   template PackingAppendixC appendix_c_of<D>(const ForceNetwork<D>&);
 JAMSCALE_FORCE_NETWORK_INSTANTIATE(2)
 JAMSCALE_FORCE_NETWORK_INSTANTIATE(3)

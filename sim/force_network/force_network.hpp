@@ -58,15 +58,15 @@ namespace jamscale::sim {
 /// renumbered 0 … N′−1 over the kept ones (`particle` maps back); contacts keep their order.
 template <int D>
 struct ContactNetwork {
-  std::size_t particles = 0;             ///< N′
-  std::vector<std::uint32_t> particle;   ///< original index of each kept particle (size N′)
-  std::vector<std::size_t> source;       ///< index in the input contact list of each contact
-  std::vector<std::uint32_t> i, j;       ///< renumbered ends, i < j in the original numbering
-  VecArray<D> normal;                    ///< n_c
-  Eigen::VectorXd r;                     ///< |r⟩: r_c = |r_c| (paper Eq. (A002))
-  Eigen::VectorXd l;                     ///< |l⟩: l_c = (r_c·x̂)(n_c·ŷ) (paper Eq. (A001))
-  Eigen::VectorXd force;                 ///< the input contacts' forces (the true, soft ones)
-  std::size_t rattlers = 0;              ///< particles removed as rattlers (0 under kKeep)
+  std::size_t particles = 0;            ///< N′
+  std::vector<std::uint32_t> particle;  ///< original index of each kept particle (size N′)
+  std::vector<std::size_t> source;      ///< index in the input contact list of each contact
+  std::vector<std::uint32_t> i, j;      ///< renumbered ends, i < j in the original numbering
+  VecArray<D> normal;                   ///< n_c
+  Eigen::VectorXd r;                    ///< |r⟩: r_c = |r_c| (paper Eq. (A002))
+  Eigen::VectorXd l;                    ///< |l⟩: l_c = (r_c·x̂)(n_c·ŷ) (paper Eq. (A001))
+  Eigen::VectorXd force;                ///< the input contacts' forces (the true, soft ones)
+  std::size_t rattlers = 0;             ///< particles removed as rattlers (0 under kKeep)
   std::size_t contacts() const { return source.size(); }
 };
 
@@ -82,7 +82,8 @@ ContactNetwork<D> contact_network(std::size_t n, const std::vector<Contact<D>>& 
                                   RattlerRule rule = RattlerRule::kRemove);
 
 /// The network of a packing: the branches recomputed from the positions by the box's minimum
-/// image (its strain/tilt included), the contacts' forces kept.
+/// image (its strain/tilt included), the contacts' forces kept. (A pair touching through two
+/// images, in a box under two diameters wide, needs the other overload with its own branches.)
 template <int D>
 ContactNetwork<D> contact_network(const LeesEdwardsBox<D>& box, const VecArray<D>& position,
                                   const std::vector<Contact<D>>& contacts,
@@ -98,13 +99,13 @@ Eigen::VectorXd net_forces(const ContactNetwork<D>& network, const Eigen::Vector
 
 /// ker Sᵀ and what the factorization found.
 struct SelfStressSpace {
-  Eigen::Index contacts = 0;   ///< N_c (rows of S)
-  Eigen::Index columns = 0;    ///< D N′ (columns of S, before the dropped particle)
-  Eigen::Index rank = 0;       ///< rank of S
-  double tolerance = 0.0;      ///< the rank tolerance used (absolute, on column norms / σ_k)
-  Eigen::MatrixXd basis;       ///< N_c × (N_c − rank), orthonormal columns spanning ker Sᵀ
-  double residual = 0.0;       ///< max over basis columns of ‖Sᵀ q‖ (q unit; 0 without any)
-  double orthonormality = 0.0; ///< max |QᵀQ − I| over the basis
+  Eigen::Index contacts = 0;    ///< N_c (rows of S)
+  Eigen::Index columns = 0;     ///< D N′ (columns of S, before the dropped particle)
+  Eigen::Index rank = 0;        ///< rank of S
+  double tolerance = 0.0;       ///< the rank tolerance used (absolute, on column norms / σ_k)
+  Eigen::MatrixXd basis;        ///< N_c × (N_c − rank), orthonormal columns spanning ker Sᵀ
+  double residual = 0.0;        ///< max over basis columns of ‖Sᵀ q‖ (q unit; 0 without any)
+  double orthonormality = 0.0;  ///< max |QᵀQ − I| over the basis
   Eigen::Index dimension() const { return basis.cols(); }
 };
 

@@ -27,7 +27,8 @@ Eigen::VectorXd passive_solution(const Eigen::MatrixXd& a, const Eigen::VectorXd
 
 }  // namespace
 
-NnlsResult nnls(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double tol, int max_iterations) {
+NnlsResult nnls(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double tol,
+                int max_iterations) {
   if (b.size() != a.rows()) throw std::invalid_argument("nnls: b needs one entry per row of A");
   const Eigen::Index n = a.cols();
   if (tol < 0.0) {
@@ -80,7 +81,8 @@ NnlsResult nnls(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double tol, 
       if (!moved) {
         Eigen::Index worst = -1;
         for (Eigen::Index q = 0; q < n; ++q) {
-          if (passive[std::size_t(q)] && z[q] <= 0.0 && (worst < 0 || out.x[q] < out.x[worst])) worst = q;
+          if (passive[std::size_t(q)] && z[q] <= 0.0 && (worst < 0 || out.x[q] < out.x[worst]))
+            worst = q;
         }
         passive[std::size_t(worst)] = false;
         out.x[worst] = 0.0;

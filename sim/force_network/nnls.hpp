@@ -16,9 +16,10 @@ namespace jamscale::sim {
 
 struct NnlsResult {
   Eigen::VectorXd x;
-  double residual = 0.0;   ///< ‖A x − b‖₂
-  int iterations = 0;      ///< outer iterations (each adds one variable to the passive set)
-  bool converged = false;  ///< the KKT conditions hold within the tolerance (else: out of iterations)
+  double residual = 0.0;  ///< ‖A x − b‖₂
+  int iterations = 0;     ///< outer iterations (each adds one variable to the passive set)
+  bool converged =
+      false;  ///< the KKT conditions hold within the tolerance (else: out of iterations)
 };
 
 /// Lawson–Hanson. Stops when every gradient component wᵢ = (Aᵀ(b − A x))ᵢ of the active set is

@@ -185,7 +185,8 @@ BOOST_AUTO_TEST_CASE(network_stress_measures_equal_contact_stress) {
   const double omega = c.box.volume();
   const sim::Mat<2> sigma = sim::contact_stress<2>(contacts, omega);
   const double tol = kExact * sigma.norm();
-  BOOST_TEST(std::abs(sim::network_pressure(net.force, net.r, omega, 2) - sigma.trace() / 2) <= tol);
+  BOOST_TEST(std::abs(sim::network_pressure(net.force, net.r, omega, 2) - sigma.trace() / 2) <=
+             tol);
   BOOST_TEST(std::abs(sim::network_sigma_xy(net.force, net.l, omega) - sigma(0, 1)) <= tol);
   // The branches recomputed from the positions in the sheared box are the pairs' own.
   for (std::size_t k = 0; k < net.contacts(); ++k) {

@@ -86,10 +86,12 @@ bool forces_agree_three_ways(std::size_t n, std::uint64_t seed) {
                           << ", dim ker S^T = " << fn.space.dimension());
   // A jammed packing at fixed box has no floppy mode but the translations: every contact beyond
   // D(N′ − 1) is one self-stress, isostatic or not.
-  BOOST_TEST(fn.space.dimension() == Eigen::Index(net.contacts()) - D * Eigen::Index(net.particles - 1), what);
+  BOOST_TEST(
+      fn.space.dimension() == Eigen::Index(net.contacts()) - D * Eigen::Index(net.particles - 1),
+      what);
   if (net.particles == 0 || net.contacts() != D * (net.particles - 1) + 1) return false;
   BOOST_TEST_REQUIRE(fn.space.dimension() == 1, what);  // isostatic: exactly one self-stress
-  BOOST_TEST(fn.space.residual <= 1e-12, what);       // the module's promise on packings
+  BOOST_TEST(fn.space.residual <= 1e-12, what);         // the module's promise on packings
   const auto iso = sim::isostatic_forces(fn.space.basis);
   BOOST_TEST(iso.repulsive, what << ": " << iso.verdict);
   // The soft forces balance with the same normals up to FIRE's residual, relative to the
