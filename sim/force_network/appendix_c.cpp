@@ -128,6 +128,14 @@ AppendixC appendix_c(const Eigen::VectorXd& f1, const Eigen::VectorXd& f2, const
     out.mu_min = mu_at(t_max);
     out.opens_at_min = c_max;
   }
+  const auto forces_at = [&](double t, std::size_t opening) {
+    if (std::isinf(t)) return Eigen::VectorXd();
+    Eigen::VectorXd f = f1 + t * g;
+    f[Eigen::Index(opening)] = 0.0;  // exactly, not to round-off
+    return f;
+  };
+  out.f_at_max = slope > 0.0 ? forces_at(t_max, c_max) : forces_at(t_min, c_min);
+  out.f_at_min = slope > 0.0 ? forces_at(t_min, c_min) : forces_at(t_max, c_max);
   out.delta_mu_plus = out.mu_max - out.mu_f1;
   out.delta_mu_minus = out.mu_f1 - out.mu_min;
   out.valid = true;

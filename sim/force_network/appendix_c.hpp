@@ -60,6 +60,9 @@ struct AppendixC {
   double mu_min = 0, mu_max = 0;  ///< the interval of μ with every force ≥ 0 (±∞ if unbounded)
   std::size_t opens_at_min = kNoContact, opens_at_max = kNoContact;  ///< the contact that vanishes
   double delta_mu_plus = 0, delta_mu_minus = 0;  ///< μ_max − μ(f1), μ(f1) − μ_min
+  /// The forces at the ends (⟨f|r⟩ = ⟨f1|r⟩), empty at an unbounded end: the contact that opens
+  /// there is at zero, every other ≥ 0.
+  Eigen::VectorXd f_at_min, f_at_max;
   bool valid = false;  ///< false when f1 is not non-negative or ⟨f1|r⟩ ≤ 0 (no interval)
   std::string note;
 };

@@ -53,6 +53,10 @@ BOOST_AUTO_TEST_CASE(mu_interval_of_a_synthetic_three_contact_space_is_the_hand_
   BOOST_TEST(a.opens_at_min == 2u);
   BOOST_TEST(std::abs(a.delta_mu_plus - 2.0) <= kExact);
   BOOST_TEST(std::abs(a.delta_mu_minus - 1.0) <= kExact);
+  // The forces at the ends, scaled to ⟨f|r⟩ = 4: (0, 1, 3) at s = −2 and (3, 1, 0) at s = 1.
+  const double scale = 4.0 / a.f1_r;
+  BOOST_TEST((a.f_at_max * scale - vec({0, 1, 3})).norm() <= kExact);
+  BOOST_TEST((a.f_at_min * scale - vec({3, 1, 0})).norm() <= kExact);
   // The interval does not depend on the sign or scale of f2.
   const auto b = sim::appendix_c(v.f1, -3.0 * v.f2, v.r, v.l, 1.0, 2);
   BOOST_TEST(std::abs(b.mu_max - 1.5) <= kExact);
@@ -184,6 +188,52 @@ BOOST_AUTO_TEST_CASE(a_contact_added_at_zero_force_ends_the_mu_interval_at_the_t
   BOOST_TEST(std::abs(q.delta_f2 - beta2_sum) <= 1e-10 * beta2_sum);
   // μ(f1) is the packing's own μ = −σ_xy/p.
   BOOST_TEST(std::abs(q.mu_f1 + a.sigma_xy / a.pressure) <= 1e-8);
+}
+
+namespace {
+
+// The checks of one end of the μ interval of a packing's two-dimensional space: the forces
+// there balance (Sᵀ f = 0), keep ⟨f|r⟩, are ≥ 0 with the named contact at zero, and give μ.
+template <int D>
+void check_end(const sim::ForceNetwork<D>& fn, const sim::AppendixC& q, const Eigen::VectorXd& f,
+               std::size_t opening, double mu, const std::string& what) {
+  BOOST_TEST_REQUIRE(f.size() == Eigen::Index(fn.network.contacts()), what);
+  // Round-off of sums over a few tens of unit-scale entries (f1 and f2 are unit vectors).
+  constexpr double kRoundOff = 1e-12;
+  BOOST_TEST(sim::net_forces<D>(fn.network, f).norm() <= kRoundOff, what);
+  BOOST_TEST(std::abs(f.dot(fn.network.r) - q.f1_r) <= kRoundOff * q.f1_r, what);
+  BOOST_TEST(f.minCoeff() >= -kRoundOff, what);
+  BOOST_TEST(f[Eigen::Index(opening)] == 0.0, what);
+  BOOST_TEST(std::abs(-D * f.dot(fn.network.l) / f.dot(fn.network.r) - mu) <= kRoundOff, what);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(mu_interval_ends_of_hyperstatic_packings_open_the_named_contacts) {
+  // 3D soft packings of 24 spheres (networks.hpp, as in nnls_test): those with two self-stresses
+  // (N_c = 3(N′ − 1) + 2) give an Appendix C space from their own forces. At least one is
+  // needed for the test to test anything.
+  int tested = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const auto packing = fx::packing_near_jamming<3>(24, seed, 1e-4, 1e-14);
+    const auto fn = sim::force_network<3>(packing.box, packing.position, packing.contacts);
+    if (fn.space.dimension() != 2) continue;
+    ++tested;
+    const std::string what = "3D seed " + std::to_string(seed);
+    const auto a = sim::appendix_c_of<3>(fn);
+    BOOST_TEST_REQUIRE(a.quantities.valid, what << ": " << a.quantities.note);
+    const auto& q = a.quantities;
+    BOOST_TEST(q.mu_min <= q.mu_f1, what);
+    BOOST_TEST(q.mu_f1 <= q.mu_max, what);
+    BOOST_TEST_REQUIRE(q.opens_at_max != sim::kNoContact, what);
+    BOOST_TEST_REQUIRE(q.opens_at_min != sim::kNoContact, what);
+    check_end<3>(fn, q, q.f_at_max, q.opens_at_max, q.mu_max, what + " max");
+    check_end<3>(fn, q, q.f_at_min, q.opens_at_min, q.mu_min, what + " min");
+    BOOST_TEST_MESSAGE(what << ": mu " << q.mu_min << " < " << q.mu_f1 << " < " << q.mu_max
+                            << ", beta " << q.beta1 << " " << q.beta2 << ", <f2|r> " << q.f2_r
+                            << ", <f2|l> " << q.f2_l);
+  }
+  BOOST_TEST(tested >= 1);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

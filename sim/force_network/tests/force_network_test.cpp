@@ -106,6 +106,7 @@ BOOST_AUTO_TEST_CASE(triangle_of_three_disks_has_no_self_stress) {
   BOOST_TEST(space.rank == 3);
   BOOST_TEST(space.dimension() == 0);
   BOOST_TEST(sim::isostatic_forces(space.basis).verdict.find("dimension 0") != std::string::npos);
+  check_against_dense<2>(net, "triangle");
 }
 
 BOOST_AUTO_TEST_CASE(hub_and_rim_cluster_has_one_mixed_sign_self_stress) {
@@ -155,6 +156,7 @@ BOOST_AUTO_TEST_CASE(two_disks_touching_through_the_periodic_boundary_are_a_repu
   BOOST_TEST(std::abs(forces.f[0] - 1.0 / std::sqrt(2.0)) <= kExact);
   BOOST_TEST(std::abs(forces.f[1] - 1.0 / std::sqrt(2.0)) <= kExact);
   BOOST_TEST(std::abs(sim::network_pressure(net.force, net.r, omega, 2) - 1.0 / 6.0) <= kExact);
+  check_against_dense<2>(net, "two-disk chain");
 }
 
 BOOST_AUTO_TEST_CASE(spqr_and_dense_svd_find_the_same_space_on_random_networks) {
