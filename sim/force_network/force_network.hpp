@@ -21,11 +21,11 @@
 /// others and the range of S — hence ker Sᵀ and the rank — is unchanged, while the exact
 /// dependency of the translations is gone (a jammed packing's reduced S then has full column
 /// rank and needs no rank decision at all). SuiteSparseQR factors the reduced S = Q R (Q in
-/// Householder form, COLAMD ordering); its rank estimate r is the number of columns it keeps
-/// live, a column being dead when its norm at elimination is ≤ tol, with SPQR's default
-/// tol = 20 (m + n) ε max_j ‖S_j‖₂ (SPQR_DEFAULT_TOL; the value used is returned). The basis of
-/// ker Sᵀ is the last N_c − r columns of Q, formed by applying Q to unit vectors (qmult); it is
-/// orthonormal to round-off. Rank detection is Heath's method, not a rank-revealing QR: the
+/// Householder form, SPQR's default fill-reducing ordering); its rank estimate r is the number of
+/// columns it keeps live, a column being dead when its norm at elimination is ≤ tol, with SPQR's
+/// default tol = 20 (m + n) ε max_j ‖S_j‖₂ (SPQR_DEFAULT_TOL; the value used is returned). The
+/// basis of ker Sᵀ is the last N_c − r columns of Q, formed by applying Q to unit vectors (qmult);
+/// it is orthonormal to round-off. Rank detection is Heath's method, not a rank-revealing QR: the
 /// residual ‖Sᵀ q‖ of every basis vector is therefore returned and must be checked (≲ 1e-12 on
 /// the packings and lattices of the tests; a wrong rank shows up as a residual of order 1), and
 /// self_stress_dense (the SVD, rank by σ_k > tol σ_max with the same kind of relative rule) is
@@ -40,7 +40,8 @@
 ///
 /// Library functions never print and never throw on a physical outcome (no contacts, a
 /// non-repulsive network): those are reported in the results. Input errors (an index out of
-/// range, i == j, a zero branch) throw std::invalid_argument.
+/// range, i == j, a zero branch) throw std::invalid_argument; a failed SPQR call (out of
+/// memory) throws std::runtime_error.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
