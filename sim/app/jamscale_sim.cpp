@@ -5,11 +5,14 @@
 //   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
 //                      [--engine NAME] [--viscous-number J]
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
-// output left behind), 3 the engine stopped at one of its limits (the summary says why and what
-// was written is kept), 130 interrupted (checkpoint written; continue with --resume).
+// output left behind), 3 the engine stopped at one of its limits, or a packing did not converge
+// (the summary says why and what was written is kept), 130 interrupted (checkpoint written, or
+// the finished packings kept; continue with --resume).
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/registry.hpp"
@@ -55,8 +58,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 10000000));
   bench->add_option("--seconds", bench_options.seconds, "timed wall time per case")
       ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
-  bench->add_option("--engine", bench_options.engine, "a registered engine (default: the first of `engines`)")
-      ->check(CLI::IsMember(sim::engine_registry().names()));
+  // bench times strain per second: the dynamics engines only (a packing engine has no strain).
+  std::vector<std::string> dynamics;
+  for (const auto& e : sim::engine_registry().all()) {
+    if (e.kind == sim::EngineKind::kDynamics) dynamics.push_back(e.name);
+  }
+  bench->add_option("--engine", bench_options.engine, "a registered dynamics engine (default: the first of `engines`)")
+      ->check(CLI::IsMember(dynamics));
   bench->add_option("--viscous-number", bench_options.viscous_number, "J of the state point")
       ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
   bench->add_option("--factor", bench_options.factor, "[numerics] factor of engines that have it: auto | reuse | fresh")

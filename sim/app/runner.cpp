@@ -138,6 +138,12 @@ json build_id_or_null() {
   }
 }
 
+// summary.json's generated_by: the program, its version and commit, the build id.
+json generated_by() {
+  return {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
+          {"git_commit", std::string(git_commit())}, {"build_id", build_id_or_null()}};
+}
+
 template <int D>
 class Runner {
  public:
@@ -539,9 +545,7 @@ class Runner {
            {"runtime_s", runtime},
            {"events", events},
            {"status", status},
-           {"generated_by", {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
-                             {"git_commit", std::string(git_commit())},
-                             {"build_id", build_id_or_null()}}}};
+           {"generated_by", generated_by()}};
     if (!failure.empty()) j["error"] = failure;
     write_atomic(out_ / "summary.json", j.dump(2) + "\n");
   }
@@ -780,9 +784,7 @@ class PackingRunner {
            {"means", means},
            {"runtime_s", runtime},
            {"status", status},
-           {"generated_by", {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
-                             {"git_commit", std::string(git_commit())},
-                             {"build_id", build_id_or_null()}}}};
+           {"generated_by", generated_by()}};
     if (!failures.empty()) j["failures"] = failures;
     // One packing: its summary entries and files also beside the ensemble's summary.json
     // (INTERFACE.md § Engines: `packing`, packing.xyz, contacts.tsv).

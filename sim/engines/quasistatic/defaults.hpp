@@ -15,6 +15,7 @@ inline constexpr double kPressureTolerance = 1e-9;   ///< [numerics] pressure_to
 inline constexpr double kScheduleStart = 1e-2;       ///< [numerics] schedule_start (p/k)
 inline constexpr double kScheduleFactor = 10.0;      ///< [numerics] schedule_factor
 inline constexpr std::int64_t kMaxIterations = 2'000'000;  ///< [numerics] max_iterations per stage
+inline constexpr double kShearStress = 0.0;         ///< [drive] shear_stress σ_t (shear-jam)
 inline constexpr double kSkin = 0.3;                 ///< [numerics] skin, d_s
 
 }  // namespace jamscale::sim::quasistatic_defaults

@@ -24,8 +24,14 @@ std::vector<KeySpec> keys() {
                  "that matters: the hard limit is p/k → 0)"),
       string_key("drive", "protocol", "compress",
                  {{"compress", "from the random initial state at the scene's packing_fraction, the "
-                               "enthalpy minimized in the positions and the volume"}},
+                               "enthalpy minimized in the positions and the volume"},
+                  {"shear-jam", "compress with the cell's Lees–Edwards shear free too, at every "
+                                "stage, to the target shear_stress: jammed in the volume and the "
+                                "shear, D(N′ − 1) + 2 contacts"}},
                  "how the packing is made"),
+      number_key("drive", "shear_stress", defaults::kShearStress, Range{}, "",
+                 "protocol = \"shear-jam\": the target shear stress σ_t = −σ_xy of the free shear "
+                 "(same units as pressure; μ = σ_t/p)"),
       number_key("numerics", "force_tolerance", defaults::kForceTolerance, closed(1e-14, 1e-2), "",
                  "converged when the largest net force on a non-rattler is at most this fraction of "
                  "the mean contact force (and the pressure within pressure_tolerance)"),
@@ -47,6 +53,10 @@ void check(const Scene& s, std::vector<std::string>& problems) {
     problems.push_back("[drive] control = \"volume\" does not apply to a packing at a target pressure: "
                        "use control = \"pressure\" and give [drive] pressure");
     return;
+  }
+  if (s.text("drive", "protocol") == "compress" && s.number("drive", "shear_stress") != 0.0) {
+    problems.push_back("[drive] shear_stress = " + std::to_string(s.number("drive", "shear_stress")) +
+                       " applies only to protocol = \"shear-jam\" (compress holds the cell's shape)");
   }
   if (!s.pressure) return;  // reported by the scene reader
   const double pk = *s.pressure / s.number("model", "stiffness");
@@ -89,7 +99,8 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
   o.message = p.message;
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& s : p.stages) {
-    stages.push_back({{"pressure_over_stiffness", s.pressure_over_stiffness}, {"iterations", s.iterations},
+    stages.push_back({{"pressure_over_stiffness", s.pressure_over_stiffness}, {"shear_free", s.shear_free},
+                      {"iterations", s.iterations},
                       {"residual_force", s.residual_force}, {"pressure_error", s.pressure_error},
                       {"status", s.status}});
   }
@@ -100,7 +111,8 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
         {"rattlers", p.diameter.size() - non_rattlers},
         {"non_rattlers", non_rattlers},
         {"isostatic_contacts", p.isostatic_contacts()},
-        {"isostatic_count", "D (N' - 1) + 1 (the volume's degree of freedom)"},
+        {"isostatic_count", p.shear_jammed ? "D (N' - 1) + 2 (the volume's and the shear's degrees of freedom)"
+                                           : "D (N' - 1) + 1 (the volume's degree of freedom)"},
         {"excess_contacts", excess},
         {"isostaticity", isostaticity(excess)},
         {"residual_force", finite(p.residual_force)},
@@ -110,6 +122,8 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
       {"pressure", p.pressure},
       {"pressure_over_stiffness", p.pressure / k},
       {"target_pressure_over_stiffness", *scene.pressure / k},
+      {"protocol", scene.text("drive", "protocol")},
+      {"target_shear_stress", scene.number("drive", "shear_stress")},
       {"shear_stress", p.shear_stress},
       {"mu", finite(mu)},
       {"packing_fraction", p.packing_fraction},
@@ -149,6 +163,8 @@ PackingOutcome make(const Scene& scene, std::uint64_t seed) {
 QuasistaticParams quasistatic_params(const Scene& scene) {
   QuasistaticParams p;
   p.stiffness = scene.number("model", "stiffness");
+  p.protocol = scene.text("drive", "protocol") == "shear-jam" ? PackingProtocol::kShearJam : PackingProtocol::kCompress;
+  p.target_shear_stress = scene.number("drive", "shear_stress");
   if (scene.pressure) p.target_pressure = *scene.pressure;
   p.force_tolerance = scene.number("numerics", "force_tolerance");
   p.pressure_tolerance = scene.number("numerics", "pressure_tolerance");

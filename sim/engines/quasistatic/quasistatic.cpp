@@ -29,7 +29,8 @@ struct Unreachable : std::runtime_error {
 };
 
 // The enthalpy H/k of one stage as a function of the FIRE coordinates y (N + 1 entries: the
-// displacements u_i from the reference positions, then q in y[N][0]); see quasistatic.hpp.
+// displacements u_i from the reference positions, then q in y[N][0] and, with the shear free,
+// s = ℓ Δγ in y[N][1]); see quasistatic.hpp.
 template <int D>
 class EnthalpyProblem {
  public:
@@ -39,11 +40,13 @@ class EnthalpyProblem {
         length_scale_(std::sqrt(double(diameter.size())) * mean_diameter(diameter)),
         list_(*std::max_element(diameter.begin(), diameter.end()), params.skin) {}
 
-  // A new stage: the reference configuration and the stage's p/k.
-  void rebase(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double pressure_over_stiffness) {
+  // A new stage: the reference configuration, the stage's p/k and whether the shear is free.
+  void rebase(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double pressure_over_stiffness,
+              bool shear_free) {
     reference_ = position;
     reference_box_ = box;
     target_ = pressure_over_stiffness;
+    shear_free_ = shear_free;
   }
 
   std::size_t size() const { return diameter_.size(); }
@@ -54,11 +57,18 @@ class EnthalpyProblem {
     const std::size_t n = size();
     const double eta = std::expm1(y[n][0] / length_scale_);
     const double scale = 1.0 + eta;
+    const double shear = y[n][1] / length_scale_;  // Δγ since the reference (0 unless free)
+    // A = I + Δγ x̂ ŷᵀ: the shear of the cell since the reference.
+    auto sheared = [shear](Vec<D> v) {
+      v[kFlow] += shear * v[kGradient];
+      return v;
+    };
     box_ = reference_box_;
     box_.scale(scale);
+    box_.set_strain(reference_box_.strain() + shear);
     current_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      current_[i] = scale * (reference_[i] + y[i]);
+      current_[i] = scale * sheared(reference_[i] + y[i]);
       box_.wrap(current_[i]);
     }
     try {
@@ -72,35 +82,46 @@ class EnthalpyProblem {
     }
     degree_.assign(n, 0);
     contacts_.clear();
-    double virial = 0.0, force_sum = 0.0;
+    double virial = 0.0, shear_virial = 0.0, force_sum = 0.0;
     for (const Pair& p : list_.pairs()) {
       const Vec<D> c = reference_box_.minimum_image(reference_[p.j] - reference_[p.i]);
       const Vec<D> du = y[p.j] - y[p.i];
       const Vec<D> s = c + du;
       const Vec<D> w = reference_box_.minimum_image(s);  // = s unless the image changed
-      const Vec<D> dd = du + (w - s);                    // w − c
-      const double cn = c.norm(), wn = w.norm();
+      const Vec<D> aw = sheared(w);
+      Vec<D> e = du + (w - s);  // A w − c: w − c, plus the shear's part
+      e[kFlow] += shear * w[kGradient];
+      const double cn = c.norm(), awn = aw.norm();
       const double contact = 0.5 * (diameter_[p.i] + diameter_[p.j]);
-      const double gap = (cn - contact) + (2.0 * c.dot(dd) + dd.squaredNorm()) / (wn + cn) + eta * wn;
+      const double gap = (cn - contact) + (2.0 * c.dot(e) + e.squaredNorm()) / (awn + cn) + eta * awn;
       if (!(gap < 0.0)) {
         if (std::isnan(gap)) return std::numeric_limits<double>::quiet_NaN();
         continue;
       }
       const double f = -gap;  // f/k = δ
-      const Vec<D> fu = (scale * f / wn) * w;  // −∂(U/k)/∂u_j
+      // −∂(U/k)/∂u_j = (1 + η) f Aᵀ n, n = A w/|A w|.
+      Vec<D> fu = (scale * f / awn) * aw;
+      fu[kGradient] += shear * fu[kFlow];
       force[p.i] -= fu;
       force[p.j] += fu;
-      virial += f * scale * wn;
+      virial += f * scale * awn;
+      shear_virial += f * scale * aw[kFlow] * aw[kGradient] / awn;  // f r_x n_y
       force_sum += f;
       ++degree_[p.i];
       ++degree_[p.j];
-      contacts_.push_back({p.i, p.j, scale * w, params_.stiffness * f, f});
+      contacts_.push_back({p.i, p.j, scale * aw, params_.stiffness * f, f});
     }
     const double volume = box_.volume();
     pressure_ = virial / (D * volume);  // P/k
+    const double shear_stress = -shear_virial / volume;  // σ/k = −σ_xy/k
     force[n] = Vec<D>::Zero();
     force[n][0] = (virial - D * target_ * volume) / length_scale_;
     pressure_error_ = std::abs(pressure_ - target_) / target_;
+    const double shear_target = params_.target_shear_stress / params_.stiffness;
+    if (shear_free_) {
+      force[n][1] = volume * (shear_target - shear_stress) / length_scale_;
+      pressure_error_ = std::max(pressure_error_, std::abs(shear_stress - shear_target) / target_);
+    }
     const double mean_force = contacts_.empty() ? 0.0 : force_sum / double(contacts_.size());
     // The net force on particle i is force[i]/scale (force[i] is the gradient in u).
     auto ratio = [&](std::size_t i) { return mean_force > 0 ? force[i].norm() / scale / mean_force : 0.0; };
@@ -138,6 +159,7 @@ class EnthalpyProblem {
   VecArray<D> reference_;
   LeesEdwardsBox<D> reference_box_;
   double target_ = 0.0;  ///< p/k of the stage
+  bool shear_free_ = false;
   // The last evaluation.
   LeesEdwardsBox<D> box_;
   VecArray<D> current_;
@@ -146,15 +168,19 @@ class EnthalpyProblem {
   double pressure_ = 0.0, pressure_error_ = 0.0, residual_force_ = 0.0;
 };
 
-// The stages' p/k: schedule_start (or the target, if larger), then divided by schedule_factor
-// while above the target, ending exactly on the target.
-std::vector<double> pressure_schedule(const QuasistaticParams& p) {
+// The stages, (p/k, shear free): schedule_start (or the target, if larger), then divided by
+// schedule_factor while above the target, ending exactly on the target. Under shear-jam the
+// cell's shear is free at every stage: released only at the target, the shear mode (stiffness
+// ∝ G ∝ (p/k)^{1/2}) takes FIRE hundreds of times longer near the hard limit (2D, N = 64,
+// p/k = 1e-9: not converged in 2e6 iterations, against ~1e4 this way).
+std::vector<std::pair<double, bool>> pressure_schedule(const QuasistaticParams& p) {
   const double target = p.target_pressure / p.stiffness;
-  std::vector<double> stages;
+  std::vector<std::pair<double, bool>> stages;
+  const bool shear = p.protocol == PackingProtocol::kShearJam;
   for (double s = std::max(p.schedule_start, target); s > target * (1 + kScheduleSlack); s /= p.schedule_factor) {
-    stages.push_back(s);
+    stages.emplace_back(s, shear);
   }
-  stages.push_back(target);
+  stages.emplace_back(target, shear);
   return stages;
 }
 
@@ -168,7 +194,7 @@ std::size_t Packing<D>::non_rattlers() const {
 template <int D>
 std::size_t Packing<D>::isostatic_contacts() const {
   const std::size_t n = non_rattlers();
-  return n == 0 ? 0 : D * (n - 1) + 1;
+  return n == 0 ? 0 : D * (n - 1) + 1 + (shear_jammed ? 1 : 0);
 }
 
 template <int D>
@@ -180,6 +206,7 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   const std::size_t n = particles.size();
   Packing<D> out;
   out.diameter = particles.diameter;
+  out.shear_jammed = params.protocol == PackingProtocol::kShearJam;
   out.box = box;
   out.position = particles.position;
   for (auto& r : out.position) out.box.wrap(r);
@@ -188,10 +215,10 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   fire.evaluate = [&](const VecArray<D>& y, VecArray<D>& force) { return problem.evaluate(y, force); };
   FireParams fire_params;
   fire_params.max_iterations = int(std::min<std::int64_t>(params.max_iterations, std::numeric_limits<int>::max()));
-  for (double stage : pressure_schedule(params)) {
-    problem.rebase(out.position, out.box, stage);
+  for (const auto& [stage, shear_free] : pressure_schedule(params)) {
+    problem.rebase(out.position, out.box, stage, shear_free);
     VecArray<D> y(n + 1, Vec<D>::Zero()), force(n + 1, Vec<D>::Zero());
-    PackingStage record{stage, 0, 0.0, 0.0, ""};
+    PackingStage record{stage, shear_free, 0, 0.0, 0.0, ""};
     try {
       const FireResult r = fire_minimize<D>(y, fire, 1.0, fire_params);
       record.iterations = r.iterations;

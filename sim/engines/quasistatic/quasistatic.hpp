@@ -26,6 +26,10 @@
 /// (wrapped in the box, ~1e-15 round-off at L ~ 20) would limit the relative force residual to
 /// ~1e-15/(p/k) instead. See docs/engines/quasistatic.md § Limits for where it runs out.
 ///
+/// Shear (protocol shear-jam): A = I + Δγ x̂ŷᵀ multiplies the reference separations too, and
+/// s = ℓ Δγ is one more coordinate with the force V (σ_t − σ)/ℓ, σ = −σ_xy; converged also needs
+/// |σ − σ_t|/p ≤ pressure_tolerance.
+///
 /// Pressure schedule: the first stage converges at p/k = schedule_start (or the target if that
 /// is larger), then the target is lowered by schedule_factor per stage from the previous packing
 /// to the target. Convergence, at every stage: the largest net force on a non-rattler (rattlers
@@ -48,8 +52,16 @@
 
 namespace jamscale::sim {
 
+/// How a packing is made ([drive] protocol): compress, the volume a degree of freedom; shear-jam,
+/// the cell's Lees–Edwards shear free too at every stage, at a target shear stress σ_t: the
+/// packing is then jammed with respect to shear as well (Appendix C: the extra floppy mode of an
+/// isotropically jammed packing blocked by one more contact), N_c = D(N′ − 1) + 2.
+enum class PackingProtocol { kCompress, kShearJam };
+
 /// The engine's parameters; the defaults are the scene keys' (defaults.hpp).
 struct QuasistaticParams {
+  PackingProtocol protocol = PackingProtocol::kCompress;
+  double target_shear_stress = quasistatic_defaults::kShearStress;  ///< σ_t (shear-jam)
   double stiffness = quasistatic_defaults::kStiffness;  ///< k
   double target_pressure = 0.0;                         ///< p
   double force_tolerance = quasistatic_defaults::kForceTolerance;
@@ -63,9 +75,10 @@ struct QuasistaticParams {
 /// One stage of the pressure schedule.
 struct PackingStage {
   double pressure_over_stiffness;  ///< the stage's target p/k
+  bool shear_free;                 ///< the cell's shear a degree of freedom (shear-jam)
   std::int64_t iterations;         ///< FIRE moves
   double residual_force;           ///< max |F| on a non-rattler / mean contact force, at the end
-  double pressure_error;           ///< |P − p|/p at the end
+  double pressure_error;           ///< |P − p|/p at the end (and |σ − σ_t|/p, shear free)
   std::string status;              ///< converged | max-iterations | non-finite | unreachable
 };
 
@@ -86,16 +99,19 @@ struct Packing {
   std::vector<PackingStage> stages;
   std::string status;   ///< the last stage's status
   std::string message;  ///< why it did not converge (empty when it did)
+  bool shear_jammed = false;  ///< made by shear-jam: jammed in the volume and the shear
   bool converged() const { return status == "converged"; }
   /// Non-rattlers N′ and their contacts N_c.
   std::size_t non_rattlers() const;
   std::size_t backbone_contacts() const { return coordination.backbone_contacts; }
-  /// D(N′ − 1) + 1: the contacts a packing jammed in the volume needs (N′ ≥ 1), 0 without a
-  /// backbone.
+  /// D(N′ − 1) + 1: the contacts a packing jammed in the volume needs (N′ ≥ 1); D(N′ − 1) + 2
+  /// jammed in the volume and the shear (shear-jam); 0 without a backbone.
   std::size_t isostatic_contacts() const;
 };
 
 /// Minimizes the enthalpy of `particles` in `box` to the target pressure (the file comment).
+/// The generalized forces of the cell are d V (P − p)/ℓ on q and, with the shear free,
+/// V (σ_t − σ)/ℓ on s = ℓ Δγ (σ = −σ_xy): the gradient of H = U + pV − σ_t V Δγ at fixed V.
 template <int D>
 Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& box,
                         const QuasistaticParams& params);

@@ -87,18 +87,17 @@ control = "pressure"
 pressure = 1e-3
 )";
 
-std::vector<std::string> problems(const std::string& text) {
+// Whether the scene text is refused with a problem that contains `needle` (all problems are
+// printed when it is not).
+bool refused_with(const std::string& text, const std::string& needle) {
   try {
     sim::parse_scene(text, "qs.toml");
   } catch (const sim::SceneError& e) {
-    return e.problems();
-  }
-  return {};
-}
-
-bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
-  for (const auto& p : ps) {
-    if (p.find(needle) != std::string::npos) return true;
+    for (const auto& p : e.problems()) {
+      if (p.find(needle) != std::string::npos) return true;
+    }
+    BOOST_TEST_MESSAGE("problems: " << e.what());
+    return false;
   }
   return false;
 }
@@ -167,26 +166,27 @@ BOOST_AUTO_TEST_CASE(two_particles_cannot_reach_the_target_and_it_is_reported_no
 BOOST_AUTO_TEST_CASE(a_pressure_below_the_precision_limit_is_refused_with_the_limit_named) {
   std::string low = kScene;
   low.replace(low.find("pressure = 1e-3"), 15, "pressure = 1e-14");
-  const auto ps = problems(low);
-  BOOST_TEST(mentions(ps, "[drive] pressure / [model] stiffness = 1e-14 is below 1e-12"));
-  BOOST_TEST(mentions(ps, "double precision"));
-  BOOST_TEST(problems(kScene).empty());
+  BOOST_TEST(refused_with(low, "[drive] pressure / [model] stiffness = 1e-14 is below 1e-12"));
+  BOOST_TEST(refused_with(low, "double precision"));
+  BOOST_CHECK_NO_THROW(sim::parse_scene(kScene, "qs.toml"));
 }
 
 BOOST_AUTO_TEST_CASE(keys_that_do_not_apply_or_are_out_of_range_name_key_value_and_range) {
-  BOOST_TEST(mentions(problems(kScene + "[numerics]\nforce_tolerance = 1.0\n"),
+  BOOST_TEST(refused_with(kScene + "[numerics]\nforce_tolerance = 1.0\n",
                       "[numerics] force_tolerance = 1 is out of range: accepted [1e-14, 0.01]"));
-  BOOST_TEST(mentions(problems(kScene + "strain = 1.0\n"),
+  BOOST_TEST(refused_with(kScene + "strain = 1.0\n",
                       "[drive] strain does not apply to engine 'quasistatic' (a packing engine"));
-  BOOST_TEST(mentions(problems(kScene + "[measure]\nevery = 0.1\n"), "[measure] every does not apply"));
-  BOOST_TEST(mentions(problems(kScene + "protocol = \"shake\"\n"), "[drive] protocol = 'shake' is unknown"));
+  BOOST_TEST(refused_with(kScene + "[measure]\nevery = 0.1\n", "[measure] every does not apply"));
+  BOOST_TEST(refused_with(kScene + "protocol = \"shake\"\n", "[drive] protocol = 'shake' is unknown"));
+  BOOST_TEST(refused_with(kScene + "shear_stress = 1e-5\n", "applies only to protocol = \"shear-jam\""));
+  BOOST_CHECK_NO_THROW(sim::parse_scene(kScene + "protocol = \"shear-jam\"\nshear_stress = 1e-5\n", "qs.toml"));
   std::string volume = kScene;
   volume.replace(volume.find("control = \"pressure\"\npressure = 1e-3"), 36,
                  "control = \"volume\"\npacking_fraction = 0.85");
-  BOOST_TEST(mentions(problems(volume), "control = \"volume\" does not apply"));
+  BOOST_TEST(refused_with(volume, "control = \"volume\" does not apply"));
   // And the other way round: a number of packings is not a dynamics engine's key.
-  BOOST_TEST(mentions(problems("[system]\nparticles = 64\npackings = 2\n[model]\nengine = \"overdamped-soft\"\n"
-                               "[drive]\ncontrol = \"pressure\"\npressure = 1e-3\nviscous_number = 1e-2\nstrain = 1.0\n"),
+  BOOST_TEST(refused_with("[system]\nparticles = 64\npackings = 2\n[model]\nengine = \"overdamped-soft\"\n"
+                               "[drive]\ncontrol = \"pressure\"\npressure = 1e-3\nviscous_number = 1e-2\nstrain = 1.0\n",
                       "[system] packings does not apply to engine 'overdamped-soft' (a dynamics engine; it "
                       "applies to: quasistatic)"));
 }
