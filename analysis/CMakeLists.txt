@@ -14,6 +14,7 @@ add_library(jamscale_analysis STATIC
   src/fit_uncertainty.cpp
   src/gsl_support.cpp
   src/power_law_fit.cpp
+  src/profile_likelihood.cpp
   src/tsv_table.cpp
   src/validation.cpp)
 target_include_directories(jamscale_analysis PUBLIC include PRIVATE src)

@@ -3,7 +3,7 @@
 jamscale_add_boost_test(NAME analysis_gsl_test SOURCES gsl_test.cpp
                         LIBS jamscale_analysis_deps LABELS unit)
 
-foreach(_name blocking estimators autocorrelation power_law_fit fit_uncertainty bootstrap tsv_table)
+foreach(_name blocking estimators autocorrelation power_law_fit profile_likelihood fit_uncertainty bootstrap tsv_table)
   jamscale_add_boost_test(NAME analysis_${_name}_test SOURCES ${_name}_test.cpp
                           LIBS jamscale::analysis LABELS unit)
 endforeach()

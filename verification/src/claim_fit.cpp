@@ -11,6 +11,7 @@
 #include "jamscale/analysis/tsv_table.hpp"
 #include "jamscale/analysis/fit_uncertainty.hpp"
 #include "jamscale/analysis/power_law_fit.hpp"
+#include "jamscale/analysis/profile_likelihood.hpp"
 #include "jamscale/theory/exponents.hpp"
 
 namespace jamscale::verification {
@@ -186,7 +187,7 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   std::vector<double> x, y, sy, sx;
   std::vector<std::string> unconverged;
   std::vector<std::size_t> x_unconverged;  // indices of points whose x error did not converge
-  std::vector<std::string> untested_windows;
+  std::vector<std::string> untested_windows;  // points whose own fit window was not drift-tested
   json point_rows = json::array();
   double runtime = 0.0;
   for (const auto& id : spec.points) {
@@ -249,7 +250,13 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   Measurement m;
   m.errors_converged = unconverged.empty();
   m.unconverged = unconverged;
-  m.untested_windows = untested_windows;
+  if (!untested_windows.empty()) {
+    std::string which;
+    for (const auto& u : untested_windows) which += (which.empty() ? "" : ", ") + u;
+    m.sigma_incomplete.push_back("the fit window of " + which +
+                                 " is the highest one that could be fitted, so it was not compared "
+                                 "with a higher one: the local exponent may still drift");
+  }
 
   if (spec.model == "mean") {
     // Each point measured the exponent itself (e.g. lever_rate_exponent, fitted within the run):
@@ -367,7 +374,41 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     row.extra["window_scan"] = {{"error", e.what()}};
     window_note = " (window scan failed: no window systematic)";
   }
-  const auto [measured, sigma_fit] = measured_from(spec, fit.exponent, fit.exponent_error);
+  auto [measured, sigma_fit] = measured_from(spec, fit.exponent, fit.exponent_error);
+  if (free_xc) {
+    // Over the few decades a campaign spans, b and x_c trade off and χ² is not quadratic in them:
+    // the fit error is the larger of the covariance error and the half width of the profile-
+    // likelihood interval (profile_likelihood.hpp); an interval open on one side means the
+    // points bound the exponent on that side only.
+    try {
+      const an::ProfileInterval pb = an::profile_exponent(data, fit);
+      const an::ProfileInterval pc = an::profile_critical_value(data, fit);
+      const bool crosses_zero = spec.measure == "inverse-exponent" && pb.lo * pb.hi <= 0.0;
+      const double m_lo = measured_from(spec, pb.lo, 0.0).first, m_hi = measured_from(spec, pb.hi, 0.0).first;
+      const bool closed = pb.bounded() && !crosses_zero;
+      row.extra["profile"] = {
+          {"delta_chi2", pb.delta_chi2},
+          {"exponent_fitted", {{"lo", pb.lo}, {"hi", pb.hi}, {"lo_bounded", pb.lo_bounded}, {"hi_bounded", pb.hi_bounded}}},
+          {"measured", {{"lo", std::min(m_lo, m_hi)}, {"hi", std::max(m_lo, m_hi)}, {"closed", closed}}},
+          {"critical_value", {{"lo", pc.lo}, {"hi", pc.hi}, {"lo_bounded", pc.lo_bounded}, {"hi_bounded", pc.hi_bounded}}}};
+      if (closed) {
+        sigma_fit = std::max(sigma_fit, 0.5 * std::abs(m_hi - m_lo));
+      } else {
+        m.sigma_incomplete.push_back(
+            "the profile-likelihood interval of the exponent is open (the points bound it on one side "
+            "only: fitted exponent in [" + cli::format_g(pb.lo, 3) + (pb.lo_bounded ? "" : " (open)") +
+            ", " + cli::format_g(pb.hi, 3) + (pb.hi_bounded ? "" : " (open)") + "])");
+      }
+      if (pc.bounded()) {
+        // The critical value's error likewise: the larger of covariance and profile.
+        row.extra["critical_value"]["error_covariance"] = fit.x_c_error;
+        row.extra["critical_value"]["error"] = std::max(fit.x_c_error, pc.half_width());
+      }
+    } catch (const an::AnalysisError& e) {
+      row.extra["profile"] = {{"error", e.what()}};
+      m.sigma_incomplete.push_back(std::string("the profile likelihood could not be computed: ") + e.what());
+    }
+  }
   const double sigma_win = std::abs(measured_from(spec, fit.exponent, window_sigma).second);
   double sigma = std::hypot(sigma_fit, sigma_win);
   row.measured = measured;

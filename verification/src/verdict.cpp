@@ -97,14 +97,12 @@ VerdictResult decide_claim(const Measurement& m, double predicted, const Verdict
                       " did not reach a plateau (each is a lower bound), so σ is not trusted";
     return out;
   }
-  if (!m.untested_windows.empty()) {
+  if (!m.sigma_incomplete.empty()) {
     std::string which;
-    for (const auto& u : m.untested_windows) which += (which.empty() ? "" : ", ") + u;
+    for (const auto& u : m.sigma_incomplete) which += "; " + u;
     out.verdict = Verdict::kUnresolved;
-    out.rule["applied"] = "unresolved: fit window not drift-tested";
-    out.explanation = measured + "; unresolved: the fit window of " + which +
-                      " is the highest one that could be fitted, so it was not compared with a "
-                      "higher one and the local exponent may still drift (σ leaves that out)";
+    out.rule["applied"] = "unresolved: sigma known to be incomplete";
+    out.explanation = measured + "; unresolved, since σ leaves out what follows" + which;
     return out;
   }
   if (!resolved) {

@@ -136,7 +136,7 @@ BOOST_AUTO_TEST_CASE(a_fit_window_not_shown_to_stop_drifting_makes_a_row_at_most
   BOOST_TEST(v::decide_claim(measured(3.0, 0.05), 3.0, rule_with_alternative(2.0)).verdict ==
              v::Verdict::kConsistent);
   auto m = measured(3.0, 0.05);
-  m.untested_windows = {"phi0.830 (lever_rate_exponent)"};
+  m.sigma_incomplete = {"the window of phi0.830 (lever_rate_exponent) was not drift-tested"};
   const auto r = v::decide_claim(m, 3.0, rule_with_alternative(2.0));
   BOOST_TEST(r.verdict == v::Verdict::kUnresolved);
   BOOST_TEST(r.explanation.find("phi0.830 (lever_rate_exponent)") != std::string::npos, r.explanation);

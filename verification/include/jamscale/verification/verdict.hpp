@@ -65,10 +65,9 @@ struct Measurement {
   std::string undetermined_reason;
   bool errors_converged = true;          ///< every point's block error reached its plateau
   std::vector<std::string> unconverged;  ///< which point errors did not (for the reason)
-  /// Points whose own fit window could not be shown to stop drifting (an exponent measured
-  /// within each run, e.g. lever_rate_exponent with drift_tested = false): the σ leaves out the
-  /// drift, so the row is at most unresolved.
-  std::vector<std::string> untested_windows;
+  /// What σ is known to leave out, one phrase each (a point's own fit window not shown to stop
+  /// drifting; a profile-likelihood interval open on one side): the row is at most unresolved.
+  std::vector<std::string> sigma_incomplete;
   std::vector<std::string> caps;         ///< reasons that cap a consistent verdict at tension
 };
 
