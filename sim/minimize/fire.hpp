@@ -14,6 +14,17 @@
 ///   3. semi-implicit Euler: v ← v + dt F, x ← x + dt v (then x mapped back by the caller's wrap).
 /// The result says how it ended; it never ends silently: running out of iterations or meeting a
 /// non-finite force is a status, with the last residual.
+///
+/// FIRE 2.0 (FireParams::fire2 = true; Guénolé, Nöhring, Vaid, Houllé, Xie, Prakash & Bitzek,
+/// Comput. Mater. Sci. 175, 109584 (2020), their Algorithm 2 with semi-implicit Euler) changes:
+///   - P ≤ 0: x ← x − dt v/2 (the half step back to where the power turned), then v ← 0; during
+///     the first n_min iterations (the initial delay) dt and α are left as they are; dt never
+///     falls below dt_min;
+///   - the mixing follows the velocity update: v ← v + dt F, v ← (1 − α) v + α |v| F/|F|,
+///     x ← x + dt v;
+///   - more than max_uphill P ≤ 0 steps in a row stop it (kMaxIterations).
+/// Its standard parameters: n_min (N_delay) = 20, α_start = 0.25, dt_min = 0.02 dt_start
+/// (fire2_params() below). The default (fire2 = false) is the original rule, unchanged.
 
 #include <functional>
 #include <string_view>
@@ -33,7 +44,14 @@ struct FireParams {
   double f_alpha = 0.99;
   int n_min = 5;
   int max_iterations = 200000;
+  bool fire2 = false;      ///< FIRE 2.0 rules (the file comment)
+  double dt_min = 0.0;     ///< FIRE 2.0: the smallest dt
+  int max_uphill = 2000;   ///< FIRE 2.0: P ≤ 0 steps in a row before it gives up
 };
+
+/// FIRE 2.0 with the standard parameters of Guénolé et al. (2020), Table 1 (dt_start, dt_max as
+/// given: in the caller's time unit).
+FireParams fire2_params(double dt_start, double dt_max);
 
 enum class FireStatus {
   kConverged,      ///< residual ≤ tolerance

@@ -17,5 +17,6 @@ inline constexpr double kScheduleFactor = 10.0;      ///< [numerics] schedule_fa
 inline constexpr std::int64_t kMaxIterations = 2'000'000;  ///< [numerics] max_iterations per stage
 inline constexpr double kShearStress = 0.0;         ///< [drive] shear_stress σ_t (shear-jam)
 inline constexpr double kSkin = 0.3;                 ///< [numerics] skin, d_s
+inline constexpr bool kFire2 = true;                 ///< [numerics] minimizer = "fire2"
 
 }  // namespace jamscale::sim::quasistatic_defaults

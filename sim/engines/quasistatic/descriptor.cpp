@@ -44,6 +44,11 @@ std::vector<KeySpec> keys() {
                  "ratio of the target pressures of successive stages"),
       integer_key("numerics", "max_iterations", defaults::kMaxIterations, closed(100, 2e9),
                   "FIRE iterations per stage before the packing is reported as not converged"),
+      string_key("numerics", "minimizer", defaults::kFire2 ? "fire2" : "fire",
+                 {{"fire2", "FIRE 2.0 (Guénolé et al., Comput. Mater. Sci. 175, 109584 (2020)), "
+                            "largest step 0.4 √(m/k)"},
+                  {"fire", "FIRE (Bitzek et al., PRL 97, 170201 (2006)), largest step 0.5 √(m/k)"}},
+                 "the minimizer of the enthalpy"),
       skin_key(defaults::kSkin),
   };
 }
@@ -172,6 +177,7 @@ QuasistaticParams quasistatic_params(const Scene& scene) {
   p.schedule_factor = scene.number("numerics", "schedule_factor");
   p.max_iterations = scene.integer("numerics", "max_iterations");
   p.skin = scene.number("numerics", "skin");
+  p.fire2 = scene.text("numerics", "minimizer") == "fire2";
   return p;
 }
 

@@ -23,6 +23,13 @@ constexpr double kExactRattlerCheckBelow = 1e3;
 // repeated division).
 constexpr double kScheduleSlack = 1e-9;
 
+// FIRE's steps in units of √(m/k) (unit masses, forces in units of k): the first one, and the
+// largest under FIRE 2.0. The semi-implicit Euler step is stable below 2/ω_max, ω_max² ≈ 2z k/m
+// for a particle with z contacts (ω_max ≈ 3 at z = 4–6): 0.4 keeps a margin; 0.7 and above made
+// FIRE 2.0 oscillate for 10 to 100 times more iterations (2D, N = 256, p/k = 1e-6).
+constexpr double kFireStartStep = 0.1;
+constexpr double kFire2MaxStep = 0.4;
+
 // The cell became too small for its neighbour range: the target is out of reach.
 struct Unreachable : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -213,7 +220,7 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   EnthalpyProblem<D> problem(out.diameter, params);
   FireProblem<D> fire;
   fire.evaluate = [&](const VecArray<D>& y, VecArray<D>& force) { return problem.evaluate(y, force); };
-  FireParams fire_params;
+  FireParams fire_params = params.fire2 ? fire2_params(kFireStartStep, kFire2MaxStep) : FireParams{};
   fire_params.max_iterations = int(std::min<std::int64_t>(params.max_iterations, std::numeric_limits<int>::max()));
   for (const auto& [stage, shear_free] : pressure_schedule(params)) {
     problem.rebase(out.position, out.box, stage, shear_free);

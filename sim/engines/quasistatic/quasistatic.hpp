@@ -6,7 +6,7 @@
 ///
 ///     H(R, V) = Σ_contacts k δ²/2 + p V
 ///
-/// over the positions and the volume with FIRE (minimize/fire.hpp). At a minimum every particle
+/// over the positions and the volume with FIRE (minimize/fire.hpp; the FIRE 2.0 rules by default). At a minimum every particle
 /// is in force balance and the instantaneous contact pressure P = Σ f r/(d V) equals p.
 ///
 /// The volume is one more coordinate: q = ℓ ln(L/L_0), ℓ = √N ⟨d⟩. Its generalized force is
@@ -70,6 +70,7 @@ struct QuasistaticParams {
   double schedule_factor = quasistatic_defaults::kScheduleFactor;  ///< p ratio between stages
   std::int64_t max_iterations = quasistatic_defaults::kMaxIterations;  ///< FIRE moves per stage
   double skin = quasistatic_defaults::kSkin;                       ///< Verlet skin, d_s
+  bool fire2 = quasistatic_defaults::kFire2;  ///< FIRE 2.0 rules (else FIRE's original ones)
 };
 
 /// One stage of the pressure schedule.

@@ -135,6 +135,21 @@ BOOST_AUTO_TEST_CASE(an_anisotropic_quadratic_bowl_is_minimized_to_the_tolerance
   check_bowl_converges<3>();
 }
 
+BOOST_AUTO_TEST_CASE(fire_2_minimizes_the_anisotropic_bowl_to_the_tolerance_too) {
+  // The FIRE 2.0 rules (half step back when the power turns, the initial delay, dt_min) reach
+  // the same minimum, each coordinate within the tolerance as for the original rules.
+  for (double dt_max : {0.05, 0.15}) {
+    const Bowl<2> bowl = make_bowl<2>();
+    constexpr double kTolerance = 1e-10;
+    sim::VecArray<2> x = start<2>(3.0);
+    const sim::FireResult r = sim::fire_minimize<2>(x, bowl.problem(), kTolerance, sim::fire2_params(0.01, dt_max));
+    BOOST_TEST_REQUIRE(r.converged(), "dt_max " << dt_max << ": " << sim::to_string(r.status));
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      BOOST_TEST((x[i] - bowl.centre[i]).cwiseAbs().maxCoeff() <= kTolerance);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(the_minimum_found_does_not_depend_on_the_start_or_the_first_step) {
   const Bowl<2> bowl = make_bowl<2>();
   constexpr double kTolerance = 1e-10;
