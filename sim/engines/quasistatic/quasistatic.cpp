@@ -275,7 +275,11 @@ template <int D>
 double residual_from_positions(const Packing<D>& p, double skin) {
   const std::size_t n = p.diameter.size();
   NeighborList<D> list(*std::max_element(p.diameter.begin(), p.diameter.end()), skin);
-  list.build(p.position, p.box);
+  try {
+    list.build(p.position, p.box);
+  } catch (const std::invalid_argument&) {
+    return std::numeric_limits<double>::quiet_NaN();  // a cell too small for the range (unreachable)
+  }
   VecArray<D> force(n, Vec<D>::Zero());
   const HarmonicRepulsion law{1.0};
   accumulate_pair_forces<D>(list.pairs(), p.position, p.diameter, p.box, law, force);

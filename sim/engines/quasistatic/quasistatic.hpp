@@ -120,7 +120,7 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
 /// The residual force (largest net force on a non-rattler over the mean contact force) computed
 /// afresh from the stored positions in absolute coordinates, by the shared pair loop
 /// (pair_loop.hpp): the independent twin of the minimizer's relative geometry. Its floor is the
-/// round-off of the positions, ~1e-16 L/δ.
+/// round-off of the positions, ~1e-16 L/δ. NaN when the cell cannot hold the neighbour range.
 template <int D>
 double residual_from_positions(const Packing<D>& packing, double skin);
 

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 
@@ -226,6 +227,28 @@ BOOST_AUTO_TEST_CASE(a_campaign_resumed_after_its_first_packing_equals_the_unint
                  jamscale::testing::slurp(tmp / "whole" / "packings" / k / f));
     }
   }
+  fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(a_scene_whose_target_cannot_be_reached_is_recorded_and_exits_3) {
+  // Four disks cannot jam in a cell that holds their neighbour range: every packing is still
+  // made and written, each with its status, and the campaign exits with the engine-failure code.
+  const fs::path tmp = fs::temp_directory_path() / ("jamscale-qs-tiny-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::string tiny = kScene;
+  tiny.replace(tiny.find("particles = 32"), 14, "particles = 4 ");
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_TEST(jamscale::simapp::run_scene(sim::parse_scene(tiny, "qs.toml"), tmp, quiet) ==
+             jamscale::simapp::kExitEngineFailure);
+  const auto summary = nlohmann::json::parse(jamscale::testing::slurp(tmp / "summary.json"));
+  BOOST_TEST(summary["status"] == "not-converged");
+  BOOST_TEST(summary["packings"]["done"] == 3);
+  BOOST_TEST(summary["packings"]["converged"] == 0);
+  const auto first = nlohmann::json::parse(jamscale::testing::slurp(tmp / "packings" / "0000" / "summary.json"));
+  BOOST_TEST(first["status"] == "unreachable");
+  BOOST_TEST(first["packing"]["converged"] == false);
+  BOOST_TEST(fs::exists(tmp / "packings" / "0002" / "contacts.tsv"));
   fs::remove_all(tmp);
 }
 
