@@ -16,6 +16,8 @@ inline constexpr double kScheduleStart = 1e-2;       ///< [numerics] schedule_st
 inline constexpr double kScheduleFactor = 10.0;      ///< [numerics] schedule_factor
 inline constexpr std::int64_t kMaxIterations = 2'000'000;  ///< [numerics] max_iterations per stage
 inline constexpr double kShearStress = 0.0;         ///< [drive] shear_stress σ_t (shear-jam)
+inline constexpr double kStressRatioStep = 1e-3;    ///< [drive] stress_ratio_step (stress-ramp)
+inline constexpr double kStressRatioMax = 0.05;     ///< [drive] stress_ratio_max (stress-ramp)
 inline constexpr double kSkin = 0.3;                 ///< [numerics] skin, d_s
 inline constexpr bool kFire2 = true;                 ///< [numerics] minimizer = "fire2"
 

@@ -27,11 +27,19 @@ std::vector<KeySpec> keys() {
                                "enthalpy minimized in the positions and the volume"},
                   {"shear-jam", "compress with the cell's Lees–Edwards shear free too, at every "
                                 "stage, to the target shear_stress: jammed in the volume and the "
-                                "shear, D(N′ − 1) + 2 contacts"}},
+                                "shear, D(N′ − 1) + 2 contacts"},
+                  {"stress-ramp", "shear-jam, then the target stress ratio raised by "
+                                  "stress_ratio_step per stage up to stress_ratio_max at the target "
+                                  "pressure, recording the contacts that open and close (ramp.tsv)"}},
                  "how the packing is made"),
       number_key("drive", "shear_stress", defaults::kShearStress, Range{}, "",
                  "protocol = \"shear-jam\": the target shear stress σ_t = −σ_xy of the free shear "
-                 "(same units as pressure; μ = σ_t/p)"),
+                 "(same units as pressure; μ = σ_t/p); stress-ramp: where the ramp starts"),
+      number_key("drive", "stress_ratio_step", defaults::kStressRatioStep, closed(1e-7, 0.1), "",
+                 "protocol = \"stress-ramp\": the increase Δμ of the target σ_t/p per step"),
+      number_key("drive", "stress_ratio_max", defaults::kStressRatioMax, closed(0.0, 1.0), "",
+                 "protocol = \"stress-ramp\": the last target σ_t/p (beyond the yield stress ratio "
+                 "μ_c ≈ 0.1 a step flows and does not converge)"),
       number_key("numerics", "force_tolerance", defaults::kForceTolerance, closed(1e-14, 1e-2), "",
                  "converged when the largest net force on a non-rattler is at most this fraction of "
                  "the mean contact force (and the pressure within pressure_tolerance)"),
@@ -62,6 +70,11 @@ void check(const Scene& s, std::vector<std::string>& problems) {
   if (s.text("drive", "protocol") == "compress" && s.number("drive", "shear_stress") != 0.0) {
     problems.push_back("[drive] shear_stress = " + std::to_string(s.number("drive", "shear_stress")) +
                        " applies only to protocol = \"shear-jam\" (compress holds the cell's shape)");
+  }
+  if (s.text("drive", "protocol") != "stress-ramp" &&
+      (s.number("drive", "stress_ratio_step") != defaults::kStressRatioStep ||
+       s.number("drive", "stress_ratio_max") != defaults::kStressRatioMax)) {
+    problems.push_back("[drive] stress_ratio_step and stress_ratio_max apply only to protocol = \"stress-ramp\"");
   }
   if (!s.pressure) return;  // reported by the scene reader
   const double pk = *s.pressure / s.number("model", "stiffness");
@@ -151,6 +164,21 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
   snap.diameter = p.diameter;
   snap.position = p.position;
   o.files = {{"packing.xyz", xyz_text<D>(snap)}, {"contacts.tsv", contacts_tsv<D>(p)}};
+  if (scene.text("drive", "protocol") == "stress-ramp") {
+    o.files.emplace_back("ramp.tsv", ramp_tsv<D>(p));
+    // The first step that opened a contact: Combe & Roux's stress increment, from the start.
+    nlohmann::json first = nullptr, delta = nullptr;
+    const double mu0 = scene.number("drive", "shear_stress") / *scene.pressure;
+    for (const auto& r : p.ramp) {
+      if (r.opened > 0) {
+        first = r.target_mu;
+        delta = r.target_mu - mu0;
+        break;
+      }
+    }
+    o.summary["ramp"] = {{"steps", p.ramp.size()}, {"first_opening_stress_ratio", first},
+                         {"delta_mu_first_opening", delta}, {"table", "ramp.tsv"}};
+  }
   o.components = components();
   return o;
 }
@@ -168,8 +196,13 @@ PackingOutcome make(const Scene& scene, std::uint64_t seed) {
 QuasistaticParams quasistatic_params(const Scene& scene) {
   QuasistaticParams p;
   p.stiffness = scene.number("model", "stiffness");
-  p.protocol = scene.text("drive", "protocol") == "shear-jam" ? PackingProtocol::kShearJam : PackingProtocol::kCompress;
+  const std::string& protocol = scene.text("drive", "protocol");
+  p.protocol = protocol == "shear-jam"     ? PackingProtocol::kShearJam
+               : protocol == "stress-ramp" ? PackingProtocol::kStressRamp
+                                           : PackingProtocol::kCompress;
   p.target_shear_stress = scene.number("drive", "shear_stress");
+  p.stress_ratio_step = scene.number("drive", "stress_ratio_step");
+  p.stress_ratio_max = scene.number("drive", "stress_ratio_max");
   if (scene.pressure) p.target_pressure = *scene.pressure;
   p.force_tolerance = scene.number("numerics", "force_tolerance");
   p.pressure_tolerance = scene.number("numerics", "pressure_tolerance");

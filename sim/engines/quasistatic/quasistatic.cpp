@@ -30,6 +30,14 @@ constexpr double kScheduleSlack = 1e-9;
 constexpr double kFireStartStep = 0.1;
 constexpr double kFire2MaxStep = 0.4;
 
+// One stage of the schedule: its targets and whether the shear is free.
+struct ScheduleStage {
+  double pressure_over_stiffness;
+  bool shear_free;
+  double shear_stress_over_stiffness;  ///< σ_t/k (shear free)
+  bool ramp_step;                      ///< a step of the stress ramp
+};
+
 // The cell became too small for its neighbour range: the target is out of reach.
 struct Unreachable : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -48,12 +56,12 @@ class EnthalpyProblem {
         list_(*std::max_element(diameter.begin(), diameter.end()), params.skin) {}
 
   // A new stage: the reference configuration, the stage's p/k and whether the shear is free.
-  void rebase(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double pressure_over_stiffness,
-              bool shear_free) {
+  void rebase(const VecArray<D>& position, const LeesEdwardsBox<D>& box, const ScheduleStage& stage) {
     reference_ = position;
     reference_box_ = box;
-    target_ = pressure_over_stiffness;
-    shear_free_ = shear_free;
+    target_ = stage.pressure_over_stiffness;
+    shear_free_ = stage.shear_free;
+    shear_target_ = stage.shear_stress_over_stiffness;
   }
 
   std::size_t size() const { return diameter_.size(); }
@@ -124,10 +132,9 @@ class EnthalpyProblem {
     force[n] = Vec<D>::Zero();
     force[n][0] = (virial - D * target_ * volume) / length_scale_;
     pressure_error_ = std::abs(pressure_ - target_) / target_;
-    const double shear_target = params_.target_shear_stress / params_.stiffness;
     if (shear_free_) {
-      force[n][1] = volume * (shear_target - shear_stress) / length_scale_;
-      pressure_error_ = std::max(pressure_error_, std::abs(shear_stress - shear_target) / target_);
+      force[n][1] = volume * (shear_target_ - shear_stress) / length_scale_;
+      pressure_error_ = std::max(pressure_error_, std::abs(shear_stress - shear_target_) / target_);
     }
     const double mean_force = contacts_.empty() ? 0.0 : force_sum / double(contacts_.size());
     // The net force on particle i is force[i]/scale (force[i] is the gradient in u).
@@ -167,6 +174,7 @@ class EnthalpyProblem {
   LeesEdwardsBox<D> reference_box_;
   double target_ = 0.0;  ///< p/k of the stage
   bool shear_free_ = false;
+  double shear_target_ = 0.0;  ///< σ_t/k of the stage (shear free)
   // The last evaluation.
   LeesEdwardsBox<D> box_;
   VecArray<D> current_;
@@ -175,20 +183,39 @@ class EnthalpyProblem {
   double pressure_ = 0.0, pressure_error_ = 0.0, residual_force_ = 0.0;
 };
 
-// The stages, (p/k, shear free): schedule_start (or the target, if larger), then divided by
-// schedule_factor while above the target, ending exactly on the target. Under shear-jam the
-// cell's shear is free at every stage: released only at the target, the shear mode (stiffness
-// ∝ G ∝ (p/k)^{1/2}) takes FIRE hundreds of times longer near the hard limit (2D, N = 64,
-// p/k = 1e-9: not converged in 2e6 iterations, against ~1e4 this way).
-std::vector<std::pair<double, bool>> pressure_schedule(const QuasistaticParams& p) {
+// The stages: schedule_start (or the target, if larger), then divided by schedule_factor while
+// above the target, ending exactly on the target; then, under stress-ramp, one stage per step
+// of the stress ratio at the target pressure. Under shear-jam and stress-ramp the cell's shear is
+// free at every stage: released only at the target, the shear mode (stiffness ∝ G ∝
+// (p/k)^{1/2}) takes FIRE hundreds of times longer near the hard limit (2D, N = 64, p/k = 1e-9:
+// not converged in 2e6 iterations, against ~1e4 this way).
+std::vector<ScheduleStage> pressure_schedule(const QuasistaticParams& p) {
   const double target = p.target_pressure / p.stiffness;
-  std::vector<std::pair<double, bool>> stages;
-  const bool shear = p.protocol == PackingProtocol::kShearJam;
+  const double shear_target = p.target_shear_stress / p.stiffness;
+  std::vector<ScheduleStage> stages;
+  const bool shear = p.protocol != PackingProtocol::kCompress;
   for (double s = std::max(p.schedule_start, target); s > target * (1 + kScheduleSlack); s /= p.schedule_factor) {
-    stages.emplace_back(s, shear);
+    stages.push_back({s, shear, shear_target, false});
   }
-  stages.emplace_back(target, shear);
+  stages.push_back({target, shear, shear_target, false});
+  if (p.protocol == PackingProtocol::kStressRamp) {
+    const double mu0 = p.target_shear_stress / p.target_pressure;
+    for (long k = 1; mu0 + double(k) * p.stress_ratio_step <= p.stress_ratio_max * (1 + kScheduleSlack); ++k) {
+      stages.push_back({target, true, (mu0 + double(k) * p.stress_ratio_step) * target, true});
+    }
+  }
   return stages;
+}
+
+// Contacts present in `a` and not in `b` (both in the neighbour list's sorted pair order).
+template <int D>
+std::size_t contacts_not_in(const std::vector<Contact<D>>& a, const std::vector<Contact<D>>& b) {
+  std::size_t missing = 0, k = 0;
+  for (const auto& c : a) {
+    while (k < b.size() && std::pair(b[k].i, b[k].j) < std::pair(c.i, c.j)) ++k;
+    missing += !(k < b.size() && b[k].i == c.i && b[k].j == c.j);
+  }
+  return missing;
 }
 
 }  // namespace
@@ -213,7 +240,7 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   const std::size_t n = particles.size();
   Packing<D> out;
   out.diameter = particles.diameter;
-  out.shear_jammed = params.protocol == PackingProtocol::kShearJam;
+  out.shear_jammed = params.protocol != PackingProtocol::kCompress;
   out.box = box;
   out.position = particles.position;
   for (auto& r : out.position) out.box.wrap(r);
@@ -222,10 +249,11 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   fire.evaluate = [&](const VecArray<D>& y, VecArray<D>& force) { return problem.evaluate(y, force); };
   FireParams fire_params = params.fire2 ? fire2_params(kFireStartStep, kFire2MaxStep) : FireParams{};
   fire_params.max_iterations = int(std::min<std::int64_t>(params.max_iterations, std::numeric_limits<int>::max()));
-  for (const auto& [stage, shear_free] : pressure_schedule(params)) {
-    problem.rebase(out.position, out.box, stage, shear_free);
+  for (const ScheduleStage& schedule_stage : pressure_schedule(params)) {
+    const double stage = schedule_stage.pressure_over_stiffness;
+    problem.rebase(out.position, out.box, schedule_stage);
     VecArray<D> y(n + 1, Vec<D>::Zero()), force(n + 1, Vec<D>::Zero());
-    PackingStage record{stage, shear_free, 0, 0.0, 0.0, ""};
+    PackingStage record{stage, schedule_stage.shear_free, 0, 0.0, 0.0, ""};
     try {
       const FireResult r = fire_minimize<D>(y, fire, 1.0, fire_params);
       record.iterations = r.iterations;
@@ -256,6 +284,16 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
     record.pressure_error = problem.pressure_error();
     out.stages.push_back(record);
     out.status = record.status;
+    if (schedule_stage.ramp_step) {
+      const Coordination<D> z = coordination<D>(n, problem.contacts());
+      const Mat<D> sigma = contact_stress<D>(problem.contacts(), problem.box().volume());
+      out.ramp.push_back({schedule_stage.shear_stress_over_stiffness / stage,
+                          -sigma(kFlow, kGradient) / (sigma.trace() / D), problem.box().strain(),
+                          z.backbone_contacts, std::size_t(std::count(z.rattler.begin(), z.rattler.end(), false)),
+                          contacts_not_in<D>(out.contacts, problem.contacts()),
+                          contacts_not_in<D>(problem.contacts(), out.contacts), record.iterations,
+                          record.status});
+    }
     out.box = problem.box();
     out.position = problem.positions();
     out.contacts = problem.contacts();
@@ -315,12 +353,30 @@ std::string contacts_tsv(const Packing<D>& packing) {
   return s.str();
 }
 
+template <int D>
+std::string ramp_tsv(const Packing<D>& packing) {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  s << "# the stress ramp at the target pressure: one row per step of the target stress ratio; opened "
+       "and closed count the contacts lost and made since the previous step, strain is the cell's "
+       "Lees–Edwards strain\n";
+  s << "step\ttarget_mu\tmu\tstrain\tcontacts\tnon_rattlers\topened\tclosed\titerations\tstatus\n";
+  for (std::size_t k = 0; k < packing.ramp.size(); ++k) {
+    const RampStep& r = packing.ramp[k];
+    s << k + 1 << '\t' << r.target_mu << '\t' << r.mu << '\t' << r.strain << '\t' << r.contacts << '\t'
+      << r.non_rattlers << '\t' << r.opened << '\t' << r.closed << '\t' << r.iterations << '\t' << r.status << '\n';
+  }
+  return s.str();
+}
+
 template struct Packing<2>;
 template struct Packing<3>;
 template Packing<2> make_packing<2>(const Particles<2>&, const LeesEdwardsBox<2>&, const QuasistaticParams&);
 template Packing<3> make_packing<3>(const Particles<3>&, const LeesEdwardsBox<3>&, const QuasistaticParams&);
 template double residual_from_positions<2>(const Packing<2>&, double);
 template double residual_from_positions<3>(const Packing<3>&, double);
+template std::string ramp_tsv<2>(const Packing<2>&);
+template std::string ramp_tsv<3>(const Packing<3>&);
 template std::string contacts_tsv<2>(const Packing<2>&);
 template std::string contacts_tsv<3>(const Packing<3>&);
 

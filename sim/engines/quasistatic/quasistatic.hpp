@@ -56,12 +56,17 @@ namespace jamscale::sim {
 /// the cell's Lees–Edwards shear free too at every stage, at a target shear stress σ_t: the
 /// packing is then jammed with respect to shear as well (Appendix C: the extra floppy mode of an
 /// isotropically jammed packing blocked by one more contact), N_c = D(N′ − 1) + 2.
-enum class PackingProtocol { kCompress, kShearJam };
+/// stress-ramp: shear-jam, then the target stress ratio raised by stress_ratio_step per stage up
+/// to stress_ratio_max at the target pressure, each step minimized from the previous one,
+/// recording the contacts that open and close (Combe & Roux, PRL 85, 3628 (2000)).
+enum class PackingProtocol { kCompress, kShearJam, kStressRamp };
 
 /// The engine's parameters; the defaults are the scene keys' (defaults.hpp).
 struct QuasistaticParams {
   PackingProtocol protocol = PackingProtocol::kCompress;
-  double target_shear_stress = quasistatic_defaults::kShearStress;  ///< σ_t (shear-jam)
+  double target_shear_stress = quasistatic_defaults::kShearStress;  ///< σ_t (shear-jam, ramp start)
+  double stress_ratio_step = quasistatic_defaults::kStressRatioStep;  ///< Δμ per ramp step
+  double stress_ratio_max = quasistatic_defaults::kStressRatioMax;    ///< the ramp's last μ
   double stiffness = quasistatic_defaults::kStiffness;  ///< k
   double target_pressure = 0.0;                         ///< p
   double force_tolerance = quasistatic_defaults::kForceTolerance;
@@ -83,6 +88,19 @@ struct PackingStage {
   std::string status;              ///< converged | max-iterations | non-finite | unreachable
 };
 
+/// One step of the stress ramp.
+struct RampStep {
+  double target_mu;         ///< σ_t/p of the step
+  double mu;                ///< σ/P reached
+  double strain;            ///< the cell's Lees–Edwards strain
+  std::size_t contacts;     ///< N_c of the backbone
+  std::size_t non_rattlers; ///< N′
+  std::size_t opened;       ///< contacts lost since the previous step
+  std::size_t closed;       ///< contacts made since the previous step
+  std::int64_t iterations;
+  std::string status;
+};
+
 /// A packing and how it was made.
 template <int D>
 struct Packing {
@@ -98,9 +116,10 @@ struct Packing {
   double pressure_error = 0.0;  ///< of the last stage
   std::int64_t iterations = 0;  ///< FIRE moves over all stages
   std::vector<PackingStage> stages;
+  std::vector<RampStep> ramp;  ///< stress-ramp: the converged steps and the one that failed
   std::string status;   ///< the last stage's status
   std::string message;  ///< why it did not converge (empty when it did)
-  bool shear_jammed = false;  ///< made by shear-jam: jammed in the volume and the shear
+  bool shear_jammed = false;  ///< made by shear-jam or stress-ramp: jammed in the volume and the shear
   bool converged() const { return status == "converged"; }
   /// Non-rattlers N′ and their contacts N_c.
   std::size_t non_rattlers() const;
@@ -123,6 +142,10 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
 /// round-off of the positions, ~1e-16 L/δ. NaN when the cell cannot hold the neighbour range.
 template <int D>
 double residual_from_positions(const Packing<D>& packing, double skin);
+
+/// ramp.tsv: one row per step of the stress ramp (header row, `#` comment first).
+template <int D>
+std::string ramp_tsv(const Packing<D>& packing);
 
 /// contacts.tsv: one row per contact (i, j, branch vector, force, overlap, rattler = either
 /// particle is a rattler), a header row of column names, `#` comment lines first.

@@ -68,6 +68,31 @@ BOOST_AUTO_TEST_CASE(shear_jammed_packings_carry_one_contact_more_than_isotropic
   check_isostatic<3>(1e-6, sim::PackingProtocol::kShearJam);
 }
 
+BOOST_AUTO_TEST_CASE(a_stress_ramp_stays_shear_jammed_and_records_the_first_contact_opening) {
+  // 64 disks at p/k = 1e-6, the target μ raised by 2e-3 per step to 0.05: every step converges
+  // at its μ with N_c = 2(N′ − 1) + 2 (a contact that opens is replaced, the packing re-jams),
+  // and within that range seed 1 opens a contact (at μ = 0.022 when this test was written).
+  const auto diameters = sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 1);
+  const auto box = sim::box_for_packing_fraction<2>(diameters, 0.80);
+  sim::QuasistaticParams q;
+  q.target_pressure = 1e-6;
+  q.protocol = sim::PackingProtocol::kStressRamp;
+  q.stress_ratio_step = 2e-3;
+  q.stress_ratio_max = 0.05;
+  const auto p = sim::make_packing<2>(sim::random_particles<2>(diameters, box, 1.0, 1), box, q);
+  BOOST_TEST(p.converged());
+  BOOST_TEST(p.ramp.size() == 25u);
+  bool opened = false;
+  for (const auto& r : p.ramp) {
+    BOOST_TEST_INFO("target μ " << r.target_mu);
+    BOOST_TEST(r.status == "converged");
+    BOOST_TEST(std::abs(r.mu - r.target_mu) <= 2 * q.pressure_tolerance);
+    BOOST_TEST(r.contacts == 2 * (r.non_rattlers - 1) + 2);
+    opened = opened || r.opened > 0;
+  }
+  BOOST_TEST(opened);
+}
+
 BOOST_AUTO_TEST_CASE(a_packing_far_above_the_hard_limit_has_more_contacts_than_isostatic) {
   // Δz ∝ (p/k)^{1/2}: at p/k = 1e-2 the 256 disks of seed 1 carry 64 contacts beyond the count.
   const auto p = random_packing<2>(256, 1e-2, 1);
