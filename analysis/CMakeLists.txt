@@ -12,6 +12,7 @@ add_library(jamscale_analysis STATIC
   src/estimators.cpp
   src/fit_points.cpp
   src/fit_uncertainty.cpp
+  src/force_distribution.cpp
   src/gsl_support.cpp
   src/power_law_fit.cpp
   src/profile_likelihood.cpp

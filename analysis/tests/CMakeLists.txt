@@ -7,6 +7,9 @@ foreach(_name blocking estimators autocorrelation power_law_fit profile_likeliho
   jamscale_add_boost_test(NAME analysis_${_name}_test SOURCES ${_name}_test.cpp
                           LIBS jamscale::analysis LABELS unit)
 endforeach()
+# physics: ~2 s (bootstraps over 10 000-force samples).
+jamscale_add_boost_test(NAME analysis_force_distribution_test SOURCES force_distribution_test.cpp
+                        LIBS jamscale::analysis LABELS physics)
 
 jamscale_add_boost_test(NAME analysis_cli_test SOURCES cli_test.cpp
                         LIBS jamscale::analysis nlohmann_json::nlohmann_json LABELS unit)
