@@ -59,6 +59,7 @@ class EnthalpyProblem {
   void rebase(const VecArray<D>& position, const LeesEdwardsBox<D>& box, const ScheduleStage& stage) {
     reference_ = position;
     reference_box_ = box;
+    reference_pairs_.clear();  // the separations are recomputed for the new reference
     target_ = stage.pressure_over_stiffness;
     shear_free_ = stage.shear_free;
     shear_target_ = stage.shear_stress_over_stiffness;
@@ -87,7 +88,14 @@ class EnthalpyProblem {
       box_.wrap(current_[i]);
     }
     try {
-      list_.update(current_, box_);
+      if (list_.update(current_, box_) || reference_pairs_.size() != list_.pairs().size()) {
+        // c = X_j − X_i and |c| of every listed pair: fixed while the list and the reference are.
+        reference_pairs_.clear();
+        for (const Pair& p : list_.pairs()) {
+          const Vec<D> c = reference_box_.minimum_image(reference_[p.j] - reference_[p.i]);
+          reference_pairs_.push_back({c, c.norm()});
+        }
+      }
     } catch (const std::invalid_argument& e) {
       std::ostringstream m;
       m << "the cell shrank to " << box_.length(0) << " d_s, too small for the neighbour range "
@@ -98,15 +106,17 @@ class EnthalpyProblem {
     degree_.assign(n, 0);
     contacts_.clear();
     double virial = 0.0, shear_virial = 0.0, force_sum = 0.0;
-    for (const Pair& p : list_.pairs()) {
-      const Vec<D> c = reference_box_.minimum_image(reference_[p.j] - reference_[p.i]);
+    for (std::size_t k = 0; k < list_.pairs().size(); ++k) {
+      const Pair& p = list_.pairs()[k];
+      const Vec<D>& c = reference_pairs_[k].separation;
+      const double cn = reference_pairs_[k].distance;
       const Vec<D> du = y[p.j] - y[p.i];
       const Vec<D> s = c + du;
       const Vec<D> w = reference_box_.minimum_image(s);  // = s unless the image changed
       const Vec<D> aw = sheared(w);
       Vec<D> e = du + (w - s);  // A w − c: w − c, plus the shear's part
       e[kFlow] += shear * w[kGradient];
-      const double cn = c.norm(), awn = aw.norm();
+      const double awn = aw.norm();
       const double contact = 0.5 * (diameter_[p.i] + diameter_[p.j]);
       const double gap = (cn - contact) + (2.0 * c.dot(e) + e.squaredNorm()) / (awn + cn) + eta * awn;
       if (!(gap < 0.0)) {
@@ -172,6 +182,11 @@ class EnthalpyProblem {
   NeighborList<D> list_;
   VecArray<D> reference_;
   LeesEdwardsBox<D> reference_box_;
+  struct ReferencePair {
+    Vec<D> separation;  ///< c, minimum image in the reference cell
+    double distance;    ///< |c|
+  };
+  std::vector<ReferencePair> reference_pairs_;  ///< per listed pair, in list order
   double target_ = 0.0;  ///< p/k of the stage
   bool shear_free_ = false;
   double shear_target_ = 0.0;  ///< σ_t/k of the stage (shear free)
