@@ -7,5 +7,7 @@ jamscale_add_boost_test(NAME sim_force_network_appendix_c_test SOURCES appendix_
                         LIBS jamscale_force_network jamscale_minimize LABELS unit)
 jamscale_add_boost_test(NAME sim_force_network_nnls_test SOURCES nnls_test.cpp
                         LIBS jamscale_force_network jamscale_minimize LABELS unit)
+jamscale_add_boost_test(NAME sim_force_network_contact_classes_test SOURCES contact_classes_test.cpp
+                        LIBS jamscale_force_network jamscale_minimize LABELS unit)
 add_executable(force_network_bench force_network_bench.cpp)
 target_link_libraries(force_network_bench PRIVATE jamscale_force_network jamscale_minimize)
