@@ -132,6 +132,7 @@ ContactResponses response_classes(const ContactNetwork<D>& network,
   const Eigen::Index n = solver.matrix().rows();
   out.pair_fraction.resize(std::size_t(n));
   out.participation.resize(std::size_t(n));
+  out.dilation.resize(std::size_t(n));
   out.classes.resize(std::size_t(n));
   const Eigen::Index block = std::max<Eigen::Index>(1, options.block);
   for (Eigen::Index start = 0; start < n; start += block) {
@@ -150,6 +151,7 @@ ContactResponses response_classes(const ContactNetwork<D>& network,
       }
       const double pair = resp.displacement[network.i[c]].squaredNorm() +
                           resp.displacement[network.j[c]].squaredNorm();
+      out.dilation[c] = resp.dilation;
       out.pair_fraction[c] = sum2 > 0.0 ? pair / sum2 : 0.0;
       out.participation[c] = sum4 > 0.0 ? sum2 * sum2 / (double(network.particles) * sum4) : 0.0;
       out.classes[c] = out.pair_fraction[c] > options.localized_fraction ? ContactClass::kLocalized

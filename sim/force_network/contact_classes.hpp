@@ -83,6 +83,11 @@ struct ContactResponses {
   BoxFreedom freedom = BoxFreedom::kVolume;
   std::vector<double> pair_fraction;  ///< per contact
   std::vector<double> participation;  ///< per contact
+  /// ε of each response. By virtual work, Σ_c' f_c' (E u)_c' = f_c for the self-stress f
+  /// (Sᵀ f = 0), so ε_c ⟨f|r⟩ = f_c: the dilations are the hard forces up to one factor (and a
+  /// check of the solve). Under kVolumeAndShear the same holds with f the self-stress that
+  /// ⟨f|l⟩ = 0 picks.
+  std::vector<double> dilation;
   std::vector<ContactClass> classes;  ///< pair_fraction > localized_fraction: kLocalized
   double residual = 0.0;  ///< max over c of ‖E u_c − e_c‖_∞ (the unit opening, others closed)
 };

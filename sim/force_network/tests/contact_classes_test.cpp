@@ -9,6 +9,7 @@
 #include <cmath>
 #include <vector>
 
+#include "force_network/appendix_c.hpp"
 #include "force_network/force_network.hpp"
 #include "force_network/tests/networks.hpp"
 
@@ -103,13 +104,20 @@ template <int D>
 void check_opening_responses(std::size_t n, std::uint64_t seeds) {
   const auto nets = isostatic_packings<D>(n, 1, seeds, 1e-4);
   BOOST_TEST_REQUIRE(nets.size() >= 2u);
-  double worst = 0.0;
+  double worst = 0.0, worst_virtual_work = 0.0;
   for (const auto& net : nets) {
     const Eigen::SparseMatrix<double> s = sim::equilibrium_matrix<D>(net);
     const auto all = sim::response_classes<D>(net);
     BOOST_TEST_REQUIRE((all.status == sim::ResponseStatus::kSolved), all.message);
     BOOST_TEST((all.freedom == sim::BoxFreedom::kVolume));
     BOOST_TEST(all.residual <= kClosed);
+    // Virtual work: the dilation of each response is its contact's hard force over ⟨f|r⟩.
+    const auto hard = sim::isostatic_forces(sim::self_stress_spqr(s, D).basis).f;
+    const Eigen::VectorXd eps = Eigen::Map<const Eigen::VectorXd>(all.dilation.data(), hard.size());
+    const double virtual_work =
+        (eps * hard.dot(net.r) - hard).cwiseAbs().maxCoeff() / hard.cwiseAbs().maxCoeff();
+    BOOST_TEST(virtual_work <= kClosed);
+    worst_virtual_work = std::max(worst_virtual_work, virtual_work);
     for (std::size_t c = 0; c < net.contacts(); c += 7) {
       const auto resp = sim::opening_response<D>(net, c);
       // The gaps, recomputed from the field: S δR + ε |r⟩ (the mean translation is in ker S).
@@ -130,7 +138,7 @@ void check_opening_responses(std::size_t n, std::uint64_t seeds) {
     }
   }
   BOOST_TEST_MESSAGE(D << "D: " << nets.size() << " isostatic packings, largest ||S_{-c} dR|| "
-                       << worst);
+                       << worst << ", largest |eps_c <f|r> - f_c| / max f " << worst_virtual_work);
 }
 }  // namespace
 
