@@ -4,6 +4,13 @@
 /// timeseries.tsv, snapshots/NNNNNN.xyz, checkpoint, and the correlation tables. Survives
 /// interruption: SIGINT/SIGTERM write a checkpoint and an "interrupted" summary; a killed run
 /// continues from its last periodic checkpoint. `--resume` continues bit-identically.
+///
+/// A packing engine's scene (registry.hpp, EngineKind::kPacking) is not advanced in strain:
+/// its [system] packings packings are made one after the other from the seeds seed … seed + M − 1,
+/// each into packings/<k>/ (its files, then its summary.json), then packings.tsv and the
+/// ensemble's summary.json (docs/engines/quasistatic.md § Outputs). `--resume` skips the
+/// packings that have a summary.json; a packing that did not converge is recorded and the run
+/// exits kExitEngineFailure after making the rest.
 
 #include <filesystem>
 

@@ -3,6 +3,8 @@
 /// The engine seam (STYLE.md): every dynamics engine honours "advance the state to strain T" and
 /// "give me a snapshot with these fields". Expensive fields are computed only when asked for.
 /// Engines are looked up by name in a table (engines.hpp); an unknown name lists the known ones.
+/// Engines that make packings instead of advancing in strain are not Engine<D>s: their
+/// descriptor's packing factory (registry.hpp, EngineKind::kPacking) makes one packing per seed.
 
 #include <cstdint>
 #include <iosfwd>
