@@ -3,6 +3,7 @@
 #include <Eigen/SPQRSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -135,6 +136,7 @@ ContactResponses response_classes(const ContactNetwork<D>& network,
   out.dilation.resize(std::size_t(n));
   out.classes.resize(std::size_t(n));
   const Eigen::Index block = std::max<Eigen::Index>(1, options.block);
+  const double threshold = std::pow(double(network.particles), options.localized_exponent);
   for (Eigen::Index start = 0; start < n; start += block) {
     const Eigen::Index width = std::min(block, n - start);
     Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, width);
@@ -154,8 +156,9 @@ ContactResponses response_classes(const ContactNetwork<D>& network,
       out.dilation[c] = resp.dilation;
       out.pair_fraction[c] = sum2 > 0.0 ? pair / sum2 : 0.0;
       out.participation[c] = sum4 > 0.0 ? sum2 * sum2 / (double(network.particles) * sum4) : 0.0;
-      out.classes[c] = out.pair_fraction[c] > options.localized_fraction ? ContactClass::kLocalized
-                                                                         : ContactClass::kExtended;
+      out.classes[c] = out.participation[c] * double(network.particles) < threshold
+                           ? ContactClass::kLocalized
+                           : ContactClass::kExtended;
     }
   }
   return out;

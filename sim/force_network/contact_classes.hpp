@@ -31,12 +31,16 @@
 ///
 /// **The extent.** The particles' displacements δR_i (the non-affine part: the box strain is
 /// separate) with the mean translation removed (the gauge that minimizes Σ|δR|²), and
-///   - pair_fraction = (|δR_i|² + |δR_j|²)/Σ_k |δR_k|², the share of the two particles of c,
-///   - participation = (Σ|δR_k|²)² / (N′ Σ|δR_k|⁴), ∈ [1/N′, 1].
-/// A localized (buckling) response moves the buckler by far more than anything else: its
-/// pair_fraction is close to 1; an extended one spreads over the system. The threshold: localized
-/// when pair_fraction > 1/2 (the two particles carry most of the motion): the distribution is
-/// bimodal on the test packings (contact_classes_test), with few contacts near 1/2.
+///   - participation = (Σ|δR_k|²)² / (N′ Σ|δR_k|⁴) ∈ [1/N′, 1]; N_eff = N′ · participation is
+///     the number of particles that carry the motion;
+///   - pair_fraction = (|δR_i|² + |δR_j|²)/Σ_k |δR_k|², the share of the two particles of c
+///     (reported, not used by the rule).
+/// A localized (buckling) response moves a few particles, N_eff = O(1) whatever N′; an extended
+/// one spreads, N_eff ∝ N′. The threshold sits halfway between on the log scale: localized when
+/// N_eff < N′^{1/2} (localized_exponent). On the test packings (N′ = 64 and 256, 2D) the weak
+/// contacts (f < ⟨f⟩/10) are bimodal in ln N_eff / ln N′, one peak below 0.3, one at 0.7–0.8,
+/// few contacts near 1/2; over all contacts the extended peak dominates, with a tail to small
+/// N_eff and no second peak (contact_classes_test, response_rule_survey).
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -88,12 +92,12 @@ struct ContactResponses {
   /// check of the solve). Under kVolumeAndShear the same holds with f the self-stress that
   /// ⟨f|l⟩ = 0 picks.
   std::vector<double> dilation;
-  std::vector<ContactClass> classes;  ///< pair_fraction > localized_fraction: kLocalized
+  std::vector<ContactClass> classes;  ///< N_eff < N′^localized_exponent: kLocalized
   double residual = 0.0;  ///< max over c of ‖E u_c − e_c‖_∞ (the unit opening, others closed)
 };
 
 struct ResponseOptions {
-  double localized_fraction = 0.5;  ///< the pair_fraction threshold
+  double localized_exponent = 0.5;  ///< localized when N_eff < N′^localized_exponent
   Eigen::Index block = 256;         ///< right-hand sides per solve (memory N_c × block)
 };
 

@@ -150,7 +150,7 @@ BOOST_AUTO_TEST_CASE(response_opens_its_contact_by_one_and_keeps_the_others_clos
   check_opening_responses<3>(24, 4);  // 24 spheres as in appendix_c_test
 }
 
-BOOST_AUTO_TEST_CASE(classes_partition_the_contacts_and_response_localized_are_buckler_contacts) {
+BOOST_AUTO_TEST_CASE(classes_partition_the_contacts_and_localized_responses_sit_on_bucklers) {
   const auto nets = isostatic_packings<2>(kDisks, 1, 6, 1e-4);
   std::size_t response_localized = 0, also_buckler = 0, buckler_localized = 0, contacts = 0;
   for (const auto& net : nets) {
@@ -160,7 +160,8 @@ BOOST_AUTO_TEST_CASE(classes_partition_the_contacts_and_response_localized_are_b
     BOOST_TEST(r.pair_fraction.size() == net.contacts());
     BOOST_TEST(b.size() == net.contacts());
     for (std::size_t c = 0; c < net.contacts(); ++c) {
-      BOOST_TEST((r.classes[c] == Class::kLocalized) == (r.pair_fraction[c] > 0.5));
+      const double n_eff = r.participation[c] * double(net.particles);
+      BOOST_TEST((r.classes[c] == Class::kLocalized) == (n_eff < std::sqrt(double(net.particles))));
       BOOST_TEST(r.pair_fraction[c] >= 0.0);
       BOOST_TEST(r.pair_fraction[c] <= 1.0 + 1e-12);
       BOOST_TEST(r.participation[c] > 0.0);
@@ -178,10 +179,13 @@ BOOST_AUTO_TEST_CASE(classes_partition_the_contacts_and_response_localized_are_b
   BOOST_TEST(response_localized < contacts);
   BOOST_TEST(buckler_localized > 0u);
   BOOST_TEST(buckler_localized < contacts);
-  // … and a response that lives on the two particles of its contact is a buckler's (a particle
-  // with D + 1 contacts is the one that can move alone): measured 100 % on 64- and 256-disk
-  // packings; 90 % leaves room for a rare exception.
-  BOOST_TEST(double(also_buckler) >= 0.9 * double(response_localized));
+  // … and a localized response is far likelier on a buckler's contact (a particle with D + 1
+  // contacts is the one that can move nearly alone): measured 35/169 (21 %) of buckler contacts
+  // against 11/187 (6 %) of the others; a factor 2 between the two leaves room for the seeds.
+  const double on_bucklers = double(also_buckler) / double(buckler_localized);
+  const double on_others =
+      double(response_localized - also_buckler) / double(contacts - buckler_localized);
+  BOOST_TEST(on_bucklers > 2.0 * on_others);
 }
 
 // The response rule's cost and the extent's distribution against N′ (not a test: run by hand,
@@ -213,6 +217,47 @@ BOOST_AUTO_TEST_CASE(response_rule_timing, *boost::unit_test::disabled()) {
                                << sorted[sorted.size() / 2] << ", agreement with bucklers "
                                << sim::classification_agreement(r.classes, b)
                                << ", log10 histogram from -3.5 by 0.25: " << h.str());
+    }
+  }
+}
+
+// The extent's distribution and the two rules' agreement, on the 2D fixture packings of 64 and
+// 256 disks (not a test: run by hand like response_rule_timing). t = ln N_eff / ln N′ in bins of
+// 0.1, for weak contacts (f < ⟨f⟩/10) of bucklers, weak contacts of others, and all contacts.
+BOOST_AUTO_TEST_CASE(response_rule_survey, *boost::unit_test::disabled()) {
+  for (std::size_t n : {64, 256}) {
+    const auto nets = isostatic_packings<2>(n, 1, n == 64 ? 24 : 12, 1e-4);
+    enum { kWeakBuckler, kWeakOther, kAll, kGroups };
+    int histogram[kGroups][10] = {{0}};
+    std::size_t total[kGroups] = {0}, same[kGroups] = {0}, localized[kGroups] = {0};
+    for (const auto& net : nets) {
+      const auto r = sim::response_classes<2>(net);
+      const auto b = sim::buckler_classes<2>(net);
+      const double weak = 0.1 * net.force.mean();
+      for (std::size_t c = 0; c < net.contacts(); ++c) {
+        const double t =
+            std::log(r.participation[c] * double(net.particles)) / std::log(double(net.particles));
+        const bool is_buckler = b[c] == Class::kLocalized;
+        for (int g :
+             {int(kAll),
+              net.force[c] < weak ? (is_buckler ? int(kWeakBuckler) : int(kWeakOther)) : -1}) {
+          if (g < 0) continue;
+          ++histogram[g][std::clamp(int(t * 10), 0, 9)];
+          ++total[g];
+          same[g] += r.classes[c] == b[c];
+          localized[g] += r.classes[c] == Class::kLocalized;
+        }
+      }
+    }
+    const char* names[kGroups] = {"weak, buckler", "weak, other", "all"};
+    for (int g = 0; g < kGroups; ++g) {
+      std::ostringstream h;
+      for (int k : histogram[g]) h << k << " ";
+      BOOST_TEST_MESSAGE("N = " << n << " (" << nets.size() << " isostatic packings), " << names[g]
+                                << ": " << total[g] << " contacts, " << localized[g]
+                                << " response-localized, agreement with the buckler rule "
+                                << double(same[g]) / double(total[g]) << "; t histogram "
+                                << h.str());
     }
   }
 }
