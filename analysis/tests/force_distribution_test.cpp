@@ -104,6 +104,24 @@ BOOST_AUTO_TEST_CASE(a_gap_at_small_force_is_reported_as_no_power_law) {
   BOOST_TEST(!r.reason.empty());
 }
 
+BOOST_AUTO_TEST_CASE(a_bend_inside_the_window_is_reported_as_no_power_law) {
+  // A broken power law: C = x (θ = 0) up to C = 0.01, then C ∝ x³ (θ = 2) up to C = 1. The window
+  // (C from 0.002 to 0.1) spans a factor ≈ 11 in x, wide enough, but its halves disagree by ≈ 2.
+  syn::Gaussian g(15);
+  std::vector<std::vector<double>> data(kPackings);
+  for (auto& p : data) {
+    for (std::size_t c = 0; c < kContacts; ++c) {
+      const double u = 1.0 - g.uniform();
+      p.push_back(u < 0.01 ? u : 0.01 * std::cbrt(u / 0.01));
+    }
+  }
+  const auto r = an::small_force_exponent(data);
+  BOOST_TEST_MESSAGE("bend: " << r.theta_lower_half << " / " << r.theta_upper_half << ": "
+                              << r.reason);
+  BOOST_TEST((r.verdict == an::SmallForceVerdict::kNoPowerLaw));
+  BOOST_TEST(r.reason.find("drifts") != std::string::npos, r.reason);
+}
+
 BOOST_AUTO_TEST_CASE(too_few_contacts_are_refused_with_a_message) {
   const auto small = weibull_packings(0.44, 0.0, 5, 8, 11);  // 40 forces: under 50 in the window
   const std::string m = syn::message_of([&] { an::small_force_exponent(small); });

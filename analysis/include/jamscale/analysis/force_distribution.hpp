@@ -31,8 +31,8 @@
 ///     moderate power (a gap below a finite smallest force does this); θ of the window is then
 ///     reported without errors (NaN) and without the local slopes, or
 ///   - θ from the lower and the upper half of the window (split at the geometric middle) differ
-///     by more than drift_sigmas (3) bootstrap σ of the difference plus drift_tolerance (0.15,
-///     the drift a smooth g(x) produces over the window at c_hi = 0.1).
+///     by more than drift_sigmas (3) bootstrap σ of the difference plus drift_tolerance (0.15:
+///     several times the ≈ 0.04 between the halves of a Weibull law, x^θ e^{−x^{1+θ}}).
 /// Too few packings or forces (or a window with too few points) is refused: AnalysisError.
 ///
 /// **Local slope.** θ_loc(x) = ln(C(x√2)/C(x/√2))/ln 2 − 1 at slope_points log-spaced x from
