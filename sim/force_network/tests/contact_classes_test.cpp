@@ -150,6 +150,41 @@ BOOST_AUTO_TEST_CASE(response_opens_its_contact_by_one_and_keeps_the_others_clos
   check_opening_responses<3>(24, 4);  // 24 spheres as in appendix_c_test
 }
 
+BOOST_AUTO_TEST_CASE(one_contact_more_than_isostatic_adds_the_shear_and_still_closes_the_others) {
+  // An isostatic 32-disk packing plus its narrowest open gap between two backbone disks as a
+  // contact: N_c = D(N′−1) + 2, the count of a shear-jammed packing; the rule adds the shear.
+  auto p = fx::packing_near_jamming<2>(kDisks, 1, 1e-4, kFireResidual);
+  const auto iso = sim::contact_network<2>(p.box, p.position, p.contacts);
+  BOOST_TEST_REQUIRE(iso.contacts() == 2 * (iso.particles - 1) + 1);
+  std::pair<double, sim::Contact<2>> narrowest{1e300, {}};
+  for (std::size_t a = 0; a < iso.particles; ++a) {
+    for (std::size_t b = a + 1; b < iso.particles; ++b) {
+      const std::uint32_t i = iso.particle[a], j = iso.particle[b];
+      const sim::Vec<2> r = p.box.minimum_image(p.position[j] - p.position[i]);
+      const double gap = r.norm() - 0.5 * (p.diameter[i] + p.diameter[j]);
+      if (gap > 0.0 && gap < narrowest.first) narrowest = {gap, {i, j, r, 0.0, -gap}};
+    }
+  }
+  p.contacts.push_back(narrowest.second);
+  const auto net = sim::contact_network<2>(p.box, p.position, p.contacts);
+  BOOST_TEST_REQUIRE(net.contacts() == 2 * (net.particles - 1) + 2);
+  const auto all = sim::response_classes<2>(net);
+  BOOST_TEST_REQUIRE((all.status == sim::ResponseStatus::kSolved), all.message);
+  BOOST_TEST((all.freedom == sim::BoxFreedom::kVolumeAndShear));
+  BOOST_TEST(all.residual <= kClosed);
+  const Eigen::SparseMatrix<double> s = sim::equilibrium_matrix<2>(net);
+  for (std::size_t c = 0; c < net.contacts(); c += 5) {
+    const auto resp = sim::opening_response<2>(net, c);
+    Eigen::VectorXd dr(2 * Eigen::Index(net.particles));
+    for (std::size_t q = 0; q < net.particles; ++q) {
+      dr.segment<2>(2 * Eigen::Index(q)) = resp.displacement[q];
+    }
+    Eigen::VectorXd gap = s * dr + resp.dilation * net.r + resp.shear * net.l;
+    gap[Eigen::Index(c)] -= 1.0;
+    BOOST_TEST(gap.norm() <= kClosed, "contact " << c << ": " << gap.norm());
+  }
+}
+
 BOOST_AUTO_TEST_CASE(classes_partition_the_contacts_and_localized_responses_sit_on_bucklers) {
   const auto nets = isostatic_packings<2>(kDisks, 1, 6, 1e-4);
   std::size_t response_localized = 0, also_buckler = 0, buckler_localized = 0, contacts = 0;
@@ -188,13 +223,15 @@ BOOST_AUTO_TEST_CASE(classes_partition_the_contacts_and_localized_responses_sit_
   BOOST_TEST(on_bucklers > 2.0 * on_others);
 }
 
-// The response rule's cost and the extent's distribution against N′ (not a test: run by hand,
+// The response rule's cost (one factorization, N_c solves) and the extent's distribution against
+// N′ (not a test: run by hand,
 //   sim_force_network_contact_classes_test --run_test=contact_classes/response_rule_timing
 //   --log_level=message).
 BOOST_AUTO_TEST_CASE(response_rule_timing, *boost::unit_test::disabled()) {
   for (std::size_t n : {64, 256, 1024}) {
     std::size_t packings = 0;
-    for (std::uint64_t seed = 1; seed <= 8 && packings < 2; ++seed) {
+    const std::size_t wanted = n >= 1024 ? 1 : 2;  // a 1024-disk packing takes minutes
+    for (std::uint64_t seed = 1; seed <= 8 && packings < wanted; ++seed) {
       const auto nets = isostatic_packings<2>(n, seed, seed, 1e-4);
       if (nets.empty()) continue;
       ++packings;
@@ -204,19 +241,20 @@ BOOST_AUTO_TEST_CASE(response_rule_timing, *boost::unit_test::disabled()) {
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const auto b = sim::buckler_classes<2>(net);
-      std::vector<double> sorted = r.pair_fraction;
-      std::sort(sorted.begin(), sorted.end());
-      int hist[14] = {0};
-      for (double f : r.pair_fraction) {
-        ++hist[std::clamp(int((std::log10(f) + 3.5) * 4), 0, 13)];
+      int hist[10] = {0};
+      for (double pr : r.participation) {
+        const double t = std::log(pr * double(net.particles)) / std::log(double(net.particles));
+        ++hist[std::clamp(int(t * 10), 0, 9)];
       }
       std::ostringstream h;
       for (int k : hist) h << k << " ";
-      BOOST_TEST_MESSAGE("N' " << net.particles << " N_c " << net.contacts() << ": " << seconds
-                               << " s, residual " << r.residual << ", median pair fraction "
-                               << sorted[sorted.size() / 2] << ", agreement with bucklers "
-                               << sim::classification_agreement(r.classes, b)
-                               << ", log10 histogram from -3.5 by 0.25: " << h.str());
+      BOOST_TEST_MESSAGE(
+          "N' " << net.particles << " N_c " << net.contacts() << ": " << seconds << " s, residual "
+                << r.residual << ", "
+                << std::count(r.classes.begin(), r.classes.end(), Class::kLocalized)
+                << " response-localized, " << std::count(b.begin(), b.end(), Class::kLocalized)
+                << " buckler-localized, agreement " << sim::classification_agreement(r.classes, b)
+                << ", ln N_eff / ln N' histogram by 0.1: " << h.str());
     }
   }
 }
