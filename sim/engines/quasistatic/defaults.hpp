@@ -18,6 +18,8 @@ inline constexpr std::int64_t kMaxIterations = 2'000'000;  ///< [numerics] max_i
 inline constexpr double kShearStress = 0.0;         ///< [drive] shear_stress σ_t (shear-jam)
 inline constexpr double kStressRatioStep = 1e-3;    ///< [drive] stress_ratio_step (stress-ramp)
 inline constexpr double kStressRatioMax = 0.05;     ///< [drive] stress_ratio_max (stress-ramp)
+inline constexpr double kStrainStep = 1e-4;         ///< [drive] strain_step (strain-steps)
+inline constexpr double kStrainMax = 2e-3;          ///< [drive] strain_max (strain-steps)
 inline constexpr double kSkin = 0.3;                 ///< [numerics] skin, d_s
 inline constexpr bool kFire2 = true;                 ///< [numerics] minimizer = "fire2"
 

@@ -30,7 +30,10 @@ std::vector<KeySpec> keys() {
                                 "shear, D(N′ − 1) + 2 contacts"},
                   {"stress-ramp", "shear-jam, then the target stress ratio raised by "
                                   "stress_ratio_step per stage up to stress_ratio_max at the target "
-                                  "pressure, recording the contacts that open and close (ramp.tsv)"}},
+                                  "pressure, recording the contacts that open and close (ramp.tsv)"},
+                  {"strain-steps", "compress, then the cell sheared by strain_step per stage up to "
+                                   "strain_max at the target pressure, recording μ and the contacts "
+                                   "that open and close (ramp.tsv)"}},
                  "how the packing is made"),
       number_key("drive", "shear_stress", defaults::kShearStress, Range{}, "",
                  "protocol = \"shear-jam\": the target shear stress σ_t = −σ_xy of the free shear "
@@ -40,6 +43,11 @@ std::vector<KeySpec> keys() {
       number_key("drive", "stress_ratio_max", defaults::kStressRatioMax, closed(0.0, 1.0), "",
                  "protocol = \"stress-ramp\": the last target σ_t/p (beyond the yield stress ratio "
                  "μ_c ≈ 0.1 a step flows and does not converge)"),
+      number_key("drive", "strain_step", defaults::kStrainStep, closed(1e-9, 0.1), "",
+                 "protocol = \"strain-steps\": the shear strain Δγ of each step (affine, then "
+                 "relaxed at the target pressure with the shear held)"),
+      number_key("drive", "strain_max", defaults::kStrainMax, closed(0.0, 10.0), "",
+                 "protocol = \"strain-steps\": the cell's strain at the last step"),
       number_key("numerics", "force_tolerance", defaults::kForceTolerance, closed(1e-14, 1e-2), "",
                  "converged when the largest net force on a non-rattler is at most this fraction of "
                  "the mean contact force (and the pressure within pressure_tolerance)"),
@@ -75,6 +83,14 @@ void check(const Scene& s, std::vector<std::string>& problems) {
       (s.number("drive", "stress_ratio_step") != defaults::kStressRatioStep ||
        s.number("drive", "stress_ratio_max") != defaults::kStressRatioMax)) {
     problems.push_back("[drive] stress_ratio_step and stress_ratio_max apply only to protocol = \"stress-ramp\"");
+  }
+  if (s.text("drive", "protocol") != "strain-steps" &&
+      (s.number("drive", "strain_step") != defaults::kStrainStep ||
+       s.number("drive", "strain_max") != defaults::kStrainMax)) {
+    problems.push_back("[drive] strain_step and strain_max apply only to protocol = \"strain-steps\"");
+  }
+  if (s.text("drive", "protocol") == "strain-steps" && s.number("drive", "shear_stress") != 0.0) {
+    problems.push_back("[drive] shear_stress does not apply to protocol = \"strain-steps\" (the strain is held)");
   }
   if (!s.pressure) return;  // reported by the scene reader
   const double pk = *s.pressure / s.number("model", "stiffness");
@@ -164,20 +180,28 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
   snap.diameter = p.diameter;
   snap.position = p.position;
   o.files = {{"packing.xyz", xyz_text<D>(snap)}, {"contacts.tsv", contacts_tsv<D>(p)}};
-  if (scene.text("drive", "protocol") == "stress-ramp") {
+  const std::string& protocol = scene.text("drive", "protocol");
+  if (protocol == "stress-ramp" || protocol == "strain-steps") {
     o.files.emplace_back("ramp.tsv", ramp_tsv<D>(p));
-    // The first step that opened a contact: Combe & Roux's stress increment, from the start.
-    nlohmann::json first = nullptr, delta = nullptr;
-    const double mu0 = scene.number("drive", "shear_stress") / *scene.pressure;
+    // The first step that opened a contact: Combe & Roux's stress increment from the start (the
+    // ramp), or the strain and μ there (the strain steps).
+    const RampStep* first = nullptr;
     for (const auto& r : p.ramp) {
       if (r.opened > 0) {
-        first = r.target_mu;
-        delta = r.target_mu - mu0;
+        first = &r;
         break;
       }
     }
-    o.summary["ramp"] = {{"steps", p.ramp.size()}, {"first_opening_stress_ratio", first},
-                         {"delta_mu_first_opening", delta}, {"table", "ramp.tsv"}};
+    nlohmann::json ramp{{"steps", p.ramp.size()}, {"table", "ramp.tsv"}};
+    if (protocol == "stress-ramp") {
+      const double mu0 = scene.number("drive", "shear_stress") / *scene.pressure;
+      ramp["first_opening_stress_ratio"] = first ? nlohmann::json(first->target_mu) : nlohmann::json(nullptr);
+      ramp["delta_mu_first_opening"] = first ? nlohmann::json(first->target_mu - mu0) : nlohmann::json(nullptr);
+    } else {
+      ramp["first_opening_strain"] = first ? nlohmann::json(first->strain) : nlohmann::json(nullptr);
+      ramp["first_opening_mu"] = first ? finite(first->mu) : nlohmann::json(nullptr);
+    }
+    o.summary["ramp"] = ramp;
   }
   o.components = components();
   return o;
@@ -197,12 +221,15 @@ QuasistaticParams quasistatic_params(const Scene& scene) {
   QuasistaticParams p;
   p.stiffness = scene.number("model", "stiffness");
   const std::string& protocol = scene.text("drive", "protocol");
-  p.protocol = protocol == "shear-jam"     ? PackingProtocol::kShearJam
-               : protocol == "stress-ramp" ? PackingProtocol::kStressRamp
-                                           : PackingProtocol::kCompress;
+  p.protocol = protocol == "shear-jam"      ? PackingProtocol::kShearJam
+               : protocol == "stress-ramp"  ? PackingProtocol::kStressRamp
+               : protocol == "strain-steps" ? PackingProtocol::kStrainSteps
+                                            : PackingProtocol::kCompress;
   p.target_shear_stress = scene.number("drive", "shear_stress");
   p.stress_ratio_step = scene.number("drive", "stress_ratio_step");
   p.stress_ratio_max = scene.number("drive", "stress_ratio_max");
+  p.strain_step = scene.number("drive", "strain_step");
+  p.strain_max = scene.number("drive", "strain_max");
   if (scene.pressure) p.target_pressure = *scene.pressure;
   p.force_tolerance = scene.number("numerics", "force_tolerance");
   p.pressure_tolerance = scene.number("numerics", "pressure_tolerance");

@@ -35,7 +35,8 @@ struct ScheduleStage {
   double pressure_over_stiffness;
   bool shear_free;
   double shear_stress_over_stiffness;  ///< σ_t/k (shear free)
-  bool ramp_step;                      ///< a step of the stress ramp
+  bool ramp_step;                      ///< a step of the stress ramp or of the strain steps
+  double strain_increment = 0.0;       ///< strain-steps: the affine shear applied first
 };
 
 // The cell became too small for its neighbour range: the target is out of reach.
@@ -208,11 +209,16 @@ std::vector<ScheduleStage> pressure_schedule(const QuasistaticParams& p) {
   const double target = p.target_pressure / p.stiffness;
   const double shear_target = p.target_shear_stress / p.stiffness;
   std::vector<ScheduleStage> stages;
-  const bool shear = p.protocol != PackingProtocol::kCompress;
+  const bool shear = p.protocol == PackingProtocol::kShearJam || p.protocol == PackingProtocol::kStressRamp;
   for (double s = std::max(p.schedule_start, target); s > target * (1 + kScheduleSlack); s /= p.schedule_factor) {
     stages.push_back({s, shear, shear_target, false});
   }
   stages.push_back({target, shear, shear_target, false});
+  if (p.protocol == PackingProtocol::kStrainSteps) {
+    for (long k = 1; double(k) * p.strain_step <= p.strain_max * (1 + kScheduleSlack); ++k) {
+      stages.push_back({target, false, 0.0, true, p.strain_step});
+    }
+  }
   if (p.protocol == PackingProtocol::kStressRamp) {
     const double mu0 = p.target_shear_stress / p.target_pressure;
     for (long k = 1; mu0 + double(k) * p.stress_ratio_step <= p.stress_ratio_max * (1 + kScheduleSlack); ++k) {
@@ -255,7 +261,7 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   const std::size_t n = particles.size();
   Packing<D> out;
   out.diameter = particles.diameter;
-  out.shear_jammed = params.protocol != PackingProtocol::kCompress;
+  out.shear_jammed = params.protocol == PackingProtocol::kShearJam || params.protocol == PackingProtocol::kStressRamp;
   out.box = box;
   out.position = particles.position;
   for (auto& r : out.position) out.box.wrap(r);
@@ -266,6 +272,14 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
   fire_params.max_iterations = int(std::min<std::int64_t>(params.max_iterations, std::numeric_limits<int>::max()));
   for (const ScheduleStage& schedule_stage : pressure_schedule(params)) {
     const double stage = schedule_stage.pressure_over_stiffness;
+    if (schedule_stage.strain_increment != 0.0) {
+      // An affine step of simple shear: x += Δγ y, the images shifted with it.
+      out.box.set_strain(out.box.strain() + schedule_stage.strain_increment);
+      for (auto& r : out.position) {
+        r[kFlow] += schedule_stage.strain_increment * r[kGradient];
+        out.box.wrap(r);
+      }
+    }
     problem.rebase(out.position, out.box, schedule_stage);
     VecArray<D> y(n + 1, Vec<D>::Zero()), force(n + 1, Vec<D>::Zero());
     PackingStage record{stage, schedule_stage.shear_free, 0, 0.0, 0.0, ""};
@@ -302,7 +316,8 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
     if (schedule_stage.ramp_step) {
       const Coordination<D> z = coordination<D>(n, problem.contacts());
       const Mat<D> sigma = contact_stress<D>(problem.contacts(), problem.box().volume());
-      out.ramp.push_back({schedule_stage.shear_stress_over_stiffness / stage,
+      const bool stress_step = schedule_stage.shear_free;
+      out.ramp.push_back({stress_step ? schedule_stage.shear_stress_over_stiffness / stage : std::nan(""),
                           -sigma(kFlow, kGradient) / (sigma.trace() / D), problem.box().strain(),
                           z.backbone_contacts, std::size_t(std::count(z.rattler.begin(), z.rattler.end(), false)),
                           contacts_not_in<D>(out.contacts, problem.contacts()),
@@ -372,9 +387,9 @@ template <int D>
 std::string ramp_tsv(const Packing<D>& packing) {
   std::ostringstream s;
   s << std::setprecision(17);
-  s << "# the stress ramp at the target pressure: one row per step of the target stress ratio; opened "
-       "and closed count the contacts lost and made since the previous step, strain is the cell's "
-       "Lees–Edwards strain\n";
+  s << "# the shear steps at the target pressure: one row per step of the target stress ratio "
+       "(stress-ramp) or of the cell's strain (strain-steps; target_mu nan); opened and closed count "
+       "the contacts lost and made since the previous step, strain is the cell's Lees–Edwards strain\n";
   s << "step\ttarget_mu\tmu\tstrain\tcontacts\tnon_rattlers\topened\tclosed\titerations\tstatus\n";
   for (std::size_t k = 0; k < packing.ramp.size(); ++k) {
     const RampStep& r = packing.ramp[k];

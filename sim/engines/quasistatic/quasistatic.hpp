@@ -59,7 +59,10 @@ namespace jamscale::sim {
 /// stress-ramp: shear-jam, then the target stress ratio raised by stress_ratio_step per stage up
 /// to stress_ratio_max at the target pressure, each step minimized from the previous one,
 /// recording the contacts that open and close (Combe & Roux, PRL 85, 3628 (2000)).
-enum class PackingProtocol { kCompress, kShearJam, kStressRamp };
+/// strain-steps: compress, then the cell sheared by strain_step per stage (an affine step, then
+/// minimized at the target pressure with the shear held) up to strain_max, recording μ and the
+/// contacts that open and close.
+enum class PackingProtocol { kCompress, kShearJam, kStressRamp, kStrainSteps };
 
 /// The engine's parameters; the defaults are the scene keys' (defaults.hpp).
 struct QuasistaticParams {
@@ -67,6 +70,8 @@ struct QuasistaticParams {
   double target_shear_stress = quasistatic_defaults::kShearStress;  ///< σ_t (shear-jam, ramp start)
   double stress_ratio_step = quasistatic_defaults::kStressRatioStep;  ///< Δμ per ramp step
   double stress_ratio_max = quasistatic_defaults::kStressRatioMax;    ///< the ramp's last μ
+  double strain_step = quasistatic_defaults::kStrainStep;  ///< Δγ per strain step
+  double strain_max = quasistatic_defaults::kStrainMax;    ///< the last strain of the steps
   double stiffness = quasistatic_defaults::kStiffness;  ///< k
   double target_pressure = 0.0;                         ///< p
   double force_tolerance = quasistatic_defaults::kForceTolerance;
@@ -88,9 +93,9 @@ struct PackingStage {
   std::string status;              ///< converged | max-iterations | non-finite | unreachable
 };
 
-/// One step of the stress ramp.
+/// One step of the stress ramp or of the strain steps.
 struct RampStep {
-  double target_mu;         ///< σ_t/p of the step
+  double target_mu;         ///< σ_t/p of the step (NaN for a strain step)
   double mu;                ///< σ/P reached
   double strain;            ///< the cell's Lees–Edwards strain
   std::size_t contacts;     ///< N_c of the backbone
@@ -116,7 +121,7 @@ struct Packing {
   double pressure_error = 0.0;  ///< of the last stage
   std::int64_t iterations = 0;  ///< FIRE moves over all stages
   std::vector<PackingStage> stages;
-  std::vector<RampStep> ramp;  ///< stress-ramp: the converged steps and the one that failed
+  std::vector<RampStep> ramp;  ///< stress-ramp, strain-steps: the converged steps and the one that failed
   std::string status;   ///< the last stage's status
   std::string message;  ///< why it did not converge (empty when it did)
   bool shear_jammed = false;  ///< made by shear-jam or stress-ramp: jammed in the volume and the shear
@@ -143,7 +148,8 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
 template <int D>
 double residual_from_positions(const Packing<D>& packing, double skin);
 
-/// ramp.tsv: one row per step of the stress ramp (header row, `#` comment first).
+/// ramp.tsv: one row per step of the stress ramp or the strain steps (header row, `#` comment
+/// first).
 template <int D>
 std::string ramp_tsv(const Packing<D>& packing);
 

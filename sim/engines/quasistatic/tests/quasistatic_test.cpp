@@ -149,6 +149,32 @@ BOOST_AUTO_TEST_CASE(an_fcc_crystal_at_pressure_p_has_the_overlap_computed_by_ha
   BOOST_TEST(p.isostatic_contacts() == 3u * 107u + 1u);
 }
 
+BOOST_AUTO_TEST_CASE(strain_steps_of_a_triangular_crystal_give_its_shear_modulus_by_hand) {
+  // A Bravais crystal deforms affinely: σ(γ) = G γ with the Born modulus of simple shear,
+  // G = (1/V) Σ_c [k r² n_x² n_y² − f r (n_y² − n_x² n_y²)] (the second derivative of
+  // U(|r + γ r_y x̂|) per volume). Five steps of 1e-6 at p/k = 1e-3: no contact opens, and the
+  // slope of σ is G to 1e-4 (terms of second order in γ are ~5e-6 of it).
+  sim::LeesEdwardsBox<2> box;
+  const auto crystal = triangular_crystal(8, 8, 1.02, box);
+  sim::QuasistaticParams q = params_at(1e-3);
+  q.protocol = sim::PackingProtocol::kStrainSteps;
+  q.strain_step = 1e-6;
+  q.strain_max = 5e-6;
+  const auto p = sim::make_packing<2>(crystal, box, q);
+  BOOST_TEST_REQUIRE(p.converged());
+  BOOST_REQUIRE(p.ramp.size() == 5u);
+  double born = 0.0;
+  for (const auto& c : p.contacts) {
+    const double r = c.branch.norm(), nx = c.branch[0] / r, ny = c.branch[1] / r;
+    born += q.stiffness * r * r * nx * nx * ny * ny - c.force * r * (ny * ny - nx * nx * ny * ny);
+  }
+  born /= p.box.volume();
+  const double slope = (p.ramp[4].mu - p.ramp[0].mu) * p.pressure / (4 * q.strain_step);
+  BOOST_TEST(slope == born, boost::test_tools::tolerance(1e-4));
+  BOOST_TEST(slope > 0.0);
+  for (const auto& r : p.ramp) BOOST_TEST(r.opened + r.closed == 0u);
+}
+
 BOOST_AUTO_TEST_CASE(two_particles_cannot_reach_the_target_and_it_is_reported_not_thrown) {
   // Two disks jam in a cell of ~1.4 d_s, below the 2 × (1.4 + 0.3) d_s that the neighbour range
   // needs: the cell shrinks until it cannot hold it.
@@ -180,6 +206,8 @@ BOOST_AUTO_TEST_CASE(keys_that_do_not_apply_or_are_out_of_range_name_key_value_a
   BOOST_TEST(refused_with(kScene + "[measure]\nevery = 0.1\n", "[measure] every does not apply"));
   BOOST_TEST(refused_with(kScene + "protocol = \"shake\"\n", "[drive] protocol = 'shake' is unknown"));
   BOOST_TEST(refused_with(kScene + "shear_stress = 1e-5\n", "applies only to protocol = \"shear-jam\""));
+  BOOST_TEST(refused_with(kScene + "strain_step = 1e-5\n", "apply only to protocol = \"strain-steps\""));
+  BOOST_TEST(refused_with(kScene + "stress_ratio_max = 0.2\n", "apply only to protocol = \"stress-ramp\""));
   BOOST_CHECK_NO_THROW(sim::parse_scene(kScene + "protocol = \"shear-jam\"\nshear_stress = 1e-5\n", "qs.toml"));
   std::string volume = kScene;
   volume.replace(volume.find("control = \"pressure\"\npressure = 1e-3"), 36,
