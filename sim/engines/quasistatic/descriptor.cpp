@@ -75,6 +75,11 @@ void check(const Scene& s, std::vector<std::string>& problems) {
                        "use control = \"pressure\" and give [drive] pressure");
     return;
   }
+  if (s.initial != "random" && s.packings > 1) {
+    problems.push_back("[system] packings = " + std::to_string(s.packings) +
+                       " with initial = a file would make the same packing every time (the seed sets "
+                       "only a random start): use initial = \"random\" or packings = 1");
+  }
   if (s.text("drive", "protocol") == "compress" && s.number("drive", "shear_stress") != 0.0) {
     problems.push_back("[drive] shear_stress = " + std::to_string(s.number("drive", "shear_stress")) +
                        " applies only to protocol = \"shear-jam\" (compress holds the cell's shape)");
