@@ -13,6 +13,8 @@ namespace {
 
 /// Evaluation points of the cumulative per fit (see theta_between).
 constexpr std::size_t kFitPoints = 16;
+/// Fewest forces in the halved window of the window systematic.
+constexpr std::size_t kSystematicPoints = 10;
 
 /// The pooled, sorted forces of the packings listed in `which`.
 std::vector<double> pooled(std::span<const std::vector<double>> packings,
@@ -133,15 +135,15 @@ SmallForceExponent small_force_exponent(std::span<const std::vector<double>> pac
   r.in_window = std::size_t(std::upper_bound(x.begin(), x.end(), w.hi) -
                             std::lower_bound(x.begin(), x.end(), w.lo));
 
-  if (w.hi < o.min_span * w.lo) {
+  r.theta = theta_between(x, w.lo, w.hi, o.min_in_window);
+  if (r.theta > o.max_theta) {
     // No power law to speak of: θ of the window is reported, without errors (they would be the
     // errors of a number that means nothing).
-    r.theta = theta_between(x, w.lo, w.hi, o.min_in_window);
     r.sigma = r.sigma_bootstrap = r.sigma_window = std::numeric_limits<double>::quiet_NaN();
     r.verdict = SmallForceVerdict::kNoPowerLaw;
-    r.reason = "the window [x_lo, x_hi] = [" + std::to_string(w.lo) + ", " + std::to_string(w.hi) +
-               "] spans less than a factor " + std::to_string(o.min_span) +
-               ": the cumulative rises faster than a power law";
+    r.reason = "theta " + std::to_string(r.theta) + " over the window [" + std::to_string(w.lo) +
+               ", " + std::to_string(w.hi) + "] exceeds " + std::to_string(o.max_theta) +
+               ": the cumulative rises faster than a small-force power law (a gap?)";
     return r;
   }
 
@@ -153,12 +155,13 @@ SmallForceExponent small_force_exponent(std::span<const std::vector<double>> pac
   }
 
   const std::vector<double> estimate = statistic(x, grid, o, o.min_in_window);
-  r.theta = estimate[0];
   const double mid = std::sqrt(w.lo * w.hi);
   r.theta_lower_half = theta_between(x, w.lo, mid, 3);
   r.theta_upper_half = theta_between(x, mid, w.hi, 3);
-  r.theta_x_hi_half = theta_between(x, w.lo, 0.5 * w.hi, o.min_in_window);
-  r.theta_x_hi_double = theta_between(x, w.lo, 2.0 * w.hi, o.min_in_window);
+  // The systematic's windows need fewer forces than the estimate's: the halved one holds about
+  // 2^{−(1+θ)} of them.
+  r.theta_x_hi_half = theta_between(x, w.lo, 0.5 * w.hi, kSystematicPoints);
+  r.theta_x_hi_double = theta_between(x, w.lo, 2.0 * w.hi, kSystematicPoints);
   r.sigma_window =
       std::max(std::abs(r.theta_x_hi_half - r.theta), std::abs(r.theta_x_hi_double - r.theta));
 

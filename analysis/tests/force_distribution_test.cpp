@@ -94,6 +94,16 @@ BOOST_AUTO_TEST_CASE(local_slope_inside_the_window_is_the_fitted_exponent) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(a_small_sample_of_a_weak_exponent_is_still_a_power_law) {
+  // 8 packings of 110 forces (a localized class of small packings): the window holds ~70 forces
+  // and spans only a factor ≈ 3.5 in x, yet it is a power law, recovered within its error.
+  const auto data = weibull_packings(0.17, 0.0, 8, 110, 16);
+  const auto r = an::small_force_exponent(data);
+  BOOST_TEST((r.verdict == an::SmallForceVerdict::kPowerLaw), r.reason);
+  BOOST_TEST(std::abs(r.theta - 0.17) <= kSigmas * r.sigma,
+             "stochastic (3 sigma): theta " << r.theta << " ± " << r.sigma);
+}
+
 BOOST_AUTO_TEST_CASE(a_gap_at_small_force_is_reported_as_no_power_law) {
   // Forces ≥ 0.3 (before normalization): the cumulative starts at a finite force, no power law.
   const auto data = weibull_packings(0.44, 0.3, kPackings, kContacts, 10);

@@ -27,9 +27,9 @@
 /// doubled. σ = √(σ_bootstrap² + σ_window²).
 ///
 /// **Is it a power law?** Reported as kNoPowerLaw (with θ still computed, never hidden) when
-///   - the window spans less than min_span (4) in x: the cumulative rises faster than any
-///     moderate power (a gap below a finite smallest force does this); θ of the window is then
-///     reported without errors (NaN) and without the local slopes, or
+///   - θ of the window exceeds max_theta (3): the cumulative rises faster than x⁴, the onset
+///     of a gap below a finite smallest force, not a small-force power law (θe and θ_ℓ are
+///     below 1); θ is then reported without errors (NaN) and without the local slopes, or
 ///   - θ from the lower and the upper half of the window (split at the geometric middle) differ
 ///     by more than drift_sigmas (3) bootstrap σ of the difference plus drift_tolerance (0.15:
 ///     several times the ≈ 0.04 between the halves of a Weibull law, x^θ e^{−x^{1+θ}}).
@@ -52,7 +52,7 @@ struct SmallForceOptions {
   double upper_fraction = 0.1;     ///< c_hi: x_hi is where the cumulative reaches c_hi
   std::size_t min_in_window = 50;  ///< fewer forces in the window: refused
   std::size_t min_packings = 4;    ///< fewer packings: refused (the bootstrap needs units)
-  double min_span = 4.0;           ///< x_hi/x_lo below this: no power law
+  double max_theta = 3.0;          ///< θ of the window above this: no power law
   double drift_sigmas = 3.0;       ///< the drift test's allowance in bootstrap σ …
   double drift_tolerance = 0.15;   ///< … plus this absolute drift of θ
   std::size_t slope_points = 8;    ///< local-slope points
@@ -84,7 +84,7 @@ struct SmallForceExponent {
 
 /// θ of the small-x power law of the pooled forces (see the file comment). Throws AnalysisError
 /// for fewer than min_packings packings, a negative or non-finite force, a window holding fewer
-/// than min_in_window forces (also when x_hi is halved), or at least n_lo zero forces.
+/// than min_in_window forces (or fewer than 10 once x_hi is halved), or at least n_lo zero forces.
 SmallForceExponent small_force_exponent(std::span<const std::vector<double>> packings,
                                         const SmallForceOptions& options = {});
 
