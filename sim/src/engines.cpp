@@ -10,6 +10,11 @@ std::unique_ptr<Engine<D>> make_engine(const Scene& scene) {
   if (!e) {
     throw EngineError(EngineError::Kind::kInvalid, "engine '" + scene.engine + "' is not registered");
   }
+  if (e->kind == EngineKind::kPacking) {
+    throw EngineError(EngineError::Kind::kInvalid,
+                      "engine '" + scene.engine +
+                          "' is a packing engine: it makes packings (run_scene), it does not advance in strain");
+  }
   const EngineFactory<D>& make = [&]() -> const EngineFactory<D>& {
     if constexpr (D == 2) return e->make2;
     else return e->make3;
