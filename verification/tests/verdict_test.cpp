@@ -139,7 +139,8 @@ BOOST_AUTO_TEST_CASE(a_fit_window_not_shown_to_stop_drifting_makes_a_row_at_most
   m.sigma_incomplete = {"the window of phi0.830 (lever_rate_exponent) was not drift-tested"};
   const auto r = v::decide_claim(m, 3.0, rule_with_alternative(2.0));
   BOOST_TEST(r.verdict == v::Verdict::kUnresolved);
-  BOOST_TEST(r.explanation.find("phi0.830 (lever_rate_exponent)") != std::string::npos, r.explanation);
+  BOOST_TEST(r.explanation.find("phi0.830 (lever_rate_exponent)") != std::string::npos,
+             r.explanation);
 }
 
 BOOST_AUTO_TEST_CASE(no_measurement_is_undetermined_with_its_reason_never_tension) {

@@ -68,7 +68,7 @@ struct Measurement {
   /// What σ is known to leave out, one phrase each (a point's own fit window not shown to stop
   /// drifting; a profile-likelihood interval open on one side): the row is at most unresolved.
   std::vector<std::string> sigma_incomplete;
-  std::vector<std::string> caps;         ///< reasons that cap a consistent verdict at tension
+  std::vector<std::string> caps;  ///< reasons that cap a consistent verdict at tension
 };
 
 struct VerdictResult {
