@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "engines/quasistatic/defaults.hpp"
+#include "engines/quasistatic/network_summary.hpp"
 #include "jamscale/sim/initial_state.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 
@@ -125,6 +126,34 @@ std::string isostaticity(long excess) {
   return excess == 0 ? "isostatic" : excess > 0 ? "hyperstatic" : "hypostatic";
 }
 
+// The packing's last step (network_summary.hpp): its force network into the summary (and
+// force_basis.tsv for a two-dimensional space), Appendix C's numbers into packings.tsv. The
+// ensemble's means of packings.tsv then hold δμ_N over the packings whose space has dimension
+// ≥ 2 (the others give NaN, which the means skip). β and the projections enter the table as
+// absolute values: their signs follow the arbitrary orientation conventions of f2 and of the
+// shear, their magnitudes are what scales with N. The analysis' seconds are in the summary's
+// force_network.seconds (and within the packing's seconds): packings.tsv holds no timing but
+// its last column, so that campaigns compare byte for byte without it.
+template <int D>
+void add_force_network(const Packing<D>& p, PackingOutcome& o) {
+  const NetworkSummary n = network_summary<D>(p);
+  o.summary["force_network"] = n.force_network;
+  if (!n.appendix_c.is_null()) o.summary["appendix_c"] = n.appendix_c;
+  if (!n.force_basis_tsv.empty()) o.files.emplace_back("force_basis.tsv", n.force_basis_tsv);
+  const double mean_mu = 0.5 * (n.delta_mu_plus + n.delta_mu_minus);
+  o.row.insert(o.row.end(), {{"force_space_dimension", double(n.dimension)},
+                             {"delta_mu_plus", n.delta_mu_plus},
+                             {"delta_mu_minus", n.delta_mu_minus},
+                             {"delta_mu_N", mean_mu},
+                             {"beta1", std::abs(n.beta1)},
+                             {"beta2", std::abs(n.beta2)},
+                             {"f1_r", std::abs(n.f1_r)},
+                             {"f1_l", std::abs(n.f1_l)},
+                             {"f2_r", std::abs(n.f2_r)},
+                             {"f2_l", std::abs(n.f2_l)},
+                             {"delta_f2", n.delta_f2}});
+}
+
 template <int D>
 PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
   const double k = scene.number("model", "stiffness");
@@ -188,11 +217,12 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
   const std::string& protocol = scene.text("drive", "protocol");
   if (protocol == "stress-ramp" || protocol == "strain-steps") {
     o.files.emplace_back("ramp.tsv", ramp_tsv<D>(p));
-    // The first step that opened a contact: Combe & Roux's stress increment from the start (the
-    // ramp), or the strain and μ there (the strain steps).
+    // The first step that opened a contact of the backbone: Combe & Roux's stress increment
+    // from the start (the ramp), or the strain and μ there (the strain steps). A rattler's
+    // contacts come and go as the cell deforms; they carry no force of the network.
     const RampStep* first = nullptr;
     for (const auto& r : p.ramp) {
-      if (r.opened > 0) {
+      if (r.backbone_opened > 0) {
         first = &r;
         break;
       }
@@ -208,6 +238,7 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
     }
     o.summary["ramp"] = ramp;
   }
+  if (p.converged()) add_force_network<D>(p, o);
   o.components = components();
   return o;
 }

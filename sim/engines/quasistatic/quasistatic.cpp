@@ -228,13 +228,16 @@ std::vector<ScheduleStage> pressure_schedule(const QuasistaticParams& p) {
   return stages;
 }
 
-// Contacts present in `a` and not in `b` (both in the neighbour list's sorted pair order).
+// Contacts present in `a` and not in `b` (both in the neighbour list's sorted pair order);
+// with `rattler` (a's), only those of a's backbone.
 template <int D>
-std::size_t contacts_not_in(const std::vector<Contact<D>>& a, const std::vector<Contact<D>>& b) {
+std::size_t contacts_not_in(const std::vector<Contact<D>>& a, const std::vector<Contact<D>>& b,
+                            const std::vector<bool>* rattler = nullptr) {
   std::size_t missing = 0, k = 0;
   for (const auto& c : a) {
     while (k < b.size() && std::pair(b[k].i, b[k].j) < std::pair(c.i, c.j)) ++k;
-    missing += !(k < b.size() && b[k].i == c.i && b[k].j == c.j);
+    const bool counted = !rattler || !((*rattler)[c.i] || (*rattler)[c.j]);
+    missing += counted && !(k < b.size() && b[k].i == c.i && b[k].j == c.j);
   }
   return missing;
 }
@@ -314,6 +317,7 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
     out.stages.push_back(record);
     out.status = record.status;
     if (schedule_stage.ramp_step) {
+      const Coordination<D> previous = coordination<D>(n, out.contacts);
       const Coordination<D> z = coordination<D>(n, problem.contacts());
       const Mat<D> sigma = contact_stress<D>(problem.contacts(), problem.box().volume());
       const bool stress_step = schedule_stage.shear_free;
@@ -321,8 +325,9 @@ Packing<D> make_packing(const Particles<D>& particles, const LeesEdwardsBox<D>& 
                           -sigma(kFlow, kGradient) / (sigma.trace() / D), problem.box().strain(),
                           z.backbone_contacts, std::size_t(std::count(z.rattler.begin(), z.rattler.end(), false)),
                           contacts_not_in<D>(out.contacts, problem.contacts()),
-                          contacts_not_in<D>(problem.contacts(), out.contacts), record.iterations,
-                          record.status});
+                          contacts_not_in<D>(problem.contacts(), out.contacts),
+                          contacts_not_in<D>(out.contacts, problem.contacts(), &previous.rattler),
+                          record.iterations, record.status});
     }
     out.box = problem.box();
     out.position = problem.positions();
@@ -389,12 +394,13 @@ std::string ramp_tsv(const Packing<D>& packing) {
   s << std::setprecision(17);
   s << "# the shear steps at the target pressure: one row per step of the target stress ratio "
        "(stress-ramp) or of the cell's strain (strain-steps; target_mu nan); opened and closed count "
-       "the contacts lost and made since the previous step, strain is the cell's Lees–Edwards strain\n";
-  s << "step\ttarget_mu\tmu\tstrain\tcontacts\tnon_rattlers\topened\tclosed\titerations\tstatus\n";
+       "the contacts lost and made since the previous step (rattlers' included), backbone_opened the "
+       "lost ones that were in the previous step's backbone; strain is the cell's Lees–Edwards strain\n";
+  s << "step\ttarget_mu\tmu\tstrain\tcontacts\tnon_rattlers\topened\tclosed\tbackbone_opened\titerations\tstatus\n";
   for (std::size_t k = 0; k < packing.ramp.size(); ++k) {
     const RampStep& r = packing.ramp[k];
     s << k + 1 << '\t' << r.target_mu << '\t' << r.mu << '\t' << r.strain << '\t' << r.contacts << '\t'
-      << r.non_rattlers << '\t' << r.opened << '\t' << r.closed << '\t' << r.iterations << '\t' << r.status << '\n';
+      << r.non_rattlers << '\t' << r.opened << '\t' << r.closed << '\t' << r.backbone_opened << '\t' << r.iterations << '\t' << r.status << '\n';
   }
   return s.str();
 }

@@ -102,6 +102,10 @@ struct RampStep {
   std::size_t non_rattlers; ///< N′
   std::size_t opened;       ///< contacts lost since the previous step
   std::size_t closed;       ///< contacts made since the previous step
+  /// Contacts of the previous step's backbone (both particles non-rattlers there) lost since:
+  /// the openings of the force network. A rattler's contact opening or closing (a rattler
+  /// jostled by the cell's deformation) does not count.
+  std::size_t backbone_opened;
   std::int64_t iterations;
   std::string status;
 };

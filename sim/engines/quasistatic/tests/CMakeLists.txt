@@ -4,3 +4,5 @@ target_compile_definitions(sim_quasistatic_test PRIVATE JAMSCALE_SIM_EXE="$<TARG
 add_dependencies(sim_quasistatic_test jamscale-sim)
 jamscale_add_boost_test(NAME sim_quasistatic_physics_test SOURCES quasistatic_physics_test.cpp
                         LIBS jamscale::sim LABELS physics)
+jamscale_add_boost_test(NAME sim_quasistatic_appendix_c_test SOURCES appendix_c_test.cpp
+                        LIBS jamscale_sim_app LABELS physics)

@@ -230,7 +230,12 @@ BOOST_AUTO_TEST_CASE(the_same_seed_gives_the_same_bytes) {
     BOOST_TEST(a.files[f].second == b.files[f].second);
     BOOST_TEST(a.files[f].second != c.files[f].second);
   }
-  BOOST_TEST(a.summary.dump() == b.summary.dump());
+  // The force network's analysis time is the one entry that is not a function of the seed.
+  auto timeless = [](nlohmann::json s) {
+    if (s.contains("force_network") && s["force_network"].is_object()) s["force_network"].erase("seconds");
+    return s.dump();
+  };
+  BOOST_TEST(timeless(a.summary) == timeless(b.summary));
 }
 
 BOOST_AUTO_TEST_CASE(a_campaign_resumed_after_its_first_packing_equals_the_uninterrupted_one) {

@@ -1,0 +1,137 @@
+#include "engines/quasistatic/network_summary.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "force_network/force_network.hpp"
+
+namespace jamscale::sim {
+
+namespace {
+
+nlohmann::json finite(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+// The (i, j) of a network contact in the packing's numbering, or null for "no contact" (an
+// unbounded end of the μ interval).
+template <int D>
+nlohmann::json contact_ends(const Packing<D>& packing, const ContactNetwork<D>& net, std::size_t c) {
+  if (c == kNoContact || c >= net.contacts()) return nullptr;
+  const Contact<D>& k = packing.contacts[net.source[c]];
+  return nlohmann::json::array({k.i, k.j});
+}
+
+}  // namespace
+
+std::string force_basis_tsv(const std::vector<std::pair<std::size_t, std::size_t>>& ends,
+                            const Eigen::VectorXd& f_true, const Eigen::VectorXd& f1,
+                            const Eigen::VectorXd& f2) {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  s << "# the two-dimensional force space of the shear-jammed packing (paper Appendix C): one row per "
+       "backbone contact (rattlers removed; contacts.tsv order); f_true the soft force k δ, f1 and f2 "
+       "the orthonormal basis of ker S^T (f1 along f_true, <f2|l> >= 0)\n";
+  s << "i\tj\tf_true\tf1\tf2\n";
+  for (std::size_t c = 0; c < ends.size(); ++c) {
+    s << ends[c].first << '\t' << ends[c].second << '\t' << f_true[Eigen::Index(c)] << '\t'
+      << f1[Eigen::Index(c)] << '\t' << f2[Eigen::Index(c)] << '\n';
+  }
+  return s.str();
+}
+
+template <int D>
+NetworkSummary network_summary(const Packing<D>& packing) {
+  const auto start = std::chrono::steady_clock::now();
+  NetworkSummary out;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.delta_mu_plus = out.delta_mu_minus = out.beta1 = out.beta2 = nan;
+  out.f1_r = out.f1_l = out.f2_r = out.f2_l = out.delta_f2 = nan;
+  out.force_network = nullptr;
+  out.appendix_c = nullptr;
+  const ForceNetwork<D> fn = force_network<D>(packing.box, packing.position, packing.contacts);
+  const ContactNetwork<D>& net = fn.network;
+  if (net.contacts() > 0) {
+    out.dimension = std::size_t(fn.space.dimension());
+    const PackingAppendixC a = appendix_c_of<D>(fn);
+    nlohmann::json s{{"dimension", out.dimension},
+                     {"contacts", net.contacts()},
+                     {"particles", net.particles},
+                     {"rank", fn.space.rank},
+                     {"rank_tolerance", fn.space.tolerance},
+                     {"residual", fn.space.residual},
+                     {"orthonormality", fn.space.orthonormality},
+                     {"soft_force_angle", a.basis.valid ? finite(a.basis.angle) : nlohmann::json(nullptr)},
+                     {"soft_force_angle_meaning",
+                      "radians between the soft forces k δ and their projection on ker S^T: -> 0 as p/k -> 0"}};
+    if (out.dimension == 1) {
+      const IsostaticForces iso = isostatic_forces(fn.space.basis);
+      s["all_forces_positive"] = iso.repulsive;
+      s["min_over_mean_force"] = finite(iso.min_over_mean);
+      s["verdict"] = iso.verdict;
+    } else if (a.basis.valid) {
+      // Dimension ≥ 2: the null space has no single force vector; f1 (the soft forces' direction)
+      // is the one whose signs matter.
+      const double mean = a.basis.f1.mean();
+      s["all_forces_positive"] = (a.basis.f1.array() > 0.0).all();
+      s["min_over_mean_force"] = finite(a.basis.f1.minCoeff() / mean);
+      s["verdict"] = "f1 (the soft forces projected on the space) " +
+                     std::string((a.basis.f1.array() > 0.0).all() ? "is repulsive" : "has forces <= 0");
+    }
+    s["note"] = a.basis.note;
+    out.force_network = s;
+    if (out.dimension >= 2 && a.basis.valid) {
+      const AppendixC& q = a.quantities;
+      out.appendix_c = {
+          {"valid", q.valid},
+          {"f1_r", q.f1_r},
+          {"f1_l", q.f1_l},
+          {"f2_r", q.f2_r},
+          {"f2_l", q.f2_l},
+          {"beta1", q.beta1},
+          {"beta2", q.beta2},
+          {"delta_f2", q.delta_f2},
+          {"mu_f1", finite(q.mu_f1)},
+          {"mu_min", finite(q.mu_min)},
+          {"mu_max", finite(q.mu_max)},
+          {"delta_mu_plus", finite(q.delta_mu_plus)},
+          {"delta_mu_minus", finite(q.delta_mu_minus)},
+          {"contact_opening_plus", contact_ends(packing, net, q.opens_at_max)},
+          {"contact_opening_minus", contact_ends(packing, net, q.opens_at_min)},
+          {"dimension_note", out.dimension == 2
+                                 ? "two-dimensional force space: f2 is its unit vector orthogonal to f1"
+                                 : "space of dimension " + std::to_string(out.dimension) +
+                                       ": f2 is the first column of the complement of f1 (" + a.basis.note + ")"},
+          {"note", q.note},
+          {"units", "f1, f2 unit vectors; beta1, beta2, delta_f2 for a step delta sigma_xy = 1; mu = sigma/p, sigma = -sigma_xy"}};
+      if (q.valid) {
+        out.delta_mu_plus = q.delta_mu_plus;
+        out.delta_mu_minus = q.delta_mu_minus;
+        out.beta1 = q.beta1;
+        out.beta2 = q.beta2;
+        out.f1_r = q.f1_r;
+        out.f1_l = q.f1_l;
+        out.f2_r = q.f2_r;
+        out.f2_l = q.f2_l;
+        out.delta_f2 = q.delta_f2;
+      }
+      if (out.dimension == 2) {
+        std::vector<std::pair<std::size_t, std::size_t>> ends;
+        for (std::size_t c = 0; c < net.contacts(); ++c) {
+          const Contact<D>& k = packing.contacts[net.source[c]];
+          ends.emplace_back(k.i, k.j);
+        }
+        out.force_basis_tsv = force_basis_tsv(ends, net.force, a.basis.f1, a.basis.f2());
+      }
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (out.force_network.is_object()) out.force_network["seconds"] = out.seconds;
+  return out;
+}
+
+template NetworkSummary network_summary<2>(const Packing<2>&);
+template NetworkSummary network_summary<3>(const Packing<3>&);
+
+}  // namespace jamscale::sim

@@ -1,0 +1,48 @@
+#pragma once
+/// \file network_summary.hpp
+/// The hard-particle force network of a finished packing (docs/engines/quasistatic.md § Force
+/// networks): the self-stress space ker Sᵀ of its contacts, rattlers removed
+/// (force_network/force_network.hpp), and, when that space has dimension ≥ 2 (a shear-jammed
+/// packing), paper Appendix C on it (force_network/appendix_c.hpp): ⟨f1|r⟩, ⟨f1|l⟩, ⟨f2|r⟩,
+/// ⟨f2|l⟩, β1, β2, δf² and the exact interval [μ_min, μ_max] of the stress ratio over which the
+/// forces of the space stay non-negative (δμ_N± = μ_max − μ(f1), μ(f1) − μ_min).
+///
+/// The network is built from the contacts the packing writes to contacts.tsv (their soft forces
+/// f = k δ are the "true" forces that fix f1), the branches from the stored positions.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engines/quasistatic/quasistatic.hpp"
+
+namespace jamscale::sim {
+
+/// What the packing's summary and files get from its force network.
+struct NetworkSummary {
+  std::size_t dimension = 0;  ///< dim ker Sᵀ (rattlers removed)
+  nlohmann::json force_network;  ///< the summary's `force_network` section (null: no backbone)
+  nlohmann::json appendix_c;     ///< the summary's `appendix_c` section (null: dimension < 2)
+  std::string force_basis_tsv;   ///< force_basis.tsv (dimension 2 only; empty otherwise)
+  /// Appendix C's numbers for packings.tsv (NaN when there is no appendix_c section).
+  double delta_mu_plus = 0, delta_mu_minus = 0, beta1 = 0, beta2 = 0;
+  double f1_r = 0, f1_l = 0, f2_r = 0, f2_l = 0, delta_f2 = 0;
+  double seconds = 0;  ///< wall time of the analysis
+};
+
+/// The force network and Appendix C of a packing (empty sections when it has no backbone).
+template <int D>
+NetworkSummary network_summary(const Packing<D>& packing);
+
+/// force_basis.tsv of a dimension-2 space: per backbone contact (i, j in the packing's
+/// numbering, contacts.tsv's order with the rattlers' contacts left out) f_true (the soft force),
+/// f1 and f2 (the orthonormal basis of the space, f1 along f_true, ⟨f2|l⟩ ≥ 0).
+std::string force_basis_tsv(const std::vector<std::pair<std::size_t, std::size_t>>& ends,
+                            const Eigen::VectorXd& f_true, const Eigen::VectorXd& f1,
+                            const Eigen::VectorXd& f2);
+
+}  // namespace jamscale::sim

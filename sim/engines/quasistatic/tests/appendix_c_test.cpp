@@ -1,0 +1,120 @@
+// The force network and paper Appendix C of every shear-jammed packing (network_summary.hpp):
+// small 2D shear-jammed packings at p/k = 1e-6 all have a two-dimensional force space with a
+// non-empty μ interval around the true forces, the ensemble averages δμ_N over them, and the
+// interval's upper end predicts where Combe & Roux's stress ramp, started from the same packing,
+// opens its first contact.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <unistd.h>
+
+#include "engines/quasistatic/descriptor.hpp"
+#include "jamscale/sim/scene.hpp"
+#include "runner.hpp"
+
+namespace sim = jamscale::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPressureOverStiffness = 1e-6;
+
+// Six shear-jammed packings of 32 bidisperse disks at μ = 0 (seeds 1 … 6).
+std::string shear_jam_scene(const std::string& protocol_lines, std::size_t packings) {
+  return "name = \"qs-appendix-c\"\n[system]\ndimension = 2\nparticles = 32\nseed = 1\npackings = " +
+         std::to_string(packings) +
+         "\n[model]\nengine = \"quasistatic\"\n[drive]\ncontrol = \"pressure\"\npressure = 1e-6\n"
+         "shear_stress = 0.0\n" + protocol_lines;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// The stress ramp's step: small against the δμ_N ~ 0.01–0.1 of 32 disks.
+constexpr double kRampStep = 1e-4;
+// The ramp is a soft packing at p/k: along it the geometry moves by displacements of order the
+// overlaps, and μ_max of the moved geometry with it, linearly in p/k (the hard-particle force
+// space is the p/k → 0 limit of the soft response). 300 p/k bounds that drift for these 32-disk
+// packings with a margin of about four.
+constexpr double kSoftDriftPerPressure = 300.0;
+// Ramp steps past the predicted opening, so that the ramp reaches it even with the drift.
+constexpr int kStepsBeyond = 5;
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(quasistatic_appendix_c)
+
+BOOST_AUTO_TEST_CASE(every_small_shear_jammed_packing_has_a_two_dimensional_force_space_around_its_forces) {
+  const fs::path tmp = fs::temp_directory_path() / ("jamscale-qs-appc-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  const std::size_t packings = 6;
+  const sim::Scene scene = sim::parse_scene(shear_jam_scene("protocol = \"shear-jam\"\n", packings), "qs.toml");
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_TEST(jamscale::simapp::run_scene(scene, tmp, quiet) == 0);
+  for (std::size_t k = 0; k < packings; ++k) {
+    const fs::path dir = tmp / "packings" / ("000" + std::to_string(k));
+    const nlohmann::json s = read_json(dir / "summary.json");
+    BOOST_TEST_INFO("packing " << k);
+    BOOST_TEST(s["force_network"]["dimension"].get<int>() == 2);
+    // ker Sᵀ to round-off (SPQR's rank by Heath's method must be checked: a wrong rank gives
+    // a residual of order 1).
+    BOOST_TEST(s["force_network"]["residual"].get<double>() < 1e-12);
+    // The soft forces lie in the space up to O(p/k): their angle to it is of that order.
+    BOOST_TEST(s["force_network"]["soft_force_angle"].get<double>() < 1e3 * kPressureOverStiffness);
+    BOOST_TEST(s["force_network"]["all_forces_positive"].get<bool>());
+    const nlohmann::json& a = s["appendix_c"];
+    BOOST_REQUIRE(a.is_object());
+    BOOST_TEST(a["valid"].get<bool>());
+    BOOST_TEST(a["delta_mu_plus"].get<double>() > 0.0);
+    BOOST_TEST(a["delta_mu_minus"].get<double>() > 0.0);
+    BOOST_TEST(a["mu_min"].get<double>() < a["mu_f1"].get<double>());
+    BOOST_TEST(a["mu_f1"].get<double>() < a["mu_max"].get<double>());
+    BOOST_TEST(a["contact_opening_plus"].is_array());
+    BOOST_TEST(fs::exists(dir / "force_basis.tsv"));
+  }
+  // The ensemble's means of packings.tsv: δμ_N over all six.
+  const nlohmann::json e = read_json(tmp / "summary.json");
+  BOOST_TEST(e["means"]["delta_mu_N"]["samples"].get<std::size_t>() == packings);
+  BOOST_TEST(e["means"]["delta_mu_N"]["mean"].get<double>() > 0.0);
+  fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(the_stress_ramp_from_the_same_packing_opens_its_first_contact_at_mu_f1_plus_delta_mu_plus) {
+  // The stress-ramp protocol runs the shear-jam schedule first (the same stages, the same seed,
+  // hence the same packing: the start of the ramp), then raises the target μ by kRampStep per
+  // step. In the hard-particle limit the forces move inside the two-dimensional space at fixed
+  // pressure, f = f1 + t f2, and the first contact opens where one of them reaches zero:
+  // μ_f1 + δμ_N+ = μ_max. The ramp's first opening of a backbone contact (a rattler's contacts
+  // come and go and carry no force) is the first step at or past that μ.
+  const sim::EngineDescriptor d = sim::quasistatic_descriptor();
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    const sim::Scene jam = sim::parse_scene(shear_jam_scene("protocol = \"shear-jam\"\n", 1), "qs.toml");
+    const sim::PackingOutcome start = d.make_packing(jam, seed);
+    BOOST_REQUIRE(start.converged);
+    const nlohmann::json& a = start.summary["appendix_c"];
+    const double predicted = a["mu_f1"].get<double>() + a["delta_mu_plus"].get<double>();
+    const double ramp_max = std::ceil(predicted / kRampStep + kStepsBeyond) * kRampStep;
+    const sim::Scene ramp = sim::parse_scene(
+        shear_jam_scene("protocol = \"stress-ramp\"\nstress_ratio_step = " + std::to_string(kRampStep) +
+                            "\nstress_ratio_max = " + std::to_string(ramp_max) + "\n", 1),
+        "qs.toml");
+    const sim::PackingOutcome r = d.make_packing(ramp, seed);
+    BOOST_TEST_INFO("seed " << seed << ": μ_f1 + δμ_N+ = " << predicted << ", ramp to " << ramp_max);
+    BOOST_REQUIRE(r.summary["ramp"]["first_opening_stress_ratio"].is_number());
+    const double opened = r.summary["ramp"]["first_opening_stress_ratio"].get<double>();
+    BOOST_TEST_MESSAGE("seed " << seed << ": mu_f1 + delta_mu_N+ = " << predicted
+                               << ", ramp's first backbone opening at target mu = " << opened);
+    BOOST_TEST_INFO("first opening at target μ = " << opened);
+    const double drift = kSoftDriftPerPressure * kPressureOverStiffness;
+    BOOST_TEST(opened >= predicted - drift);
+    BOOST_TEST(opened <= predicted + kRampStep + drift);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
