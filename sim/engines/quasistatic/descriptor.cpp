@@ -129,7 +129,7 @@ std::string isostaticity(long excess) {
 // The packing's last step (network_summary.hpp): its force network into the summary (and
 // force_basis.tsv for a two-dimensional space), Appendix C's numbers into packings.tsv. The
 // ensemble's means of packings.tsv then hold δμ_N over the packings whose space has dimension
-// ≥ 2 (the others give NaN, which the means skip). β and the projections enter the table as
+// 2 (the others give NaN, which the means skip). β and the projections enter the table as
 // absolute values: their signs follow the arbitrary orientation conventions of f2 and of the
 // shear, their magnitudes are what scales with N. The analysis' seconds are in the summary's
 // force_network.seconds (and within the packing's seconds): packings.tsv holds no timing but
@@ -140,18 +140,23 @@ void add_force_network(const Packing<D>& p, PackingOutcome& o) {
   o.summary["force_network"] = n.force_network;
   if (!n.appendix_c.is_null()) o.summary["appendix_c"] = n.appendix_c;
   if (!n.force_basis_tsv.empty()) o.files.emplace_back("force_basis.tsv", n.force_basis_tsv);
+  // Only a two-dimensional space is Appendix C's: with more self-stresses (a contact beyond the
+  // shear-jammed count, which p/k > 0 allows) f2 is one arbitrary direction of the complement and
+  // the interval along f1 + t f2 is a slice of the space's, not δμ_N. Such packings keep their
+  // appendix_c section (with its dimension_note) but give NaN here.
+  const double x = n.dimension == 2 ? 1.0 : std::nan("");
   const double mean_mu = 0.5 * (n.delta_mu_plus + n.delta_mu_minus);
   o.row.insert(o.row.end(), {{"force_space_dimension", double(n.dimension)},
-                             {"delta_mu_plus", n.delta_mu_plus},
-                             {"delta_mu_minus", n.delta_mu_minus},
-                             {"delta_mu_N", mean_mu},
-                             {"beta1", std::abs(n.beta1)},
-                             {"beta2", std::abs(n.beta2)},
-                             {"f1_r", std::abs(n.f1_r)},
-                             {"f1_l", std::abs(n.f1_l)},
-                             {"f2_r", std::abs(n.f2_r)},
-                             {"f2_l", std::abs(n.f2_l)},
-                             {"delta_f2", n.delta_f2}});
+                             {"delta_mu_plus", x * n.delta_mu_plus},
+                             {"delta_mu_minus", x * n.delta_mu_minus},
+                             {"delta_mu_N", x * mean_mu},
+                             {"beta1", x * std::abs(n.beta1)},
+                             {"beta2", x * std::abs(n.beta2)},
+                             {"f1_r", x * std::abs(n.f1_r)},
+                             {"f1_l", x * std::abs(n.f1_l)},
+                             {"f2_r", x * std::abs(n.f2_r)},
+                             {"f2_l", x * std::abs(n.f2_l)},
+                             {"delta_f2", x * n.delta_f2}});
 }
 
 template <int D>
