@@ -131,6 +131,27 @@ NetworkSummary network_summary(const Packing<D>& packing) {
   return out;
 }
 
+nlohmann::json packing_observables(const nlohmann::json& means) {
+  // observable name → column of packings.tsv
+  const std::pair<const char*, const char*> names[] = {
+      {"delta_mu_N", "delta_mu_N"}, {"delta_mu_N_plus", "delta_mu_plus"},
+      {"delta_mu_N_minus", "delta_mu_minus"}, {"beta1", "beta1"}, {"beta2", "beta2"},
+      {"f1_r", "f1_r"}, {"f1_l", "f1_l"}, {"f2_r", "f2_r"}, {"f2_l", "f2_l"},
+      {"delta_f2", "delta_f2"}, {"particles", "non_rattlers"}};
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, column] : names) {
+    if (!means.contains(column)) continue;
+    const nlohmann::json& m = means[column];
+    const std::size_t samples = m.value("samples", std::size_t(0));
+    out[name] = {{"mean", m.value("mean", nlohmann::json(nullptr))},
+                 {"error", m.value("error", nlohmann::json(nullptr))},
+                 {"samples", samples},
+                 {"error_converged", samples >= kConvergedEnsembleSamples && m["error"].is_number()},
+                 {"estimator", "mean over independent packings, error sigma/sqrt(M)"}};
+  }
+  return out;
+}
+
 template NetworkSummary network_summary<2>(const Packing<2>&);
 template NetworkSummary network_summary<3>(const Packing<3>&);
 

@@ -45,4 +45,18 @@ std::string force_basis_tsv(const std::vector<std::pair<std::size_t, std::size_t
                             const Eigen::VectorXd& f_true, const Eigen::VectorXd& f1,
                             const Eigen::VectorXd& f2);
 
+/// Packings an ensemble error σ/√M needs to be called converged: the standard error's own
+/// relative uncertainty is 1/√(2(M − 1)), 27% at M = 8, and δμ_N of single packings spreads over
+/// an order of magnitude (its distribution has a broad tail), so fewer packings give an error
+/// that is itself a guess.
+inline constexpr std::size_t kConvergedEnsembleSamples = 8;
+
+/// The ensemble's `observables` of Appendix C from the runner's `means` of packings.tsv (name →
+/// {mean, error, samples}): delta_mu_N, delta_mu_N_plus, delta_mu_N_minus, beta1, beta2, f1_r,
+/// f1_l, f2_r, f2_l, delta_f2 (absolute values, packings with a two-dimensional force space)
+/// and particles (N′, every converged packing), each {mean, error, samples, error_converged
+/// (samples ≥ kConvergedEnsembleSamples), estimator}: the shape of the dynamics engines'
+/// observables. Names absent from `means` are left out.
+nlohmann::json packing_observables(const nlohmann::json& means);
+
 }  // namespace jamscale::sim

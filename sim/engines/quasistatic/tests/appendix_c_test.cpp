@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "engines/quasistatic/descriptor.hpp"
+#include "engines/quasistatic/network_summary.hpp"
 #include "jamscale/sim/scene.hpp"
 #include "runner.hpp"
 
@@ -82,6 +83,18 @@ BOOST_AUTO_TEST_CASE(every_small_shear_jammed_packing_has_a_two_dimensional_forc
   const nlohmann::json e = read_json(tmp / "summary.json");
   BOOST_TEST(e["means"]["delta_mu_N"]["samples"].get<std::size_t>() == packings);
   BOOST_TEST(e["means"]["delta_mu_N"]["mean"].get<double>() > 0.0);
+  // As observables of the dynamics engines' shape: six packings are too few for a converged
+  // error (kConvergedEnsembleSamples = 8).
+  const nlohmann::json o = sim::packing_observables(e["means"]);
+  BOOST_TEST(o["delta_mu_N"]["samples"].get<std::size_t>() == packings);
+  BOOST_TEST(o["delta_mu_N"]["mean"].get<double>() == e["means"]["delta_mu_N"]["mean"].get<double>());
+  BOOST_TEST(!o["delta_mu_N"]["error_converged"].get<bool>());
+  BOOST_TEST(o["particles"]["mean"].get<double>() == e["means"]["non_rattlers"]["mean"].get<double>());
+  for (const char* name : {"delta_mu_N_plus", "delta_mu_N_minus", "beta1", "beta2", "f1_r", "f1_l", "f2_r",
+                           "f2_l", "delta_f2"}) {
+    BOOST_TEST_INFO(name);
+    BOOST_TEST(o.contains(name));
+  }
   fs::remove_all(tmp);
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "engines/quasistatic/descriptor.hpp"
+#include "engines/quasistatic/network_summary.hpp"
 #include "jamscale/sim/scene.hpp"
 #include "jamscale/test_support.hpp"
 #include "runner.hpp"
@@ -297,6 +298,20 @@ BOOST_AUTO_TEST_CASE(a_bad_scene_exits_2_naming_the_file_and_the_key) {
   BOOST_TEST(r.err.find("[numerics] schedule_factor = 1 is out of range: accepted [1.5, 1e+06]") != std::string::npos);
   BOOST_TEST(!fs::exists(tmp / "o"));
   fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(an_ensemble_observable_has_a_converged_error_from_eight_packings_on) {
+  // The runner's means of packings.tsv as the packing observables: delta_mu_plus becomes
+  // delta_mu_N_plus, non_rattlers particles; error_converged from kConvergedEnsembleSamples.
+  const nlohmann::json means = {
+      {"delta_mu_plus", {{"mean", 0.02}, {"error", 0.003}, {"samples", sim::kConvergedEnsembleSamples}}},
+      {"non_rattlers", {{"mean", 60.5}, {"error", 0.4}, {"samples", sim::kConvergedEnsembleSamples - 1}}}};
+  const nlohmann::json o = sim::packing_observables(means);
+  BOOST_TEST(o.size() == 2u);
+  BOOST_TEST(o["delta_mu_N_plus"]["mean"].get<double>() == 0.02);
+  BOOST_TEST(o["delta_mu_N_plus"]["error_converged"].get<bool>());
+  BOOST_TEST(o["particles"]["error"].get<double>() == 0.4);
+  BOOST_TEST(!o["particles"]["error_converged"].get<bool>());
 }
 
 BOOST_AUTO_TEST_SUITE_END()
