@@ -785,6 +785,7 @@ class PackingRunner {
            {"runtime_s", runtime},
            {"status", status},
            {"generated_by", generated_by()}};
+    if (engine_.packing_observables) j["observables"] = engine_.packing_observables(scene_, means);
     if (!failures.empty()) j["failures"] = failures;
     // One packing: its summary entries and files also beside the ensemble's summary.json
     // (INTERFACE.md § Engines: `packing`, packing.xyz, contacts.tsv).

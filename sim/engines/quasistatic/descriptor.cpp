@@ -297,6 +297,7 @@ EngineDescriptor quasistatic_descriptor() {
   d.make_packing = [](const Scene& scene, std::uint64_t seed) {
     return scene.dimension == 2 ? make<2>(scene, seed) : make<3>(scene, seed);
   };
+  d.packing_observables = [](const Scene&, const nlohmann::json& means) { return packing_observables(means); };
   return d;
 }
 

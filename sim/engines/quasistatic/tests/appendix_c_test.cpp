@@ -86,6 +86,8 @@ BOOST_AUTO_TEST_CASE(every_small_shear_jammed_packing_has_a_two_dimensional_forc
   // As observables of the dynamics engines' shape: six packings are too few for a converged
   // error (kConvergedEnsembleSamples = 8).
   const nlohmann::json o = sim::packing_observables(e["means"]);
+  // ... and the ensemble summary.json carries them (the descriptor's packing_observables hook).
+  BOOST_TEST(e["observables"] == o);
   BOOST_TEST(o["delta_mu_N"]["samples"].get<std::size_t>() == packings);
   BOOST_TEST(o["delta_mu_N"]["mean"].get<double>() == e["means"]["delta_mu_N"]["mean"].get<double>());
   BOOST_TEST(!o["delta_mu_N"]["error_converged"].get<bool>());

@@ -147,6 +147,10 @@ struct EngineDescriptor {
   EngineFactory<2> make2;
   EngineFactory<3> make3;
   PackingFactory make_packing;  ///< kPacking (both dimensions)
+  /// kPacking, optional: the ensemble summary's `observables` (name → {mean, error, samples,
+  /// error_converged, ...}, the dynamics engines' shape, so that campaigns fit them) from the
+  /// means over the converged packings of each packings.tsv column ({mean, error, samples}).
+  std::function<nlohmann::json(const Scene&, const nlohmann::json& means)> packing_observables;
 
   const KeySpec* find_key(const std::string& section, const std::string& key) const;
   bool supplies(const std::string& observable) const;
