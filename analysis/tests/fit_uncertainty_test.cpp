@@ -13,10 +13,7 @@ namespace syn = jamscale::analysis::testing;
 
 namespace {
 
-struct Series {
-  std::vector<double> x, y, sigma;
-  an::FitData data() const { return {x, y, sigma}; }
-};
+using syn::Series;
 
 // y = x^b (1 + c x^ω) on log-spaced x in [1e-4, 1]: a leading power law with a correction to
 // scaling of relative size c x^ω (c = 0: a pure power law). 2 % errors, noise when seed ≠ 0.

@@ -15,15 +15,13 @@ namespace tt = boost::test_tools;
 
 namespace {
 
+using syn::divergence;
+using syn::Series;
+
 // Exact fits: only round-off of the logs and of the 2×2 solve.
 constexpr double kRoundOff = 1e-12;
 // Stochastic checks: 4σ of the fit's own reported error (a 1-in-16000 two-sided fluctuation).
 constexpr double kSigmas = 4.0;
-
-struct Series {
-  std::vector<double> x, y, sigma;
-  an::FitData data() const { return {x, y, sigma}; }
-};
 
 // y = A x^b on log-spaced x in [x0, x1], 1σ relative error `rel` (noise added when seed ≠ 0).
 Series power_law(double a, double b, double x0, double x1, int points, double rel,
@@ -33,21 +31,6 @@ Series power_law(double a, double b, double x0, double x1, int points, double re
   for (int i = 0; i < points; ++i) {
     const double x = x0 * std::pow(x1 / x0, double(i) / (points - 1));
     const double y = a * std::pow(x, b);
-    s.x.push_back(x);
-    s.y.push_back(seed ? y * (1 + rel * g()) : y);
-    s.sigma.push_back(rel * y);
-  }
-  return s;
-}
-
-// y = A (x_c − x)^b on x uniform in [x0, x1] below x_c (a viscosity divergence when b < 0).
-Series divergence(double a, double b, double x_c, double x0, double x1, int points, double rel,
-                  std::uint64_t seed) {
-  Series s;
-  syn::Gaussian g(seed);
-  for (int i = 0; i < points; ++i) {
-    const double x = x0 + (x1 - x0) * i / (points - 1);
-    const double y = a * std::pow(x_c - x, b);
     s.x.push_back(x);
     s.y.push_back(seed ? y * (1 + rel * g()) : y);
     s.sigma.push_back(rel * y);

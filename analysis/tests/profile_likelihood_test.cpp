@@ -13,25 +13,8 @@ namespace syn = jamscale::analysis::testing;
 
 namespace {
 
-struct Series {
-  std::vector<double> x, y, sigma;
-  an::FitData data() const { return {x, y, sigma}; }
-};
-
-// y = A (x_c − x)^b on x uniform in [x0, x1] below x_c, relative error `rel`, noise when seed ≠ 0.
-Series divergence(double a, double b, double x_c, double x0, double x1, int points, double rel,
-                  std::uint64_t seed) {
-  Series s;
-  syn::Gaussian g(seed);
-  for (int i = 0; i < points; ++i) {
-    const double x = x0 + (x1 - x0) * i / (points - 1);
-    const double y = a * std::pow(x_c - x, b);
-    s.x.push_back(x);
-    s.y.push_back(seed ? y * (1 + rel * g()) : y);
-    s.sigma.push_back(rel * y);
-  }
-  return s;
-}
+using syn::divergence;
+using syn::Series;
 
 // χ² at (b, x_c) with ln A optimal, written out again here (the brute-force twin).
 double chi2_at(const Series& s, double b, double x_c) {

@@ -5,13 +5,14 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 #include <random>
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "jamscale/analysis/error.hpp"
+#include "jamscale/analysis/power_law_fit.hpp"
 
 namespace jamscale::analysis::testing {
 
@@ -63,6 +64,28 @@ inline std::vector<double> ar1(std::size_t n, double rho, std::uint64_t seed) {
 /// The analytic 1σ error of the mean of n samples of the unit-variance AR(1) above.
 inline double ar1_error_of_mean(double rho, std::size_t n) {
   return std::sqrt((1.0 + rho) / ((1.0 - rho) * static_cast<double>(n)));
+}
+
+/// The points of a fit: x, y and the 1σ errors of y.
+struct Series {
+  std::vector<double> x, y, sigma;
+  FitData data() const { return {x, y, sigma}; }
+};
+
+/// y = A (x_c − x)^b on x uniform in [x0, x1] below x_c (a viscosity divergence when b < 0),
+/// 1σ relative error `rel`, Gaussian noise of that size when seed ≠ 0.
+inline Series divergence(double a, double b, double x_c, double x0, double x1, int points,
+                         double rel, std::uint64_t seed) {
+  Series s;
+  Gaussian g(seed);
+  for (int i = 0; i < points; ++i) {
+    const double x = x0 + (x1 - x0) * i / (points - 1);
+    const double y = a * std::pow(x_c - x, b);
+    s.x.push_back(x);
+    s.y.push_back(seed ? y * (1 + rel * g()) : y);
+    s.sigma.push_back(rel * y);
+  }
+  return s;
 }
 
 /// The message of the AnalysisError that `f` throws, or "(no exception)".
