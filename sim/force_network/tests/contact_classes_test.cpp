@@ -156,7 +156,7 @@ BOOST_AUTO_TEST_CASE(one_contact_more_than_isostatic_adds_the_shear_and_still_cl
   auto p = fx::packing_near_jamming<2>(kDisks, 1, 1e-4, kFireResidual);
   const auto iso = sim::contact_network<2>(p.box, p.position, p.contacts);
   BOOST_TEST_REQUIRE(iso.contacts() == 2 * (iso.particles - 1) + 1);
-  std::pair<double, sim::Contact<2>> narrowest{1e300, {}};
+  std::pair<double, sim::Contact<2>> narrowest{1e300, {0, 0, sim::Vec<2>::Zero(), 0.0, 0.0}};
   for (std::size_t a = 0; a < iso.particles; ++a) {
     for (std::size_t b = a + 1; b < iso.particles; ++b) {
       const std::uint32_t i = iso.particle[a], j = iso.particle[b];
