@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -57,54 +59,139 @@ const th::ExponentInfo& lookup_exponent(const std::string& option, const std::st
   throw UsageError(msg);
 }
 
-double theta_from_option(const std::string& text) {
+// `--theta-e measured`: θe read from a verification report (jamscale-verify's verification.json,
+// its `measured_theta_e`). Read here, in the app: the theory library reads no files.
+constexpr const char* kMeasured = "measured";
+constexpr const char* kDefaultReport = "build/report/verification.json";
+
+/// Where a measured θe came from (absent for a number or a named value).
+struct ThetaSource {
+  std::string report;  ///< the verification.json read
+  std::string row;     ///< the report row that measured it (packings.theta_e@<label>)
+  double error = 0.0;  ///< its 1σ error
+};
+
+struct Theta {
+  double value = 0.0;
+  std::optional<ThetaSource> source;
+};
+
+// The report's measured_theta_e, or a UsageError naming the file and what is missing.
+Theta theta_from_report(const std::string& path) {
+  const std::string where = "--theta-e measured: " + path;
+  std::ifstream in(path);
+  if (!in) {
+    throw UsageError(where +
+                     " cannot be read (run `scripts/jamscale verify` from the repository "
+                     "root first, or give the report with --report PATH)");
+  }
+  json report;
   try {
-    return th::parse_theta_e(text);
+    report = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw UsageError(where + " is not JSON: " + e.what());
+  }
+  if (!report.is_object() || !report.contains("measured_theta_e")) {
+    throw UsageError(where +
+                     " has no measured_theta_e (a report of jamscale-verify that predates "
+                     "it, or not a verification report)");
+  }
+  const json& m = report["measured_theta_e"];
+  if (m.is_null()) {
+    const json reason = report.value("measured_theta_e_reason", json(nullptr));
+    throw UsageError(where + " has measured_theta_e = null" +
+                     (reason.is_string() ? ": " + reason.get<std::string>() : std::string()));
+  }
+  if (!m.is_object() || !m.contains("value") || !m["value"].is_number()) {
+    throw UsageError(where + ": measured_theta_e.value is missing or not a number");
+  }
+  Theta t;
+  try {
+    t.value = th::validate_theta_e(m["value"].get<double>());
   } catch (const th::TheoryError& e) {
-    throw UsageError(std::string("--theta-e: ") + e.what());
+    throw UsageError(where + ": measured_theta_e.value: " + e.what());
+  }
+  ThetaSource src;
+  src.report = path;
+  src.row = m.value("row", std::string("?"));
+  const json err = m.value("error", json(nullptr));
+  if (!err.is_number() || !std::isfinite(err.get<double>()) || err.get<double>() < 0.0) {
+    throw UsageError(where + ": measured_theta_e.error is missing or not a finite number >= 0");
+  }
+  src.error = err.get<double>();
+  t.source = src;
+  return t;
+}
+
+Theta theta_from_option(const std::string& text, const std::string& report) {
+  if (text == kMeasured) return theta_from_report(report);
+  try {
+    return {th::parse_theta_e(text), std::nullopt};
+  } catch (const th::TheoryError& e) {
+    throw UsageError(std::string("--theta-e: ") + e.what() + ", or '" + kMeasured +
+                     "' (from --report)");
   }
 }
 
 std::string theta_help() {
-  std::string s = "theta_e: a number > -1 or a name (";
+  std::string s = "theta_e: a number > -1, a name (";
   bool first = true;
   for (const auto& n : th::named_theta_e_values()) {
     s += (first ? "" : ", ") + std::string(n.name) + " = " + format_g(n.value);
     first = false;
   }
-  return s + ")";
+  return s + "), or '" + kMeasured + "': measured_theta_e of the report --report";
+}
+
+// The measured θe's provenance: one line of text, a `# ` line of TSV, a JSON member.
+void print_source_line(const Theta& t, const char* prefix) {
+  if (!t.source) return;
+  std::cout << prefix << "θe = " << format_g(t.value) << " ± " << format_g(t.source->error, 2)
+            << " measured: " << t.source->row << ", " << t.source->report << '\n';
+}
+
+void add_source(json& j, const Theta& t) {
+  if (!t.source) return;
+  j["theta_e_source"] = {
+      {"report", t.source->report}, {"row", t.source->row}, {"error", t.source->error}};
 }
 
 // --- exponents ----------------------------------------------------------------------------------
 
-void run_exponents(double theta, Format format) {
+void run_exponents(const Theta& t, Format format) {
+  const double theta = t.value;
   if (format == Format::kJson) {
     json j;
+    // theta_e and theta_ell are registry keys too (the same values).
     j["theta_e"] = theta;
     j["theta_ell"] = th::theta_ell_from_theta_e(theta);
     for (const auto& e : th::exponent_registry()) j[std::string(e.key)] = e.value(theta);
+    add_source(j, t);
     std::cout << j.dump(2) << '\n';
     return;
   }
-  TextTable t{{"key", "value", "relation", "paper"}, {}};
+  TextTable table{{"key", "value", "relation", "paper"}, {}};
   for (const auto& e : th::exponent_registry()) {
-    t.rows.push_back({std::string(e.key), format_g(e.value(theta), 6), std::string(e.relation),
-                      std::string(e.paper_ref)});
+    table.rows.push_back({std::string(e.key), format_g(e.value(theta), 6), std::string(e.relation),
+                          std::string(e.paper_ref)});
   }
   if (format == Format::kTsv) {
     std::cout << "# theta_e = " << format_g(theta, 17) << '\n';
-    t.print_tsv(std::cout);
+    print_source_line(t, "# ");
+    table.print_tsv(std::cout);
     return;
   }
+  print_source_line(t, "");
   std::cout << "θe = " << format_g(theta) << "   (θ_ℓ = θe/(2+θe) = "
             << format_g(th::theta_ell_from_theta_e(theta)) << ")\n\n";
-  t.print_text(std::cout);
+  table.print_text(std::cout);
 }
 
 // --- predict ------------------------------------------------------------------------------------
 
-void run_predict(double theta, const std::string& relation, const std::vector<double>& values,
-                 double prefactor, Format format) {
+void run_predict(const Theta& th_choice, const std::string& relation,
+                 const std::vector<double>& values, double prefactor, Format format) {
+  const double theta = th_choice.value;
   const auto& e = lookup_exponent("--relation", relation);
   if (!std::isfinite(prefactor)) {
     throw UsageError("--prefactor: " + format_g(prefactor) + " must be finite");
@@ -122,6 +209,7 @@ void run_predict(double theta, const std::string& relation, const std::vector<do
     json j{{"relation", relation}, {"theta_e", theta},       {"exponent", x},
            {"prefactor", prefactor}, {"form", std::string(e.relation)}, {"points", json::array()}};
     for (auto [v, y] : points) j["points"].push_back({{"value", v}, {"prediction", y}});
+    add_source(j, th_choice);
     std::cout << j.dump(2) << '\n';
     return;
   }
@@ -131,9 +219,11 @@ void run_predict(double theta, const std::string& relation, const std::vector<do
     std::cout << "# relation " << relation << " (" << e.relation << "), exponent x = "
               << format_g(x, 17) << ", prefactor " << format_g(prefactor, 17) << ", theta_e "
               << format_g(theta, 17) << '\n';
+    print_source_line(th_choice, "# ");
     t.print_tsv(std::cout);
     return;
   }
+  print_source_line(th_choice, "");
   std::cout << relation << ": " << e.relation << " with x = " << format_g(x) << " (θe = "
             << format_g(theta) << ", " << e.paper_ref << "); prediction = "
             << format_g(prefactor) << " · value^x\n\n";
@@ -150,7 +240,8 @@ struct CrossoverOptions {
   int points = 41;
 };
 
-void run_crossover(double theta, const CrossoverOptions& o, Format format) {
+void run_crossover(const Theta& th_choice, const CrossoverOptions& o, Format format) {
+  const double theta = th_choice.value;
   if (o.delta_phi.has_value() == o.lever.has_value()) {
     throw UsageError("crossover: give exactly one of --delta-phi and --lever");
   }
@@ -217,15 +308,18 @@ void run_crossover(double theta, const CrossoverOptions& o, Format format) {
   if (format == Format::kJson) {
     json j = scalars;
     j["curve"] = curve;
+    add_source(j, th_choice);
     std::cout << j.dump(2) << '\n';
     return;
   }
   if (format == Format::kTsv) {
     std::cout << "# power balance of Sec. V (Eqs. (p), (co), (vis)); f(x) = 1 + x\n";
     for (const auto& [k, v] : scalars.items()) std::cout << "# " << k << " = " << v.dump() << '\n';
+    print_source_line(th_choice, "# ");
     t.print_tsv(std::cout);
     return;
   }
+  print_source_line(th_choice, "");
   std::cout << "Power balance (Sec. V): P/N = C1 η0 D^d 𝓛² ε̇² + C2 M D² 𝓛⁴ ε̇³\n"
             << "  𝓛 = " << format_g(lever)
             << (o.delta_phi ? " (from δφ = " + format_g(*o.delta_phi) + ")" : std::string())
@@ -292,7 +386,8 @@ std::string literature_cell(const std::string& row, const std::string& column) {
   return s;
 }
 
-void run_table1(double theta, Format format) {
+void run_table1(const Theta& th_choice, Format format) {
+  const double theta = th_choice.value;
   TextTable t{{"regime", "relation", "printed", "theory", "experiment", "frictionless sim",
                "frictional sim"},
               {}};
@@ -322,11 +417,15 @@ void run_table1(double theta, Format format) {
                     {"prediction", row.prediction}, {"numbers", numbers}, {"literature", lit}});
   }
   if (format == Format::kJson) {
-    std::cout << json{{"theta_e", theta}, {"rows", rows}}.dump(2) << '\n';
+    json j{{"theta_e", theta}, {"rows", rows}};
+    add_source(j, th_choice);
+    std::cout << j.dump(2) << '\n';
   } else if (format == Format::kTsv) {
     std::cout << "# theta_e = " << format_g(theta, 17) << '\n';
+    print_source_line(th_choice, "# ");
     t.print_tsv(std::cout);
   } else {
+    print_source_line(th_choice, "");
     std::cout << "Table 1 of the paper; 'theory' computed at θe = " << format_g(theta)
               << " (literature values as the paper prints them)\n\n";
     t.print_text(std::cout);
@@ -384,6 +483,7 @@ int run(int argc, char** argv) {
       "  jamscale-theory predict --relation lever_vs_dz --value 0.01 --value 0.001\n"
       "  jamscale-theory crossover --delta-phi 0.02 --format tsv > flow_curve.tsv\n"
       "  jamscale-theory infer --exponent gamma_mu --value 0.32 --error 0.02\n"
+      "  jamscale-theory exponents --theta-e measured   # θe of build/report/verification.json\n"
       "  jamscale-theory table1 --theta-e replica\n"
       "  jamscale-theory paper-checks",
       "jamscale-theory"};
@@ -393,9 +493,18 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string theta_text = "numerics";
+  std::string report_path = kDefaultReport;
+  std::vector<CLI::Option*> report_options;
   Format format = Format::kText;
   auto add_common = [&](CLI::App* sub, bool with_theta) {
-    if (with_theta) sub->add_option("--theta-e", theta_text, theta_help())->capture_default_str();
+    if (with_theta) {
+      sub->add_option("--theta-e", theta_text, theta_help())->capture_default_str();
+      report_options.push_back(
+          sub->add_option("--report", report_path,
+                          "with --theta-e measured: the verification.json to read (relative to the "
+                          "current directory)"));
+      report_options.back()->capture_default_str();
+    }
     sub->add_option("--format", format, "text | json | tsv")
         ->transform(CLI::CheckedTransformer(kFormats, CLI::ignore_case));
   };
@@ -478,18 +587,25 @@ int run(int argc, char** argv) {
     throw UsageError(e.what());
   }
 
-  if (*exponents) run_exponents(theta_from_option(theta_text), format);
-  if (*predict) run_predict(theta_from_option(theta_text), relation, values, prefactor, format);
+  for (const auto* o : report_options) {
+    if (o->count() > 0 && theta_text != kMeasured) {
+      throw UsageError("--report: read only with --theta-e measured (got --theta-e " + theta_text +
+                       ")");
+    }
+  }
+  const auto theta = [&] { return theta_from_option(theta_text, report_path); };
+  if (*exponents) run_exponents(theta(), format);
+  if (*predict) run_predict(theta(), relation, values, prefactor, format);
   if (*crossover) {
     if (*o_mass) co.params.mass = mass;
     if (*o_dphi) co.delta_phi = delta_phi;
     if (*o_lever) co.lever = lever;
     if (*o_rmin) co.rate_min = rate_min;
     if (*o_rmax) co.rate_max = rate_max;
-    run_crossover(theta_from_option(theta_text), co, format);
+    run_crossover(theta(), co, format);
   }
   if (*infer) run_infer(infer_key, infer_value, infer_error, format);
-  if (*table1) run_table1(theta_from_option(theta_text), format);
+  if (*table1) run_table1(theta(), format);
   if (*checks) run_paper_checks(format);
   return 0;
 }

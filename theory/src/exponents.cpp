@@ -162,6 +162,13 @@ const std::array kRegistry{
                  "footnote to Eq. (17), at theta_ell = theta_e/(2+theta_e)",
                  [](double t) { return lever_vs_dz_variational(theta_ell_from_theta_e(t)); },
                  {-2, -3, 2, 2}},
+    // θe itself, the theory's input (Eq. (08)): as a key, a verification claim can predict it
+    // (the θe measured in packings against the θe the predictions were computed at).
+    ExponentInfo{"theta_e", "P(f/p) ∼ (f/p)^x, extended contacts", "Eq. (08)",
+                 [](double t) { return validate_theta_e(t); }, {1, 0, 0, 1}},
+    // Marginal stability (footnote to Eq. (08), DeGiuli et al. 2014): θ_ℓ = θe/(2+θe).
+    ExponentInfo{"theta_ell", "P(f/p) ∼ (f/p)^x, localized contacts",
+                 "footnote to Eq. (08) (marginal stability)", theta_ell_from_theta_e, {1, 0, 1, 2}},
 };
 
 }  // namespace

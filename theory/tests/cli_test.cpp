@@ -13,6 +13,7 @@
 #include "jamscale/test_support.hpp"
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
+#include "jamscale/theory/theta.hpp"
 
 namespace th = jamscale::theory;
 namespace fs = std::filesystem;
@@ -22,10 +23,32 @@ namespace {
 using Result = jamscale::testing::CommandResult;
 using jamscale::testing::count_lines;
 
-Result run(const std::string& args) {
+// The directory the calculator runs in (its current directory).
+const fs::path& run_dir() {
   static const fs::path dir = fs::temp_directory_path() / ("jamscale_cli_test_" + std::to_string(::getpid()));
-  return jamscale::testing::run_captured(std::string(JAMSCALE_THEORY_EXE) + " " + args, dir);
+  return dir;
 }
+
+Result run(const std::string& args) {
+  return jamscale::testing::run_captured(std::string(JAMSCALE_THEORY_EXE) + " " + args, run_dir());
+}
+
+// A verification.json (relative to run_dir()) with `measured` as its measured_theta_e member
+// (absent when `measured` is a discarded value).
+void write_report(const fs::path& relative, const nlohmann::json& measured,
+                  const std::string& reason = "") {
+  nlohmann::json report{{"tier", "quick"}, {"theta_e", 0.44}, {"claims", nlohmann::json::array()}};
+  if (!measured.is_discarded()) report["measured_theta_e"] = measured;
+  if (!reason.empty()) report["measured_theta_e_reason"] = reason;
+  const fs::path file = run_dir() / relative;
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << report.dump(2);
+}
+
+const nlohmann::json kMeasuredThetaE{{"value", 0.41},
+                                     {"error", 0.05},
+                                     {"row", "packings.theta_e@response-N256"},
+                                     {"note", "synthetic"}};
 
 int lines(const std::string& s) { return count_lines(s); }
 
@@ -139,6 +162,84 @@ BOOST_AUTO_TEST_CASE(crossover_tsv_is_a_table_gnuplot_reads) {
   }
   BOOST_TEST(header == 1);
   BOOST_TEST(data == 11);
+}
+
+BOOST_AUTO_TEST_CASE(theta_e_measured_is_read_from_the_report_in_the_current_directory) {
+  write_report("build/report/verification.json", kMeasuredThetaE);
+  const Result j = run("exponents --theta-e measured --format json");
+  BOOST_REQUIRE(j.exit_code == 0);
+  const auto out = nlohmann::json::parse(j.out);
+  BOOST_TEST(out["theta_e"].get<double>() == 0.41);
+  BOOST_TEST(out["gamma_mu"].get<double>() == th::gamma_mu(0.41));
+  BOOST_TEST(out["theta_ell"].get<double>() == th::theta_ell_from_theta_e(0.41));
+  BOOST_TEST(out["theta_e_source"]["report"] == "build/report/verification.json");
+  BOOST_TEST(out["theta_e_source"]["row"] == "packings.theta_e@response-N256");
+  BOOST_TEST(out["theta_e_source"]["error"].get<double>() == 0.05);
+  const Result text = run("exponents --theta-e measured");
+  BOOST_REQUIRE(text.exit_code == 0);
+  BOOST_TEST(text.out.find("θe = 0.41 ± 0.05 measured: packings.theta_e@response-N256, "
+                           "build/report/verification.json\n") == 0u,
+             text.out);
+  // A number or a name gives no source.
+  BOOST_TEST(!nlohmann::json::parse(run("exponents --format json").out).contains("theta_e_source"));
+  // --report names another file; predict and crossover take it too.
+  write_report("other/v.json", {{"value", 0.3}, {"error", 0.02}, {"row", "packings.theta_e"}});
+  const Result p =
+      run("predict --relation gamma_z --value 0.01 --theta-e measured --report other/v.json "
+          "--format json");
+  BOOST_REQUIRE(p.exit_code == 0);
+  const auto pj = nlohmann::json::parse(p.out);
+  BOOST_TEST(pj["exponent"].get<double>() == th::gamma_z(0.3));
+  BOOST_TEST(pj["theta_e_source"]["report"] == "other/v.json");
+  const Result tsv =
+      run("crossover --lever 10 --points 3 --theta-e measured --report other/v.json --format tsv");
+  BOOST_REQUIRE(tsv.exit_code == 0);
+  BOOST_TEST(tsv.out.find("# θe = 0.3 ± 0.02 measured: packings.theta_e, other/v.json\n") !=
+                 std::string::npos,
+             tsv.out);
+}
+
+BOOST_AUTO_TEST_CASE(
+    theta_e_measured_without_a_measurement_exits_2_naming_the_file_and_what_is_missing) {
+  write_report("absent/v.json", nlohmann::json(nlohmann::json::value_t::discarded));
+  write_report("null/v.json", nullptr, "no packings.theta_e row with a finite measurement");
+  write_report("novalue/v.json",
+               {{"value", nullptr}, {"error", 0.05}, {"row", "packings.theta_e"}});
+  write_report("noerror/v.json", {{"value", 0.41}, {"row", "packings.theta_e"}});
+  write_report("outside/v.json", {{"value", -1.5}, {"error", 0.05}, {"row", "packings.theta_e"}});
+  fs::create_directories(run_dir() / "broken");
+  std::ofstream(run_dir() / "broken/v.json") << "{ not json";
+  const struct {
+    const char* args;
+    const char* says;
+  } cases[] = {
+      {"exponents --theta-e measured --report no/such.json", "no/such.json cannot be read"},
+      {"exponents --theta-e measured --report broken/v.json", "broken/v.json is not JSON"},
+      {"exponents --theta-e measured --report absent/v.json",
+       "absent/v.json has no measured_theta_e"},
+      {"exponents --theta-e measured --report null/v.json",
+       "null/v.json has measured_theta_e = null: no packings.theta_e row"},
+      {"exponents --theta-e measured --report novalue/v.json", "measured_theta_e.value is missing"},
+      {"exponents --theta-e measured --report noerror/v.json", "measured_theta_e.error is missing"},
+      {"exponents --theta-e measured --report outside/v.json", "<= -1"},
+      {"exponents --theta-e 0.44 --report null/v.json",
+       "--report: read only with --theta-e measured"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run(c.args);
+    BOOST_TEST(r.exit_code == 2, "'" << c.args << "' exited " << r.exit_code);
+    BOOST_TEST(lines(r.err) == 1, "'" << c.args << "' stderr: " << r.err);
+    BOOST_TEST(r.err.find(c.says) != std::string::npos, "'" << c.args << "' stderr: " << r.err);
+    BOOST_TEST(r.out.empty(), "'" << c.args << "' wrote to stdout: " << r.out);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(infer_inverts_theta_ell_by_the_marginal_stability_relation) {
+  const Result r = run("infer --exponent theta_ell --value 0.2 --error 0.01 --format json");
+  BOOST_REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  // θe = 2θ_ℓ/(1 − θ_ℓ) = 0.4/0.8; the inversion of a Möbius map is exact to round-off.
+  BOOST_TEST(j["theta_e"].get<double>() == 0.5, boost::test_tools::tolerance(1e-12));
 }
 
 BOOST_AUTO_TEST_CASE(table1_lists_the_eleven_rows) {

@@ -119,6 +119,35 @@ BOOST_AUTO_TEST_CASE(variational_lever_exponent_is_the_footnote_formula_and_diff
                       th::lever_vs_dz(t)) > 0.1);
 }
 
+BOOST_AUTO_TEST_CASE(theta_e_and_theta_ell_keys_are_the_input_and_the_marginal_stability_relation) {
+  const auto* e = th::find_exponent("theta_e");
+  const auto* l = th::find_exponent("theta_ell");
+  BOOST_REQUIRE(e);
+  BOOST_REQUIRE(l);
+  for (double t : theta_grid()) {
+    BOOST_TEST(e->value(t) == t);  // the identity: no arithmetic, so exact
+    BOOST_TEST(close(l->value(t), th::theta_ell_from_theta_e(t)));
+  }
+  // At the replica θe = 0.42311: θ_ℓ = 0.42311/2.42311 = 0.1746144..., and dθ_ℓ/dθe =
+  // 2/(2+θe)² = 2/2.42311².
+  BOOST_TEST(l->value(0.42311) == 0.42311 / 2.42311, tt::tolerance(kRoundOff));
+  // Against the replica θ_ℓ = 0.17462: half a unit of its 5th decimal (5e-6) plus θe = 0.42311's
+  // own rounding carried through the slope (0.34 · 5e-6 = 1.7e-6).
+  constexpr double kReplicaRounding = 5e-6 + 1.7e-6;
+  BOOST_TEST(std::abs(l->value(0.42311) - 0.17462) <= kReplicaRounding);
+  BOOST_TEST(l->closed_form.derivative(0.42311) == 2.0 / (2.42311 * 2.42311),
+             tt::tolerance(kRoundOff));
+  BOOST_TEST(e->closed_form.derivative(0.3) == 1.0);
+  // Inverting θ_ℓ is the footnote's θe = 2θ_ℓ/(1 − θ_ℓ); θ_ℓ's range on θe > −1 is (−1, 1).
+  const auto r = th::infer_theta_e("theta_ell", 0.2, 0.01);
+  BOOST_TEST(r.theta_e == th::theta_e_from_theta_ell(0.2), tt::tolerance(kRoundOff));
+  BOOST_TEST(r.range_low == -1.0);
+  BOOST_TEST(r.range_high == 1.0);
+  BOOST_TEST(th::infer_theta_e("theta_e", 0.41, 0.05).theta_e_error == 0.05);
+  BOOST_CHECK_THROW(e->value(-1.0), th::TheoryError);
+  BOOST_CHECK_THROW(l->value(-1.0), th::TheoryError);
+}
+
 BOOST_AUTO_TEST_CASE(invalid_theta_e_is_refused_with_the_reason) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();

@@ -129,7 +129,10 @@ struct ExponentInfo {
   ClosedForm closed_form;
 };
 
-/// Every exponent, in the order of INTERFACE.md's key list followed by the extra ones.
+/// Every exponent, in the order of INTERFACE.md's key list followed by the extra ones; the last
+/// two are θe itself ("theta_e", closed form θe/1) and θ_ℓ = θe/(2+θe) ("theta_ell", the
+/// marginal-stability relation, theta.hpp), so that a measured θe or θ_ℓ can be a claim's
+/// prediction and `infer` can invert θ_ℓ.
 std::span<const ExponentInfo> exponent_registry();
 /// The entry for `key`, or nullptr.
 const ExponentInfo* find_exponent(std::string_view key);
