@@ -67,6 +67,13 @@ std::vector<KeySpec> keys() {
                   {"fire", "FIRE (Bitzek et al., PRL 97, 170201 (2006)), largest step 0.5 √(m/k)"}},
                  "the minimizer of the enthalpy"),
       skin_key(defaults::kSkin),
+      string_key("measure", "contact_classes", "both",
+                 {{"both", "the buckler rule and the response rule (one sparse QR of the "
+                           "backbone and N_c solves per packing)"},
+                  {"buckler", "the buckler rule only (contact counts: no solve)"},
+                  {"none", "no classes and no forces.tsv"}},
+                 "the classes of the backbone's contacts (extended or localized) that the small-force "
+                 "exponents θe and θ_ℓ are measured from: forces.tsv per packing"),
   };
 }
 
@@ -116,9 +123,21 @@ void check(const Scene& s, std::vector<std::string>& problems) {
 }
 
 // What a packing builds (the descriptor lists them; every packing's summary records them).
-std::vector<std::string> components() {
-  return {"lees-edwards-box", "harmonic-repulsion", "verlet-list", "fire-enthalpy-minimizer",
-          "pressure-schedule", "rattler-removal"};
+std::vector<std::string> components(const Scene& scene) {
+  std::vector<std::string> c{"lees-edwards-box", "harmonic-repulsion", "verlet-list", "fire-enthalpy-minimizer",
+                             "pressure-schedule", "rattler-removal", "force-network-spqr"};
+  const std::string rules = scene.text("measure", "contact_classes");
+  if (rules != "none") c.push_back("contact-classes-buckler");
+  if (rules == "both") c.push_back("contact-classes-response-spqr");
+  return c;
+}
+
+// Every component a packing may build (the descriptor's list).
+std::vector<std::string> all_components() {
+  std::vector<std::string> c{"lees-edwards-box", "harmonic-repulsion", "verlet-list", "fire-enthalpy-minimizer",
+                             "pressure-schedule", "rattler-removal", "force-network-spqr",
+                             "contact-classes-buckler", "contact-classes-response-spqr"};
+  return c;
 }
 
 // How the backbone's contact count compares with the isostatic one.
@@ -135,11 +154,15 @@ std::string isostaticity(long excess) {
 // force_network.seconds (and within the packing's seconds): packings.tsv holds no timing but
 // its last column, so that campaigns compare byte for byte without it.
 template <int D>
-void add_force_network(const Packing<D>& p, PackingOutcome& o) {
-  const NetworkSummary n = network_summary<D>(p);
+void add_force_network(const Scene& scene, const Packing<D>& p, PackingOutcome& o) {
+  const std::string rules = scene.text("measure", "contact_classes");
+  const NetworkSummary n = network_summary<D>(
+      p, rules == "both" ? ClassRules::kBoth : rules == "buckler" ? ClassRules::kBuckler : ClassRules::kNone);
   o.summary["force_network"] = n.force_network;
   if (!n.appendix_c.is_null()) o.summary["appendix_c"] = n.appendix_c;
+  if (!n.contact_classes.is_null()) o.summary["contact_classes"] = n.contact_classes;
   if (!n.force_basis_tsv.empty()) o.files.emplace_back("force_basis.tsv", n.force_basis_tsv);
+  if (!n.forces_tsv.empty()) o.files.emplace_back("forces.tsv", n.forces_tsv);
   // Only a two-dimensional space is Appendix C's: with more self-stresses (a contact beyond the
   // shear-jammed count, which p/k > 0 allows) f2 is one arbitrary direction of the complement and
   // the interval along f1 + t f2 is a slice of the space's, not δμ_N. Such packings keep their
@@ -156,7 +179,9 @@ void add_force_network(const Packing<D>& p, PackingOutcome& o) {
                              {"f1_l", x * std::abs(n.f1_l)},
                              {"f2_r", x * std::abs(n.f2_r)},
                              {"f2_l", x * std::abs(n.f2_l)},
-                             {"delta_f2", x * n.delta_f2}});
+                             {"delta_f2", x * n.delta_f2},
+                             {"localized_buckler", n.localized_buckler},
+                             {"localized_response", n.localized_response}});
 }
 
 template <int D>
@@ -243,8 +268,8 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
     }
     o.summary["ramp"] = ramp;
   }
-  if (p.converged()) add_force_network<D>(p, o);
-  o.components = components();
+  if (p.converged()) add_force_network<D>(scene, p, o);
+  o.components = components(scene);
   return o;
 }
 
@@ -292,7 +317,7 @@ EngineDescriptor quasistatic_descriptor() {
   d.drive_rates = {};
   d.observables = {};
   d.snapshot_fields = kPositions | kContacts;
-  d.components = components();
+  d.components = all_components();
   d.check = check;
   d.make_packing = [](const Scene& scene, std::uint64_t seed) {
     return scene.dimension == 2 ? make<2>(scene, seed) : make<3>(scene, seed);

@@ -1,5 +1,6 @@
 #include "engines/quasistatic/network_summary.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -23,6 +24,49 @@ nlohmann::json contact_ends(const Packing<D>& packing, const ContactNetwork<D>& 
   return nlohmann::json::array({k.i, k.j});
 }
 
+double localized_fraction(const std::vector<ContactClass>& classes) {
+  if (classes.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto n = std::count(classes.begin(), classes.end(), ContactClass::kLocalized);
+  return double(n) / double(classes.size());
+}
+
+// The classes of the backbone's contacts by the buckler rule and (kBoth) the response rule: the
+// summary's contact_classes section and forces.tsv.
+template <int D>
+void add_contact_classes(const Packing<D>& packing, const ContactNetwork<D>& net, ClassRules rules,
+                         NetworkSummary& out) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<ContactClass> buckler = buckler_classes<D>(net);
+  out.localized_buckler = localized_fraction(buckler);
+  nlohmann::json s{{"contacts", net.contacts()},
+                   {"buckler", {{"localized_fraction", finite(out.localized_buckler)},
+                                {"rule", "localized when one end has exactly D+1 contacts"}}}};
+  ContactResponses response;
+  const bool with_response = rules == ClassRules::kBoth;
+  if (with_response) {
+    response = response_classes<D>(net);
+    nlohmann::json r{{"status", response.status == ResponseStatus::kSolved ? "solved"
+                                 : response.status == ResponseStatus::kNotIsostatic ? "not-isostatic"
+                                                                                    : "singular"},
+                     {"rule", "localized when the opening response moves N_eff < N'^1/2 particles"}};
+    if (response.status == ResponseStatus::kSolved) {
+      out.localized_response = localized_fraction(response.classes);
+      r["localized_fraction"] = finite(out.localized_response);
+      r["residual"] = finite(response.residual);
+      r["box_freedom"] = response.freedom == BoxFreedom::kVolume ? "volume" : "volume and shear";
+      r["agreement_with_buckler"] = classification_agreement(buckler, response.classes);
+    } else {
+      r["message"] = response.message;
+    }
+    s["response"] = r;
+  } else {
+    s["response"] = {{"status", "not-computed"}, {"message", "[measure] contact_classes = \"buckler\""}};
+  }
+  out.forces_tsv = forces_tsv<D>(packing, net, buckler, with_response ? &response : nullptr);
+  s["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.contact_classes = s;
+}
+
 }  // namespace
 
 std::string force_basis_tsv(const std::vector<std::pair<std::size_t, std::size_t>>& ends,
@@ -42,7 +86,31 @@ std::string force_basis_tsv(const std::vector<std::pair<std::size_t, std::size_t
 }
 
 template <int D>
-NetworkSummary network_summary(const Packing<D>& packing) {
+std::string forces_tsv(const Packing<D>& packing, const ContactNetwork<D>& net,
+                       const std::vector<ContactClass>& buckler, const ContactResponses* response) {
+  const bool solved = response != nullptr && response->status == ResponseStatus::kSolved;
+  const double mean = net.contacts() > 0 ? net.force.mean() : 0.0;
+  const auto name = [](ContactClass c) { return c == ContactClass::kLocalized ? "localized" : "extended"; };
+  std::ostringstream s;
+  s << std::setprecision(17);
+  s << "# backbone contacts (rattlers removed; contacts.tsv order): force the soft force k delta, "
+       "force_over_mean f/<f> over the backbone, buckler: localized when one end has exactly D+1 "
+       "contacts (Charbonneau et al. 2015), response: localized when the floppy mode opened by the "
+       "contact moves N_eff < N'^1/2 particles (Lerner, During & Wyart 2013; '-' when the rule does not "
+       "apply), n_eff = N' x participation of that mode\n";
+  s << "i\tj\tforce\tforce_over_mean\tbuckler\tresponse\tn_eff\n";
+  for (std::size_t c = 0; c < net.contacts(); ++c) {
+    const Contact<D>& k = packing.contacts[net.source[c]];
+    const double f = net.force[Eigen::Index(c)];
+    s << k.i << '\t' << k.j << '\t' << f << '\t' << (mean > 0 ? f / mean : std::nan("")) << '\t'
+      << name(buckler[c]) << '\t' << (solved ? name(response->classes[c]) : "-") << '\t'
+      << (solved ? double(net.particles) * response->participation[c] : std::nan("")) << '\n';
+  }
+  return s.str();
+}
+
+template <int D>
+NetworkSummary network_summary(const Packing<D>& packing, ClassRules rules) {
   const auto start = std::chrono::steady_clock::now();
   NetworkSummary out;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -50,6 +118,8 @@ NetworkSummary network_summary(const Packing<D>& packing) {
   out.f1_r = out.f1_l = out.f2_r = out.f2_l = out.delta_f2 = nan;
   out.force_network = nullptr;
   out.appendix_c = nullptr;
+  out.contact_classes = nullptr;
+  out.localized_buckler = out.localized_response = nan;
   const ForceNetwork<D> fn = force_network<D>(packing.box, packing.position, packing.contacts);
   const ContactNetwork<D>& net = fn.network;
   if (net.contacts() > 0) {
@@ -125,6 +195,7 @@ NetworkSummary network_summary(const Packing<D>& packing) {
         out.force_basis_tsv = force_basis_tsv(ends, net.force, a.basis.f1, a.basis.f2());
       }
     }
+    if (rules != ClassRules::kNone) add_contact_classes<D>(packing, net, rules, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (out.force_network.is_object()) out.force_network["seconds"] = out.seconds;
@@ -152,7 +223,11 @@ nlohmann::json packing_observables(const nlohmann::json& means) {
   return out;
 }
 
-template NetworkSummary network_summary<2>(const Packing<2>&);
-template NetworkSummary network_summary<3>(const Packing<3>&);
+template NetworkSummary network_summary<2>(const Packing<2>&, ClassRules);
+template NetworkSummary network_summary<3>(const Packing<3>&, ClassRules);
+template std::string forces_tsv<2>(const Packing<2>&, const ContactNetwork<2>&,
+                                   const std::vector<ContactClass>&, const ContactResponses*);
+template std::string forces_tsv<3>(const Packing<3>&, const ContactNetwork<3>&,
+                                   const std::vector<ContactClass>&, const ContactResponses*);
 
 }  // namespace jamscale::sim

@@ -9,6 +9,12 @@
 ///
 /// The network is built from the contacts the packing writes to contacts.tsv (their soft forces
 /// f = k δ are the "true" forces that fix f1), the branches from the stored positions.
+///
+/// **Contact classes** (force_network/contact_classes.hpp), for θe and θ_ℓ: every backbone
+/// contact is classed extended or localized by the buckler rule and, when the backbone's count
+/// is isostatic (N_c − D(N′−1) = 1 or 2), by the response rule; forces.tsv lists per contact
+/// its soft force, f/⟨f⟩ (⟨f⟩ over the backbone) and both classes, the file the verification's
+/// small-force fits read (verification/src/packing_forces.cpp).
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -19,8 +25,12 @@
 #include <nlohmann/json.hpp>
 
 #include "engines/quasistatic/quasistatic.hpp"
+#include "force_network/contact_classes.hpp"
 
 namespace jamscale::sim {
+
+/// Which contact classifications a packing computes ([measure] contact_classes).
+enum class ClassRules { kNone, kBuckler, kBoth };
 
 /// What the packing's summary and files get from its force network.
 struct NetworkSummary {
@@ -28,15 +38,27 @@ struct NetworkSummary {
   nlohmann::json force_network;  ///< the summary's `force_network` section (null: no backbone)
   nlohmann::json appendix_c;     ///< the summary's `appendix_c` section (null: dimension < 2)
   std::string force_basis_tsv;   ///< force_basis.tsv (dimension 2 only; empty otherwise)
+  nlohmann::json contact_classes;  ///< the summary's `contact_classes` section (null: none computed)
+  std::string forces_tsv;          ///< forces.tsv (empty when no classes were computed)
+  /// Fraction of backbone contacts classed localized by each rule (NaN when not computed).
+  double localized_buckler = 0, localized_response = 0;
   /// Appendix C's numbers for packings.tsv (NaN when there is no appendix_c section).
   double delta_mu_plus = 0, delta_mu_minus = 0, beta1 = 0, beta2 = 0;
   double f1_r = 0, f1_l = 0, f2_r = 0, f2_l = 0, delta_f2 = 0;
   double seconds = 0;  ///< wall time of the analysis
 };
 
-/// The force network and Appendix C of a packing (empty sections when it has no backbone).
+/// The force network, Appendix C and the contact classes of a packing (empty sections when it
+/// has no backbone).
 template <int D>
-NetworkSummary network_summary(const Packing<D>& packing);
+NetworkSummary network_summary(const Packing<D>& packing, ClassRules rules = ClassRules::kBoth);
+
+/// forces.tsv: per backbone contact (contacts.tsv order, rattlers' contacts left out) i, j, the
+/// soft force, f/⟨f⟩, the buckler class, the response class ("-" when the rule did not apply)
+/// and N_eff = N′ · participation of the opening response (NaN when not solved).
+template <int D>
+std::string forces_tsv(const Packing<D>& packing, const ContactNetwork<D>& network,
+                       const std::vector<ContactClass>& buckler, const ContactResponses* response);
 
 /// force_basis.tsv of a dimension-2 space: per backbone contact (i, j in the packing's
 /// numbering, contacts.tsv's order with the rattlers' contacts left out) f_true (the soft force),

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <unistd.h>
@@ -46,6 +47,36 @@ constexpr double kSoftDriftPerPressure = 300.0;
 // Ramp steps past the predicted opening, so that the ramp reaches it even with the drift.
 constexpr int kStepsBeyond = 5;
 
+// What a test needs from forces.tsv (network_summary.hpp): its rows and class counts.
+struct ForcesTable {
+  std::size_t rows = 0, buckler_localized = 0, response_localized = 0, response_missing = 0;
+  double sum_over_mean = 0.0;
+};
+
+ForcesTable read_forces_tsv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  ForcesTable t;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      BOOST_TEST(line == "i\tj\tforce\tforce_over_mean\tbuckler\tresponse\tn_eff");
+      header = true;
+      continue;
+    }
+    std::istringstream f(line);
+    std::string i, j, force, over_mean, buckler, response, n_eff;
+    f >> i >> j >> force >> over_mean >> buckler >> response >> n_eff;
+    ++t.rows;
+    t.sum_over_mean += std::stod(over_mean);
+    t.buckler_localized += buckler == "localized";
+    t.response_localized += response == "localized";
+    t.response_missing += response == "-";
+  }
+  return t;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(quasistatic_appendix_c)
@@ -78,6 +109,23 @@ BOOST_AUTO_TEST_CASE(every_small_shear_jammed_packing_has_a_two_dimensional_forc
     BOOST_TEST(a["mu_f1"].get<double>() < a["mu_max"].get<double>());
     BOOST_TEST(a["contact_opening_plus"].is_array());
     BOOST_TEST(fs::exists(dir / "force_basis.tsv"));
+    // The contact classes (both rules on a shear-jammed, hence isostatic-in-volume-and-shear,
+    // backbone) and forces.tsv: one row per backbone contact, f/⟨f⟩ averaging to 1, each class
+    // word as the section's fractions say.
+    const nlohmann::json& cc = s["contact_classes"];
+    BOOST_REQUIRE(cc.is_object());
+    BOOST_TEST(cc["contacts"] == s["force_network"]["contacts"]);
+    BOOST_TEST(cc["response"]["status"] == "solved");
+    BOOST_TEST(cc["response"]["box_freedom"] == "volume and shear");
+    // The unit openings are solved to round-off of a well-conditioned square system.
+    BOOST_TEST(cc["response"]["residual"].get<double>() < 1e-8);
+    const ForcesTable t = read_forces_tsv(dir / "forces.tsv");
+    BOOST_TEST(t.rows == cc["contacts"].get<std::size_t>());
+    // Σ (f/⟨f⟩) = N_c up to the 17 digits written.
+    BOOST_TEST(std::abs(t.sum_over_mean - double(t.rows)) < 1e-12 * double(t.rows));
+    BOOST_TEST(double(t.buckler_localized) / double(t.rows) == cc["buckler"]["localized_fraction"].get<double>());
+    BOOST_TEST(double(t.response_localized) / double(t.rows) == cc["response"]["localized_fraction"].get<double>());
+    BOOST_TEST(t.response_missing == 0u);
   }
   // The ensemble's means of packings.tsv: δμ_N over all six.
   const nlohmann::json e = read_json(tmp / "summary.json");
@@ -130,6 +178,21 @@ BOOST_AUTO_TEST_CASE(the_stress_ramp_from_the_same_packing_opens_its_first_conta
     BOOST_TEST(opened >= predicted - drift);
     BOOST_TEST(opened <= predicted + kRampStep + drift);
   }
+}
+
+BOOST_AUTO_TEST_CASE(contact_classes_none_writes_no_forces_table_and_builds_no_class_component) {
+  const fs::path tmp = fs::temp_directory_path() / ("jamscale-qs-none-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  const sim::Scene scene = sim::parse_scene(
+      shear_jam_scene("protocol = \"shear-jam\"\n[measure]\ncontact_classes = \"none\"\n", 1), "qs.toml");
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_TEST(jamscale::simapp::run_scene(scene, tmp, quiet) == 0);
+  BOOST_TEST(!fs::exists(tmp / "packings" / "0000" / "forces.tsv"));
+  const nlohmann::json s = read_json(tmp / "packings" / "0000" / "summary.json");
+  BOOST_TEST(!s.contains("contact_classes"));
+  for (const auto& c : s["components"]) BOOST_TEST(c.get<std::string>().find("contact-classes") == std::string::npos);
+  fs::remove_all(tmp);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -226,7 +226,7 @@ BOOST_AUTO_TEST_CASE(the_same_seed_gives_the_same_bytes) {
   const sim::EngineDescriptor d = sim::quasistatic_descriptor();
   const auto a = d.make_packing(scene, 7), b = d.make_packing(scene, 7), c = d.make_packing(scene, 8);
   BOOST_TEST(a.converged);
-  BOOST_REQUIRE(a.files.size() == 2u);
+  BOOST_REQUIRE(a.files.size() == 3u);  // packing.xyz, contacts.tsv, forces.tsv
   for (std::size_t f = 0; f < a.files.size(); ++f) {
     BOOST_TEST(a.files[f].second == b.files[f].second);
     BOOST_TEST(a.files[f].second != c.files[f].second);
@@ -234,6 +234,7 @@ BOOST_AUTO_TEST_CASE(the_same_seed_gives_the_same_bytes) {
   // The force network's analysis time is the one entry that is not a function of the seed.
   auto timeless = [](nlohmann::json s) {
     if (s.contains("force_network") && s["force_network"].is_object()) s["force_network"].erase("seconds");
+    if (s.contains("contact_classes") && s["contact_classes"].is_object()) s["contact_classes"].erase("seconds");
     return s.dump();
   };
   BOOST_TEST(timeless(a.summary) == timeless(b.summary));
