@@ -1,5 +1,7 @@
 #include "jamscale/verification/claim_fit.hpp"
 
+#include "jamscale/verification/packing_forces.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -13,6 +15,7 @@
 #include "jamscale/analysis/power_law_fit.hpp"
 #include "jamscale/analysis/profile_likelihood.hpp"
 #include "jamscale/theory/exponents.hpp"
+#include "jamscale/theory/theta.hpp"
 
 namespace jamscale::verification {
 
@@ -272,6 +275,17 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     }
     if (used == 0) {
       m.undetermined_reason = "no point has a finite " + spec.y_name + " with an error";
+      // An observable that could not be measured says why (e.g. packing_forces.hpp's fits).
+      for (const auto& id : spec.points) {
+        for (const auto& t : spec.y) {
+          const json& obs = find_point(points, id).observables;
+          if (!obs.contains(t.name)) continue;
+          const json& o = obs[t.name];
+          if (o.contains("reason") && o["reason"].is_string()) {
+            m.undetermined_reason += "; " + id + ": " + o["reason"].get<std::string>();
+          }
+        }
+      }
       apply_verdict(row, m, predicted, rule);
       return row;
     }
@@ -495,13 +509,42 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     throw VerificationError("claim '" + claim.id + "' names campaign '" + spec.campaign + "', which is not defined");
   }
   const auto results = run_campaign(campaign->second, tier, ctx.runs_dir, ctx.sim_exe);
+  // The small-force exponents are fits over an ensemble's pooled forces, not means the packing
+  // runner writes (packing_forces.hpp): made here, for the claims that read them.
+  const bool wants_force_exponents = std::any_of(spec.y.begin(), spec.y.end(), [](const ObservableTerm& t) {
+    return t.name.starts_with("theta_e_") || t.name.starts_with("theta_ell_");
+  });
   std::vector<PointObservables> points;
+  json cumulative = nullptr;  // the P(f) figure's data: the last (largest) point of the spec
   for (const auto& p : results) {
-    points.push_back({p.id, p.summary.value("observables", json::object()), p.summary.value("runtime_s", 0.0),
+    json observables = p.summary.value("observables", json::object());
+    if (wants_force_exponents && p.summary.value("kind", "") == "packing" &&
+        std::find(spec.points.begin(), spec.points.end(), p.id) != spec.points.end()) {
+      const std::vector<PackingForces> forces = read_ensemble_forces(p.dir);
+      const json exponents = force_exponent_observables(forces);
+      observables.update(exponents);
+      if (p.id == spec.points.back()) {
+        const std::string& y = spec.y.front().name;
+        const std::string rule = y.substr(y.rfind('_') + 1);
+        if (rule == "buckler" || rule == "response") {
+          cumulative = {{"point", p.id}, {"rule", rule}, {"curves", cumulative_curves(forces, rule)}};
+          for (const char* cls : {"extended", "localized"}) {
+            const json& o = exponents[std::string(cls) == "extended" ? "theta_e_" + rule : "theta_ell_" + rule];
+            cumulative["fits"][cls] = {{"theta", o.value("mean", json(nullptr))},
+                                       {"error", o.value("error", json(nullptr))},
+                                       {"window", o.value("window", json(nullptr))}};
+          }
+          cumulative["theory"] = {{"theta_e", theta_e},
+                                  {"theta_ell", theory::theta_ell_from_theta_e(theta_e)}};
+        }
+      }
+    }
+    points.push_back({p.id, observables, p.summary.value("runtime_s", 0.0),
                       p.reused, p.summary["generated_by"].value("git_commit", "unknown"),
                       (p.dir.parent_path() / (p.id + ".toml")).string()});
   }
   ReportRow row = measure_claim(claim, spec, tier, theta_e, points);
+  if (!cumulative.is_null()) row.extra["force_cumulative"] = cumulative;
   if (row.fit_window.is_object() && claim.kind == "claim") {
     const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
                                                                 : an::CriticalPoint::kNone,

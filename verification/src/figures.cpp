@@ -222,7 +222,57 @@ std::optional<Figure> draw_correlation_collapse_figure(const fs::path& report_di
               "correlation_collapse", v.str());
 }
 
+// θe and θ_ℓ (the rows of packings.theta_e, which carry extra.force_cumulative from their
+// largest point): the cumulative C(f/<f>) of the extended and the localized contacts by the row's
+// rule, each with its fitted power law C ∝ x^{1+θ} over its window, and the theory slopes
+// 1 + θe and 1 + θe/(2+θe) through the fit at the top of each window.
+std::optional<Figure> draw_force_cumulative_figure(const fs::path& report_dir, const ReportRow& row) {
+  const nlohmann::json& c = row.extra["force_cumulative"];
+  std::ostringstream t;
+  const fs::path data_dir = start_claim_data(report_dir, row, t);
+  t << "# point " << c["point"].get<std::string>() << ", rule " << c["rule"].get<std::string>()
+    << ": f_over_mean, cumulative; block 0 extended, block 1 localized\n";
+  std::ostringstream v;
+  v.precision(12);
+  for (const char* cls : {"extended", "localized"}) {
+    const auto& curve = c["curves"][cls];
+    for (const auto& pt : curve) t << pt[0].get<double>() << '\t' << pt[1].get<double>() << '\n';
+    t << "\n\n";
+    const auto& fit = c["fits"][cls];
+    const std::string k = std::string(cls) == "extended" ? "e" : "l";
+    // The fitted line's amplitude through the curve at the window's top (x_hi, C(x_hi)).
+    double a = 0, theta = 0, x1 = 0, x2 = 0;
+    bool fitted = fit["theta"].is_number() && fit["window"].is_array() && !curve.empty();
+    if (fitted) {
+      theta = fit["theta"].get<double>();
+      x1 = fit["window"][0].get<double>();
+      x2 = fit["window"][1].get<double>();
+      double cx = 0;
+      for (const auto& pt : curve) {
+        if (pt[0].get<double>() <= x2) cx = pt[1].get<double>();
+      }
+      a = cx / std::pow(x2, 1.0 + theta);
+      fitted = cx > 0;
+    }
+    v << "fit" << k << "=" << (fitted ? 1 : 0) << "; a" << k << "=" << a << "; th" << k << "=" << theta
+      << "; lo" << k << "=" << x1 << "; hi" << k << "=" << x2 << "; ";
+  }
+  const std::string name = "claim_" + row.id;
+  write_atomic(data_dir / (name + ".tsv"), t.str());
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << " (" << c["point"].get<std::string>()
+    << "): measured " << cli::format_g(*row.measured, 3) << " ± " << cli::format_g(row.error.value_or(0.0), 2)
+    << "'; te=" << c["theory"]["theta_e"].get<double>() << "; tl=" << c["theory"]["theta_ell"].get<double>()
+    << "; rule='" << c["rule"].get<std::string>() << "'";
+  return draw(name, report_dir, data_dir,
+              "P(f) as its cumulative, extended and localized contacts (" + c["rule"].get<std::string>() +
+                  " rule): fitted power laws over their windows, theory slopes dashed",
+              "force_cumulative", v.str());
+}
+
 std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const ReportRow& row) {
+  if (row.measured && row.extra.contains("force_cumulative") && (row.id == "packings.theta_e" || row.id.starts_with("packings.theta_e@"))) {
+    return draw_force_cumulative_figure(report_dir, row);
+  }
   if (row.measured && row.extra.value("model", "") == "mean" &&
       row.extra.value("y", "") == "lever_rate_exponent") {
     return draw_lever_rate_figure(report_dir, row);

@@ -21,3 +21,5 @@ jamscale_add_boost_test(NAME verification_verdict_test SOURCES verdict_test.cpp
                         LIBS jamscale_verification jamscale::theory LABELS unit)
 jamscale_add_boost_test(NAME verification_envelopes_test SOURCES envelopes_test.cpp
                         LIBS jamscale_verification LABELS unit)
+jamscale_add_boost_test(NAME verification_packing_forces_test SOURCES packing_forces_test.cpp
+                        LIBS jamscale_verification LABELS unit)
