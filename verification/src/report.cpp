@@ -180,6 +180,137 @@ std::vector<ReportRow> paper_check_rows(double theta_e) {
   return rows;
 }
 
+// --- our own θe -----------------------------------------------------------------------------------
+
+namespace {
+
+constexpr const char* kThetaEClaim = "packings.theta_e";
+
+std::optional<double> finite_number(const json& row, const char* key) {
+  const auto it = row.find(key);
+  if (it == row.end() || !it->is_number()) return std::nullopt;
+  const double x = it->get<double>();
+  return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
+}
+
+// Why a θe row cannot be the measured θe, or "" when it can.
+std::string theta_e_row_unusable(const json& row) {
+  const std::string verdict = row.value("verdict", std::string());
+  if (verdict == "not-run" || verdict == "undetermined") return verdict;
+  const auto m = finite_number(row, "measured");
+  const auto e = finite_number(row, "error");
+  if (!m || !e) return "no finite measured and error";
+  if (!(*e > 0.0)) return "error " + cli::format_g(*e) + " is not > 0";
+  if (!(*m > -1.0)) return "θe = " + cli::format_g(*m) + " is outside the theory's domain θe > −1";
+  return "";
+}
+
+std::string prediction_cell(const json& p, std::size_t predicted_keys) {
+  if (!p.is_object()) return "—";
+  if (p.value("is_the_measurement", false)) return "(the measured θe)";
+  const std::string key = predicted_keys > 1 ? p["key"].get<std::string>() + " = " : "";
+  return key + cli::format_g(p["value"].get<double>(), 4) + " ± " +
+         cli::format_g(p["error"].get<double>(), 2);
+}
+
+std::string measured_theta_e_line(const json& report) {
+  const json& m = report["measured_theta_e"];
+  if (m.is_null()) {
+    return "No measured θe (" + report.value("measured_theta_e_reason", std::string()) +
+           "): the column *prediction from our θe* is empty.";
+  }
+  return "Our θe, measured in the packings: " + cli::format_g(m["value"].get<double>(), 4) + " ± " +
+         cli::format_g(m["error"].get<double>(), 2) + " (" + m["row"].get<std::string>() +
+         "); the column *prediction from our θe* is each θe-dependent prediction at that θe, its "
+         "error |d exponent/dθe| σ_θe.";
+}
+
+}  // namespace
+
+bool is_theta_e_row(const std::string& id) {
+  return id == kThetaEClaim || id.rfind(std::string(kThetaEClaim) + "@", 0) == 0;
+}
+
+std::optional<MeasuredThetaE> find_measured_theta_e(const json& rows, std::string* reason) {
+  std::string passed_over;
+  for (const auto& row : rows) {
+    const std::string id = row.value("id", std::string());
+    if (!is_theta_e_row(id)) continue;
+    const std::string why = theta_e_row_unusable(row);
+    if (!why.empty()) {
+      passed_over += (passed_over.empty() ? "" : "; ") + id + ": " + why;
+      continue;
+    }
+    MeasuredThetaE m;
+    m.value = *finite_number(row, "measured");
+    m.error = *finite_number(row, "error");
+    m.row = id;
+    m.note = "the first " + std::string(kThetaEClaim) +
+             " row in report order with a finite measurement, error > 0 and a verdict (not "
+             "not-run or undetermined)" +
+             (passed_over.empty() ? std::string() : "; passed over: " + passed_over);
+    return m;
+  }
+  if (reason) {
+    *reason = passed_over.empty()
+                  ? "the report has no " + std::string(kThetaEClaim) + " row"
+                  : "no " + std::string(kThetaEClaim) + " row has a usable measurement (" +
+                        passed_over + ")";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> theta_dependent_compared_key(const json& row) {
+  if (row.value("kind", std::string()) != "claim") return std::nullopt;
+  std::string key;
+  const json compared = row.value("compared_with", json(nullptr));
+  const json predicted = row.value("predicted", json(nullptr));
+  if (compared.is_object() && compared.contains("key") && compared["key"].is_string()) {
+    key = compared["key"].get<std::string>();
+  } else if (predicted.is_object() && predicted.size() == 1) {
+    key = predicted.begin().key();
+  } else {
+    return std::nullopt;
+  }
+  const auto* e = th::find_exponent(key);
+  if (!e || !e->closed_form.depends_on_theta()) return std::nullopt;
+  return key;
+}
+
+json prediction_from_measured_theta_e(const std::string& key, const MeasuredThetaE& m) {
+  const auto* e = th::find_exponent(key);
+  if (!e) throw VerificationError("prediction from the measured θe: unknown exponent '" + key + "'");
+  return {{"key", key},
+          {"value", e->value(m.value)},
+          {"error", std::abs(e->closed_form.derivative(m.value)) * m.error}};
+}
+
+void add_measured_theta_e(json& report) {
+  std::string reason;
+  const auto m = find_measured_theta_e(report.value("claims", json::array()), &reason);
+  if (m) {
+    report["measured_theta_e"] = {{"value", m->value}, {"error", m->error}, {"row", m->row},
+                                  {"note", m->note}};
+    report.erase("measured_theta_e_reason");
+  } else {
+    report["measured_theta_e"] = nullptr;
+    report["measured_theta_e_reason"] = reason;
+  }
+  if (!report.contains("claims")) return;
+  for (auto& row : report["claims"]) {
+    const auto key = theta_dependent_compared_key(row);
+    if (!key) continue;
+    if (!m) {
+      row["predicted_from_measured_theta_e"] = nullptr;
+      continue;
+    }
+    json p = prediction_from_measured_theta_e(*key, *m);
+    // The row θe was taken from predicts θe itself: the "prediction" is its own measurement.
+    if (row.value("id", std::string()) == m->row) p["is_the_measurement"] = true;
+    row["predicted_from_measured_theta_e"] = std::move(p);
+  }
+}
+
 json to_json(const Report& report) {
   json claims = json::array();
   for (const auto& r : report.rows) {
@@ -211,34 +342,44 @@ json to_json(const Report& report) {
     figures.push_back({{"name", f.name}, {"png", f.png.string()}, {"drawn", f.drawn},
                        {"message", f.message}});
   }
-  return {{"tier", tier_name(report.tier)},
-          {"theta_e", report.theta_e},
-          {"generated_by",
-           {{"program", "jamscale-verify"},
-            {"version", std::string(version_string())},
-            {"git_commit", std::string(git_commit())}}},
-          {"claims", claims},
-          {"other_tier", other},
-          {"convergence", report.convergence},
-          {"figures", figures}};
+  json out{{"tier", tier_name(report.tier)},
+           {"theta_e", report.theta_e},
+           {"generated_by",
+            {{"program", "jamscale-verify"},
+             {"version", std::string(version_string())},
+             {"git_commit", std::string(git_commit())}}},
+           {"claims", claims},
+           {"other_tier", other},
+           {"convergence", report.convergence},
+           {"figures", figures}};
+  add_measured_theta_e(out);
+  return out;
 }
 
 std::string to_markdown(const Report& report) {
   std::ostringstream md;
   md << "# jamscale verification report (" << tier_name(report.tier) << " tier)\n\n"
      << "Generated by jamscale-verify " << version_string() << " (" << git_commit()
-     << "). Predictions at θe = " << cli::format_g(report.theta_e) << ".\n\n"
+     << "). Predictions at θe = " << cli::format_g(report.theta_e) << ".\n\n";
+  // The rows as verification.json has them: their predictions from our own θe.
+  const json as_json = to_json(report);
+  md << measured_theta_e_line(as_json) << "\n\n"
      << "## Table 1 and Appendix C claims\n\n";
-  cli::TextTable sim{{"id", "kind", "relation", "paper", "predicted", "measured", "error", "literature",
-                      "runtime_s", "verdict", "rule", "σ needed", "reason"},
+  cli::TextTable sim{{"id", "kind", "relation", "paper", "predicted", "prediction from our θe",
+                      "measured", "error", "literature", "runtime_s", "verdict", "rule", "σ needed",
+                      "reason"},
                      {}};
   cli::TextTable paper{{"id", "relation", "paper", "theory", "printed", "tolerance", "verdict",
                         "note"},
                        {}};
-  for (const auto& r : report.rows) {
+  for (std::size_t i = 0; i < report.rows.size(); ++i) {
+    const ReportRow& r = report.rows[i];
     if (!is_paper_check(r)) {
+      const json ours =
+          as_json["claims"][i].value("predicted_from_measured_theta_e", json(nullptr));
       sim.rows.push_back({r.id, r.kind, r.relation, r.paper_ref, predicted_cell(r.predicted),
-                          fmt(r.measured), fmt(r.error), literature_cell(r.literature),
+                          prediction_cell(ours, r.predicted.size()), fmt(r.measured),
+                          fmt(r.error), literature_cell(r.literature),
                           cli::format_fixed(r.runtime_s, 3), verdict_name(r.verdict), rule_cell(r.verdict_rule),
                           resolution_cell(r.verdict_rule), r.reason});
     } else {
@@ -315,6 +456,16 @@ std::string to_text(const Report& report) {
     out << (v ? ", " : "") << counts[v] << ' ' << verdict_name(static_cast<Verdict>(v));
   }
   out << "\n";
+  json rows = json::array();
+  for (const auto& r : report.rows) {
+    rows.push_back({{"id", r.id}, {"measured", r.measured ? json(*r.measured) : json(nullptr)},
+                    {"error", r.error ? json(*r.error) : json(nullptr)},
+                    {"verdict", verdict_name(r.verdict)}});
+  }
+  if (const auto m = find_measured_theta_e(rows)) {
+    out << "our θe: " << cli::format_g(m->value, 4) << " ± " << cli::format_g(m->error, 2) << " ("
+        << m->row << ")\n";
+  }
   for (const auto& r : report.rows) {
     if (r.verdict == Verdict::kNotRun) out << "  not-run " << r.id << ": " << r.reason << "\n";
   }

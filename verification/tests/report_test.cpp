@@ -6,9 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "jamscale/test_support.hpp"
+#include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
 #include "jamscale/verification/figures.hpp"
 #include "jamscale/verification/report.hpp"
@@ -140,6 +143,43 @@ reference = { campaign = "tinyhard", point = "p1" }
 approach = [ { campaign = "tiny", point = "a", p_over_k = 1e-2 } ]
 )toml";
   return p;
+}
+
+// A claim row as claim_fit writes it: measured against the theory at θe = 0.44 for `key`.
+v::ReportRow claim_row(const std::string& id, const std::string& key, std::optional<double> measured,
+                       std::optional<double> error, v::Verdict verdict) {
+  v::ReportRow r;
+  r.id = id;
+  r.kind = "claim";
+  r.relation = "x ∼ y";
+  r.paper_ref = "Table 1";
+  r.predicted = {{key, jamscale::theory::find_exponent(key)->value(0.44)}};
+  r.measured = measured;
+  r.error = error;
+  r.verdict = verdict;
+  if (verdict != v::Verdict::kNotRun) r.extra["compared_with"] = {{"key", key}};
+  return r;
+}
+
+// Claims of several kinds around the θe rows, which `theta_e_rows` puts first (report order).
+v::Report report_with_theta_e_rows(std::vector<v::ReportRow> theta_e_rows) {
+  v::Report report;
+  report.theta_e = 0.44;
+  report.rows = std::move(theta_e_rows);
+  report.rows.push_back(claim_row("inertial.alpha_N", "alpha_N", 1.02, 0.18, v::Verdict::kUnresolved));
+  report.rows.push_back(claim_row("viscous.lever_vs_J", "lever_vs_J", -0.49, 0.02, v::Verdict::kConsistent));
+  report.rows.push_back(claim_row("viscous.gamma_mu", "gamma_mu", std::nullopt, std::nullopt, v::Verdict::kNotRun));
+  v::ReportRow check = claim_row("viscous.power_balance", "gamma_mu", 1.0, 1e-3, v::Verdict::kPass);
+  check.kind = "check";
+  report.rows.push_back(check);
+  return report;
+}
+
+const json& row_of(const json& report, const std::string& id) {
+  for (const auto& r : report["claims"]) {
+    if (r["id"] == id) return r;
+  }
+  throw std::runtime_error("no row " + id);
 }
 
 struct ReportDir {
@@ -337,6 +377,93 @@ BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
   const json j = json::parse(slurp(d.dir / "claim-tiny.lever.json"));
   BOOST_TEST(j["claims"][0]["reason"].get<std::string>().find("no observable 'lebber'") !=
              std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(predictions_from_our_theta_e_use_the_first_usable_theta_e_row) {
+  // The undetermined row comes first in report order and carries numbers: its verdict alone
+  // excludes it. The second θe row is measured (0.40 ± 0.05) and is ours; the third is not used.
+  const v::Report report = report_with_theta_e_rows(
+      {claim_row("packings.theta_e@response-N128", "theta_e", 0.9, 0.1, v::Verdict::kUndetermined),
+       claim_row("packings.theta_e@response-N256", "theta_e", 0.40, 0.05, v::Verdict::kConsistent),
+       claim_row("packings.theta_e@buckler-N256", "theta_e", 0.50, 0.04, v::Verdict::kTension)});
+  const json j = v::to_json(report);
+  const json& m = j["measured_theta_e"];
+  BOOST_REQUIRE(m.is_object());
+  BOOST_TEST(m["value"].get<double>() == 0.40);
+  BOOST_TEST(m["error"].get<double>() == 0.05);
+  BOOST_TEST(m["row"] == "packings.theta_e@response-N256");
+  BOOST_TEST(m["note"].get<std::string>().find("packings.theta_e@response-N128: undetermined") !=
+             std::string::npos, m["note"]);
+  // α_N = 1/2 + 1/(1+θe) (Eq. (4bis)): at θe = 0.40, 1/2 + 1/1.4 = 1.2142857...; dα_N/dθe =
+  // −1/(1+θe)² = −1/1.96, so σ = 0.05/1.96 = 0.0255102...
+  const json& alpha = row_of(j, "inertial.alpha_N")["predicted_from_measured_theta_e"];
+  BOOST_REQUIRE(alpha.is_object());
+  BOOST_TEST(alpha["key"] == "alpha_N");
+  // Two Möbius evaluations against the hand arithmetic: round-off only.
+  constexpr double kRoundOff = 1e-13;
+  BOOST_TEST(alpha["value"].get<double>() == 0.5 + 1.0 / 1.4, boost::test_tools::tolerance(kRoundOff));
+  BOOST_TEST(alpha["error"].get<double>() == 0.05 / 1.96, boost::test_tools::tolerance(kRoundOff));
+  // A not-run row predicts too (its one predicted key): γ_μ = (3+θe)/(8+4θe) = 3.4/9.6, dγ_μ/dθe =
+  // −4/(8+4θe)² = −4/9.6².
+  const json& gamma = row_of(j, "viscous.gamma_mu")["predicted_from_measured_theta_e"];
+  BOOST_REQUIRE(gamma.is_object());
+  BOOST_TEST(gamma["value"].get<double>() == 3.4 / 9.6, boost::test_tools::tolerance(kRoundOff));
+  BOOST_TEST(gamma["error"].get<double>() == 0.05 * 4.0 / (9.6 * 9.6),
+             boost::test_tools::tolerance(kRoundOff));
+  // The other θe row is compared with ours; the row ours came from is marked as such.
+  const json& buckler = row_of(j, "packings.theta_e@buckler-N256")["predicted_from_measured_theta_e"];
+  BOOST_TEST(buckler["value"].get<double>() == 0.40);
+  BOOST_TEST(buckler["error"].get<double>() == 0.05);
+  BOOST_TEST(row_of(j, "packings.theta_e@response-N256")["predicted_from_measured_theta_e"]
+                 ["is_the_measurement"]
+                     .get<bool>());
+  // θe-independent exponents and checks have nothing to recompute.
+  BOOST_TEST(!row_of(j, "viscous.lever_vs_J").contains("predicted_from_measured_theta_e"));
+  BOOST_TEST(!row_of(j, "viscous.power_balance").contains("predicted_from_measured_theta_e"));
+  // The markdown column, beside the prediction at the tier's θe (α_N(0.44) = 1.194).
+  const std::string md = v::to_markdown(report);
+  BOOST_TEST(md.find("| predicted | prediction from our θe | measured |") != std::string::npos, md);
+  BOOST_TEST(md.find("| inertial.alpha_N | claim | x ∼ y | Table 1 | alpha_N = 1.194 | 1.214 ± 0.026 | 1.02 |") !=
+             std::string::npos, md);
+  BOOST_TEST(md.find("| viscous.lever_vs_J | claim | x ∼ y | Table 1 | lever_vs_J = -0.5 | — |") !=
+             std::string::npos, md);
+  BOOST_TEST(md.find("Our θe, measured in the packings: 0.4 ± 0.05 (packings.theta_e@response-N256)") !=
+             std::string::npos, md);
+  BOOST_TEST(v::to_text(report).find("our θe: 0.4 ± 0.05 (packings.theta_e@response-N256)") !=
+             std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(without_a_theta_e_row_our_theta_e_is_null_with_the_reason) {
+  const v::Report report = report_with_theta_e_rows({});
+  const json j = v::to_json(report);
+  BOOST_TEST(j["measured_theta_e"].is_null());
+  BOOST_TEST(j["measured_theta_e_reason"] == "the report has no packings.theta_e row");
+  const json& alpha = row_of(j, "inertial.alpha_N");
+  BOOST_REQUIRE(alpha.contains("predicted_from_measured_theta_e"));
+  BOOST_TEST(alpha["predicted_from_measured_theta_e"].is_null());
+  const std::string md = v::to_markdown(report);
+  BOOST_TEST(md.find("| inertial.alpha_N | claim | x ∼ y | Table 1 | alpha_N = 1.194 | — | 1.02 |") !=
+             std::string::npos, md);
+  BOOST_TEST(md.find("No measured θe (the report has no packings.theta_e row)") != std::string::npos, md);
+}
+
+BOOST_AUTO_TEST_CASE(an_undetermined_or_unmeasured_theta_e_row_is_passed_over) {
+  // The unlabelled id counts as a θe row too; a not-run row and a zero error are passed over;
+  // packings.theta_ell is not θe.
+  const v::Report report = report_with_theta_e_rows(
+      {claim_row("packings.theta_e", "theta_e", std::nullopt, std::nullopt, v::Verdict::kUndetermined),
+       claim_row("packings.theta_e@buckler-N256", "theta_e", 0.4, 0.0, v::Verdict::kConsistent),
+       claim_row("packings.theta_ell", "theta_ell", 0.17, 0.01, v::Verdict::kConsistent)});
+  const json j = v::to_json(report);
+  BOOST_TEST(j["measured_theta_e"].is_null());
+  const std::string reason = j["measured_theta_e_reason"];
+  BOOST_TEST(reason.find("packings.theta_e: undetermined") != std::string::npos, reason);
+  BOOST_TEST(reason.find("packings.theta_e@buckler-N256: error 0 is not > 0") != std::string::npos, reason);
+  BOOST_TEST(reason.find("theta_ell") == std::string::npos, reason);
+  BOOST_TEST(row_of(j, "inertial.alpha_N")["predicted_from_measured_theta_e"].is_null());
+  BOOST_TEST(v::is_theta_e_row("packings.theta_e@response-N256"));
+  BOOST_TEST(!v::is_theta_e_row("packings.theta_ell"));
+  BOOST_TEST(!v::is_theta_e_row("packings.theta_e_other"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -108,15 +108,42 @@ BOOST_AUTO_TEST_CASE(the_page_prints_each_row_with_its_measurement_verdict_tier_
   src.generators = {"0.1.0 (0123456789abcdef)"};
   src.description = "test";
   const std::string page = v::results_markdown(src, {"2026-01-01 00:00 UTC", "cmd", "writer", "runs made beside two builds"});
-  BOOST_TEST(page.find("| viscous.gamma_z@hard | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | 0.4312 ± 0.081 | "
+  BOOST_TEST(page.find("| viscous.gamma_z@hard | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | 0.4312 ± 0.081 | "
                        "consistent | pull <= consistent_sigma | ≤ 0.022 | 44 | quick | 0123456789abcdef |") !=
              std::string::npos, page);
   // A not-run row's run time is only the time taken to say so: shown as "—".
-  BOOST_TEST(page.find("| inertial.alpha_mu | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | not-run | — | — | — | quick |") !=
+  BOOST_TEST(page.find("| inertial.alpha_mu | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | — | — | not-run | — | — | — | quick |") !=
              std::string::npos);
   BOOST_TEST(page.find("2026-01-01 00:00 UTC") != std::string::npos);
   BOOST_TEST(page.find("- **Note**: runs made beside two builds") != std::string::npos);
   BOOST_TEST(page.find("quick tier") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(the_page_recomputes_our_theta_e_from_the_merged_per_claim_reports) {
+  // The ctests write one file per claim: only the packings.theta_e file has the θe row, so the
+  // page finds it among the merged rows and fills the column for the other claims' rows.
+  TempDir dir;
+  json theta = claim_row("packings.theta_e@response-N256", "consistent", 0.40, 0.05);
+  theta["predicted"] = {{"theta_e", 0.44}};
+  write(dir.path / "packings.theta_e" / "claim-packings.theta_e.json",
+        report_with("quick", 0.44, "aaaa", json::array({theta})));
+  write(dir.path / "viscous.gamma_z" / "claim-viscous.gamma_z.json",
+        report_with("quick", 0.44, "aaaa", json::array({claim_row("viscous.gamma_z", "tension", 0.3, 0.1)})));
+  v::ResultsSource src = v::read_results_source(dir.path);
+  const std::string page = v::results_markdown(src, {"2026-01-01 00:00 UTC", "cmd", "writer", ""});
+  // γ_z = (1+θe)/(4+2θe): at θe = 0.40, 1.4/4.8 = 0.29167; dγ_z/dθe = 2/(4+2θe)² = 2/23.04, so
+  // σ = 0.05 · 2/23.04 = 0.0043.
+  BOOST_TEST(page.find("| viscous.gamma_z | claim | δz ∼ 𝓙^γz | Table 1 | gamma_z = 0.2951 | 0.2917 ± 0.0043 | 0.3 ± 0.1 |") !=
+             std::string::npos, page);
+  BOOST_TEST(page.find("| theta_e = 0.44 | (the measured θe) |") != std::string::npos, page);
+  BOOST_TEST(page.find("- **Our θe** (measured in the packings): 0.4 ± 0.05 (packings.theta_e@response-N256)") !=
+             std::string::npos, page);
+  // Without the θe file: "—" and the reason in the header.
+  fs::remove_all(dir.path / "packings.theta_e");
+  const std::string without = v::results_markdown(v::read_results_source(dir.path), {"d", "cmd", "writer", ""});
+  BOOST_TEST(without.find("| gamma_z = 0.2951 | — | 0.3 ± 0.1 |") != std::string::npos, without);
+  BOOST_TEST(without.find("- **Our θe**: none (the report has no packings.theta_e row).") != std::string::npos,
+             without);
 }
 
 BOOST_AUTO_TEST_CASE(rows_are_put_in_claims_file_order_with_each_claims_rows_together) {

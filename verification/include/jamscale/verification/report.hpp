@@ -76,6 +76,42 @@ void finite_size_check(ReportRow& row, const ReportRow& partner, double consiste
 /// One row per printed number of the paper (paper-checks/paper_numbers.tsv).
 std::vector<ReportRow> paper_check_rows(double theta_e);
 
+/// Our own θe: the θe measured in the verification's packings (claim `packings.theta_e`, one row
+/// per estimator and size, `packings.theta_e@<label>`), against which every θe-dependent
+/// prediction is recomputed beside the one at the tier's θe (the named value, report.theta_e).
+struct MeasuredThetaE {
+  double value = 0.0;
+  double error = 0.0;  ///< 1σ, > 0
+  std::string row;     ///< the id of the row it was taken from
+  std::string note;    ///< how it was chosen, and which θe rows were passed over and why
+};
+
+/// Whether a row id is a measurement of θe: "packings.theta_e" or "packings.theta_e@<label>".
+bool is_theta_e_row(const std::string& id);
+
+/// The measured θe of report rows in their verification.json form (the `claims` list), in
+/// report order: the first θe row (is_theta_e_row) with `measured` and `error` finite numbers,
+/// error > 0, measured inside the theory's domain θe > −1, and a verdict other than not-run and
+/// undetermined. None: nullopt, and `reason` (if given) says why.
+std::optional<MeasuredThetaE> find_measured_theta_e(const nlohmann::json& rows,
+                                                    std::string* reason = nullptr);
+
+/// The exponent key a claim row (verification.json form) is compared with: `compared_with.key`
+/// (claim_fit), else the only key of `predicted` (a not-run row); nullopt for a check, for a row
+/// with several predicted keys and none compared, or when the key does not depend on θe.
+std::optional<std::string> theta_dependent_compared_key(const nlohmann::json& row);
+
+/// {key, value, error} of `key` at the measured θe: value = the exponent at m.value, error =
+/// |d exponent/dθe| · m.error (ClosedForm::derivative at m.value: linear propagation).
+nlohmann::json prediction_from_measured_theta_e(const std::string& key, const MeasuredThetaE& m);
+
+/// Adds to a report object (verification.json form) `measured_theta_e` ({value, error, row,
+/// note}, or null and `measured_theta_e_reason`) and, to every claim row with a θe-dependent
+/// compared key, `predicted_from_measured_theta_e` ({key, value, error}, or null without a
+/// measured θe). Recomputed from the rows, so a merged report (the results page) gets it too.
+void add_measured_theta_e(nlohmann::json& report);
+
+/// verification.json (INTERFACE.md § Verification), with add_measured_theta_e applied.
 nlohmann::json to_json(const Report& report);
 std::string to_markdown(const Report& report);
 /// The table printed on stdout by jamscale-verify.
