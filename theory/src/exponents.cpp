@@ -162,6 +162,19 @@ const std::array kRegistry{
                  "footnote to Eq. (17), at theta_ell = theta_e/(2+theta_e)",
                  [](double t) { return lever_vs_dz_variational(theta_ell_from_theta_e(t)); },
                  {-2, -3, 2, 2}},
+    // Appendix C's scalings in a shear-jammed packing's two-dimensional force space (f1 along
+    // the true forces, f2 orthogonal, both unit vectors; β for a unit shear-stress step δσ).
+    ExponentInfo{"f1_r_vs_N", "⟨f1|r⟩ ∼ N^x", "Eq. (A005)", [](double) { return 0.5; }, {0, 0.5, 0, 1}},
+    ExponentInfo{"f1_l_vs_N", "⟨f1|l⟩ ∼ N^x (μ ≠ 0)", "Eq. (A006)", [](double) { return 0.5; },
+                 {0, 0.5, 0, 1}},
+    ExponentInfo{"f2_r_vs_N", "⟨f2|r⟩ ∼ N^x", "Eq. (A007)", [](double) { return 0.0; }, {0, 0, 0, 1}},
+    ExponentInfo{"f2_l_vs_N", "⟨f2|l⟩ ∼ N^x", "Eq. (A008)", [](double) { return 0.0; }, {0, 0, 0, 1}},
+    // β2 ⟨f2|l⟩ + β1 ⟨f1|l⟩ = Ω δσ and β1 ⟨f1|r⟩ + β2 ⟨f2|r⟩ = 0 (Eqs. (A003)–(A004)) with
+    // Eqs. (A005)–(A008): β2 ∼ Ω δσ ∼ N δσ and β1/β2 = −⟨f2|r⟩/⟨f1|r⟩ ∼ N^{−1/2}.
+    ExponentInfo{"beta2_vs_N", "β2 ∼ N^x δσ", "Appendix C (after Eq. (A008))", [](double) { return 1.0; },
+                 {0, 1, 0, 1}},
+    ExponentInfo{"beta_ratio_vs_N", "β1/β2 ∼ N^x (β1 ≪ β2)", "Appendix C (after Eq. (A008))",
+                 [](double) { return -0.5; }, {0, -0.5, 0, 1}},
     // θe itself, the theory's input (Eq. (08)): as a key, a verification claim can predict it
     // (the θe measured in packings against the θe the predictions were computed at).
     ExponentInfo{"theta_e", "P(f/p) ∼ (f/p)^x, extended contacts", "Eq. (08)",
