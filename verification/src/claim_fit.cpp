@@ -164,6 +164,79 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
   return out;
 }
 
+// The column of packings.tsv behind a packing ensemble's observable (network_summary.hpp's
+// packing_observables).
+std::string packing_column(const std::string& observable) {
+  if (observable == "particles") return "non_rattlers";
+  if (observable == "delta_mu_N_plus") return "delta_mu_plus";
+  if (observable == "delta_mu_N_minus") return "delta_mu_minus";
+  return observable;
+}
+
+// Error against run time for a packing campaign: the fit refitted with the first fraction f of
+// each point's packings (packings.tsv, in seed order), each point's mean and σ/√M over the
+// packings that have a finite value, the run time the sum of those packings' seconds.
+json error_vs_packings(const ClaimTierSpec& spec, const std::vector<PointResult>& points,
+                       const an::PowerLawModel& model, const std::vector<double>& fractions) {
+  json out = json::array();
+  if (spec.y.size() != 1 || spec.y[0].power != 1.0) return out;  // a product has no column
+  const std::string x_col = packing_column(spec.x), y_col = packing_column(spec.y[0].name);
+  std::vector<an::TsvTable> tables;
+  for (const auto& id : spec.points) {
+    const auto it = std::find_if(points.begin(), points.end(), [&](const PointResult& p) { return p.id == id; });
+    if (it == points.end()) return out;
+    tables.push_back(an::TsvTable::read(it->dir / "packings.tsv"));
+    if (!tables.back().has_column(x_col) || !tables.back().has_column(y_col) || !tables.back().has_column("seconds")) {
+      return out;
+    }
+  }
+  const auto mean_error = [](std::span<const double> v, std::size_t n) {
+    double m = 0, m2 = 0;
+    std::size_t k = 0;
+    for (std::size_t r = 0; r < n; ++r) {
+      if (!std::isfinite(v[r])) continue;
+      m += v[r];
+      m2 += v[r] * v[r];
+      ++k;
+    }
+    if (k < 3) return std::pair{std::nan(""), std::nan("")};
+    m /= double(k);
+    const double var = std::max(0.0, (m2 - double(k) * m * m) / double(k - 1));
+    return std::pair{m, std::sqrt(var / double(k))};
+  };
+  for (double f : fractions) {
+    std::vector<double> x, y, sx, sy;
+    double runtime = 0.0;
+    std::size_t packings = 0;
+    for (const auto& t : tables) {
+      const auto n = static_cast<std::size_t>(std::ceil(f * double(t.rows())));
+      const auto [mx, ex] = mean_error(t.column(x_col), n);
+      const auto [my, ey] = mean_error(t.column(y_col), n);
+      x.push_back(mx);
+      sx.push_back(ex);
+      y.push_back(my);
+      sy.push_back(ey);
+      const auto sec = t.column("seconds");
+      for (std::size_t r = 0; r < n; ++r) runtime += sec[r];
+      packings += n;
+    }
+    json row{{"fraction", f}, {"runtime_s", runtime}, {"packings", packings}};
+    try {
+      const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec.x, spec.y_name, model).fit;
+      row["status"] = std::string(an::to_string(fit.status));
+      const auto [b, e] = measured_from(spec, fit.exponent, fit.exponent_error);
+      row["measured"] = fit.converged() ? json(b) : json(nullptr);
+      row["error_fit"] = fit.converged() ? json(e) : json(nullptr);
+    } catch (const an::AnalysisError& err) {
+      row["status"] = err.what();
+      row["measured"] = nullptr;
+      row["error_fit"] = nullptr;
+    }
+    out.push_back(row);
+  }
+  return out;
+}
+
 // The prediction compared with: the theory at θe for the spec's key; and the rule with its
 // alternative's value filled in when the alternative is the theory at another θe.
 VerdictRule rule_for(const Claim& claim, const ClaimTierSpec& spec) {
@@ -550,7 +623,9 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                                                                 : an::CriticalPoint::kNone,
                                   std::nullopt};
     try {
-      row.extra["error_vs_runtime"] = error_vs_runtime(spec, results, model, {0.25, 0.5, 1.0});
+      const bool packings = !results.empty() && results.front().summary.value("kind", "") == "packing";
+      row.extra["error_vs_runtime"] = packings ? error_vs_packings(spec, results, model, {0.25, 0.5, 1.0})
+                                               : error_vs_runtime(spec, results, model, {0.25, 0.5, 1.0});
     } catch (const an::AnalysisError& e) {
       row.extra["error_vs_runtime"] = {{"error", e.what()}};
     }
