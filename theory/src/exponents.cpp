@@ -175,6 +175,12 @@ const std::array kRegistry{
                  {0, 1, 0, 1}},
     ExponentInfo{"beta_ratio_vs_N", "β1/β2 ∼ N^x (β1 ≪ β2)", "Appendix C (after Eq. (A008))",
                  [](double) { return -0.5; }, {0, -0.5, 0, 1}},
+    // Soft harmonic packings above jamming, the jammed state the paper's counting starts from
+    // (not derived in the paper: O'Hern, Silbert, Liu & Nagel, PRE 68, 011306 (2003)):
+    // z − z_iso ∼ (φ − φ_J)^{1/2} and, for harmonic contacts, p/k ∼ φ − φ_J, so z − z_iso ∼ (p/k)^{1/2}.
+    ExponentInfo{"dz_vs_p_jammed", "z − z_iso ∼ (p/k)^x, harmonic packings above jamming",
+                 "O'Hern et al. 2003 (the jammed state of Sec. III)", [](double) { return 0.5; },
+                 {0, 0.5, 0, 1}},
     // θe itself, the theory's input (Eq. (08)): as a key, a verification claim can predict it
     // (the θe measured in packings against the θe the predictions were computed at).
     ExponentInfo{"theta_e", "P(f/p) ∼ (f/p)^x, extended contacts", "Eq. (08)",

@@ -80,8 +80,9 @@ XErrorFit fit_with_x_errors(const std::vector<double>& x, const std::vector<doub
                             const an::PowerLawModel& model) {
   constexpr int kPasses = 4;  // the effective variance settles in two or three
   XErrorFit r{{}, sy};
+  const std::string sigma_name = y_name + "_error";  // FitData holds views: the name must outlive it
   for (int pass = 0; pass < kPasses; ++pass) {
-    const an::FitData d{x, y, r.sigma_eff, x_name, y_name, y_name + "_error"};
+    const an::FitData d{x, y, r.sigma_eff, x_name, y_name, sigma_name};
     const std::optional<double> guess =
         pass > 0 && r.fit.converged() ? std::optional<double>(r.fit.x_c) : std::nullopt;
     r.fit = an::fit_power_law_model(d, {model.critical, guess});
@@ -443,7 +444,8 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     return row;
   }
   if (free_xc) row.extra["critical_value"] = {{"name", spec.x + "_c"}, {"value", fit.x_c}, {"error", fit.x_c_error}};
-  const an::FitData data{x, y, s_eff, spec.x, spec.y_name, spec.y_name + "_error"};
+  const std::string sigma_name = spec.y_name + "_error";  // FitData holds views: it must outlive data
+  const an::FitData data{x, y, s_eff, spec.x, spec.y_name, sigma_name};
   // Systematic: the exponent's spread over fit windows.
   double window_sigma = 0.0;
   std::string window_note;

@@ -238,6 +238,10 @@ PackingOutcome outcome(const Scene& scene, const Packing<D>& p) {
            {"mu", mu},
            {"packing_fraction", p.packing_fraction},
            {"coordination", z.z},
+           // Δz = z − z_iso of the backbone, exactly 2 (N_c − N_c,iso)/N′ (N_c,iso the protocol's
+           // isostatic count): the coordination above jamming, Δz ∼ Δφ^{1/2}.
+           {"excess_coordination", non_rattlers > 0 ? 2.0 * double(excess) / double(non_rattlers) : std::nan("")},
+           {"pressure_over_stiffness", p.pressure / k},
            {"iterations", double(p.iterations)}};
   Snapshot<D> snap;
   snap.box = p.box;

@@ -208,7 +208,10 @@ nlohmann::json packing_observables(const nlohmann::json& means) {
       {"delta_mu_N", "delta_mu_N"}, {"delta_mu_N_plus", "delta_mu_plus"},
       {"delta_mu_N_minus", "delta_mu_minus"}, {"beta1", "beta1"}, {"beta2", "beta2"},
       {"f1_r", "f1_r"}, {"f1_l", "f1_l"}, {"f2_r", "f2_r"}, {"f2_l", "f2_l"},
-      {"delta_f2", "delta_f2"}, {"particles", "non_rattlers"}};
+      {"delta_f2", "delta_f2"}, {"particles", "non_rattlers"},
+      {"packing_fraction", "packing_fraction"}, {"coordination", "coordination"},
+      {"excess_coordination", "excess_coordination"}, {"pressure_over_stiffness", "pressure_over_stiffness"},
+      {"isostatic_fraction", "isostatic"}};
   nlohmann::json out = nlohmann::json::object();
   for (const auto& [name, column] : names) {
     if (!means.contains(column)) continue;

@@ -75,8 +75,11 @@ inline constexpr std::size_t kConvergedEnsembleSamples = 8;
 
 /// The ensemble's `observables` of Appendix C from the runner's `means` of packings.tsv (name →
 /// {mean, error, samples}): delta_mu_N, delta_mu_N_plus, delta_mu_N_minus, beta1, beta2, f1_r,
-/// f1_l, f2_r, f2_l, delta_f2 (absolute values, packings with a two-dimensional force space)
-/// and particles (N′, every converged packing), each {mean, error, samples, error_converged
+/// f1_l, f2_r, f2_l, delta_f2 (absolute values, packings with a two-dimensional force space),
+/// particles (N′), packing_fraction, coordination (z of the backbone), excess_coordination
+/// (Δz = z − z_iso = 2 (N_c − N_c,iso)/N′), pressure_over_stiffness and isostatic_fraction (the
+/// fraction of packings whose backbone count is exactly isostatic), every converged packing;
+/// each {mean, error, samples, error_converged
 /// (samples ≥ kConvergedEnsembleSamples), estimator}: the shape of the dynamics engines'
 /// observables. Names absent from `means` are left out.
 nlohmann::json packing_observables(const nlohmann::json& means);

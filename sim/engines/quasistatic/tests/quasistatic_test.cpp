@@ -227,6 +227,18 @@ BOOST_AUTO_TEST_CASE(the_same_seed_gives_the_same_bytes) {
   const auto a = d.make_packing(scene, 7), b = d.make_packing(scene, 7), c = d.make_packing(scene, 8);
   BOOST_TEST(a.converged);
   BOOST_REQUIRE(a.files.size() == 3u);  // packing.xyz, contacts.tsv, forces.tsv
+  // The row's excess coordination is the count's: Δz = 2 (N_c − N_c,iso)/N′, exactly.
+  const auto column = [&](const char* name) {
+    for (const auto& [key, value] : a.row) {
+      if (key == name) return value;
+    }
+    BOOST_FAIL("no column " << name);
+    return 0.0;
+  };
+  const auto& pk = a.summary["packing"];
+  BOOST_TEST(column("excess_coordination") ==
+             2.0 * (pk["contacts"].get<double>() - pk["isostatic_contacts"].get<double>()) / pk["non_rattlers"].get<double>());
+  BOOST_TEST(column("pressure_over_stiffness") == a.summary["pressure_over_stiffness"].get<double>());
   for (std::size_t f = 0; f < a.files.size(); ++f) {
     BOOST_TEST(a.files[f].second == b.files[f].second);
     BOOST_TEST(a.files[f].second != c.files[f].second);
