@@ -8,7 +8,7 @@ set terminal pngcairo size 900,650 enhanced font "DejaVu Sans,11"
 set output out
 set logscale xy
 set grid
-set key top left box opaque
+set key bottom right box opaque
 set title ttl noenhanced
 set xlabel "f / <f>" noenhanced
 set ylabel "cumulative C(f/<f>)" noenhanced

@@ -259,8 +259,9 @@ std::optional<Figure> draw_force_cumulative_figure(const fs::path& report_dir, c
   }
   const std::string name = "claim_" + row.id;
   write_atomic(data_dir / (name + ".tsv"), t.str());
-  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << " (" << c["point"].get<std::string>()
-    << "): measured " << cli::format_g(*row.measured, 3) << " ± " << cli::format_g(row.error.value_or(0.0), 2)
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << ": measured "
+    << cli::format_g(*row.measured, 3) << " ± " << cli::format_g(row.error.value_or(0.0), 2)
+    << " (all sizes); shown: " << c["point"].get<std::string>()
     << "'; te=" << c["theory"]["theta_e"].get<double>() << "; tl=" << c["theory"]["theta_ell"].get<double>()
     << "; rule='" << c["rule"].get<std::string>() << "'";
   return draw(name, report_dir, data_dir,
