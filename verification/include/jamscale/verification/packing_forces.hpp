@@ -12,7 +12,7 @@
 /// under the names
 ///     theta_e_buckler, theta_ell_buckler, theta_e_response, theta_ell_response,
 /// each {mean (θ), error (σ), samples (packings), error_converged, estimator, ...}: the shape of
-/// the engines' observables, so a claim reads them like any other (model "mean" at one point).
+/// the engines' observables, so a claim reads them like any other (model "mean" over the sizes).
 /// A fit that cannot be made, or a cumulative that is not a power law, gives mean = null and a
 /// `reason` (the claim is then undetermined and says why).
 
