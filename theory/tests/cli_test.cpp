@@ -60,15 +60,30 @@ const char* const kInterfaceKeys[] = {
     "ell_vs_dphi",    "dz_vs_dphi",        "viscosity_vs_dphi", "lever_vs_I", "eps_v_vs_lever",
     "dlever_dgamma_power"};
 
+// A command line the calculator must refuse, and what its one line on stderr must say.
+struct UsageCase {
+  const char* args;
+  const char* says;
+};
+
+// Each case exits 2 with one line on stderr that says `says`, and writes nothing to stdout.
+template <std::size_t N>
+void expect_usage_errors(const UsageCase (&cases)[N]) {
+  for (const auto& c : cases) {
+    const Result r = run(c.args);
+    BOOST_TEST(r.exit_code == 2, "'" << c.args << "' exited " << r.exit_code);
+    BOOST_TEST(lines(r.err) == 1, "'" << c.args << "' stderr: " << r.err);
+    BOOST_TEST(r.err.find(c.says) != std::string::npos, "'" << c.args << "' stderr: " << r.err);
+    BOOST_TEST(r.out.empty(), "'" << c.args << "' wrote to stdout: " << r.out);
+  }
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(theory_cli)
 
 BOOST_AUTO_TEST_CASE(bad_usage_exits_2_with_one_line_on_stderr) {
-  const struct {
-    const char* args;
-    const char* says;
-  } cases[] = {
+  const UsageCase cases[] = {
       {"", "subcommand"},
       {"frobnicate", "unknown subcommand 'frobnicate'"},
       {"exponent", "did you mean 'exponents'"},
@@ -92,13 +107,7 @@ BOOST_AUTO_TEST_CASE(bad_usage_exits_2_with_one_line_on_stderr) {
       {"crossover --lever 10 --dimension 4", "dimension"},
       {"crossover --lever 10 --points 1", "--points"},
   };
-  for (const auto& c : cases) {
-    const Result r = run(c.args);
-    BOOST_TEST(r.exit_code == 2, "'" << c.args << "' exited " << r.exit_code);
-    BOOST_TEST(lines(r.err) == 1, "'" << c.args << "' stderr: " << r.err);
-    BOOST_TEST(r.err.find(c.says) != std::string::npos, "'" << c.args << "' stderr: " << r.err);
-    BOOST_TEST(r.out.empty(), "'" << c.args << "' wrote to stdout: " << r.out);
-  }
+  expect_usage_errors(cases);
 }
 
 BOOST_AUTO_TEST_CASE(help_and_version_exit_0) {
@@ -209,10 +218,7 @@ BOOST_AUTO_TEST_CASE(
   write_report("outside/v.json", {{"value", -1.5}, {"error", 0.05}, {"row", "packings.theta_e"}});
   fs::create_directories(run_dir() / "broken");
   std::ofstream(run_dir() / "broken/v.json") << "{ not json";
-  const struct {
-    const char* args;
-    const char* says;
-  } cases[] = {
+  const UsageCase cases[] = {
       {"exponents --theta-e measured --report no/such.json", "no/such.json cannot be read"},
       {"exponents --theta-e measured --report broken/v.json", "broken/v.json is not JSON"},
       {"exponents --theta-e measured --report absent/v.json",
@@ -225,13 +231,7 @@ BOOST_AUTO_TEST_CASE(
       {"exponents --theta-e 0.44 --report null/v.json",
        "--report: read only with --theta-e measured"},
   };
-  for (const auto& c : cases) {
-    const Result r = run(c.args);
-    BOOST_TEST(r.exit_code == 2, "'" << c.args << "' exited " << r.exit_code);
-    BOOST_TEST(lines(r.err) == 1, "'" << c.args << "' stderr: " << r.err);
-    BOOST_TEST(r.err.find(c.says) != std::string::npos, "'" << c.args << "' stderr: " << r.err);
-    BOOST_TEST(r.out.empty(), "'" << c.args << "' wrote to stdout: " << r.out);
-  }
+  expect_usage_errors(cases);
 }
 
 BOOST_AUTO_TEST_CASE(infer_inverts_theta_ell_by_the_marginal_stability_relation) {

@@ -105,6 +105,23 @@ std::pair<double, double> measured_from(const ClaimTierSpec& spec, double b, dou
   return {spec.map_scale * b + spec.map_offset, std::abs(spec.map_scale) * error};
 }
 
+// One row of an error-against-run-time table: the claim's fit on a reduced sample (status,
+// measured, error_fit; null when the fit fails or does not converge).
+void add_refit(json& row, const ClaimTierSpec& spec, const std::vector<double>& x, const std::vector<double>& y,
+               const std::vector<double>& sx, const std::vector<double>& sy, const an::PowerLawModel& model) {
+  try {
+    const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec.x, spec.y_name, model).fit;
+    row["status"] = std::string(an::to_string(fit.status));
+    const auto [b, e] = measured_from(spec, fit.exponent, fit.exponent_error);
+    row["measured"] = fit.converged() ? json(b) : json(nullptr);
+    row["error_fit"] = fit.converged() ? json(e) : json(nullptr);
+  } catch (const an::AnalysisError& err) {
+    row["status"] = err.what();
+    row["measured"] = nullptr;
+    row["error_fit"] = nullptr;
+  }
+}
+
 // Error against run time: the same fit using only the first `fraction` of every point's averaged
 // samples (block mean and error of x and y from timeseries.tsv), so the exponent's error can be
 // read against the simulation time it cost. Only for observables with a column in timeseries.tsv.
@@ -149,17 +166,7 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
       runtime += f * runtimes[k];  // the averaged part dominates; the transient is counted pro rata
     }
     json row{{"fraction", f}, {"runtime_s", runtime}};
-    try {
-      const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec.x, spec.y_name, model).fit;
-      row["status"] = std::string(an::to_string(fit.status));
-      const auto [b, e] = measured_from(spec, fit.exponent, fit.exponent_error);
-      row["measured"] = fit.converged() ? json(b) : json(nullptr);
-      row["error_fit"] = fit.converged() ? json(e) : json(nullptr);
-    } catch (const an::AnalysisError& err) {
-      row["status"] = err.what();
-      row["measured"] = nullptr;
-      row["error_fit"] = nullptr;
-    }
+    add_refit(row, spec, x, y, sx, sy, model);
     out.push_back(row);
   }
   return out;
@@ -222,17 +229,7 @@ json error_vs_packings(const ClaimTierSpec& spec, const std::vector<PointResult>
       packings += n;
     }
     json row{{"fraction", f}, {"runtime_s", runtime}, {"packings", packings}};
-    try {
-      const an::PowerLawFit fit = fit_with_x_errors(x, y, sx, sy, spec.x, spec.y_name, model).fit;
-      row["status"] = std::string(an::to_string(fit.status));
-      const auto [b, e] = measured_from(spec, fit.exponent, fit.exponent_error);
-      row["measured"] = fit.converged() ? json(b) : json(nullptr);
-      row["error_fit"] = fit.converged() ? json(e) : json(nullptr);
-    } catch (const an::AnalysisError& err) {
-      row["status"] = err.what();
-      row["measured"] = nullptr;
-      row["error_fit"] = nullptr;
-    }
+    add_refit(row, spec, x, y, sx, sy, model);
     out.push_back(row);
   }
   return out;
