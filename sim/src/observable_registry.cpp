@@ -51,9 +51,30 @@ const std::vector<ObservableSpec>& observable_specs() {
        .at_zero_weight = AtZeroWeight::kHeldByDrive},
       {"power_injected", K::kPerSample, c | v, "power per particle by the shear and the barostat"},
       {"power_dissipated", K::kPerSample, c | v, "power per particle dissipated by the drag"},
-      {"kinetic_energy", K::kPerSample, v | kMasses, "kinetic energy per particle"},
-      {"granular_temperature", K::kPerSample, v | kMasses, "granular temperature"},
-      {"collision_rate", K::kPerSample, kCollisions, "collisions per particle per unit time"},
+      {"power_dissipated_contacts", K::kPerSample, 0,
+       "power per particle dissipated by the contacts' dashpots, averaged over the sample interval "
+       "(the energy balance's D_dashpot/(N Δt))"},
+      {"power_dissipated_drag", K::kPerSample, 0,
+       "power per particle dissipated by the drag −ξ(V − V_aff), averaged over the sample interval "
+       "(the energy balance's D_drag/(N Δt))"},
+      {"energy_balance_residual", K::kPerSample, 0,
+       "(W_shear − ΔE_kin − ΔE_elastic − D_dashpot − D_drag)/W_shear over the sample interval "
+       "(W_shear the work of the shear stress, σ ε̇ Ω integrated; over the energy scale "
+       "E_kin + E_elastic + D when W_shear = 0): the integrator's error, O(dt²)"},
+      {"contact_time_resolution", K::kPerSample, 0,
+       "t_c/dt of the pair with the shortest contact time (the steps per binary contact)"},
+      {"kinetic_energy", K::kPerSample, v | kMasses,
+       "kinetic energy per particle, Σ m_i |u_i|²/(2N), u relative to the affine flow"},
+      {"granular_temperature", K::kPerSample, v | kMasses,
+       "granular temperature T = Σ m_i |u_i|²/(d N), u relative to the affine flow"},
+      {"temperature", K::kPerSample, v | kMasses,
+       "granular temperature T = Σ m_i |u_i|²/(d N) (INTERFACE.md's name; the same number as "
+       "granular_temperature)"},
+      {"collision_rate", K::kPerSample, kCollisions,
+       "collisions per particle per unit time, each counted for both partners (2 N_coll/(N Δt) "
+       "over the sample interval; soft engines count contact creations)"},
+      {"collisions_per_strain", K::kPerSample, kCollisions,
+       "collisions per particle per unit strain, 2 N_coll/(N Δγ) over the sample interval"},
       {"max_overlap", K::kPerSample, 0, "largest overlap / d_s"},
       {"velocity_decorrelation_strain", K::kRunLevel, c | v,
        "ε_v: where C(Δγ) of the contacts' relative velocities falls below decorrelation_fraction"},
@@ -82,8 +103,10 @@ const std::vector<ObservableGroup>& observable_groups() {
       {"stress", {"pressure", "shear_stress", "mu", "viscosity"}, {"viscous_number", "inertial_number"}},
       {"coordination", {"coordination", "coordination_deficit", "rattler_fraction"}, {}},
       {"lever", {"lever", "nonaffine_velocity"}, {}, {"lever_particle", "lever_mean"}},
-      {"power", {"power_injected", "power_dissipated"}, {}},
-      {"energy", {"kinetic_energy", "granular_temperature", "collision_rate"}, {}},
+      {"power", {"power_injected", "power_dissipated"},
+       {"power_dissipated_contacts", "power_dissipated_drag", "energy_balance_residual"}},
+      {"energy", {"kinetic_energy", "granular_temperature", "collision_rate"},
+       {"temperature", "collisions_per_strain"}},
   };
   return g;
 }

@@ -62,7 +62,9 @@ std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
   assert(s.nonaffine_velocity.empty() || s.nonaffine_velocity.size() == n);
   const double volume = s.box.volume();
   const double dmean = mean_diameter(s.diameter);
-  const Mat<D> sigma = contact_stress<D>(s.contacts, volume);
+  // The kinetic (streaming) part is zero for the overdamped engines (INTERFACE.md: pressure with
+  // the kinetic part added for inertial engines).
+  const Mat<D> sigma = contact_stress<D>(s.contacts, volume) + s.kinetic_stress;
   const double p = sigma.trace() / D;
   const double shear = -sigma(kFlow, kGradient);
   const auto coord = coordination<D>(n, s.contacts);
@@ -83,7 +85,21 @@ std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
     o["viscosity"] = o["mu"] / J;
   }
   o["max_overlap"] = s.max_overlap;
+  // 𝓘 = ε̇ ⟨d⟩ √(ρ/p) needs the masses (ρ = m_i/v_i) and a pressure.
+  if (!s.mass.empty() && p > 0.0) {
+    const double rho = s.mass[0] / particle_volume<D>(s.diameter[0]);
+    o["inertial_number"] = s.shear_rate * dmean * std::sqrt(rho / p);
+  }
+  for (const auto& [name, value] : s.engine_observables) o[name] = value;
   if (s.nonaffine_velocity.empty()) return o;  // velocities not requested
+  if (!s.mass.empty()) {
+    // Kinetic energy and granular temperature of the velocities relative to the affine flow.
+    double ke2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) ke2 += s.mass[i] * s.nonaffine_velocity[i].squaredNorm();
+    o["kinetic_energy"] = 0.5 * ke2 / double(n);
+    o["temperature"] = ke2 / (double(D) * double(n));
+    o["granular_temperature"] = o["temperature"];
+  }
   double vr2 = 0.0;
   for (const auto& c : s.contacts) {
     vr2 += (s.nonaffine_velocity[c.j] - s.nonaffine_velocity[c.i]).squaredNorm();

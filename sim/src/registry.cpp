@@ -212,16 +212,13 @@ std::vector<std::string> EngineRegistry::names() const {
 }
 
 const std::vector<std::string>& planned_engine_names() {
-  static const std::vector<std::string> n{"inertial-soft", "inertial-hard"};
+  static const std::vector<std::string> n{"inertial-hard"};
   return n;
 }
 
 const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& planned_engine_keys() {
   // INTERFACE.md § Engines: the binding key names of the engines to come.
   static const std::map<std::string, std::vector<std::pair<std::string, std::string>>> k{
-      {"inertial-soft",
-       {{"model", "stiffness"}, {"model", "restitution"}, {"model", "density"}, {"model", "drag"},
-        {"model", "contact_law"}, {"model", "friction"}, {"numerics", "contact_steps"}}},
       {"inertial-hard",
        {{"model", "restitution"}, {"model", "density"}, {"model", "tc_duration"},
         {"system", "temperature"}, {"drive", "collisions_per_particle"}}},

@@ -94,7 +94,7 @@ BOOST_AUTO_TEST_CASE(unknown_and_unimplemented_engines_are_refused) {
 BOOST_AUTO_TEST_CASE(a_key_of_another_engine_is_an_error_naming_its_engines) {
   BOOST_TEST(mentions(problems(replace(kGood, "[model]", "[model]\nrestitution = 0.5")),
                       "[model] restitution does not apply to engine 'overdamped-soft' (it applies "
-                      "to: inertial-hard, inertial-soft)"));
+                      "to: inertial-soft, inertial-hard)"));
 }
 
 BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choice) {

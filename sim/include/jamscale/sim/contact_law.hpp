@@ -97,4 +97,32 @@ struct LinearSpringDashpot {
   }
 };
 
+/// The linear spring–dashpot with one restitution e for every pair: the dashpot of a pair of
+/// reduced mass m_ij = m_i m_j/(m_i + m_j) is η_ij = 2 ζ √(k m_ij), with the damping ratio
+/// ζ = −ln e/√(π² + ln² e) (LinearSpringDashpot::damping_ratio_for_restitution), so that every
+/// pair, whatever its species, has the restitution e and the contact time
+/// t_c = π/(ω0 √(1 − ζ²)), ω0 = √(k/m_ij). (A single γ_n for all pairs, or one scaled by a species
+/// mass, gives each species pair another e.) e = 1 is the undamped spring (ζ = 0); e → 0 is
+/// critical damping (ζ → 1), where t_c = √(π² + ln² e)/ω0 diverges logarithmically.
+struct UniformRestitutionSpringDashpot {
+  double stiffness;      ///< k
+  double damping_ratio;  ///< ζ ∈ [0, 1)
+
+  static UniformRestitutionSpringDashpot from_restitution(double stiffness, double restitution) {
+    if (!(stiffness > 0.0)) {
+      throw std::invalid_argument("UniformRestitutionSpringDashpot: stiffness must be > 0");
+    }
+    return {stiffness, LinearSpringDashpot::damping_ratio_for_restitution(restitution)};
+  }
+  /// The law of one pair: k and η_ij = 2 ζ √(k m_ij).
+  LinearSpringDashpot pair(double reduced_mass) const {
+    return {stiffness, 2.0 * damping_ratio * std::sqrt(stiffness * reduced_mass)};
+  }
+  /// t_c of a pair of reduced mass m_ij.
+  double contact_time(double reduced_mass) const {
+    return std::numbers::pi * std::sqrt(reduced_mass / stiffness) /
+           std::sqrt(1.0 - damping_ratio * damping_ratio);
+  }
+};
+
 }  // namespace jamscale::sim

@@ -70,6 +70,10 @@ struct Snapshot {
   Mat<D> kinetic_stress = Mat<D>::Zero();  ///< kKineticStress: (1/Ω) Σ_i m_i u_i u_iᵀ
   double collisions = 0.0;           ///< kCollisions: binary collisions since the run started
   double dissipated_energy = 0.0;    ///< kCollisions: energy lost in them since the run started
+  /// Per-sample values an engine measures itself over the interval since its last
+  /// advance_to_strain() began (inertial-soft: the energy balance, the dissipated powers, the
+  /// collision rate), by observable name; instantaneous_observables() passes them on.
+  std::map<std::string, double> engine_observables;
 };
 
 /// One point of the lever trace (engines with contact events): the lever from the rms

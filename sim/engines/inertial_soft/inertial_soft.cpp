@@ -1,0 +1,446 @@
+#include "engines/inertial_soft/inertial_soft.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <sstream>
+
+#include "jamscale/sim/pair_loop.hpp"
+#include "jamscale/sim/state_io.hpp"
+
+namespace jamscale::sim {
+
+namespace {
+
+constexpr const char* kName = "inertial-soft";
+
+// Spectral radius of the scheme's step map on one pair (m ẍ = −k x − η ẋ), state (x, v, F).
+double step_map_radius(double k, double eta, double m, double dt) {
+  Eigen::Matrix3d a;
+  for (int col = 0; col < 3; ++col) {
+    const double x = col == 0, v = col == 1, f = col == 2;
+    const double vh = v + 0.5 * dt * f / m;
+    const double x1 = x + dt * vh;
+    const double vp = vh + 0.5 * dt * f / m;
+    const double f1 = -k * x1 - eta * vp;
+    const double v1 = vh + 0.5 * dt * f1 / m;
+    a.col(col) << x1, v1, f1;
+  }
+  return Eigen::EigenSolver<Eigen::Matrix3d>(a, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+double inertial_soft_stable_step(double stiffness, double damping_ratio, double reduced_mass) {
+  const double w0 = std::sqrt(stiffness / reduced_mass);
+  const double eta = 2.0 * damping_ratio * std::sqrt(stiffness * reduced_mass);
+  // ρ ≤ 1 up to round-off of the eigenvalues (|λ| = 1 exactly for the undamped spring).
+  constexpr double kRadiusSlack = 1e-9;
+  auto stable = [&](double dt) {
+    return step_map_radius(stiffness, eta, reduced_mass, dt) <= 1.0 + kRadiusSlack;
+  };
+  double lo = 1e-3 / w0, hi = lo;
+  while (stable(hi) && hi < 10.0 / w0) {
+    lo = hi;
+    hi *= 1.02;
+  }
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (stable(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+template <int D>
+InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
+                              const InertialSoftParams& params)
+    : particles_(std::move(particles)),
+      box_(box),
+      params_(params),
+      law_{params.stiffness, 0.0},
+      cutoff_(*std::max_element(particles_.diameter.begin(), particles_.diameter.end())),
+      neighbors_(cutoff_, params.skin) {
+  namespace d = inertial_soft_defaults;
+  const std::size_t n = particles_.size();
+  if (n < 2)
+    throw EngineError(EngineError::Kind::kInvalid, "inertial-soft: needs at least 2 particles");
+  if (!(params.stiffness > 0.0) ||
+      !(params.restitution >= d::kMinRestitution && params.restitution <= 1.0) ||
+      !(params.drag >= 0.0) || !(params.shear_rate >= 0.0)) {
+    std::ostringstream m;
+    m << "inertial-soft: needs stiffness > 0, restitution in [" << d::kMinRestitution
+      << ", 1], drag >= 0 and shear rate >= 0 (got " << params.stiffness << ", "
+      << params.restitution << ", " << params.drag << ", " << params.shear_rate << ")";
+    throw EngineError(EngineError::Kind::kInvalid, m.str());
+  }
+  law_ = UniformRestitutionSpringDashpot::from_restitution(params.stiffness, params.restitution);
+  // The lightest pair (the two lightest particles) has the shortest contact time.
+  std::vector<double> m = particles_.mass;
+  std::partial_sort(m.begin(), m.begin() + 2, m.end());
+  const double m_min = m[0] * m[1] / (m[0] + m[1]);
+  tc_min_ = law_.contact_time(m_min);
+  if (!(params.contact_steps >= double(d::kMinContactSteps))) {
+    const double stable = inertial_soft_stable_step(params.stiffness, law_.damping_ratio, m_min);
+    std::ostringstream msg;
+    msg << "inertial-soft: contact_steps = " << params.contact_steps << " is below the minimum "
+        << d::kMinContactSteps << " (the stable step of the lightest pair is dt = " << stable
+        << " = t_c/" << tc_min_ / stable << ", t_c = " << tc_min_ << ")";
+    throw EngineError(EngineError::Kind::kInvalid, msg.str());
+  }
+  dt_ = tc_min_ / params.contact_steps;
+  inverse_mass_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) inverse_mass_[i] = 1.0 / particles_.mass[i];
+  const double jump = params_.shear_rate * box_.length(kGradient);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int crossed = box_.wrap(particles_.position[i]);
+    particles_.velocity[i][kFlow] -= crossed * jump;
+  }
+  compute_forces(particles_.velocity);
+  powers_ = powers(particles_.velocity);
+  max_overlap_ = 0.0;
+  for (const auto& c : contacts_) max_overlap_ = std::max(max_overlap_, c.overlap);
+  overlap_limit_armed_ = max_overlap_ <= params_.max_overlap;
+  start_interval();
+}
+
+template <int D>
+std::string InertialSoft<D>::name() const {
+  return kName;
+}
+
+template <int D>
+Vec<D> InertialSoft<D>::peculiar(std::size_t i, const Vec<D>& v) const {
+  Vec<D> u = v;
+  u[kFlow] -= params_.shear_rate * particles_.position[i][kGradient];
+  return u;
+}
+
+template <int D>
+void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
+  const std::size_t n = particles_.size();
+  try {
+    neighbors_.update(particles_.position, box_);
+  } catch (const std::invalid_argument& e) {
+    throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: ") + e.what() +
+                                                       ": too few particles for this box");
+  }
+  peculiar_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) peculiar_[i] = peculiar(i, predicted[i]);
+  force_.assign(n, Vec<D>::Zero());
+  contacts_.clear();
+  const PairVelocities<D> vel{peculiar_, params_.shear_rate};
+  const auto& mass = particles_.mass;
+  double energy = 0.0;
+  for_each_overlap<D>(
+      neighbors_.pairs(), particles_.position, particles_.diameter, box_,
+      [&](const PairOverlap<D>& c) {
+        const double m = mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j]);
+        const LinearSpringDashpot pair = law_.pair(m);
+        const double vn = normal_velocity(c, vel);
+        const double dashpot = -pair.damping * vn;
+        const double f = pair.stiffness * c.overlap + dashpot;
+        const Vec<D> fn = (f / c.distance) * c.branch;
+        force_[c.i] -= fn;
+        force_[c.j] += fn;
+        energy += pair.energy(c.overlap);
+        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot});
+      });
+  elastic_energy_ = energy;
+  if (params_.drag > 0.0) {
+    for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * peculiar_[i];
+  }
+}
+
+template <int D>
+typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& predicted) const {
+  const std::size_t n = particles_.size();
+  VecArray<D> u(n);
+  for (std::size_t i = 0; i < n; ++i) u[i] = peculiar(i, particles_.velocity[i]);
+  Powers p;
+  // Ω σ = −Ω σ_xy: contact part −Σ f r_x r_y/r, kinetic part −Σ m u_x u_y.
+  double omega_sigma = 0.0, dashpot = 0.0;
+  const PairVelocities<D> vel{u, params_.shear_rate};
+  for (const auto& c : contacts_) {
+    omega_sigma -= c.force * c.branch[kFlow] * c.branch[kGradient] / c.distance;
+    const PairOverlap<D> g{c.i, c.j, c.branch, c.distance, c.overlap};
+    dashpot -= c.dashpot_force * normal_velocity(g, vel);
+  }
+  double drag = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    omega_sigma -= particles_.mass[i] * u[i][kFlow] * u[i][kGradient];
+    if (params_.drag > 0.0) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
+  }
+  p.shear = params_.shear_rate * omega_sigma;
+  p.dashpot = dashpot;
+  p.drag = drag;
+  return p;
+}
+
+template <int D>
+double InertialSoft<D>::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    e += particles_.mass[i] * peculiar(i, particles_.velocity[i]).squaredNorm();
+  }
+  return 0.5 * e;
+}
+
+template <int D>
+void InertialSoft<D>::start_interval() {
+  kinetic0_ = kinetic_energy();
+  elastic0_ = elastic_energy_;
+  time0_ = time_;
+  strain0_ = box_.strain();
+  shear_work_ = dashpot_work_ = drag_work_ = 0.0;
+  interval_collisions_ = 0;
+}
+
+template <int D>
+void InertialSoft<D>::one_step(double dt) {
+  const std::size_t n = particles_.size();
+  auto& x = particles_.position;
+  auto& v = particles_.velocity;
+  for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  box_.set_strain(box_.strain() + params_.shear_rate * dt);
+  const double jump = params_.shear_rate * box_.length(kGradient);
+  predicted_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] += dt * v[i];
+    const int crossed = box_.wrap(x[i]);
+    v[i][kFlow] -= crossed * jump;  // the total velocity jumps by ∓ε̇ L_y across the boundary
+    predicted_[i] = v[i] + (0.5 * dt * inverse_mass_[i]) * force_[i];
+  }
+  previous_contacts_.swap(contacts_);
+  compute_forces(predicted_);
+  for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  const Powers p = powers(predicted_);
+  shear_work_ += 0.5 * dt * (powers_.shear + p.shear);
+  dashpot_work_ += 0.5 * dt * (powers_.dashpot + p.dashpot);
+  drag_work_ += 0.5 * dt * (powers_.drag + p.drag);
+  total_dissipated_ += 0.5 * dt * (powers_.dashpot + p.dashpot + powers_.drag + p.drag);
+  powers_ = p;
+  // Contacts created in this step: both lists are sorted by (i, j) (the pair loop's order).
+  std::size_t a = 0;
+  for (const auto& c : contacts_) {
+    while (a < previous_contacts_.size() &&
+           (previous_contacts_[a].i < c.i ||
+            (previous_contacts_[a].i == c.i && previous_contacts_[a].j < c.j))) {
+      ++a;
+    }
+    const bool existed = a < previous_contacts_.size() && previous_contacts_[a].i == c.i &&
+                         previous_contacts_[a].j == c.j;
+    if (!existed) ++interval_collisions_, ++collisions_;
+  }
+  time_ += dt;
+  ++steps_;
+  check_overlap();
+}
+
+template <int D>
+void InertialSoft<D>::check_overlap() {
+  max_overlap_ = 0.0;
+  std::uint32_t wi = 0, wj = 0;
+  for (const auto& c : contacts_) {
+    if (c.overlap > max_overlap_) {
+      max_overlap_ = c.overlap;
+      wi = c.i;
+      wj = c.j;
+    }
+  }
+  if (!std::isfinite(powers_.shear) || !std::isfinite(powers_.dashpot) ||
+      !std::isfinite(elastic_energy_)) {
+    throw EngineError(EngineError::Kind::kUnstable, "inertial-soft: non-finite state at strain " +
+                                                        std::to_string(box_.strain()) + ", time " +
+                                                        std::to_string(time_));
+  }
+  if (!overlap_limit_armed_ && max_overlap_ <= params_.max_overlap) overlap_limit_armed_ = true;
+  if (overlap_limit_armed_ && max_overlap_ > params_.max_overlap) {
+    std::ostringstream msg;
+    msg << "inertial-soft: overlap " << max_overlap_ << " d_s of particles " << wi << " and " << wj
+        << " exceeds numerics.max_overlap = " << params_.max_overlap << " at strain "
+        << box_.strain()
+        << " (too fast a shear for this stiffness: raise stiffness or lower shear_rate)";
+    throw EngineError(EngineError::Kind::kOverlap, msg.str());
+  }
+}
+
+template <int D>
+void InertialSoft<D>::advance_to_strain(double target) {
+  if (!(params_.shear_rate > 0.0)) {
+    throw EngineError(EngineError::Kind::kInvalid,
+                      "inertial-soft: advance_to_strain needs a shear rate > 0");
+  }
+  start_interval();
+  while (box_.strain() < target) {
+    const double remaining = (target - box_.strain()) / params_.shear_rate;
+    if (remaining <= dt_) {
+      one_step(remaining);
+      box_.set_strain(target);  // land exactly on the target despite round-off in the sum
+      break;
+    }
+    one_step(dt_);
+  }
+}
+
+template <int D>
+void InertialSoft<D>::advance_time(double duration) {
+  start_interval();
+  const double end = time_ + duration;
+  while (time_ < end) {
+    const double remaining = end - time_;
+    if (remaining <= dt_) {
+      one_step(remaining);
+      time_ = end;
+      break;
+    }
+    one_step(dt_);
+  }
+}
+
+template <int D>
+typename InertialSoft<D>::EnergyBalance InertialSoft<D>::energy_balance() const {
+  EnergyBalance b;
+  b.shear_work = shear_work_;
+  b.dashpot = dashpot_work_;
+  b.drag = drag_work_;
+  const double kinetic = kinetic_energy();
+  b.kinetic_change = kinetic - kinetic0_;
+  b.elastic_change = elastic_energy_ - elastic0_;
+  b.residual = b.shear_work - b.kinetic_change - b.elastic_change - b.dashpot - b.drag;
+  b.scale = b.shear_work != 0.0 ? std::abs(b.shear_work)
+                                : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag);
+  return b;
+}
+
+template <int D>
+Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
+  const std::size_t n = particles_.size();
+  Snapshot<D> s;
+  s.strain = box_.strain();
+  s.time = time_;
+  s.shear_rate = params_.shear_rate;
+  s.box = box_;
+  s.diameter = particles_.diameter;
+  s.drag = params_.drag;
+  s.max_overlap = max_overlap_;
+  if (fields & kPositions) s.position = particles_.position;
+  if (fields & (kVelocities | kKineticStress)) {
+    s.velocity = particles_.velocity;
+    s.nonaffine_velocity.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      s.nonaffine_velocity[i] = peculiar(i, particles_.velocity[i]);
+  }
+  if (fields & (kMasses | kVelocities)) s.mass = particles_.mass;
+  // The kinetic stress is part of the stress of an inertial engine: always filled.
+  s.kinetic_stress = Mat<D>::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<D> u = peculiar(i, particles_.velocity[i]);
+    s.kinetic_stress += particles_.mass[i] * u * u.transpose();
+  }
+  s.kinetic_stress /= box_.volume();
+  // Contacts are always filled: the stress needs them and they are held (no cost).
+  s.contacts.reserve(contacts_.size());
+  for (const auto& c : contacts_) s.contacts.push_back({c.i, c.j, c.branch, c.force, c.overlap});
+  s.collisions = double(collisions_);
+  s.dissipated_energy = total_dissipated_;
+  // The interval's own measurements.
+  const EnergyBalance b = energy_balance();
+  const double dt = time_ - time0_, dg = box_.strain() - strain0_;
+  const double nan = std::nan("");
+  auto& o = s.engine_observables;
+  o["energy_balance_residual"] = b.scale > 0.0 ? b.residual / b.scale : 0.0;
+  o["power_dissipated_contacts"] = dt > 0.0 ? dashpot_work_ / (double(n) * dt) : nan;
+  o["power_dissipated_drag"] = dt > 0.0 ? drag_work_ / (double(n) * dt) : nan;
+  o["collision_rate"] = dt > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dt) : nan;
+  o["collisions_per_strain"] =
+      dg > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dg) : nan;
+  o["contact_time_resolution"] = tc_min_ / dt_;
+  return s;
+}
+
+template <int D>
+std::map<std::string, double> InertialSoft<D>::counters() const {
+  return {{"steps", double(steps_)},
+          {"time", time_},
+          {"step", dt_},
+          {"shortest_contact_time", tc_min_},
+          {"contact_steps", tc_min_ / dt_},
+          {"damping_ratio", law_.damping_ratio},
+          {"contacts_created", double(collisions_)},
+          {"neighbor_list_builds", double(neighbors_.builds())}};
+}
+
+template <int D>
+std::vector<std::string> InertialSoft<D>::components() const {
+  std::vector<std::string> c{"lees-edwards-box", "linear-spring-dashpot", "verlet-list",
+                             "velocity-verlet-integrator"};
+  c.push_back(neighbors_.uses_cells() ? "cell-list" : "all-pairs-list");
+  if (params_.drag > 0.0) c.push_back("affine-drag");
+  return c;
+}
+
+template <int D>
+void InertialSoft<D>::save_state(std::ostream& out) const {
+  StateWriter w(out);
+  write_configuration<D>(w, kName, particles_.position, particles_.diameter, box_);
+  w.vec_array<D>(particles_.velocity);
+  w.vec_array<D>(force_);
+  w.value(static_cast<std::uint64_t>(contacts_.size()));
+  for (const auto& c : contacts_) {
+    w.value(c.i);
+    w.value(c.j);
+    w.vec<D>(c.branch);
+    w.value(c.distance);
+    w.value(c.overlap);
+    w.value(c.force);
+    w.value(c.dashpot_force);
+  }
+  for (double x : {elastic_energy_, time_, powers_.shear, powers_.dashpot, powers_.drag, kinetic0_,
+                   elastic0_, time0_, strain0_, shear_work_, dashpot_work_, drag_work_,
+                   total_dissipated_, max_overlap_}) {
+    w.value(x);
+  }
+  w.value(interval_collisions_);
+  w.value(steps_);
+  w.value(collisions_);
+  w.value(overlap_limit_armed_);
+}
+
+template <int D>
+void InertialSoft<D>::load_state(std::istream& in) {
+  StateReader r(in);
+  try {
+    read_configuration<D>(r, kName, particles_.position, particles_.diameter, box_);
+  } catch (const std::runtime_error& e) {
+    throw EngineError(EngineError::Kind::kInvalid, e.what());
+  }
+  r.vec_array<D>(particles_.velocity);
+  r.vec_array<D>(force_);
+  contacts_.resize(r.value<std::uint64_t>());
+  for (auto& c : contacts_) {
+    c.i = r.value<std::uint32_t>();
+    c.j = r.value<std::uint32_t>();
+    c.branch = r.vec<D>();
+    c.distance = r.value<double>();
+    c.overlap = r.value<double>();
+    c.force = r.value<double>();
+    c.dashpot_force = r.value<double>();
+  }
+  for (double* x : {&elastic_energy_, &time_, &powers_.shear, &powers_.dashpot, &powers_.drag,
+                    &kinetic0_, &elastic0_, &time0_, &strain0_, &shear_work_, &dashpot_work_,
+                    &drag_work_, &total_dissipated_, &max_overlap_}) {
+    *x = r.value<double>();
+  }
+  interval_collisions_ = r.value<std::uint64_t>();
+  steps_ = r.value<std::uint64_t>();
+  collisions_ = r.value<std::uint64_t>();
+  overlap_limit_armed_ = r.value<bool>();
+  neighbors_.build(particles_.position, box_);
+}
+
+template class InertialSoft<2>;
+template class InertialSoft<3>;
+
+}  // namespace jamscale::sim

@@ -1,0 +1,154 @@
+#pragma once
+/// \file inertial_soft.hpp
+/// Spring–dashpot DEM of frictionless soft disks (2D) or spheres (3D) under simple shear in a
+/// Lees–Edwards box (PHYSICS.md §2, inertial-soft; the frictionless simulations of Table 1,
+/// e.g. Peyneau & Roux 2008). Particle masses m_i = ρ v_i. On every overlapping pair (overlap
+/// δ = d_ij − r_ij > 0, normal n_ij from i to j, normal relative velocity v_n = −δ̇)
+///
+///     f_ij = k δ − η_ij v_n,   η_ij = 2 ζ √(k m_ij),   ζ = −ln e/√(π² + ln² e),
+///
+/// m_ij = m_i m_j/(m_i + m_j), so that every pair has the restitution e and the contact time
+/// t_c = π/(ω0 √(1 − ζ²)), ω0 = √(k/m_ij) (contact_law.hpp, UniformRestitutionSpringDashpot).
+/// The force is not clipped at zero: at the end of a contact the dashpot may pull, as the
+/// analytic e and t_c assume. An optional drag against the affine flow, −ξ (V_i − ε̇ y_i x̂),
+/// makes it the viscous + inertial model of the crossover (paper Sec. V).
+///
+/// Integrator: velocity Verlet with a fixed step dt = t_c,min/contact_steps, t_c,min the contact
+/// time of the lightest pair (the two smallest particles). The dashpot and the drag at the end of
+/// a step need the velocity there, which the second half-kick is computing: they are fed the
+/// predicted velocity Ṽ = V_{n+1/2} + dt F_n/(2m) (= V_n + dt F_n/m, error O(dt²)), so the
+/// scheme stays second order; with e = 1 and no drag it is plain velocity Verlet.
+/// Velocities are total (lab) velocities; a particle that crosses the sheared y boundary has its
+/// x velocity changed by ∓ε̇ L_y with its position (box.hpp, wrap()). The last step before a
+/// strain target is shortened to land on it.
+///
+/// Energy balance over the interval of each advance_to_strain() (INTERFACE.md observables):
+///
+///     W_shear = ΔE_kin + ΔE_elastic + D_dashpot + D_drag,
+///
+/// E_kin = Σ m |u|²/2 with u = V − ε̇ y x̂ (continuous across the boundary), E_elastic = Σ k δ²/2,
+/// W_shear the trapezoidal time integral of the stress power ε̇ Ω σ (σ = −σ_xy, contact part
+/// from the forces as applied, kinetic part −Σ m u_x u_y/Ω), D_dashpot of Σ η_ij ṽ_n v_n (the
+/// dashpot force as applied times the pair's normal velocity at the end of the step), D_drag of
+/// ξ Σ ũ·u. With the powers taken at the step ends, the trapezoid differs from the kicks of the
+/// scheme by telescoping terms and by O(dt²) per contact event (the dashpot force jumps at the
+/// start and end of a contact), so the residual is O(dt²) (tested: it shrinks 4× when dt halves).
+///
+/// Limits (EngineError): a non-finite state, or an overlap above numerics.max_overlap (armed once
+/// the largest overlap is below it). Only constant volume is built (the descriptor refuses
+/// pressure control), only the linear law, no friction.
+
+#include <cstdint>
+#include <vector>
+
+#include "engines/inertial_soft/defaults.hpp"
+#include "jamscale/sim/contact_law.hpp"
+#include "jamscale/sim/engine.hpp"
+#include "jamscale/sim/neighbor_list.hpp"
+#include "jamscale/sim/particles.hpp"
+
+namespace jamscale::sim {
+
+/// The engine's parameters. Defaults are the scene keys' (defaults.hpp).
+struct InertialSoftParams {
+  double stiffness = inertial_soft_defaults::kStiffness;      ///< k
+  double restitution = inertial_soft_defaults::kRestitution;  ///< e ∈ [kMinRestitution, 1]
+  double drag = inertial_soft_defaults::kDrag;                ///< ξ ≥ 0
+  double shear_rate = 0.0;  ///< ε̇ ≥ 0 (0 only in code: advance_time(); scenes shear)
+  double contact_steps = double(inertial_soft_defaults::kContactSteps);  ///< t_c,min/dt
+  double skin = inertial_soft_defaults::kSkin;                           ///< Verlet skin, d_s
+  double max_overlap = inertial_soft_defaults::kMaxOverlap;  ///< stop above this overlap, d_s
+};
+
+/// The largest step for which the scheme above is stable on one pair of reduced mass m with
+/// spring k and damping ratio ζ (spectral radius of its linear step map ≤ 1, by bisection):
+/// 2/ω0 at ζ = 0 (velocity Verlet), smaller with the dashpot.
+double inertial_soft_stable_step(double stiffness, double damping_ratio, double reduced_mass);
+
+template <int D>
+class InertialSoft final : public Engine<D> {
+ public:
+  /// `particles` carry positions, total velocities and masses (random_particles: ρ v_i).
+  InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box, const InertialSoftParams& params);
+
+  std::string name() const override;
+  void advance_to_strain(double target) override;
+  /// Advances by a time `duration` (at any shear rate, 0 included): the tests' clock.
+  void advance_time(double duration);
+  double strain() const override { return box_.strain(); }
+  Snapshot<D> snapshot(unsigned fields) const override;
+  std::map<std::string, double> counters() const override;
+  std::vector<std::string> components() const override;
+  void save_state(std::ostream& out) const override;
+  void load_state(std::istream& in) override;
+
+  const LeesEdwardsBox<D>& box() const { return box_; }
+  double time() const { return time_; }
+  double step() const { return dt_; }
+  double shortest_contact_time() const { return tc_min_; }
+  const Particles<D>& particles() const { return particles_; }
+  /// E_kin (relative to the affine flow) + E_elastic now.
+  double kinetic_energy() const;
+  double elastic_energy() const { return elastic_energy_; }
+
+  /// The energy terms of the interval since the last advance began.
+  struct EnergyBalance {
+    double shear_work = 0.0, dashpot = 0.0, drag = 0.0;  ///< W_shear, D_dashpot, D_drag
+    double kinetic_change = 0.0, elastic_change = 0.0;   ///< ΔE_kin, ΔE_elastic
+    double residual = 0.0;  ///< W − ΔE_kin − ΔE_elastic − D_dashpot − D_drag
+    double scale = 0.0;     ///< |W|, or E_kin + E_elastic + D when W = 0
+  };
+  EnergyBalance energy_balance() const;
+
+ private:
+  /// A contact of the current state, as the forces were applied.
+  struct AppliedContact {
+    std::uint32_t i, j;
+    Vec<D> branch;  ///< r_ij, minimum image
+    double distance, overlap;
+    double force;          ///< k δ − η_ij ṽ_n (total, > 0 repulsive)
+    double dashpot_force;  ///< −η_ij ṽ_n
+  };
+  /// The step powers at the current state (for the trapezoids).
+  struct Powers {
+    double shear = 0.0, dashpot = 0.0, drag = 0.0;
+  };
+  void one_step(double dt);
+  /// Forces at the current positions with the dashpot and drag fed `predicted` velocities;
+  /// fills force_, contacts_ and elastic_energy_.
+  void compute_forces(const VecArray<D>& predicted);
+  /// The powers of the applied forces with the current velocities (`predicted` as fed).
+  Powers powers(const VecArray<D>& predicted) const;
+  Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;
+  void start_interval();
+  void check_overlap();
+
+  Particles<D> particles_;
+  LeesEdwardsBox<D> box_;
+  InertialSoftParams params_;
+  UniformRestitutionSpringDashpot law_;
+  double cutoff_;
+  double tc_min_ = 0.0, dt_ = 0.0;
+  mutable NeighborList<D> neighbors_;
+  std::vector<double> inverse_mass_;
+  // Dynamic state.
+  VecArray<D> force_;  ///< F_n as applied (needed by the next half-kick)
+  std::vector<AppliedContact> contacts_;
+  double elastic_energy_ = 0.0;
+  double time_ = 0.0;
+  Powers powers_;  ///< at the current state
+  // Interval accumulators.
+  double kinetic0_ = 0.0, elastic0_ = 0.0, time0_ = 0.0, strain0_ = 0.0;
+  double shear_work_ = 0.0, dashpot_work_ = 0.0, drag_work_ = 0.0;
+  std::uint64_t interval_collisions_ = 0;
+  // Counters.
+  std::uint64_t steps_ = 0, collisions_ = 0;
+  bool overlap_limit_armed_ = false;
+  double max_overlap_ = 0.0;
+  double total_dissipated_ = 0.0;  ///< D_dashpot + D_drag since the start (kCollisions)
+  // Scratch.
+  VecArray<D> predicted_, peculiar_;
+  std::vector<AppliedContact> previous_contacts_;
+};
+
+}  // namespace jamscale::sim

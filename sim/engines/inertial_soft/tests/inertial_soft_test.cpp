@@ -1,0 +1,290 @@
+// inertial-soft: the binary collision against its analytic restitution and contact time, energy
+// conservation and the energy balance at second order, the dissipation split, the refusals and
+// a bit-identical save/load.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "engines/inertial_soft/defaults.hpp"
+#include "engines/inertial_soft/descriptor.hpp"
+#include "engines/inertial_soft/inertial_soft.hpp"
+#include "jamscale/sim/engines.hpp"
+#include "jamscale/sim/scene.hpp"
+
+namespace sim = jamscale::sim;
+namespace tt = boost::test_tools;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Two particles of diameters 1 and 1.4 (ρ = 1: unequal masses, so the dashpot is the pair's own)
+// on the x axis of a large box, approaching head-on at relative speed 1, no shear.
+struct Collision {
+  double restitution = 0.0;   ///< measured: post/pre normal relative speed
+  double contact_time = 0.0;  ///< measured: from the first to the last zero of the overlap
+  double analytic_e = 0.0, analytic_tc = 0.0;
+  double max_energy_error = 0.0;  ///< max |E(t) − E(0)|/E(0) (E kinetic + elastic)
+};
+
+template <int D>
+Collision binary_collision(double e, double contact_steps, double phase = 0.5) {
+  sim::Particles<D> p;
+  p.resize(2);
+  p.diameter = {1.0, 1.4};
+  for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<D>(p.diameter[i]);
+  sim::InertialSoftParams prm;
+  prm.stiffness = 1e4;
+  prm.restitution = e;
+  prm.contact_steps = contact_steps;
+  const double m = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+  const auto law = sim::UniformRestitutionSpringDashpot::from_restitution(prm.stiffness, e);
+  const double tc = law.contact_time(m), dt = tc / contact_steps;
+  // The contact starts half-way between two steps (gap = 10.5 dt at unit speed), so, since
+  // t_c = contact_steps · dt, it ends half-way too: there the first-order error of the dashpot's
+  // jump (from 0 to η v at the first touch, and back at the last) cancels between the half-kicks
+  // on either side, and what is left is the scheme's O(dt²).
+  const double contact = 1.2, gap = (10.0 + phase) * dt;
+  sim::Vec<D> c = sim::Vec<D>::Constant(10.0);
+  p.position[0] = c;
+  p.position[1] = c;
+  p.position[1][0] += contact + gap;
+  p.velocity[0][0] = 0.5;
+  p.velocity[1][0] = -0.5;
+  sim::InertialSoft<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(20.0)), prm);
+  BOOST_REQUIRE(std::abs(engine.step() - dt) <= 1e-15 * dt);
+  Collision out;
+  out.analytic_e = e;
+  out.analytic_tc = tc;
+  const double e0 = engine.kinetic_energy();
+  auto overlap = [&] {
+    const auto& q = engine.particles().position;
+    return contact - engine.box().minimum_image(q[1] - q[0]).norm();
+  };
+  double t_prev = 0.0, d_prev = overlap(), start = -1.0, end = -1.0;
+  const double duration = 30.0 * dt + tc;
+  while (engine.time() < duration) {
+    engine.advance_time(dt);
+    const double t = engine.time(), d = overlap();
+    // Zeros of δ(t) by linear interpolation between steps: exact at the start (free flight),
+    // O(dt²)/t_c at the end.
+    if (d_prev <= 0.0 && d > 0.0 && start < 0.0)
+      start = t_prev + (t - t_prev) * (-d_prev) / (d - d_prev);
+    if (d_prev > 0.0 && d <= 0.0 && start >= 0.0)
+      end = t_prev + (t - t_prev) * d_prev / (d_prev - d);
+    const double energy = engine.kinetic_energy() + engine.elastic_energy();
+    out.max_energy_error = std::max(out.max_energy_error, std::abs(energy - e0) / e0);
+    t_prev = t;
+    d_prev = d;
+  }
+  BOOST_REQUIRE(start >= 0.0 && end > start);
+  out.contact_time = end - start;
+  const auto& v = engine.particles().velocity;
+  out.restitution = (v[1][0] - v[0][0]) / 1.0;
+  return out;
+}
+
+std::vector<std::string> problems(const std::string& text) {
+  try {
+    sim::parse_scene(text, "scene.toml");
+  } catch (const sim::SceneError& e) {
+    return e.problems();
+  }
+  return {};
+}
+
+bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
+  for (const auto& p : ps) {
+    if (p.find(needle) != std::string::npos) return true;
+  }
+  BOOST_TEST_MESSAGE("problems do not mention '" << needle << "':");
+  for (const auto& p : ps) BOOST_TEST_MESSAGE("  " << p);
+  return false;
+}
+
+// A sheared dense 2D flow: N = 64 at φ = 0.8, k = 1e3, ε̇ = 0.1 (𝓘 ~ 0.1).
+std::string sheared_scene(const std::string& model, long contact_steps) {
+  return "[system]\nparticles = 64\nseed = 3\n[model]\nengine = \"inertial-soft\"\nstiffness = "
+         "1e3\n" +
+         model +
+         "[drive]\ncontrol = \"volume\"\npacking_fraction = 0.8\nshear_rate = 0.1\nstrain = 1.0\n" +
+         "[numerics]\ncontact_steps = " + std::to_string(contact_steps) + "\n";
+}
+
+// Mean and max of |energy_balance_residual| over `samples` intervals of 0.01 strain.
+struct Residuals {
+  double mean = 0.0, max = 0.0;
+};
+Residuals sheared_residuals(const std::string& model, long contact_steps, int samples) {
+  const sim::Scene s = sim::parse_scene(sheared_scene(model, contact_steps), "sheared.toml");
+  auto engine = sim::make_engine<2>(s);
+  Residuals r;
+  for (int k = 1; k <= samples; ++k) {
+    engine->advance_to_strain(0.01 * k);
+    const double x = std::abs(engine->snapshot(0).engine_observables.at("energy_balance_residual"));
+    r.mean += x / samples;
+    r.max = std::max(r.max, x);
+  }
+  return r;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(inertial_soft)
+
+BOOST_AUTO_TEST_CASE(a_binary_collision_has_the_analytic_restitution_and_contact_time) {
+  // 8000 steps per contact: the errors are O(dt²) (4× smaller when dt halves, measured from 4000
+  // to 16000), 3.4e-7 at most (e = 0.05), below the 1e-6 the issue asks for (the measured errors
+  // are printed with --log_level=message).
+  constexpr double kSteps = 8000;
+  constexpr double kTolerance = 1e-6;  // the issue's requirement on e and t_c, relative
+  for (double e : {0.9, 0.5, 0.05}) {
+    for (int dim : {2, 3}) {
+      const Collision c =
+          dim == 2 ? binary_collision<2>(e, kSteps) : binary_collision<3>(e, kSteps);
+      BOOST_TEST_MESSAGE(dim << "D e = " << e << ": restitution error "
+                             << (c.restitution - c.analytic_e) / c.analytic_e
+                             << ", contact-time error "
+                             << (c.contact_time - c.analytic_tc) / c.analytic_tc);
+      BOOST_TEST(c.restitution == c.analytic_e, tt::tolerance(kTolerance));
+      BOOST_TEST(c.contact_time == c.analytic_tc, tt::tolerance(kTolerance));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(restitution_one_conserves_energy_to_second_order_in_the_step) {
+  // e = 1, no drag, no shear: plain velocity Verlet, whose energy error during a contact is
+  // O((ω0 dt)²): halving dt divides the largest error by 4.
+  for (int dim : {2, 3}) {
+    const auto coarse = dim == 2 ? binary_collision<2>(1.0, 50) : binary_collision<3>(1.0, 50);
+    const auto fine = dim == 2 ? binary_collision<2>(1.0, 100) : binary_collision<3>(1.0, 100);
+    const double ratio = coarse.max_energy_error / fine.max_energy_error;
+    BOOST_TEST_MESSAGE(dim << "D e = 1: max energy error " << coarse.max_energy_error
+                           << " (t_c/dt = 50), " << fine.max_energy_error << " (100), ratio "
+                           << ratio);
+    // 4 ± 0.2: the next order, (ω0 dt)⁴, moves the ratio by a few percent at 50 steps.
+    BOOST_TEST(ratio == 4.0, tt::tolerance(0.05));
+    BOOST_TEST(coarse.restitution == 1.0, tt::tolerance(1e-3));  // O((π/50)²) ~ 4e-3 at most
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_stable_step_of_the_undamped_spring_is_two_over_omega) {
+  // Velocity Verlet on a harmonic oscillator is stable for ω0 dt < 2; a dashpot lowers it.
+  const double k = 4.0, m = 1.0;
+  BOOST_TEST(sim::inertial_soft_stable_step(k, 0.0, m) == 1.0, tt::tolerance(1e-6));  // bisection
+  BOOST_TEST(sim::inertial_soft_stable_step(k, 0.9, m) < 1.0);
+  // Every accepted e leaves the fewest accepted steps within half the stable step (defaults.hpp).
+  const double z = sim::LinearSpringDashpot::damping_ratio_for_restitution(
+      sim::inertial_soft_defaults::kMinRestitution);
+  const auto law = sim::UniformRestitutionSpringDashpot{k, z};
+  BOOST_TEST(law.contact_time(m) / double(sim::inertial_soft_defaults::kMinContactSteps) <=
+             0.5 * sim::inertial_soft_stable_step(k, z, m));
+}
+
+BOOST_AUTO_TEST_CASE(a_sheared_dense_flow_balances_energy_per_sample_at_second_order) {
+  // Residual of W_shear = ΔE_kin + ΔE_el + D_dashpot + D_drag over each 0.01 of strain (20
+  // samples), at t_c/dt = 50, 100, 200, 400.
+  const std::string model = "restitution = 0.5\n";
+  std::vector<double> log_steps, log_mean;
+  for (long steps : {50, 100, 200, 400}) {
+    const Residuals r = sheared_residuals(model, steps, 20);
+    BOOST_TEST_MESSAGE("energy balance residual, t_c/dt = " << steps << ": mean " << r.mean
+                                                            << ", max " << r.max);
+    // The stated tolerance per sample, (π dt/t_c)²: the scale of the scheme's O((ω0 dt)²) error.
+    const double tolerance = std::pow(kPi / double(steps), 2);
+    BOOST_TEST(r.max < tolerance, "t_c/dt = " << steps << ": " << r.max << " >= " << tolerance);
+    log_steps.push_back(std::log(double(steps)));
+    log_mean.push_back(std::log(r.mean));
+  }
+  // The order: the least-squares slope of ln(mean residual) against ln(t_c/dt), −2 for an
+  // error ∝ dt². The trajectories at different dt part after a few collisions (chaos), so each
+  // mean fluctuates (ratios per halving of dt measured 3.3, 4.1, 3.8): order 2 ± 0.25.
+  const double mx = (log_steps[0] + log_steps[1] + log_steps[2] + log_steps[3]) / 4;
+  const double my = (log_mean[0] + log_mean[1] + log_mean[2] + log_mean[3]) / 4;
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    sxy += (log_steps[k] - mx) * (log_mean[k] - my);
+    sxx += (log_steps[k] - mx) * (log_steps[k] - mx);
+  }
+  const double order = -sxy / sxx;
+  BOOST_TEST_MESSAGE("order of the energy-balance residual in dt: " << order);
+  BOOST_TEST(order == 2.0, tt::tolerance(0.125));
+}
+
+BOOST_AUTO_TEST_CASE(with_restitution_one_all_dissipation_is_drag_and_without_drag_all_is_dashpot) {
+  for (const std::string& model :
+       {std::string("restitution = 1.0\ndrag = 1.0\n"), std::string("restitution = 0.5\n")}) {
+    const sim::Scene s = sim::parse_scene(sheared_scene(model, 50), "split.toml");
+    auto engine = sim::make_engine<2>(s);
+    engine->advance_to_strain(0.05);
+    const auto o = engine->snapshot(0).engine_observables;
+    BOOST_TEST_MESSAGE(model << ": dashpot " << o.at("power_dissipated_contacts") << ", drag "
+                             << o.at("power_dissipated_drag") << ", residual "
+                             << o.at("energy_balance_residual"));
+    if (s.number("model", "drag") > 0.0) {
+      BOOST_TEST(o.at("power_dissipated_contacts") == 0.0);  // no dashpot at e = 1: exactly 0
+      BOOST_TEST(o.at("power_dissipated_drag") > 0.0);
+    } else {
+      BOOST_TEST(o.at("power_dissipated_drag") == 0.0);  // no drag: exactly 0
+      BOOST_TEST(o.at("power_dissipated_contacts") > 0.0);
+    }
+    BOOST_TEST(std::abs(o.at("energy_balance_residual")) < 1e-3);  // as in the sheared case above
+  }
+}
+
+BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_the_accepted_values) {
+  const std::string good = sheared_scene("", 50);
+  BOOST_TEST(problems(good).empty());
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return problems(s);
+  };
+  const auto coarse = with("contact_steps = 50", "contact_steps = 10");
+  BOOST_TEST(mentions(coarse, "[numerics] contact_steps = 10 is below the minimum 20"));
+  BOOST_TEST(mentions(coarse, "the stable step is "));
+  BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\nrestitution = 0.005\n"),
+                      "[model] restitution = 0.005 is out of range: accepted [0.01, 1]"));
+  BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\ncontact_law = \"hertz\"\n"),
+                      "contact_law = \"hertz\" is not built yet"));
+  BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\nfriction = 0.5\n"),
+                      "friction = 0.5 is not built yet"));
+  BOOST_TEST(mentions(with("control = \"volume\"\npacking_fraction = 0.8\nshear_rate = 0.1",
+                           "control = \"pressure\"\npressure = 1e-2\ninertial_number = 1e-2"),
+                      "control = \"pressure\" is not built yet"));
+}
+
+BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) {
+  for (int dim : {2, 3}) {
+    std::string text = sheared_scene("restitution = 0.5\ndrag = 0.1\n", 50);
+    if (dim == 3) text.replace(text.find("[system]\n"), 9, "[system]\ndimension = 3\n");
+    if (dim == 3) text.replace(text.find("packing_fraction = 0.8"), 22, "packing_fraction = 0.55");
+    const sim::Scene s = sim::parse_scene(text, "resume.toml");
+    auto check = [&]<int D>() {
+      auto a = sim::make_engine<D>(s);
+      a->advance_to_strain(0.02);
+      std::stringstream state;
+      a->save_state(state);
+      a->advance_to_strain(0.04);
+      auto b = sim::make_engine<D>(s);
+      b->load_state(state);
+      b->advance_to_strain(0.04);
+      const auto sa = a->snapshot(sim::kPositions | sim::kVelocities);
+      const auto sb = b->snapshot(sim::kPositions | sim::kVelocities);
+      bool same = sa.engine_observables == sb.engine_observables &&
+                  sa.contacts.size() == sb.contacts.size();
+      for (std::size_t i = 0; i < sa.position.size(); ++i) {
+        same = same && sa.position[i] == sb.position[i] && sa.velocity[i] == sb.velocity[i];
+      }
+      BOOST_TEST(same, D << "D: the resumed engine differs");
+      BOOST_TEST(a->counters().at("steps") == b->counters().at("steps"));
+    };
+    if (dim == 2)
+      check.template operator()<2>();
+    else
+      check.template operator()<3>();
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
