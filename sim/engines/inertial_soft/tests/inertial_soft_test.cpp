@@ -10,6 +10,7 @@
 #include "engines/inertial_soft/descriptor.hpp"
 #include "engines/inertial_soft/inertial_soft.hpp"
 #include "jamscale/sim/engines.hpp"
+#include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/scene.hpp"
 
 namespace sim = jamscale::sim;
@@ -285,6 +286,63 @@ BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) 
     else
       check.template operator()<3>();
   }
+}
+
+BOOST_AUTO_TEST_CASE(the_kinetic_stress_temperature_and_inertial_number_of_two_free_particles) {
+  // Two disks (d = 1, 1.4; ρ = 1) far apart in a 10 × 10 box sheared at ε̇ = 0.1, with velocities
+  // u relative to the affine flow ε̇ y x̂ of (0.2, 0) and (0.1, −0.3): no contact, so the stress
+  // is the kinetic one, σ = Σ m u uᵀ/Ω.
+  const double rate = 0.1, m0 = kPi / 4, m1 = kPi / 4 * 1.96;
+  sim::Particles<2> p;
+  p.resize(2);
+  p.diameter = {1.0, 1.4};
+  p.mass = {m0, m1};
+  p.position[0] = sim::Vec<2>(2, 3);
+  p.position[1] = sim::Vec<2>(6, 7);
+  p.velocity[0] = sim::Vec<2>(0.2 + rate * 3, 0);
+  p.velocity[1] = sim::Vec<2>(0.1 + rate * 7, -0.3);
+  sim::InertialSoftParams prm;
+  prm.shear_rate = rate;
+  const sim::InertialSoft<2> engine(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(10, 10)), prm);
+  const auto o =
+      sim::instantaneous_observables<2>(engine.snapshot(sim::kVelocities | sim::kMasses));
+  const double sum_uu = m0 * 0.04 + m1 * (0.01 + 0.09);  // Σ m |u|²
+  const double p_kin = sum_uu / (2 * 100.0);             // tr σ/d
+  constexpr double kRoundOff = 1e-12;                    // a few operations on numbers of order one
+  BOOST_TEST(o.at("pressure") == p_kin, tt::tolerance(kRoundOff));
+  BOOST_TEST(o.at("shear_stress") == m1 * 0.03 / 100.0,
+             tt::tolerance(kRoundOff));  // −Σ m u_x u_y/Ω
+  BOOST_TEST(o.at("temperature") == sum_uu / (2 * 2), tt::tolerance(kRoundOff));  // Σ m u²/(d N)
+  BOOST_TEST(o.at("kinetic_energy") == sum_uu / (2 * 2), tt::tolerance(kRoundOff));  // Σ m u²/(2N)
+  BOOST_TEST(o.at("inertial_number") == rate * 1.2 * std::sqrt(1.0 / p_kin),
+             tt::tolerance(kRoundOff));
+  BOOST_TEST(o.at("coordination") == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(an_approaching_overlapping_pair_feels_spring_and_its_own_dashpot) {
+  // Disks d = 1 and 1.4 at distance 1.1 (δ = 0.1) on the x axis, approaching at 0.5, no shear:
+  // f = k δ + η v with η = 2 ζ √(k m_ij), ζ = −ln e/√(π² + ln² e), m_ij = m0 m1/(m0 + m1).
+  const double k = 100.0, e = 0.5, m0 = kPi / 4, m1 = kPi / 4 * 1.96;
+  sim::Particles<2> p;
+  p.resize(2);
+  p.diameter = {1.0, 1.4};
+  p.mass = {m0, m1};
+  p.position[0] = sim::Vec<2>(4, 5);
+  p.position[1] = sim::Vec<2>(5.1, 5);
+  p.velocity[0] = sim::Vec<2>(0.25, 0);
+  p.velocity[1] = sim::Vec<2>(-0.25, 0);
+  sim::InertialSoftParams prm;
+  prm.stiffness = k;
+  prm.restitution = e;
+  const sim::InertialSoft<2> engine(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(10, 10)), prm);
+  const auto s = engine.snapshot(sim::kContacts);
+  BOOST_REQUIRE(s.contacts.size() == 1u);
+  const double zeta = -std::log(e) / std::sqrt(kPi * kPi + std::log(e) * std::log(e));
+  const double eta = 2 * zeta * std::sqrt(k * m0 * m1 / (m0 + m1));
+  BOOST_TEST(s.contacts[0].force == k * 0.1 + eta * 0.5, tt::tolerance(1e-12));  // round-off
+  // The step: t_c of this (the lightest) pair over 50.
+  const double tc = kPi / (std::sqrt(k / (m0 * m1 / (m0 + m1))) * std::sqrt(1 - zeta * zeta));
+  BOOST_TEST(engine.step() == tc / 50, tt::tolerance(1e-12));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
