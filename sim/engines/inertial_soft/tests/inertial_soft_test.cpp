@@ -1,8 +1,13 @@
 // inertial-soft: the binary collision against its analytic restitution and contact time, energy
 // conservation and the energy balance at second order, the dissipation split, the refusals and
 // a bit-identical save/load.
+#include <unistd.h>
+
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 
@@ -12,6 +17,7 @@
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/scene.hpp"
+#include "runner.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
@@ -343,6 +349,37 @@ BOOST_AUTO_TEST_CASE(an_approaching_overlapping_pair_feels_spring_and_its_own_da
   // The step: t_c of this (the lightest) pair over 50.
   const double tc = kPi / (std::sqrt(k / (m0 * m1 / (m0 + m1))) * std::sqrt(1 - zeta * zeta));
   BOOST_TEST(engine.step() == tc / 50, tt::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(a_scene_runs_end_to_end_and_its_summary_has_the_energy_balance) {
+  namespace fs = std::filesystem;
+  const fs::path tmp =
+      fs::temp_directory_path() / ("jamscale-inertial-soft-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::string text = sheared_scene("restitution = 0.5\ndrag = 0.05\n", 50);
+  text.replace(text.find("strain = 1.0"), 12, "strain = 0.3\ntransient = 0.1");
+  text +=
+      "[measure]\nevery = 0.01\nobservables = [\"stress\", \"coordination\", \"lever\", "
+      "\"power\", \"energy\", \"contact_time_resolution\"]\n";
+  const sim::Scene scene = sim::parse_scene(text, "run.toml");
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_REQUIRE(jamscale::simapp::run_scene(scene, tmp, quiet) == 0);
+  std::ifstream in(tmp / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  BOOST_TEST(s["status"] == "completed");
+  const auto& o = s["observables"];
+  for (const char* name :
+       {"energy_balance_residual", "power_dissipated_contacts", "power_dissipated_drag",
+        "temperature", "collision_rate", "inertial_number", "mu", "lever"}) {
+    BOOST_TEST(o.contains(name), name);
+  }
+  // Per sample below the engine's stated (π dt/t_c)² at 50 steps (4e-3): the mean too.
+  BOOST_TEST(std::abs(o["energy_balance_residual"]["mean"].get<double>()) < 4e-3);
+  BOOST_TEST(o["contact_time_resolution"]["mean"].get<double>() == 50.0, tt::tolerance(1e-12));
+  BOOST_TEST(o["power_dissipated_drag"]["mean"].get<double>() > 0.0);
+  BOOST_TEST(s["dimensionless"].contains("stiffness_level"));
+  fs::remove_all(tmp);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
