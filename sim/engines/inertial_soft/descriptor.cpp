@@ -101,8 +101,9 @@ template <int D>
 std::unique_ptr<Engine<D>> make(const Scene& scene) {
   InitialState<D> st = initial_state<D>(scene);
   const InertialSoftParams p = inertial_soft_params(scene, mean_diameter(st.particles.diameter));
-  if (scene.initial == "random") {
-    // Random positions overlap: relaxed first (FIRE), then given the affine flow.
+  const bool random = scene.initial == "random";
+  if (random) {
+    // Random positions overlap: relaxed first (FIRE).
     const double left = remove_overlaps<D>(st.particles, st.box, kInitialOverlapTolerance);
     if (!(left <= kInitialOverlapTolerance)) {
       throw EngineError(EngineError::Kind::kInvalid,
@@ -112,6 +113,12 @@ std::unique_ptr<Engine<D>> make(const Scene& scene) {
                             std::to_string(packing_fraction<D>(st.particles.diameter, st.box)) +
                             "): use a lower packing_fraction or start from a snapshot");
     }
+  }
+  // A random start, or a snapshot without velocities (its velo column absent: zeros), is given
+  // the affine flow; a snapshot's own velocities are kept.
+  bool moving = false;
+  for (const auto& v : st.particles.velocity) moving = moving || v.squaredNorm() > 0.0;
+  if (random || !moving) {
     for (std::size_t i = 0; i < st.particles.size(); ++i) {
       st.box.wrap(st.particles.position[i]);
       st.particles.velocity[i] = st.box.affine_velocity(st.particles.position[i], p.shear_rate);

@@ -17,6 +17,7 @@
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/scene.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
 #include "runner.hpp"
 
 namespace sim = jamscale::sim;
@@ -379,6 +380,36 @@ BOOST_AUTO_TEST_CASE(a_scene_runs_end_to_end_and_its_summary_has_the_energy_bala
   BOOST_TEST(o["contact_time_resolution"]["mean"].get<double>() == 50.0, tt::tolerance(1e-12));
   BOOST_TEST(o["power_dissipated_drag"]["mean"].get<double>() > 0.0);
   BOOST_TEST(s["dimensionless"].contains("stiffness_level"));
+  fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(a_snapshot_start_keeps_its_velocities_or_takes_the_affine_flow_without_them) {
+  namespace fs = std::filesystem;
+  const fs::path tmp =
+      fs::temp_directory_path() / ("jamscale-inertial-soft-xyz-" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const sim::Scene source = sim::parse_scene(sheared_scene("", 50), "source.toml");
+  auto a = sim::make_engine<2>(source);
+  a->advance_to_strain(0.02);
+  const auto sa = a->snapshot(sim::kPositions | sim::kVelocities);
+  std::ofstream(tmp / "moving.xyz") << sim::xyz_text<2>(sa);
+  std::ofstream(tmp / "still.xyz") << sim::xyz_text<2>(a->snapshot(sim::kPositions));
+  for (const char* file : {"moving.xyz", "still.xyz"}) {
+    std::string text = sheared_scene("", 50);
+    text.replace(text.find("particles = 64\n"), 15,
+                 "initial = \"" + (tmp / file).string() + "\"\n");
+    text.replace(text.find("packing_fraction = 0.8\n"), 23, "");
+    auto b = sim::make_engine<2>(sim::parse_scene(text, tmp / "scene.toml"));
+    const auto sb = b->snapshot(sim::kVelocities);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < sb.velocity.size(); ++i) {
+      worst = std::max(worst, std::string(file) == "moving.xyz"
+                                  ? (sb.velocity[i] - sa.velocity[i]).norm()
+                                  : sb.nonaffine_velocity[i].norm());
+    }
+    // The file's 17 significant digits give the velocities back to round-off (1e-16 of ε̇ L).
+    BOOST_TEST(worst < 1e-14, file << ": " << worst);
+  }
   fs::remove_all(tmp);
 }
 
