@@ -111,22 +111,24 @@ bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
   return false;
 }
 
-// A sheared dense 2D flow: N = 64 at φ = 0.8, k = 1e3, ε̇ = 0.1 (𝓘 ~ 0.1).
-std::string sheared_scene(const std::string& model, long contact_steps) {
-  return "[system]\nparticles = 64\nseed = 3\n[model]\nengine = \"inertial-soft\"\nstiffness = "
-         "1e3\n" +
+// A sheared dense flow: N = 64 at φ = 0.8 (2D) or 0.55 (3D), k = 1e3, ε̇ = 0.1 (𝓘 ~ 0.1).
+std::string sheared_scene(const std::string& model, long contact_steps, int dimension = 2) {
+  return "[system]\ndimension = " + std::to_string(dimension) +
+         "\nparticles = 64\nseed = 3\n[model]\nengine = \"inertial-soft\"\nstiffness = 1e3\n" +
          model +
-         "[drive]\ncontrol = \"volume\"\npacking_fraction = 0.8\nshear_rate = 0.1\nstrain = 1.0\n" +
-         "[numerics]\ncontact_steps = " + std::to_string(contact_steps) + "\n";
+         "[drive]\ncontrol = \"volume\"\npacking_fraction = " + (dimension == 2 ? "0.8" : "0.55") +
+         "\nshear_rate = 0.1\nstrain = 1.0\n[numerics]\ncontact_steps = " +
+         std::to_string(contact_steps) + "\n";
 }
 
 // Mean and max of |energy_balance_residual| over `samples` intervals of 0.01 strain.
 struct Residuals {
   double mean = 0.0, max = 0.0;
 };
+template <int D>
 Residuals sheared_residuals(const std::string& model, long contact_steps, int samples) {
-  const sim::Scene s = sim::parse_scene(sheared_scene(model, contact_steps), "sheared.toml");
-  auto engine = sim::make_engine<2>(s);
+  const sim::Scene s = sim::parse_scene(sheared_scene(model, contact_steps, D), "sheared.toml");
+  auto engine = sim::make_engine<D>(s);
   Residuals r;
   for (int k = 1; k <= samples; ++k) {
     engine->advance_to_strain(0.01 * k);
@@ -190,24 +192,29 @@ BOOST_AUTO_TEST_CASE(the_stable_step_of_the_undamped_spring_is_two_over_omega) {
              0.5 * sim::inertial_soft_stable_step(k, z, m));
 }
 
-BOOST_AUTO_TEST_CASE(a_sheared_dense_flow_balances_energy_per_sample_at_second_order) {
-  // Residual of W_shear = ΔE_kin + ΔE_el + D_dashpot + D_drag over each 0.01 of strain (20
-  // samples), at t_c/dt = 50, 100, 200, 400.
+namespace {
+
+// The energy-balance residual per sample of the sheared flow at t_c/dt = 50 … 400: below the
+// stated (π dt/t_c)², and of second order in dt.
+template <int D>
+void check_sheared_energy_balance() {
   const std::string model = "restitution = 0.5\n";
   std::vector<double> log_steps, log_mean;
   for (long steps : {50, 100, 200, 400}) {
-    const Residuals r = sheared_residuals(model, steps, 20);
-    BOOST_TEST_MESSAGE("energy balance residual, t_c/dt = " << steps << ": mean " << r.mean
-                                                            << ", max " << r.max);
+    const Residuals r = sheared_residuals<D>(model, steps, 20);
+    BOOST_TEST_MESSAGE(D << "D energy balance residual, t_c/dt = " << steps << ": mean " << r.mean
+                         << ", max " << r.max);
     // The stated tolerance per sample, (π dt/t_c)²: the scale of the scheme's O((ω0 dt)²) error.
     const double tolerance = std::pow(kPi / double(steps), 2);
-    BOOST_TEST(r.max < tolerance, "t_c/dt = " << steps << ": " << r.max << " >= " << tolerance);
+    BOOST_TEST(r.max < tolerance,
+               D << "D, t_c/dt = " << steps << ": " << r.max << " >= " << tolerance);
     log_steps.push_back(std::log(double(steps)));
     log_mean.push_back(std::log(r.mean));
   }
   // The order: the least-squares slope of ln(mean residual) against ln(t_c/dt), −2 for an
   // error ∝ dt². The trajectories at different dt part after a few collisions (chaos), so each
-  // mean fluctuates (ratios per halving of dt measured 3.3, 4.1, 3.8): order 2 ± 0.25.
+  // mean fluctuates (ratios per halving of dt measured 3.3, 4.1, 3.8 in 2D; 4.0, 4.6, 3.5 in
+  // 3D): order 2 ± 0.25.
   const double mx = (log_steps[0] + log_steps[1] + log_steps[2] + log_steps[3]) / 4;
   const double my = (log_mean[0] + log_mean[1] + log_mean[2] + log_mean[3]) / 4;
   double sxy = 0.0, sxx = 0.0;
@@ -216,8 +223,17 @@ BOOST_AUTO_TEST_CASE(a_sheared_dense_flow_balances_energy_per_sample_at_second_o
     sxx += (log_steps[k] - mx) * (log_steps[k] - mx);
   }
   const double order = -sxy / sxx;
-  BOOST_TEST_MESSAGE("order of the energy-balance residual in dt: " << order);
+  BOOST_TEST_MESSAGE(D << "D order of the energy-balance residual in dt: " << order);
   BOOST_TEST(order == 2.0, tt::tolerance(0.125));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(a_sheared_dense_flow_balances_energy_per_sample_at_second_order) {
+  // Residual of W_shear = ΔE_kin + ΔE_el + D_dashpot + D_drag over each 0.01 of strain (20
+  // samples); N = 64, φ = 0.8 (2D) and 0.55 (3D), e = 0.5.
+  check_sheared_energy_balance<2>();
+  check_sheared_energy_balance<3>();
 }
 
 BOOST_AUTO_TEST_CASE(with_restitution_one_all_dissipation_is_drag_and_without_drag_all_is_dashpot) {
@@ -265,10 +281,8 @@ BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_th
 
 BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) {
   for (int dim : {2, 3}) {
-    std::string text = sheared_scene("restitution = 0.5\ndrag = 0.1\n", 50);
-    if (dim == 3) text.replace(text.find("[system]\n"), 9, "[system]\ndimension = 3\n");
-    if (dim == 3) text.replace(text.find("packing_fraction = 0.8"), 22, "packing_fraction = 0.55");
-    const sim::Scene s = sim::parse_scene(text, "resume.toml");
+    const sim::Scene s =
+        sim::parse_scene(sheared_scene("restitution = 0.5\ndrag = 0.1\n", 50, dim), "resume.toml");
     auto check = [&]<int D>() {
       auto a = sim::make_engine<D>(s);
       a->advance_to_strain(0.02);
