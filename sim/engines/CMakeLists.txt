@@ -4,7 +4,3 @@ add_subdirectory(overdamped_soft)
 add_subdirectory(overdamped_hard)
 add_subdirectory(quasistatic)
 add_subdirectory(inertial_soft)
-# sim/CMakeLists.txt names the engine targets that jamscale_sim links; inertial-soft's link is
-# added from here, when sim/CMakeLists.txt has been read (jamscale_sim exists by then).
-cmake_language(DEFER DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/.. CALL
-               target_link_libraries jamscale_sim PUBLIC jamscale_engine_inertial_soft)
