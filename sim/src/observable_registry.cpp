@@ -58,9 +58,10 @@ const std::vector<ObservableSpec>& observable_specs() {
        "power per particle dissipated by the drag −ξ(V − V_aff), averaged over the sample interval "
        "(the energy balance's D_drag/(N Δt))"},
       {"energy_balance_residual", K::kPerSample, 0,
-       "(W_shear − ΔE_kin − ΔE_elastic − D_dashpot − D_drag)/W_shear over the sample interval "
-       "(W_shear the work of the shear stress, σ ε̇ Ω integrated; over the energy scale "
-       "E_kin + E_elastic + D when W_shear = 0): the integrator's error, O(dt²)"},
+       "(W_shear − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag)/(|W_shear| + |W_baro|) "
+       "over the sample interval (W_shear the work of the shear stress, σ ε̇ Ω integrated; "
+       "W_baro = ∫ ė Ω p dt the barostat's under pressure control, else 0; over the energy "
+       "scale E_kin + E_elastic + D when no work is done): the integrator's error, O(dt²)"},
       {"contact_time_resolution", K::kPerSample, 0,
        "t_c/dt of the pair with the shortest contact time (the steps per binary contact)"},
       {"kinetic_energy", K::kPerSample, v | kMasses,

@@ -1,5 +1,6 @@
 #include "engines/inertial_soft/descriptor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -52,6 +53,11 @@ std::vector<KeySpec> keys() {
       number_key("numerics", "max_overlap", defaults::kMaxOverlap, closed(1e-6, 0.9), "d_s",
                  "stop with an error above this overlap (armed once the largest overlap is below "
                  "it)"),
+      pressure_relaxation_key(defaults::kPressureRelaxationStrain),
+      number_key("numerics", "max_steps", defaults::kMaxSteps, closed(1.0, 1e15), "",
+                 "run budget: a scene whose run would take more steps, strain/(ε̇ dt), is "
+                 "refused before it starts, with the estimate (1e9: about a day of one core at "
+                 "N = 1000)"),
   };
 }
 
@@ -61,11 +67,67 @@ double lightest_pair_mass(const Scene& s) {
   return 0.5 * s.number("model", "density") * v;
 }
 
+// The same from the particles' diameters (m_i = ρ v_i): the two smallest.
+double lightest_pair_mass(const Scene& s, std::vector<double> diameter) {
+  std::partial_sort(diameter.begin(), diameter.begin() + 2, diameter.end());
+  auto mass = [&](double d) {
+    return s.number("model", "density") *
+           (s.dimension == 2 ? std::numbers::pi / 4 * d * d : std::numbers::pi / 6 * d * d * d);
+  };
+  const double m0 = mass(diameter[0]), m1 = mass(diameter[1]);
+  return m0 * m1 / (m0 + m1);
+}
+
+// A scene's rate is resolvable: given, or a viscous number with drag > 0, or either number with
+// a target pressure (the problems are reported by check()).
+bool rate_resolvable(const Scene& s) {
+  if (s.shear_rate) return true;
+  if (!s.pressure) return false;
+  if (s.viscous_number) return s.number("model", "drag") > 0.0;
+  return s.inertial_number.has_value();
+}
+
+// The run's step count, strain/(ε̇ dt), against [numerics] max_steps: the message when above.
+std::string budget_problem(const Scene& s, const std::vector<double>& diameter) {
+  if (!rate_resolvable(s) || diameter.size() < 2 || !(s.strain > 0.0)) return "";
+  const double rate = s.resolved_shear_rate(mean_diameter(diameter));
+  const auto law = UniformRestitutionSpringDashpot::from_restitution(
+      s.number("model", "stiffness"), s.number("model", "restitution"));
+  const double tc = law.contact_time(lightest_pair_mass(s, diameter));
+  const double dt = tc / double(s.integer("numerics", "contact_steps"));
+  const double steps = s.strain / (rate * dt);
+  const double budget = s.number("numerics", "max_steps");
+  if (steps <= budget) return "";
+  std::ostringstream m;
+  m << "[numerics] max_steps = " << budget << ": the run would take " << steps
+    << " steps (strain/(ε̇ dt) = " << s.strain << "/(" << rate << " × " << dt << "), dt = t_c/"
+    << s.integer("numerics", "contact_steps") << ", t_c = " << tc
+    << " of the lightest pair); refused before it starts: lower the strain, raise the rate or "
+       "lower the stiffness, or raise max_steps";
+  return m.str();
+}
+
+// The diameters a scene starts with: a random start's (the scene's sizes), or the file's.
+std::vector<double> scene_diameters(const Scene& s) {
+  if (s.initial == "random") return make_diameters(s.particles, s.dispersity, s.size_ratio, s.seed);
+  try {
+    return s.dimension == 2 ? initial_state<2>(s).particles.diameter
+                            : initial_state<3>(s).particles.diameter;
+  } catch (const std::exception&) {
+    return {};  // an unreadable file is the scene's own problem, reported elsewhere
+  }
+}
+
 void check(const Scene& s, std::vector<std::string>& problems) {
-  if (s.control == Control::kPressure) {
+  if (s.inertial_number && s.control == Control::kVolume) {
     problems.push_back(
-        "[drive] control = \"pressure\" is not built yet for inertial-soft (the "
-        "barostat comes next); use control = \"volume\" with packing_fraction");
+        "[drive] inertial_number needs control = \"pressure\" (at constant volume p is an "
+        "output; give shear_rate)");
+  }
+  if (s.viscous_number && !(s.number("model", "drag") > 0.0)) {
+    problems.push_back(
+        "[drive] viscous_number needs [model] drag > 0 (𝓙 = ξ ε̇/(p ⟨d⟩^{d−2}); a dry run is "
+        "driven by inertial_number or shear_rate)");
   }
   if (s.text("model", "contact_law") == "hertz") {
     problems.push_back(
@@ -95,11 +157,18 @@ void check(const Scene& s, std::vector<std::string>& problems) {
     problems.push_back(msg.str());
   }
   check_box_holds_neighbour_range(s, s.number("numerics", "skin"), problems);
+  // The run budget, for a random start here (its sizes are the scene's); a file's at make().
+  if (s.initial == "random" && steps >= defaults::kMinContactSteps) {
+    if (std::string b = budget_problem(s, scene_diameters(s)); !b.empty()) problems.push_back(b);
+  }
 }
 
 template <int D>
 std::unique_ptr<Engine<D>> make(const Scene& scene) {
   InitialState<D> st = initial_state<D>(scene);
+  if (std::string b = budget_problem(scene, st.particles.diameter); !b.empty()) {
+    throw EngineError(EngineError::Kind::kInvalid, "inertial-soft: " + b);
+  }
   const InertialSoftParams p = inertial_soft_params(scene, mean_diameter(st.particles.diameter));
   const bool random = scene.initial == "random";
   if (random) {
@@ -138,6 +207,11 @@ InertialSoftParams inertial_soft_params(const Scene& scene, double mean_diameter
   p.contact_steps = double(scene.integer("numerics", "contact_steps"));
   p.skin = scene.number("numerics", "skin");
   p.max_overlap = scene.number("numerics", "max_overlap");
+  p.pressure_control = scene.control == Control::kPressure;
+  if (p.pressure_control) {
+    p.target_pressure = *scene.pressure;
+    p.pressure_relaxation_strain = scene.number("numerics", "pressure_relaxation_strain");
+  }
   return p;
 }
 
@@ -146,7 +220,8 @@ EngineDescriptor inertial_soft_descriptor() {
   d.name = "inertial-soft";
   d.summary =
       "spring–dashpot DEM: frictionless soft particles with mass, one restitution for "
-      "every pair, velocity Verlet, optional drag against the affine flow; constant volume";
+      "every pair, velocity Verlet, optional drag against the affine flow; constant volume or "
+      "pressure (the shared barostat)";
   d.keys = keys();
   d.drive_rates = {"shear_rate", "viscous_number", "inertial_number"};
   d.observables = {"pressure",
@@ -177,20 +252,28 @@ EngineDescriptor inertial_soft_descriptor() {
                    "correlation_length"};
   d.snapshot_fields = kPositions | kVelocities | kContacts | kMasses | kKineticStress | kCollisions;
   d.components = {"lees-edwards-box", "linear-spring-dashpot",      "verlet-list",
-                  "cell-list",        "velocity-verlet-integrator", "affine-drag"};
+                  "cell-list",        "velocity-verlet-integrator", "affine-drag",
+                  "isotropic-barostat"};
   d.check = check;
   d.dimensionless = [](const Scene& s, const nlohmann::json& obs, nlohmann::json& out) {
-    // κ = k/(p ⟨d⟩^{d−2}); in 3D ⟨d⟩ of a random start (a file's sizes are not at hand here).
+    // From the run's mean pressure and the drive's ε̇: 𝓘 = ε̇ ⟨d⟩ √(ρ/p), 𝓙 = ξ ε̇/(p ⟨d⟩^{d−2})
+    // (drag > 0), κ = k/(p ⟨d⟩^{d−2}), St = 𝓘²/𝓙 (drag > 0): the registry's ratio of means.
     if (!obs.contains("pressure") || !obs["pressure"]["mean"].is_number()) return;
     const double p = obs["pressure"]["mean"].get<double>();
     const double k = s.number("model", "stiffness");
     out["pressure_over_stiffness"] = p / k;
-    if (s.dimension == 2) {
-      out["stiffness_level"] = k / p;
-    } else if (s.initial == "random") {
-      const double dm =
-          mean_diameter(make_diameters(s.particles, s.dispersity, s.size_ratio, s.seed));
-      out["stiffness_level"] = k / (p * dm);
+    const std::vector<double> diameter = scene_diameters(s);
+    if (diameter.empty() || !(p > 0.0)) return;
+    const double dm = mean_diameter(diameter);
+    const double dd = std::pow(dm, s.dimension - 2);
+    const double rate = s.resolved_shear_rate(dm);
+    const double inertial = rate * dm * std::sqrt(s.number("model", "density") / p);
+    out["stiffness_level"] = k / (p * dd);
+    if (!out.contains("inertial_number")) out["inertial_number"] = inertial;
+    if (s.number("model", "drag") > 0.0) {
+      const double viscous = s.number("model", "drag") * rate / (p * dd);
+      if (!out.contains("viscous_number")) out["viscous_number"] = viscous;
+      out["stokes_number"] = inertial * inertial / viscous;
     }
   };
   d.make2 = make<2>;

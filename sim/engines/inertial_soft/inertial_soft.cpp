@@ -60,6 +60,7 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
       box_(box),
       params_(params),
       law_{params.stiffness, 0.0},
+      barostat_{params.target_pressure, params.pressure_relaxation_strain, params.shear_rate},
       cutoff_(*std::max_element(particles_.diameter.begin(), particles_.diameter.end())),
       neighbors_(cutoff_, params.skin) {
   namespace d = inertial_soft_defaults;
@@ -68,11 +69,16 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
     throw EngineError(EngineError::Kind::kInvalid, "inertial-soft: needs at least 2 particles");
   if (!(params.stiffness > 0.0) ||
       !(params.restitution >= d::kMinRestitution && params.restitution <= 1.0) ||
-      !(params.drag >= 0.0) || !(params.shear_rate >= 0.0)) {
+      !(params.drag >= 0.0) || !(params.shear_rate >= 0.0) ||
+      (params.pressure_control &&
+       !(params.target_pressure > 0.0 && params.pressure_relaxation_strain > 0.0))) {
     std::ostringstream m;
     m << "inertial-soft: needs stiffness > 0, restitution in [" << d::kMinRestitution
-      << ", 1], drag >= 0 and shear rate >= 0 (got " << params.stiffness << ", "
-      << params.restitution << ", " << params.drag << ", " << params.shear_rate << ")";
+      << ", 1], drag >= 0, shear rate >= 0 and, under pressure control, a target pressure and "
+         "relaxation strain > 0 (got "
+      << params.stiffness << ", " << params.restitution << ", " << params.drag << ", "
+      << params.shear_rate << ", " << params.target_pressure << ", "
+      << params.pressure_relaxation_strain << ")";
     throw EngineError(EngineError::Kind::kInvalid, m.str());
   }
   law_ = UniformRestitutionSpringDashpot::from_restitution(params.stiffness, params.restitution);
@@ -98,6 +104,7 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
     particles_.velocity[i][kFlow] -= crossed * jump;
   }
   compute_forces(particles_.velocity);
+  settle_dilation(particles_.velocity);
   powers_ = powers(particles_.velocity);
   max_overlap_ = 0.0;
   for (const auto& c : contacts_) max_overlap_ = std::max(max_overlap_, c.overlap);
@@ -138,7 +145,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
       [&](const PairOverlap<D>& c) {
         const double m = mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j]);
         const LinearSpringDashpot pair = law_.pair(m);
-        const double vn = normal_velocity(c, vel);
+        const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
         const double dashpot = -pair.damping * vn;
         const double f = pair.stiffness * c.overlap + dashpot;
         const Vec<D> fn = (f / c.distance) * c.branch;
@@ -160,22 +167,96 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
   for (std::size_t i = 0; i < n; ++i) u[i] = peculiar(i, particles_.velocity[i]);
   Powers p;
   // Ω σ = −Ω σ_xy: contact part −Σ f r_x r_y/r, kinetic part −Σ m u_x u_y.
-  double omega_sigma = 0.0, dashpot = 0.0;
+  // d Ω p = Σ_c f r + Σ_i m |u|²; the dashpot's power −Σ f_d v_n with v_n = (shear part) + a r.
+  double omega_sigma = 0.0, dashpot = 0.0, dashpot_dilation = 0.0, virial = 0.0;
   const PairVelocities<D> vel{u, params_.shear_rate};
   for (const auto& c : contacts_) {
     omega_sigma -= c.force * c.branch[kFlow] * c.branch[kGradient] / c.distance;
+    virial += c.force * c.distance;
     const PairOverlap<D> g{c.i, c.j, c.branch, c.distance, c.overlap};
     dashpot -= c.dashpot_force * normal_velocity(g, vel);
+    dashpot_dilation -= c.dashpot_force * c.distance;
   }
   double drag = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     omega_sigma -= particles_.mass[i] * u[i][kFlow] * u[i][kGradient];
+    virial += particles_.mass[i] * u[i].squaredNorm();
     if (params_.drag > 0.0) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
   }
   p.shear = params_.shear_rate * omega_sigma;
   p.dashpot = dashpot;
+  p.dashpot_dilation = dashpot_dilation;
   p.drag = drag;
+  p.virial = virial;
   return p;
+}
+
+// The barostat law ė = (ε̇/Δγ_p)(p/p_t − 1) (barostat.hpp), with a = ė/d held over the next step,
+// solved linearly implicitly for the two ways p depends on a itself:
+//   - the dashpots see the dilation (v_n ∋ a r): p = p̂ − a B, B = Σ_c η_c r_c²/(d Ω), at once;
+//   - the affine dilation over the step, ln λ = a dt, lowers p by a dt C, with C ≥ −dp/d ln λ,
+//     C = [Σ_c k r_c² + 2 Σ_i m_i |u_i|²]/(d Ω) + d max(p̂, 0) (the affine bulk modulus, the
+//     overlaps' −k δ r term left out, so C overestimates it).
+// a = G (p̂/p_t − 1)/(1 + G (B + dt C)/p_t), G = ε̇/(d Δγ_p). An explicit a (from p̂ alone) is
+// unstable once G B/p_t > 1 or G dt C/p_t > 2, which a dense flow reaches at κ ~ 1e3: the volume of
+// an overdamped barostat relaxes faster than a collision (rate ~ ε̇ κ/Δγ_p). As dt → 0 this is the
+// barostat law itself (the dt C term vanishes, and the B term is the law with p as applied).
+template <int D>
+void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
+  if (!params_.pressure_control) return;
+  const double d = double(D), volume = box_.volume();
+  const auto& mass = particles_.mass;
+  double virial = 0.0, damping = 0.0, stiffness = 0.0, kinetic = 0.0;
+  for (const auto& c : contacts_) {
+    const double eta = law_.pair(mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j])).damping;
+    virial += c.force * c.distance;
+    damping += eta * c.distance * c.distance;
+    stiffness += params_.stiffness * c.distance * c.distance;
+  }
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    kinetic += mass[i] * peculiar(i, predicted[i]).squaredNorm();
+  }
+  const double b = damping / (d * volume);
+  const double p_hat = (virial + kinetic) / (d * volume) + dilation_ * b;
+  const double c_bulk = (stiffness + 2.0 * kinetic) / (d * volume) + d * std::max(p_hat, 0.0);
+  const double g = params_.shear_rate / (d * params_.pressure_relaxation_strain);
+  const double a = g * (p_hat / params_.target_pressure - 1.0) /
+                   (1.0 + g * (b + dt_ * c_bulk) / params_.target_pressure);
+  const double change = a - dilation_;
+  dilation_ = a;
+  if (change == 0.0) return;
+  for (auto& c : contacts_) {
+    const double eta = law_.pair(mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j])).damping;
+    const double df = -eta * change * c.distance;  // the dashpot's −η (Δa) r
+    c.force += df;
+    c.dashpot_force += df;
+    const Vec<D> fn = (df / c.distance) * c.branch;
+    force_[c.i] -= fn;
+    force_[c.j] += fn;
+  }
+}
+
+template <int D>
+double InertialSoft<D>::pressure() const {
+  return powers_.virial / (double(D) * box_.volume());
+}
+
+template <int D>
+void InertialSoft<D>::dilate(double a, double tau) {
+  if (a == 0.0) return;
+  const double lambda = std::exp(a * tau);
+  auto& x = particles_.position;
+  auto& v = particles_.velocity;
+  box_.scale(lambda);
+  const double jump = params_.shear_rate * box_.length(kGradient);
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const Vec<D> u = peculiar(i, v[i]) / lambda;
+    x[i] *= lambda;
+    const int crossed = box_.wrap(x[i]);  // only by round-off at the upper edge
+    v[i] = u;
+    v[i][kFlow] += params_.shear_rate * x[i][kGradient];
+    v[i][kFlow] -= crossed * jump;
+  }
 }
 
 template <int D>
@@ -193,7 +274,7 @@ void InertialSoft<D>::start_interval() {
   elastic0_ = elastic_energy_;
   time0_ = time_;
   strain0_ = box_.strain();
-  shear_work_ = dashpot_work_ = drag_work_ = 0.0;
+  shear_work_ = dashpot_work_ = drag_work_ = barostat_work_ = 0.0;
   interval_collisions_ = 0;
 }
 
@@ -202,24 +283,33 @@ void InertialSoft<D>::one_step(double dt) {
   const std::size_t n = particles_.size();
   auto& x = particles_.position;
   auto& v = particles_.velocity;
+  const double rate = dilation_;  // a, held over the step (pressure control; 0 at constant volume)
   for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  dilate(rate, 0.5 * dt);
   box_.set_strain(box_.strain() + params_.shear_rate * dt);
   const double jump = params_.shear_rate * box_.length(kGradient);
-  predicted_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     x[i] += dt * v[i];
     const int crossed = box_.wrap(x[i]);
     v[i][kFlow] -= crossed * jump;  // the total velocity jumps by ∓ε̇ L_y across the boundary
+  }
+  dilate(rate, 0.5 * dt);
+  predicted_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
     predicted_[i] = v[i] + (0.5 * dt * inverse_mass_[i]) * force_[i];
   }
   previous_contacts_.swap(contacts_);
   compute_forces(predicted_);
+  settle_dilation(predicted_);  // a of the next step; the dashpots follow it
   for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
   const Powers p = powers(predicted_);
+  // The trapezoids, with the step's own a at both ends (a changes between steps).
+  const double dashpot = 0.5 * dt * (dashpot_power(powers_, rate) + dashpot_power(p, rate));
   shear_work_ += 0.5 * dt * (powers_.shear + p.shear);
-  dashpot_work_ += 0.5 * dt * (powers_.dashpot + p.dashpot);
+  dashpot_work_ += dashpot;
   drag_work_ += 0.5 * dt * (powers_.drag + p.drag);
-  total_dissipated_ += 0.5 * dt * (powers_.dashpot + p.dashpot + powers_.drag + p.drag);
+  barostat_work_ += 0.5 * dt * rate * (powers_.virial + p.virial);
+  total_dissipated_ += dashpot + 0.5 * dt * (powers_.drag + p.drag);
   powers_ = p;
   // Contacts created in this step: both lists are sorted by (i, j) (the pair loop's order).
   std::size_t a = 0;
@@ -305,12 +395,17 @@ typename InertialSoft<D>::EnergyBalance InertialSoft<D>::energy_balance() const 
   b.shear_work = shear_work_;
   b.dashpot = dashpot_work_;
   b.drag = drag_work_;
+  b.barostat_work = barostat_work_;
   const double kinetic = kinetic_energy();
   b.kinetic_change = kinetic - kinetic0_;
   b.elastic_change = elastic_energy_ - elastic0_;
-  b.residual = b.shear_work - b.kinetic_change - b.elastic_change - b.dashpot - b.drag;
-  b.scale = b.shear_work != 0.0 ? std::abs(b.shear_work)
-                                : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag);
+  b.residual = b.shear_work - b.barostat_work - b.kinetic_change - b.elastic_change - b.dashpot -
+               b.drag;
+  // The work done on the particles, |W_shear| + |W_baro| (the barostat's may exceed the shear's
+  // while the box relaxes); the energies and dissipations when no work was done.
+  const double work = std::abs(b.shear_work) + std::abs(b.barostat_work);
+  b.scale = work != 0.0 ? work
+                        : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag);
   return b;
 }
 
@@ -325,9 +420,11 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   s.diameter = particles_.diameter;
   s.drag = params_.drag;
   s.max_overlap = max_overlap_;
+  s.volume_rate = volume_rate();
   if (fields & kPositions) s.position = particles_.position;
   if (fields & (kVelocities | kKineticStress)) {
-    s.velocity = particles_.velocity;
+    s.velocity = particles_.velocity;  // + the dilation's a r under pressure control (the stream)
+    for (std::size_t i = 0; i < n; ++i) s.velocity[i] += dilation_ * particles_.position[i];
     s.nonaffine_velocity.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       s.nonaffine_velocity[i] = peculiar(i, particles_.velocity[i]);
@@ -378,6 +475,7 @@ std::vector<std::string> InertialSoft<D>::components() const {
                              "velocity-verlet-integrator"};
   c.push_back(neighbors_.uses_cells() ? "cell-list" : "all-pairs-list");
   if (params_.drag > 0.0) c.push_back("affine-drag");
+  if (params_.pressure_control) c.push_back("isotropic-barostat");
   return c;
 }
 
@@ -397,8 +495,9 @@ void InertialSoft<D>::save_state(std::ostream& out) const {
     w.value(c.force);
     w.value(c.dashpot_force);
   }
-  for (double x : {elastic_energy_, time_, powers_.shear, powers_.dashpot, powers_.drag, kinetic0_,
-                   elastic0_, time0_, strain0_, shear_work_, dashpot_work_, drag_work_,
+  for (double x : {elastic_energy_, time_, powers_.shear, powers_.dashpot, powers_.drag,
+                   powers_.dashpot_dilation, powers_.virial, dilation_, kinetic0_, elastic0_,
+                   time0_, strain0_, shear_work_, dashpot_work_, drag_work_, barostat_work_,
                    total_dissipated_, max_overlap_}) {
     w.value(x);
   }
@@ -429,8 +528,9 @@ void InertialSoft<D>::load_state(std::istream& in) {
     c.dashpot_force = r.value<double>();
   }
   for (double* x : {&elastic_energy_, &time_, &powers_.shear, &powers_.dashpot, &powers_.drag,
-                    &kinetic0_, &elastic0_, &time0_, &strain0_, &shear_work_, &dashpot_work_,
-                    &drag_work_, &total_dissipated_, &max_overlap_}) {
+                    &powers_.dashpot_dilation, &powers_.virial, &dilation_, &kinetic0_, &elastic0_,
+                    &time0_, &strain0_, &shear_work_, &dashpot_work_, &drag_work_,
+                    &barostat_work_, &total_dissipated_, &max_overlap_}) {
     *x = r.value<double>();
   }
   interval_collisions_ = r.value<std::uint64_t>();

@@ -34,14 +34,28 @@
 /// scheme by telescoping terms and by O(dt²) per contact event (the dashpot force jumps at the
 /// start and end of a contact), so the residual is O(dt²) (tested: it shrinks 4× when dt halves).
 ///
+/// Pressure control (the shared barostat, barostat.hpp, as overdamped-soft and -hard): the box
+/// dilates isotropically, every length at d ln L/dt = a = ė/d with ė = (ε̇/Δγ_p)(p/p_t − 1), p
+/// the instantaneous total pressure (contacts as applied + kinetic) at the start of the step and
+/// held over the step. The particles follow the dilation as part of the stream: with u the
+/// velocity relative to V_s(r) = ε̇ y x̂ + a r,
+///
+///     dr/dt = u + V_s(r),   m du/dt = F − m ε̇ u_y x̂ − m a u   (g-SLLOD),
+///
+/// and the dashpot sees the pair's full normal velocity, v_n = (u_j − u_i + ε̇ r_y x̂ + a r)·n.
+/// Then dE/dt = ε̇ Ω σ − ė Ω p − (dashpot) − (drag) exactly: the barostat takes W_baro = ∫ ė Ω p dt,
+/// −p dΩ with the instantaneous p. The step is the symmetric splitting kick(dt/2) · dilate(dt/2)
+/// · drift(dt) · dilate(dt/2) · kick(dt/2) (dilate: r and L × e^{a τ}, u × e^{−a τ}, exact for
+/// the frozen a), so it stays second order and takes one force evaluation per step.
+///
 /// Limits (EngineError): a non-finite state, or an overlap above numerics.max_overlap (armed once
-/// the largest overlap is below it). Only constant volume is built (the descriptor refuses
-/// pressure control), only the linear law, no friction.
+/// the largest overlap is below it). Only the linear law, no friction.
 
 #include <cstdint>
 #include <vector>
 
 #include "engines/inertial_soft/defaults.hpp"
+#include "jamscale/sim/barostat.hpp"
 #include "jamscale/sim/contact_law.hpp"
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/neighbor_list.hpp"
@@ -58,6 +72,9 @@ struct InertialSoftParams {
   double contact_steps = double(inertial_soft_defaults::kContactSteps);  ///< t_c,min/dt
   double skin = inertial_soft_defaults::kSkin;                           ///< Verlet skin, d_s
   double max_overlap = inertial_soft_defaults::kMaxOverlap;  ///< stop above this overlap, d_s
+  bool pressure_control = false;  ///< the box dilates to hold target_pressure (barostat.hpp)
+  double target_pressure = 0.0;   ///< p_t > 0 (pressure control)
+  double pressure_relaxation_strain = inertial_soft_defaults::kPressureRelaxationStrain;  ///< Δγ_p
 };
 
 /// The largest step for which the scheme above is stable on one pair of reduced mass m with
@@ -91,12 +108,18 @@ class InertialSoft final : public Engine<D> {
   double kinetic_energy() const;
   double elastic_energy() const { return elastic_energy_; }
 
+  /// The instantaneous total pressure p = tr σ/d (contacts as applied + kinetic).
+  double pressure() const;
+  /// ė = d ln Ω/dt in effect for the next step (0 at constant volume).
+  double volume_rate() const { return double(D) * dilation_; }
+
   /// The energy terms of the interval since the last advance began.
   struct EnergyBalance {
     double shear_work = 0.0, dashpot = 0.0, drag = 0.0;  ///< W_shear, D_dashpot, D_drag
+    double barostat_work = 0.0;                          ///< W_baro = ∫ ė Ω p dt
     double kinetic_change = 0.0, elastic_change = 0.0;   ///< ΔE_kin, ΔE_elastic
-    double residual = 0.0;  ///< W − ΔE_kin − ΔE_elastic − D_dashpot − D_drag
-    double scale = 0.0;     ///< |W|, or E_kin + E_elastic + D when W = 0
+    double residual = 0.0;  ///< W − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag
+    double scale = 0.0;  ///< |W| + |W_baro|, or E_kin + E_elastic + D when both are 0
   };
   EnergyBalance energy_balance() const;
 
@@ -109,10 +132,22 @@ class InertialSoft final : public Engine<D> {
     double force;          ///< k δ − η_ij ṽ_n (total, > 0 repulsive)
     double dashpot_force;  ///< −η_ij ṽ_n
   };
-  /// The step powers at the current state (for the trapezoids).
+  /// The step powers at the current state (for the trapezoids), split so that the dilation
+  /// rate a of either adjacent step can be applied: dashpot power = dashpot + a · dashpot_dilation,
+  /// barostat power ė Ω p = a · virial.
   struct Powers {
     double shear = 0.0, dashpot = 0.0, drag = 0.0;
+    double dashpot_dilation = 0.0;  ///< −Σ_c f_dashpot r_c
+    double virial = 0.0;            ///< d Ω p = Σ_c f_c r_c + Σ_i m_i |u_i|²
   };
+  /// The dashpot power of `p` with dilation rate a.
+  static double dashpot_power(const Powers& p, double a) { return p.dashpot + a * p.dashpot_dilation; }
+  /// Pressure control: sets a = ė/d for the next step from the state just computed (forces with
+  /// the dashpots fed `predicted` velocities and the previous a), solving the barostat law
+  /// linearly implicitly (see the .cpp), and changes the dashpot forces to the new a.
+  void settle_dilation(const VecArray<D>& predicted);
+  /// r and L × e^{a τ}, u × e^{−a τ} (the dilation's exact flow at frozen a).
+  void dilate(double a, double tau);
   void one_step(double dt);
   /// Forces at the current positions with the dashpot and drag fed `predicted` velocities;
   /// fills force_, contacts_ and elastic_energy_.
@@ -127,6 +162,7 @@ class InertialSoft final : public Engine<D> {
   LeesEdwardsBox<D> box_;
   InertialSoftParams params_;
   UniformRestitutionSpringDashpot law_;
+  Barostat barostat_;  ///< pressure control: ė from p (unused at constant volume)
   double cutoff_;
   double tc_min_ = 0.0, dt_ = 0.0;
   mutable NeighborList<D> neighbors_;
@@ -137,9 +173,10 @@ class InertialSoft final : public Engine<D> {
   double elastic_energy_ = 0.0;
   double time_ = 0.0;
   Powers powers_;  ///< at the current state
+  double dilation_ = 0.0;  ///< a = ė/d of the next step (from powers_; 0 at constant volume)
   // Interval accumulators.
   double kinetic0_ = 0.0, elastic0_ = 0.0, time0_ = 0.0, strain0_ = 0.0;
-  double shear_work_ = 0.0, dashpot_work_ = 0.0, drag_work_ = 0.0;
+  double shear_work_ = 0.0, dashpot_work_ = 0.0, drag_work_ = 0.0, barostat_work_ = 0.0;
   std::uint64_t interval_collisions_ = 0;
   // Counters.
   std::uint64_t steps_ = 0, collisions_ = 0;

@@ -121,13 +121,30 @@ std::string sheared_scene(const std::string& model, long contact_steps, int dime
          std::to_string(contact_steps) + "\n";
 }
 
+// The same flow at constant pressure: p = 1 (κ = 1e3), driven at the inertial number 𝓘 (ε̇ =
+// 𝓘 √(p/ρ)/⟨d⟩), from a random start at φ = 0.8; `extra` goes into [numerics].
+std::string pressure_scene(const std::string& model, long contact_steps, int dimension = 2,
+                           double inertial = 0.1, const std::string& extra = "") {
+  std::string s = sheared_scene(model, contact_steps, dimension);
+  const std::string volume = std::string("control = \"volume\"\npacking_fraction = ") +
+                             (dimension == 2 ? "0.8" : "0.55") + "\nshear_rate = 0.1";
+  std::ostringstream drive;
+  drive << "control = \"pressure\"\npressure = 1.0\npacking_fraction = "
+        << (dimension == 2 ? "0.8" : "0.55") << "\ninertial_number = " << inertial;
+  s.replace(s.find(volume), volume.size(), drive.str());
+  return s + extra;
+}
+
 // Mean and max of |energy_balance_residual| over `samples` intervals of 0.01 strain.
 struct Residuals {
   double mean = 0.0, max = 0.0;
 };
 template <int D>
-Residuals sheared_residuals(const std::string& model, long contact_steps, int samples) {
-  const sim::Scene s = sim::parse_scene(sheared_scene(model, contact_steps, D), "sheared.toml");
+Residuals sheared_residuals(const std::string& model, long contact_steps, int samples,
+                            bool pressure = false) {
+  const sim::Scene s = sim::parse_scene(
+      pressure ? pressure_scene(model, contact_steps, D) : sheared_scene(model, contact_steps, D),
+      "sheared.toml");
   auto engine = sim::make_engine<D>(s);
   Residuals r;
   for (int k = 1; k <= samples; ++k) {
@@ -197,13 +214,17 @@ namespace {
 // The energy-balance residual per sample of the sheared flow at t_c/dt = 50 … 400: below the
 // stated (π dt/t_c)², and of second order in dt.
 template <int D>
-void check_sheared_energy_balance() {
+void check_sheared_energy_balance(bool pressure = false) {
   const std::string model = "restitution = 0.5\n";
   std::vector<double> log_steps, log_mean;
+  const char* control = pressure ? " (pressure)" : "";
+  // 20 samples at constant volume; 10 under pressure (the barostat's work makes the mean of
+  // fewer samples as steady; half the test's time).
+  const int samples = pressure ? 10 : 20;
   for (long steps : {50, 100, 200, 400}) {
-    const Residuals r = sheared_residuals<D>(model, steps, 20);
-    BOOST_TEST_MESSAGE(D << "D energy balance residual, t_c/dt = " << steps << ": mean " << r.mean
-                         << ", max " << r.max);
+    const Residuals r = sheared_residuals<D>(model, steps, samples, pressure);
+    BOOST_TEST_MESSAGE(D << "D" << control << " energy balance residual, t_c/dt = " << steps
+                         << ": mean " << r.mean << ", max " << r.max);
     // The stated tolerance per sample, (π dt/t_c)²: the scale of the scheme's O((ω0 dt)²) error.
     const double tolerance = std::pow(kPi / double(steps), 2);
     BOOST_TEST(r.max < tolerance,
@@ -223,7 +244,8 @@ void check_sheared_energy_balance() {
     sxx += (log_steps[k] - mx) * (log_steps[k] - mx);
   }
   const double order = -sxy / sxx;
-  BOOST_TEST_MESSAGE(D << "D order of the energy-balance residual in dt: " << order);
+  BOOST_TEST_MESSAGE(D << "D" << control << " order of the energy-balance residual in dt: "
+                       << order);
   BOOST_TEST(order == 2.0, tt::tolerance(0.125));
 }
 
@@ -234,6 +256,13 @@ BOOST_AUTO_TEST_CASE(a_sheared_dense_flow_balances_energy_per_sample_at_second_o
   // samples); N = 64, φ = 0.8 (2D) and 0.55 (3D), e = 0.5.
   check_sheared_energy_balance<2>();
   check_sheared_energy_balance<3>();
+}
+
+BOOST_AUTO_TEST_CASE(under_pressure_control_the_energy_balance_with_the_barostat_work_is_second_order) {
+  // The same at constant pressure (p = 1, 𝓘 = 0.1, from φ = 0.8 and 0.55), over 10 samples: the
+  // box dilates (W_baro = ∫ ė Ω p dt enters the balance) while the pressure relaxes to its target.
+  check_sheared_energy_balance<2>(true);
+  check_sheared_energy_balance<3>(true);
 }
 
 BOOST_AUTO_TEST_CASE(with_restitution_one_all_dissipation_is_drag_and_without_drag_all_is_dashpot) {
@@ -274,15 +303,24 @@ BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_th
                       "contact_law = \"hertz\" is not built yet"));
   BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\nfriction = 0.5\n"),
                       "friction = 0.5 is not built yet"));
+  BOOST_TEST(mentions(with("shear_rate = 0.1", "inertial_number = 0.1"),
+                      "[drive] inertial_number needs control = \"pressure\""));
+  BOOST_TEST(with("control = \"volume\"\npacking_fraction = 0.8\nshear_rate = 0.1",
+                  "control = \"pressure\"\npressure = 1e-2\ninertial_number = 1e-2")
+                 .empty());
   BOOST_TEST(mentions(with("control = \"volume\"\npacking_fraction = 0.8\nshear_rate = 0.1",
-                           "control = \"pressure\"\npressure = 1e-2\ninertial_number = 1e-2"),
-                      "control = \"pressure\" is not built yet"));
+                           "control = \"pressure\"\npressure = 1e-2\nviscous_number = 1e-2"),
+                      "[drive] viscous_number needs [model] drag > 0"));
 }
 
 BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) {
-  for (int dim : {2, 3}) {
-    const sim::Scene s =
-        sim::parse_scene(sheared_scene("restitution = 0.5\ndrag = 0.1\n", 50, dim), "resume.toml");
+  // At constant volume and at constant pressure (the box, its dilation rate and the barostat's
+  // work are state too).
+  for (int run = 0; run < 4; ++run) {
+    const int dim = 2 + run % 2;
+    const std::string model = "restitution = 0.5\ndrag = 0.1\n";
+    const sim::Scene s = sim::parse_scene(
+        run < 2 ? sheared_scene(model, 50, dim) : pressure_scene(model, 50, dim), "resume.toml");
     auto check = [&]<int D>() {
       auto a = sim::make_engine<D>(s);
       a->advance_to_strain(0.02);
@@ -299,7 +337,8 @@ BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) 
       for (std::size_t i = 0; i < sa.position.size(); ++i) {
         same = same && sa.position[i] == sb.position[i] && sa.velocity[i] == sb.velocity[i];
       }
-      BOOST_TEST(same, D << "D: the resumed engine differs");
+      same = same && sa.box.lengths() == sb.box.lengths() && sa.volume_rate == sb.volume_rate;
+      BOOST_TEST(same, D << "D (run " << run << "): the resumed engine differs");
       BOOST_TEST(a->counters().at("steps") == b->counters().at("steps"));
     };
     if (dim == 2)
@@ -425,6 +464,224 @@ BOOST_AUTO_TEST_CASE(a_snapshot_start_keeps_its_velocities_or_takes_the_affine_f
     BOOST_TEST(worst < 1e-14, file << ": " << worst);
   }
   fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(the_inertial_and_viscous_numbers_set_the_shear_rate_from_the_target_pressure) {
+  // ε̇ = 𝓘 √(p/ρ)/⟨d⟩ and ε̇ = 𝓙 p ⟨d⟩^{d−2}/ξ (Scene::resolved_shear_rate), at ρ = 2, p = 1, ξ = 0.5.
+  for (int dim : {2, 3}) {
+    std::string text = pressure_scene("density = 2.0\ndrag = 0.5\n", 50, dim, 0.05);
+    const sim::Scene si = sim::parse_scene(text, "i.toml");
+    text.replace(text.find("inertial_number = 0.05"), 22, "viscous_number = 0.01");
+    const sim::Scene sj = sim::parse_scene(text, "j.toml");
+    const double dm = 1.3;  // any ⟨d⟩: the resolution is by formula
+    constexpr double kRoundOff = 1e-14;
+    BOOST_TEST(sim::inertial_soft_params(si, dm).shear_rate == 0.05 * std::sqrt(1.0 / 2.0) / dm,
+               tt::tolerance(kRoundOff));
+    BOOST_TEST(sim::inertial_soft_params(sj, dm).shear_rate ==
+                   0.01 * 1.0 * std::pow(dm, dim - 2) / 0.5,
+               tt::tolerance(kRoundOff));
+    BOOST_TEST(sim::inertial_soft_params(si, dm).pressure_control);
+    BOOST_TEST(sim::inertial_soft_params(si, dm).target_pressure == 1.0);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_target_pressure) {
+  // 2D, N = 64, p = 1, κ = 1e3, e = 0.5, a little drag (ξ = 0.02, so that 𝓙 and St are
+  // reported): strain 2 after a transient of 0.2 (four relaxation strains), sampled every 0.01.
+  // ⟨𝓘⟩ = ε̇ ⟨d⟩ √(ρ/⟨p⟩) is 0.05 exactly when ⟨p⟩ = p_t: both are tested against their
+  // block-averaging error (three standard errors, so that a correct engine fails by chance at
+  // the 0.3 % level; the seed is fixed, so the numbers below are those of every run).
+  namespace fs = std::filesystem;
+  const fs::path tmp =
+      fs::temp_directory_path() / ("jamscale-inertial-soft-p-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::string text = pressure_scene("restitution = 0.5\ndrag = 0.02\n", 50, 2, 0.05);
+  text.replace(text.find("strain = 1.0"), 12, "strain = 2.2\ntransient = 0.2");
+  text += "[measure]\nevery = 0.01\nobservables = [\"stress\", \"inertial_number\", "
+          "\"energy_balance_residual\"]\n";
+  const sim::Scene scene = sim::parse_scene(text, "pressure.toml");
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_REQUIRE(jamscale::simapp::run_scene(scene, tmp, quiet) == 0);
+  std::ifstream in(tmp / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  BOOST_REQUIRE(s["status"] == "completed");
+  const auto& o = s["observables"];
+  const double p = o["pressure"]["mean"].get<double>(), dp = o["pressure"]["error"].get<double>();
+  const double i = o["inertial_number"]["mean"].get<double>();
+  const double di = o["inertial_number"]["error"].get<double>();
+  BOOST_TEST_MESSAGE("pressure " << p << " ± " << dp << " (target 1), inertial number " << i
+                                 << " ± " << di << " (target 0.05), energy balance residual "
+                                 << o["energy_balance_residual"]["mean"]);
+  BOOST_TEST(dp > 0.0);
+  BOOST_TEST(di > 0.0);
+  BOOST_TEST(std::abs(p - 1.0) < 3.0 * dp);
+  BOOST_TEST(std::abs(i - 0.05) < 3.0 * di);
+  // The dimensionless numbers of the state point, from ⟨p⟩: 𝓘, 𝓙 = ξ ε̇/p, κ = k/p, St = 𝓘²/𝓙.
+  const auto& d = s["dimensionless"];
+  for (const char* name :
+       {"inertial_number", "viscous_number", "stiffness_level", "stokes_number"}) {
+    BOOST_TEST(d.contains(name), name);
+  }
+  const double rate = 0.05 * std::sqrt(1.0) /
+                      sim::mean_diameter(sim::make_diameters(64, sim::Dispersity::kBidisperse,
+                                                             1.4, 3));
+  constexpr double kRoundOff = 1e-12;
+  BOOST_TEST(d["viscous_number"].get<double>() == 0.02 * rate / p, tt::tolerance(kRoundOff));
+  BOOST_TEST(d["stiffness_level"].get<double>() == 1e3 / p, tt::tolerance(kRoundOff));
+  BOOST_TEST(d["stokes_number"].get<double>() ==
+                 std::pow(d["inertial_number"].get<double>(), 2) /
+                     d["viscous_number"].get<double>(),
+             tt::tolerance(kRoundOff));
+  fs::remove_all(tmp);
+}
+
+BOOST_AUTO_TEST_CASE(a_run_beyond_the_step_budget_is_refused_before_it_starts_with_the_estimate) {
+  // The sheared scene (k = 1e3, ε̇ = 0.1, strain 1, 50 steps per contact) takes strain/(ε̇ dt)
+  // with dt = t_c/50 of the two smallest disks (d = 1, m = π/4 each, m_ij = π/8).
+  const auto law = sim::UniformRestitutionSpringDashpot::from_restitution(1e3, 0.5);
+  const double dt = law.contact_time(kPi / 8) / 50, steps = 1.0 / (0.1 * dt);
+  BOOST_TEST_MESSAGE("the sheared scene takes " << steps << " steps");
+  std::string text = sheared_scene("", 50);
+  BOOST_TEST(problems(text + "max_steps = 1e5\n").empty());  // steps = 7.8e3 ≤ 1e5
+  const auto refused = problems(text + "max_steps = 1000\n");
+  std::ostringstream estimate;
+  estimate << "the run would take " << steps << " steps";
+  BOOST_TEST(mentions(refused, "[numerics] max_steps = 1000: " + estimate.str()));
+  BOOST_TEST(mentions(refused, "refused before it starts"));
+  // The default budget, 1e9: a stiff, slow scene past it (κ = 1e7 at 𝓘 = 1e-4 over a strain of
+  // 10: dt = 1.3e-5 and ε̇ = 8.3e-5, so 9.4e9 steps).
+  std::string slow = pressure_scene("", 50, 2, 1e-4);
+  slow.replace(slow.find("stiffness = 1e3"), 15, "stiffness = 1e7");
+  slow.replace(slow.find("strain = 1.0"), 12, "strain = 10.0");
+  BOOST_TEST(mentions(problems(slow), "[numerics] max_steps = 1e+09: the run would take"));
+  // A snapshot start is checked when the engine is made (its sizes are the file's), before it
+  // runs: the engine factory refuses it with the same message.
+  namespace fs = std::filesystem;
+  const fs::path tmp =
+      fs::temp_directory_path() / ("jamscale-inertial-soft-budget-" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  auto a = sim::make_engine<2>(sim::parse_scene(text, "source.toml"));
+  std::ofstream(tmp / "start.xyz") << sim::xyz_text<2>(a->snapshot(sim::kPositions));
+  std::string from_file = text + "max_steps = 1000\n";
+  from_file.replace(from_file.find("particles = 64\n"), 15,
+                    "initial = \"" + (tmp / "start.xyz").string() + "\"\n");
+  from_file.replace(from_file.find("packing_fraction = 0.8\n"), 23, "");
+  const sim::Scene file_scene = sim::parse_scene(from_file, tmp / "scene.toml");
+  std::string message;
+  try {
+    sim::make_engine<2>(file_scene);
+  } catch (const sim::EngineError& e) {
+    message = e.what();
+  }
+  BOOST_TEST(message.find("max_steps = 1000: the run would take") != std::string::npos, message);
+  fs::remove_all(tmp);
+}
+
+namespace {
+
+// The largest |energy_balance_residual| over `samples` intervals of 0.01 strain of a scene.
+template <int D>
+double largest_residual(const std::string& text, int samples) {
+  auto engine = sim::make_engine<D>(sim::parse_scene(text, "extreme.toml"));
+  double worst = 0.0;
+  for (int k = 1; k <= samples; ++k) {
+    engine->advance_to_strain(0.01 * k);
+    worst = std::max(worst, std::abs(engine->snapshot(0).engine_observables.at(
+                                "energy_balance_residual")));
+  }
+  return worst;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(extreme_restitutions_shear_with_the_energy_balance_holding) {
+  // e = 1 (no dashpot) and e = 0.01 (the smallest accepted, ζ = 0.83), at constant volume and at
+  // constant pressure, 10 samples at 50 steps per contact: each residual below the stated
+  // (π dt/t_c)² = 3.9e-3.
+  const double tolerance = std::pow(kPi / 50.0, 2);
+  for (const char* e : {"1.0", "0.01"}) {
+    const std::string model = std::string("restitution = ") + e + "\n";
+    const double volume = largest_residual<2>(sheared_scene(model, 50), 10);
+    const double pressure = largest_residual<2>(pressure_scene(model, 50), 10);
+    BOOST_TEST_MESSAGE("e = " << e << ": largest residual " << volume << " (volume), " << pressure
+                              << " (pressure)");
+    BOOST_TEST(volume < tolerance);
+    BOOST_TEST(pressure < tolerance);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_stiff_flow_at_kappa_1e7_follows_the_contact_time_and_stays_stable) {
+  // k = 1e7 at p = 1 (κ = 1e7), 𝓘 = 0.1: dt = t_c/50 shrinks with t_c ∝ 1/√k (1000× the
+  // steps per strain of κ = 1e3 would be 31.6×); 2 samples of 0.01 strain (19,000 steps).
+  std::string text = pressure_scene("restitution = 0.5\n", 50);
+  text.replace(text.find("stiffness = 1e3"), 15, "stiffness = 1e7");
+  auto engine = sim::make_engine<2>(sim::parse_scene(text, "stiff.toml"));
+  const auto c = engine->counters();
+  BOOST_TEST(c.at("contact_steps") == 50.0, tt::tolerance(1e-12));
+  const auto law = sim::UniformRestitutionSpringDashpot::from_restitution(1e7, 0.5);
+  BOOST_TEST(c.at("shortest_contact_time") == law.contact_time(kPi / 8), tt::tolerance(1e-12));
+  double worst = 0.0;
+  for (int k = 1; k <= 2; ++k) {
+    engine->advance_to_strain(0.01 * k);
+    worst = std::max(worst, std::abs(engine->snapshot(0).engine_observables.at(
+                                "energy_balance_residual")));
+  }
+  const auto o = sim::instantaneous_observables<2>(
+      engine->snapshot(sim::kPositions | sim::kVelocities | sim::kContacts | sim::kMasses));
+  BOOST_TEST_MESSAGE("kappa = 1e7: largest residual " << worst << ", max overlap "
+                                                       << o.at("max_overlap") << ", p "
+                                                       << o.at("pressure") << ", steps "
+                                                       << engine->counters().at("steps"));
+  BOOST_TEST(worst < std::pow(kPi / 50.0, 2));  // the stated tolerance
+  BOOST_TEST(std::isfinite(o.at("pressure")));
+  BOOST_TEST(o.at("max_overlap") < 1e-4);  // δ ~ p/k = 1e-7 per contact force of order p
+}
+
+BOOST_AUTO_TEST_CASE(a_very_polydisperse_mixture_takes_its_step_from_the_lightest_pair) {
+  // Diameters uniform in [1, 5] (mass ratio up to 125 in 2D: 25): t_c of the two smallest
+  // particles sets dt; 10 samples at constant volume (φ = 0.8) with the balance holding.
+  std::string text = sheared_scene("restitution = 0.5\n", 50);
+  text.replace(text.find("seed = 3\n"), 9, "seed = 3\ndispersity = \"polydisperse\"\nsize_ratio = 5\n");
+  const sim::Scene scene = sim::parse_scene(text, "poly.toml");
+  auto engine = sim::make_engine<2>(scene);
+  const auto* concrete = dynamic_cast<const sim::InertialSoft<2>*>(engine.get());
+  BOOST_REQUIRE(concrete != nullptr);
+  std::vector<double> m = concrete->particles().mass;
+  std::sort(m.begin(), m.end());
+  const auto law = sim::UniformRestitutionSpringDashpot::from_restitution(1e3, 0.5);
+  BOOST_TEST(concrete->shortest_contact_time() == law.contact_time(m[0] * m[1] / (m[0] + m[1])),
+             tt::tolerance(1e-12));
+  BOOST_TEST(m.back() / m.front() > 10.0);  // very polydisperse indeed
+  double worst = 0.0;
+  for (int k = 1; k <= 10; ++k) {
+    engine->advance_to_strain(0.01 * k);
+    worst = std::max(worst, std::abs(engine->snapshot(0).engine_observables.at(
+                                "energy_balance_residual")));
+  }
+  BOOST_TEST_MESSAGE("polydisperse 1:5: largest residual " << worst << ", mass ratio "
+                                                            << m.back() / m.front());
+  BOOST_TEST(worst < std::pow(kPi / 50.0, 2));
+}
+
+BOOST_AUTO_TEST_CASE(a_random_start_too_dense_to_relax_is_refused_with_its_overlap_and_phi) {
+  // φ = 0.9 in 2D is above jamming (0.84): FIRE cannot remove the overlaps, and the factory
+  // says so (it does not start a run from overlaps of order 0.1 d_s, which the dashpot and
+  // spring would turn into an explosion).
+  // N = 16 (FIRE's 2e5 iterations before it gives up take 4× less than at 64).
+  std::string text = sheared_scene("", 50);
+  text.replace(text.find("packing_fraction = 0.8"), 22, "packing_fraction = 0.9");
+  text.replace(text.find("particles = 64"), 14, "particles = 16");
+  std::string message;
+  try {
+    sim::make_engine<2>(sim::parse_scene(text, "dense.toml"));
+  } catch (const sim::EngineError& e) {
+    BOOST_TEST((e.kind() == sim::EngineError::Kind::kInvalid));
+    message = e.what();
+  }
+  BOOST_TEST_MESSAGE(message);
+  BOOST_TEST(message.find("the random initial state keeps an overlap of") != std::string::npos);
+  BOOST_TEST(message.find("phi = 0.9") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
