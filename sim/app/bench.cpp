@@ -1,10 +1,19 @@
 #include "bench.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <ctime>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
 #include <stdexcept>
 
+#include "jamscale/sim/contact_law.hpp"
 #include "jamscale/sim/engines.hpp"
+#include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/registry.hpp"
 #include "jamscale/sim/scene.hpp"
 
@@ -14,62 +23,357 @@ namespace {
 
 // Strain before timing: the state is compressed from φ = 0.8 to its flowing density first.
 constexpr double kDefaultWarmup = 0.1;
+// At constant volume the random start (relaxed, with the affine flow) only has to lose its
+// start-up transient.
+constexpr double kDefaultVolumeWarmup = 0.05;
 // Pressure of a soft contact law in units of its stiffness (k = 1): p/k = 1e-3, as in the
 // verification, near the hard limit.
 constexpr double kSoftPressureOverStiffness = 1e-3;
+// Constant volume defaults: dense flows below jamming (a random start at these φ relaxes).
+constexpr double kDefaultPhi2 = 0.80, kDefaultPhi3 = 0.58, kDefaultShearRate = 1e-2;
+// Blocks for the standard error of the mean stresses.
+constexpr int kStressBlocks = 10;
+// More distinct diameters than this: one LAMMPS atom type (the pair list of e is left out).
+constexpr std::size_t kMaxSpecies = 8;
+
+// CPU time of this process (s): the rate per CPU second does not depend on how loaded the
+// machine is (wall time does, when the core is shared).
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+std::string number(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+/// Mean and standard error from kStressBlocks block means (NaN error with too few samples).
+std::pair<double, double> mean_and_error(const std::vector<double>& x) {
+  if (x.empty()) return {std::nan(""), std::nan("")};
+  double mean = 0.0;
+  for (double v : x) mean += v;
+  mean /= double(x.size());
+  const std::size_t per = x.size() / kStressBlocks;
+  if (per == 0) return {mean, std::nan("")};
+  std::vector<double> blocks(kStressBlocks, 0.0);
+  for (int b = 0; b < kStressBlocks; ++b) {
+    for (std::size_t k = 0; k < per; ++k) blocks[b] += x[b * per + k];
+    blocks[b] /= double(per);
+  }
+  double bm = 0.0, var = 0.0;
+  for (double b : blocks) bm += b;
+  bm /= kStressBlocks;
+  for (double b : blocks) var += (b - bm) * (b - bm);
+  var /= double(kStressBlocks - 1);
+  return {mean, std::sqrt(var / kStressBlocks)};
+}
+
+struct Case {
+  sim::Scene scene;
+  bool volume = false;
+};
+
+Case make_case(const BenchOptions& o, const sim::EngineDescriptor& e, int dimension, int particles) {
+  const bool has_factor = e.find_key("numerics", "factor") != nullptr;
+  const std::string head = "[system]\ndimension = " + std::to_string(dimension) +
+                           "\nparticles = " + std::to_string(particles) +
+                           "\nseed = 1\n[model]\nengine = \"" + e.name + "\"\n[drive]\n";
+  // The bench runs for a time, not to the scene's strain (1e6): a step budget is lifted.
+  const bool has_budget = e.find_key("numerics", "max_steps") != nullptr;
+  const std::string numerics =
+      (has_factor || has_budget ? std::string("[numerics]\n") : std::string()) +
+      (has_factor ? "factor = \"" + o.factor + "\"\n" : "") +
+      (has_budget ? "max_steps = 1e15\n" : "");
+  auto volume_scene = [&] {
+    const double phi = o.packing_fraction > 0   ? o.packing_fraction
+                       : dimension == 2          ? kDefaultPhi2
+                                                 : kDefaultPhi3;
+    const double rate = o.shear_rate > 0 ? o.shear_rate : kDefaultShearRate;
+    return Case{sim::parse_scene(head + "control = \"volume\"\npacking_fraction = " + number(phi) +
+                                     "\nshear_rate = " + number(rate) + "\nstrain = 1e6\n" +
+                                     numerics,
+                                 "bench"),
+                true};
+  };
+  if (o.packing_fraction > 0 || o.shear_rate > 0) return volume_scene();
+  // Near φ_c at constant pressure, as in the verification. Engines without a stiffness have no
+  // p/k: p = 1 sets the units. An engine that refuses pressure control runs at constant volume.
+  const bool soft = e.find_key("model", "stiffness") != nullptr;
+  try {
+    return Case{sim::parse_scene(head + "control = \"pressure\"\npressure = " +
+                                     (soft ? number(kSoftPressureOverStiffness) : "1.0") +
+                                     "\nviscous_number = " + number(o.viscous_number) +
+                                     "\nstrain = 1e6\n" + numerics,
+                                 "bench"),
+                false};
+  } catch (const sim::SceneError&) {
+    return volume_scene();
+  }
+}
 
 template <int D>
-void bench_case(const BenchOptions& o, const sim::EngineDescriptor& e, int particles) {
-  // Near φ_c at constant pressure, as in the verification. Engines without a stiffness have no
-  // p/k: p = 1 sets the units.
-  const bool soft = e.find_key("model", "stiffness") != nullptr;
-  const bool has_factor = e.find_key("numerics", "factor") != nullptr;
-  const std::string text = "[system]\ndimension = " + std::to_string(D) +
-                           "\nparticles = " + std::to_string(particles) +
-                           "\nseed = 1\n[model]\nengine = \"" + e.name + "\"\n[drive]\n"
-                           "control = \"pressure\"\npressure = " +
-                           (soft ? std::to_string(kSoftPressureOverStiffness) : "1.0") +
-                           "\nviscous_number = " + std::to_string(o.viscous_number) + "\nstrain = 1e6\n" +
-                           (has_factor ? "[numerics]\nfactor = \"" + o.factor + "\"\n" : "");
-  const sim::Scene scene = sim::parse_scene(text, "bench");
+void write_lammps(const BenchOptions& o, const sim::Scene& scene, const sim::Snapshot<D>& start,
+                  double dt, double timed_strain) {
+  if (scene.engine != "inertial-soft") {
+    throw std::invalid_argument("bench --lammps-input: only for inertial-soft (got " +
+                                scene.engine + ")");
+  }
+  LammpsModel m;
+  m.stiffness = scene.number("model", "stiffness");
+  m.restitution = scene.number("model", "restitution");
+  m.dt = dt;
+  m.shear_rate = start.shear_rate;
+  m.skin = scene.number("numerics", "skin");
+  m.steps = std::lround(timed_strain / (m.shear_rate * dt));
+  m.thermo_every = std::max(1L, std::lround(o.sample / (m.shear_rate * dt)));
+  m.source = "jamscale-sim bench (inertial-soft, " + std::to_string(D) + "D, N = " +
+             std::to_string(start.diameter.size()) + ", seed " + std::to_string(scene.seed) +
+             "), the state at strain " + number(start.strain) + " after the warm-up";
+  const LammpsInput in = lammps_input<D>(start, m);
+  const std::filesystem::path dir(o.lammps_input);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "in.lammps") << in.input;
+  std::ofstream(dir / "data.lammps") << in.data;
+  std::printf("# lammps input: %s (steps %ld, thermo every %ld, gamma_n %.6g matched at m_ij %.6g;",
+              (dir / "in.lammps").c_str(), m.steps, m.thermo_every, in.damping.gamma_n,
+              in.damping.matched_reduced_mass);
+  for (const auto& p : in.damping.pairs) {
+    std::printf(" e(%g,%g)=%.4f", p.diameter_i, p.diameter_j, p.restitution);
+  }
+  std::printf(")\n");
+}
+
+template <int D>
+void bench_case(const BenchOptions& o, const Case& c) {
+  const sim::Scene& scene = c.scene;
   auto engine = sim::make_engine<D>(scene);
-  engine->advance_to_strain(o.warmup > 0 ? o.warmup : kDefaultWarmup);
+  const double warmup =
+      o.warmup > 0 ? o.warmup : (c.volume ? kDefaultVolumeWarmup : kDefaultWarmup);
+  engine->advance_to_strain(warmup);
+  const bool lammps = !o.lammps_input.empty();
+  sim::Snapshot<D> start;
+  if (lammps) start = engine->snapshot(sim::kPositions | sim::kVelocities | sim::kMasses);
   const auto c0 = engine->counters();
   const double g0 = engine->strain();
-  const auto start = std::chrono::steady_clock::now();
-  double elapsed = 0;
+  const std::size_t n = scene.particles;
+  std::vector<double> pressure, shear;
+  double elapsed = 0, cpu = 0;  // in advance_to_strain only (not the stress samples)
   double target = g0;
-  while (elapsed < o.seconds) {
-    target += 1e-3;
+  while (o.strain > 0 ? target < g0 + o.strain - 0.5 * o.sample : elapsed < o.seconds) {
+    target += o.sample;
+    const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = cpu_seconds();
     engine->advance_to_strain(target);
-    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu += cpu_seconds() - cpu0;
+    elapsed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const sim::Snapshot<D> s = engine->snapshot(sim::kContacts);
+    const sim::Mat<D> sigma = sim::contact_stress<D>(s.contacts, s.box.volume()) + s.kinetic_stress;
+    pressure.push_back(sigma.trace() / D);
+    shear.push_back(-sigma(sim::kFlow, sim::kGradient));
   }
   const auto c1 = engine->counters();
   const double steps = c1.at("steps") - c0.at("steps");
   const double strain = engine->strain() - g0;
-  std::printf("%-15s %-3s %-6d %-8.2g %-8.4g %-10.4g %-10.4g %-10.4g %-10.4g", e.name.c_str(),
-              D == 2 ? "2D" : "3D", particles, o.viscous_number, elapsed, steps / elapsed,
-              strain / elapsed, elapsed / strain, steps / strain);
+  const double rate = c.volume ? engine->snapshot(0).shear_rate : o.viscous_number;
+  std::printf("%-15s %-3s %-6zu %-8.2g %-8.4g %-10.4g %-10.4g %-10.4g %-10.4g %-10.4g",
+              scene.engine.c_str(), D == 2 ? "2D" : "3D", n, rate, elapsed, steps / elapsed,
+              double(n) * steps / elapsed, strain / elapsed, elapsed / strain, steps / strain);
   // Every other counter that grew, per unit strain.
   for (const auto& [key, v] : c1) {
     if (key == "steps" || !c0.count(key) || v == c0.at(key)) continue;
     std::printf(" %s/str=%.4g", key.c_str(), (v - c0.at(key)) / strain);
   }
   std::printf("\n");
+  std::printf("# cpu: %.4g s of CPU in %.4g s of wall time (%.0f %%): %.4g particle-steps per CPU "
+              "second\n",
+              cpu, elapsed, 100.0 * cpu / elapsed, double(n) * steps / cpu);
+  const auto [pm, pe] = mean_and_error(pressure);
+  const auto [sm, se] = mean_and_error(shear);
+  std::printf("# stress over strain %.6g from %.6g (%zu samples every %g): pressure %.6g +- %.2g, "
+              "shear_stress %.6g +- %.2g, mu %.5g\n",
+              strain, g0, pressure.size(), o.sample, pm, pe, sm, se, sm / pm);
+  if (lammps) {
+    const auto k = c0.find("step");
+    if (k == c0.end()) throw std::invalid_argument("bench --lammps-input: the engine has no step");
+    write_lammps<D>(o, scene, start, k->second, strain);
+  }
 }
 
 }  // namespace
 
+template <int D>
+LammpsInput lammps_input(const sim::Snapshot<D>& s, const LammpsModel& m) {
+  if (s.drag != 0.0) {
+    throw std::invalid_argument("lammps_input: the system has a drag; gran/hooke has none");
+  }
+  const std::size_t n = s.diameter.size();
+  if (s.position.size() != n || s.velocity.size() != n || s.mass.size() != n) {
+    throw std::invalid_argument("lammps_input: needs positions, velocities and masses");
+  }
+  LammpsInput out;
+  // Damping: one γ_n, matched to the pair of the smallest and the largest particle.
+  const auto [lo, hi] = std::minmax_element(s.diameter.begin(), s.diameter.end());
+  const double m_small = s.mass[lo - s.diameter.begin()], m_large = s.mass[hi - s.diameter.begin()];
+  const double zeta = sim::LinearSpringDashpot::damping_ratio_for_restitution(m.restitution);
+  const double m_star = m_small * m_large / (m_small + m_large);
+  out.damping.matched_reduced_mass = m_star;
+  out.damping.gamma_n = 2.0 * zeta * std::sqrt(m.stiffness / m_star);
+  // Species: the distinct diameters (LAMMPS atom types), each with its mass.
+  std::vector<double> species;
+  for (double d : s.diameter) {
+    if (std::find(species.begin(), species.end(), d) == species.end()) species.push_back(d);
+  }
+  std::sort(species.begin(), species.end());
+  const bool typed = species.size() <= kMaxSpecies;
+  if (typed) {
+    std::vector<double> mass(species.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      mass[std::find(species.begin(), species.end(), s.diameter[i]) - species.begin()] = s.mass[i];
+    }
+    for (std::size_t a = 0; a < species.size(); ++a) {
+      for (std::size_t b = a; b < species.size(); ++b) {
+        const double mij = mass[a] * mass[b] / (mass[a] + mass[b]);
+        const sim::LinearSpringDashpot law{m.stiffness, out.damping.gamma_n * mij};
+        out.damping.pairs.push_back({species[a], species[b], mij, law.restitution(mij)});
+      }
+    }
+  }
+  double total_mass = 0.0, solid = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    total_mass += s.mass[i];
+    solid += D == 2 ? std::numbers::pi * s.diameter[i] * s.diameter[i] / 4
+                    : std::numbers::pi * std::pow(s.diameter[i], 3) / 6;
+  }
+  const double lx = s.box.length(sim::kFlow), ly = s.box.length(sim::kGradient);
+  const double lz = D == 3 ? s.box.length(2) : 1.0;
+  const double xy = s.box.offset();
+  const double phi = solid / s.box.volume();
+
+  std::ostringstream data;
+  data << "LAMMPS data file: " << m.source << "\n\n"
+       << n << " atoms\n"
+       << (typed ? species.size() : 1) << " atom types\n\n"
+       << "0 " << number(lx) << " xlo xhi\n"
+       << "0 " << number(ly) << " ylo yhi\n";
+  if (D == 3) {
+    data << "0 " << number(lz) << " zlo zhi\n";
+  } else {
+    data << "-0.5 0.5 zlo zhi\n";
+  }
+  data << number(xy) << " 0 0 xy xz yz\n\n";
+  // atom_style sphere: id type diameter density x y z. LAMMPS sets m = ρ π d³/6 from the
+  // density, in 2D too (29 Sep 2021, Debian 12; the input checks the total mass): the density
+  // column is m_i/(π d_i³/6), so every mass is jamscale's (ρ π d²/4 for disks).
+  data << "Atoms # sphere\n\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = s.diameter[i];
+    const std::size_t type =
+        typed ? std::size_t(std::find(species.begin(), species.end(), d) - species.begin()) + 1 : 1;
+    const sim::Vec<D>& r = s.position[i];
+    // Into the triclinic cell: x − t y in [0, L_x) (y is in [0, L_y) already).
+    double x = r[sim::kFlow], y = r[sim::kGradient];
+    x -= std::floor((x - xy * y / ly) / lx) * lx;
+    data << i + 1 << ' ' << type << ' ' << number(d) << ' '
+         << number(s.mass[i] / (std::numbers::pi * d * d * d / 6)) << ' ' << number(x) << ' '
+         << number(y) << ' ' << (D == 3 ? number(r[2]) : "0") << '\n';
+  }
+  data << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    const sim::Vec<D>& v = s.velocity[i];
+    data << i + 1 << ' ' << number(v[sim::kFlow]) << ' ' << number(v[sim::kGradient]) << ' '
+         << (D == 3 ? number(v[2]) : "0") << " 0 0 0\n";
+  }
+  out.data = data.str();
+
+  std::ostringstream in;
+  in << "# " << m.source << "\n"
+     << "# N = " << n << ", phi = " << number(phi) << ", k = " << number(m.stiffness)
+     << ", e = " << number(m.restitution) << " (jamscale, every pair), dt = " << number(m.dt)
+     << ", shear rate = " << number(m.shear_rate) << "\n"
+     << "# gran/hooke damping: F = -m_ij gamma_n v_n; gamma_n = 2 zeta sqrt(k/m*), zeta = "
+     << number(zeta) << ", m* = " << number(m_star) << " (smallest with largest particle)\n";
+  for (const auto& p : out.damping.pairs) {
+    in << "#   e in LAMMPS of the pair d = " << p.diameter_i << ", " << p.diameter_j
+       << " (m_ij = " << number(p.reduced_mass) << "): " << number(p.restitution) << "\n";
+  }
+  in << "units lj\n"
+     << "dimension " << D << "\n"
+     << "boundary p p p\n"
+     << "atom_style sphere\n"
+     << "comm_modify vel yes\n"
+     << "newton on\n"
+     << "read_data data.lammps\n"
+     << "variable jamscale_mass equal " << number(total_mass) << "\n"
+     << "variable mass_error equal abs(mass(all)/v_jamscale_mass-1)\n"
+     << "print \"total mass ${jamscale_mass} (jamscale), relative difference ${mass_error}\"\n"
+     << "if \"${mass_error} > 1e-12\" then \"print 'ERROR: masses differ from jamscale'\" \"quit 3\"\n"
+     << "# Kn Kt gamma_n gamma_t xmu dampflag: no tangential force\n"
+     << "pair_style gran/hooke " << number(m.stiffness) << " 0.0 " << number(out.damping.gamma_n)
+     << " 0.0 0.0 0\n"
+     << "pair_coeff * *\n"
+     << "neighbor " << number(m.skin) << " bin\n"
+     << "neigh_modify delay 0 every 1 check yes\n"
+     << "timestep " << number(m.dt) << "\n"
+     << "fix integrate all nve/sphere\n"
+     << "fix shear all deform 1 xy erate " << number(m.shear_rate) << " remap v flip yes\n";
+  if (D == 2) in << "fix plane all enforce2d\n";
+  in << "# stress with the kinetic part relative to the affine flow (as jamscale's)\n"
+     << "compute flow_temp all temp/deform\n"
+     << "compute stress all pressure flow_temp\n"
+     << "variable pressure equal "
+     << (D == 2 ? "(c_stress[1]+c_stress[2])/2" : "(c_stress[1]+c_stress[2]+c_stress[3])/3")
+     << "\n"
+     << "variable shear_stress equal -c_stress[4]\n"
+     << "thermo_style custom step time v_pressure v_shear_stress\n"
+     << "thermo_modify norm no format float %.10g\n"
+     << "thermo " << m.thermo_every << "\n"
+     << "run " << m.steps << "\n";
+  out.input = in.str();
+  return out;
+}
+
+template LammpsInput lammps_input<2>(const sim::Snapshot<2>&, const LammpsModel&);
+template LammpsInput lammps_input<3>(const sim::Snapshot<3>&, const LammpsModel&);
+
 int run_bench(const BenchOptions& o) {
   const auto& registry = sim::engine_registry();
-  const sim::EngineDescriptor* e = registry.find(o.engine.empty() ? registry.names().front() : o.engine);
-  if (!e) throw std::invalid_argument("bench: no engine '" + o.engine + "'");
-  std::printf("# jamscale-sim bench: %s at constant pressure%s, after a warm-up\n", e->name.c_str(),
-              e->find_key("model", "stiffness") ? " (p/k = 1e-3)" : "");
-  std::printf("%-15s %-3s %-6s %-8s %-8s %-10s %-10s %-10s %-10s %s\n", "engine", "dim", "N", "J",
-              "wall_s", "steps/s", "strain/s", "s/strain", "steps/str", "counters per strain");
-  if (o.dimension == 0 || o.dimension == 2) bench_case<2>(o, *e, o.particles ? o.particles : 1024);
-  if (o.dimension == 0 || o.dimension == 3) bench_case<3>(o, *e, o.particles ? o.particles : 1000);
+  std::vector<std::pair<int, Case>> cases;
+  if (!o.scene.empty()) {
+    sim::Scene scene = sim::load_scene(o.scene);
+    const bool volume = scene.control == sim::Control::kVolume;
+    cases.emplace_back(scene.dimension, Case{std::move(scene), volume});
+  } else {
+    const sim::EngineDescriptor* e =
+        registry.find(o.engine.empty() ? registry.names().front() : o.engine);
+    if (!e) throw std::invalid_argument("bench: no engine '" + o.engine + "'");
+    if (o.dimension == 0 || o.dimension == 2)
+      cases.emplace_back(2, make_case(o, *e, 2, o.particles ? o.particles : 1024));
+    if (o.dimension == 0 || o.dimension == 3)
+      cases.emplace_back(3, make_case(o, *e, 3, o.particles ? o.particles : 1000));
+  }
+  const Case& first = cases.front().second;
+  const sim::EngineDescriptor* e = registry.find(first.scene.engine);
+  if (first.volume) {
+    std::printf("# jamscale-sim bench: %s at constant volume (phi %.4g), after a warm-up\n",
+                first.scene.engine.c_str(), first.scene.packing_fraction);
+  } else {
+    std::printf("# jamscale-sim bench: %s at constant pressure%s, after a warm-up\n",
+                first.scene.engine.c_str(),
+                e && e->find_key("model", "stiffness") ? " (p/k = 1e-3)" : "");
+  }
+  std::printf("%-15s %-3s %-6s %-8s %-8s %-10s %-10s %-10s %-10s %-10s %s\n", "engine", "dim", "N",
+              first.volume ? "rate" : "J", "wall_s", "steps/s", "pstep/s", "strain/s",
+              "s/strain", "steps/str", "counters per strain");
+  for (const auto& [d, c] : cases) {
+    if (d == 2) {
+      bench_case<2>(o, c);
+    } else {
+      bench_case<3>(o, c);
+    }
+  }
   return 0;
 }
 

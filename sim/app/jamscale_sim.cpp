@@ -3,7 +3,8 @@
 //   jamscale-sim check SCENE.toml
 //   jamscale-sim engines [NAME] [--format text|json|markdown]
 //   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
-//                      [--engine NAME] [--viscous-number J]
+//                      [--engine NAME] [--viscous-number J] [--packing-fraction PHI --shear-rate R]
+//                      [--scene FILE] [--strain S] [--lammps-input DIR]
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
 // output left behind), 3 the engine stopped at one of its limits, or a packing did not converge
 // (the summary says why and what was written is kept), 130 interrupted (checkpoint written, or
@@ -71,6 +72,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "reuse", "fresh"}))->capture_default_str();
   bench->add_option("--warmup", bench_options.warmup, "strain before timing (0: engine default)")
       ->check(CLI::Range(0.0, 10.0));
+  bench->add_option("--packing-fraction", bench_options.packing_fraction,
+                    "constant volume at this phi (default for engines without pressure control: 0.80 2D, 0.58 3D)")
+      ->check(CLI::Range(0.01, 0.99));
+  bench->add_option("--shear-rate", bench_options.shear_rate, "constant volume at this shear rate (default 1e-2)")
+      ->check(CLI::Range(1e-12, 1e6));
+  bench->add_option("--scene", bench_options.scene, "bench this scene (its engine, system and drive; not its strain)")
+      ->check(CLI::ExistingFile);
+  bench->add_option("--strain", bench_options.strain, "time this strain instead of --seconds")
+      ->check(CLI::Range(0.0, 1e6));
+  bench->add_option("--sample", bench_options.sample, "strain between stress samples")
+      ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  bench->add_option("--lammps-input", bench_options.lammps_input,
+                    "inertial-soft: write DIR/in.lammps and DIR/data.lammps, the same system for LAMMPS (scripts/bench-lammps)");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -40,3 +40,7 @@ jamscale_add_boost_test(NAME sim_snapshot_ase_test SOURCES snapshot_ase_test.cpp
 target_compile_definitions(sim_snapshot_ase_test PRIVATE
                            JAMSCALE_PYTHON3="${JAMSCALE_SYSTEM_PYTHON3}"
                            JAMSCALE_ASE_READER="${CMAKE_CURRENT_SOURCE_DIR}/read_snapshot_with_ase.py")
+
+# The LAMMPS input of `jamscale-sim bench --lammps-input` (scripts/bench-lammps), without LAMMPS.
+jamscale_add_boost_test(NAME sim_bench_lammps_test SOURCES bench_lammps_test.cpp
+                        LIBS jamscale_sim_app LABELS unit)
