@@ -1,5 +1,5 @@
 # verification/: claims as data, the report, and jamscale-verify. May use every other module.
-add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/envelopes.cpp src/report.cpp src/figures.cpp src/convergence.cpp
+add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/envelopes.cpp src/report.cpp src/figures.cpp src/convergence.cpp src/crossover.cpp
             src/campaign.cpp src/claim_fit.cpp src/results_page.cpp
             src/packing_forces.cpp)
 target_include_directories(jamscale_verification PUBLIC include)

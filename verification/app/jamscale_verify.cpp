@@ -14,6 +14,7 @@
 #include <map>
 
 #include "cli_support.hpp"
+#include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/theta.hpp"
 #include "jamscale/verification/claims.hpp"
 #include "jamscale/verification/convergence.hpp"
@@ -223,6 +224,10 @@ int run(int argc, char** argv) {
       if (row.extra.is_object() && row.extra.value("y", "") == "velocity_decorrelation_strain" &&
           row.extra.value("x", "") == "lever") {
         if (auto f = v::draw_correlation_collapse_figure(out, row)) report.figures.push_back(*f);
+      }
+      if (row.extra.is_object() && row.extra.contains("crossover")) {
+        const double inverse_gamma_phi = 1.0 / jamscale::theory::find_exponent("gamma_phi")->value(report.theta_e);
+        if (auto f = v::draw_flow_curve_collapse_figure(out, row, inverse_gamma_phi)) report.figures.push_back(*f);
       }
     }
     for (const auto& table : report.convergence) {

@@ -1,5 +1,6 @@
 #include "jamscale/verification/claim_fit.hpp"
 
+#include "jamscale/verification/crossover.hpp"
 #include "jamscale/verification/packing_forces.hpp"
 
 #include <algorithm>
@@ -22,14 +23,6 @@ namespace jamscale::verification {
 namespace an = jamscale::analysis;
 using nlohmann::json;
 
-namespace {
-
-struct Observed {
-  double mean = std::nan(""), error = std::nan("");
-  bool converged = true;
-  bool window_tested = true;  ///< false: the observable's own fit window was not drift-tested
-};
-
 Observed observed(const PointObservables& p, const std::string& name) {
   if (!p.observables.contains(name)) {
     throw VerificationError("point '" + p.id + "' has no observable '" + name + "'");
@@ -42,6 +35,8 @@ Observed observed(const PointObservables& p, const std::string& name) {
   r.window_tested = o.value("drift_tested", true);
   return r;
 }
+
+namespace {
 
 // y as a product of powers: value Π v^p, relative error √Σ (p σ/v)² (factors taken as independent).
 Observed observed_product(const PointObservables& p, const std::vector<ObservableTerm>& terms) {
@@ -257,6 +252,28 @@ void apply_verdict(ReportRow& row, const Measurement& m, double predicted, const
 
 ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier, double theta_e,
                         const std::vector<PointObservables>& points) {
+  if (!spec.crossover.between.empty()) {
+    // Rate ladders: the fit is over one crossover point per ladder (crossover.hpp).
+    const CrossoverPoints cp = crossover_points(spec, points);
+    ClaimTierSpec derived = spec;
+    derived.crossover = {};
+    derived.points = cp.ids;
+    ReportRow row = cp.ids.empty() ? ReportRow{} : measure_claim(claim, derived, tier, theta_e, cp.points);
+    row.extra["crossover"] = cp.detail;
+    std::string missing;
+    for (const auto& u : cp.unbracketed) missing += (missing.empty() ? "" : "; ") + u;
+    if (cp.ids.empty()) {
+      Measurement m;
+      m.undetermined_reason = "no rate ladder brackets the crossover: " + missing;
+      row.extra["compared_with"] = {{"key", spec.compare},
+                                    {"value", theory::find_exponent(spec.compare)->value(theta_e)}};
+      apply_verdict(row, m, theory::find_exponent(spec.compare)->value(theta_e), rule_for(claim, spec));
+      for (const auto& p : points) row.runtime_s += p.runtime_s;
+    } else if (!missing.empty()) {
+      row.reason += "; ladders left out: " + missing;
+    }
+    return row;
+  }
   ReportRow row;
   std::vector<double> x, y, sy, sx;
   std::vector<std::string> unconverged;
@@ -590,6 +607,14 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   json cumulative = nullptr;  // the P(f) figure's data: the last (largest) point of the spec
   for (const auto& p : results) {
     json observables = p.summary.value("observables", json::object());
+    // A rate ladder's rate is the scene's (exact: no error), for the crossover (crossover.hpp).
+    if (!spec.crossover.between.empty() && !observables.contains(spec.crossover.rate)) {
+      const json& drive = p.summary.value("scene", json::object()).value("drive", json::object());
+      if (drive.contains(spec.crossover.rate) && drive[spec.crossover.rate].is_number()) {
+        observables[spec.crossover.rate] = {{"mean", drive[spec.crossover.rate]}, {"error", 0.0},
+                                            {"error_converged", true}, {"estimator", "the scene's value"}};
+      }
+    }
     if (wants_force_exponents && p.summary.value("kind", "") == "packing" &&
         std::find(spec.points.begin(), spec.points.end(), p.id) != spec.points.end()) {
       const std::vector<PackingForces> forces = read_ensemble_forces(p.dir);
@@ -617,7 +642,9 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   }
   ReportRow row = measure_claim(claim, spec, tier, theta_e, points);
   if (!cumulative.is_null()) row.extra["force_cumulative"] = cumulative;
-  if (row.fit_window.is_object() && claim.kind == "claim") {
+  if (!spec.crossover.between.empty()) {
+    row.extra["error_vs_runtime"] = {{"error", "not computed for a crossover fit (each point is a ladder of runs)"}};
+  } else if (row.fit_window.is_object() && claim.kind == "claim") {
     const an::PowerLawModel model{spec.model == "critical-free" ? an::CriticalPoint::kFree
                                                                 : an::CriticalPoint::kNone,
                                   std::nullopt};

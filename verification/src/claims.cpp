@@ -122,7 +122,7 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
   const std::set<std::string> known_tier{"label",     "size_partner", "campaign",   "points",
                                          "x",         "y",            "model",      "measure",
                                          "hard_limit", "note",        "compare",    "exponent_map",
-                                         "correction"};
+                                         "correction", "crossover"};
   std::set<std::string> ids;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const toml::table* t = list->get(i)->as_table();
@@ -240,6 +240,25 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
           spec.correction_factor = *f;
         }
       }
+      if (const toml::node* cn = tt->get("crossover")) {
+        const toml::table* ct = cn->as_table();
+        const toml::array* between = ct ? (*ct)["between"].as_array() : nullptr;
+        bool ok = between && between->size() == 2;
+        for (const auto& [k, v] : ct ? *ct : toml::table{}) {
+          const std::string key(k.str());
+          if (key == "between") continue;
+          if ((key != "rate" && key != "stress") || !v.is_string()) ok = false;
+          else (key == "rate" ? spec.crossover.rate : spec.crossover.stress) = *v.value<std::string>();
+        }
+        for (std::size_t q = 0; ok && q < between->size(); ++q) {
+          if (auto b = (*between)[q].value<std::string>(); b && !b->empty()) spec.crossover.between.push_back(*b);
+          else ok = false;
+        }
+        if (!ok) {
+          problems.push_back(tw + ": 'crossover' is { between = [FIRST, SECOND], rate = NAME, stress = NAME } "
+                             "(rate and stress optional: shear_rate, shear_stress)");
+        }
+      }
       tstr("label", spec.label, true);
       tstr("size_partner", spec.size_partner, true);
       if (tables.size() > 1 && spec.label.empty() &&
@@ -254,6 +273,12 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
                                  : spec.model == "power-law"   ? 3u
                                  : spec.model == "mean"        ? 2u
                                                                : 1u;
+      // A crossover fits one derived point per rate ladder, and a ladder needs two rates.
+      if (!spec.crossover.between.empty() && spec.points.size() < 2 * needed) {
+        problems.push_back(tw + ": 'points' has " + std::to_string(spec.points.size()) + " for a crossover fit with model " +
+                           spec.model + ", which needs at least " + std::to_string(needed) +
+                           " ladders of two rates or more (" + std::to_string(2 * needed) + " points)");
+      }
       if (spec.points.size() < needed) {
         problems.push_back(tw + ": 'points' has " + std::to_string(spec.points.size()) + " for model " +
                            spec.model + ", which needs at least " + std::to_string(needed) +

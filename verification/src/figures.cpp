@@ -270,6 +270,51 @@ std::optional<Figure> draw_force_cumulative_figure(const fs::path& report_dir, c
               "force_cumulative", v.str());
 }
 
+// The crossover row (crossover.hpp): each ladder's flow curve σ/ε̇ against ε̇ with the measured
+// crossovers, and the collapse (σ/ε̇) δφ^{1/γ_φ} against ε̇/ε̇_{v→i} (paper Eq. (vis)), δφ from the
+// row's fitted φ_c and 1/γ_φ the theory's at the report's θe.
+std::optional<Figure> draw_flow_curve_collapse_figure(const fs::path& report_dir, const ReportRow& row,
+                                                      double inverse_gamma_phi) {
+  if (!row.extra.contains("crossover") || !row.extra.contains("fit")) return std::nullopt;
+  const auto& fit = row.extra["fit"];
+  if (!fit.contains("x_c") || !fit["x_c"].is_number()) return std::nullopt;
+  const double xc = fit["x_c"].get<double>();
+  const std::string xname = row.extra.value("x", std::string("packing_fraction"));
+  std::ostringstream t, marks;
+  const fs::path data_dir = start_claim_data(report_dir, row, t);
+  t << "# per packing fraction: rate, sigma/rate, rate/crossover_rate, (sigma/rate) dphi^" << inverse_gamma_phi
+    << " (dphi = " << xc << " - phi)\n";
+  std::string names;
+  int blocks = 0;
+  for (const auto& g : row.extra["crossover"]) {
+    if (!g.contains("crossover") || !g["crossover"].is_object()) continue;
+    const double x = g[xname].get<double>(), c = g["crossover"]["rate"].get<double>();
+    const double dphi = xc - x;
+    if (!(dphi > 0)) continue;
+    for (const auto& r : g["rungs"]) {
+      const double rate = r["shear_rate"].get<double>(), eta = r["shear_stress"].get<double>() / rate;
+      t << rate << '\t' << eta << '\t' << rate / c << '\t' << eta * std::pow(dphi, inverse_gamma_phi) << '\n';
+    }
+    t << "\n\n";
+    marks << c << '\t' << g["crossover"]["stress"].get<double>() / c << '\n';
+    names += (names.empty() ? "" : " ") + cli::format_g(x, 4);
+    ++blocks;
+  }
+  if (blocks < 2) return std::nullopt;
+  t << "# the crossovers: rate, sigma/rate\n" << marks.str();
+  const std::string name = "flow_curves_" + row.id;
+  write_atomic(data_dir / (name + ".tsv"), t.str());
+  std::ostringstream v;
+  v.precision(12);
+  v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << row.id << ": flow curves and their collapse (phi_c = "
+    << cli::format_g(xc, 5) << " from the fit, 1/gamma_phi = " << cli::format_g(inverse_gamma_phi, 3)
+    << ")'; n=" << blocks << "; names='" << names << "'; ig=" << inverse_gamma_phi;
+  return draw(name, report_dir, data_dir,
+              "flow curves σ/ε̇ against ε̇ at each packing fraction with the measured crossovers, and "
+              "their collapse (σ/ε̇) δφ^{1/γ_φ} against ε̇/ε̇_{v→i} (paper Eq. (vis))",
+              "flow_curve_collapse", v.str());
+}
+
 std::optional<Figure> draw_claim_figure(const fs::path& report_dir, const ReportRow& row) {
   if (row.measured && row.extra.contains("force_cumulative") && (row.id == "packings.theta_e" || row.id.starts_with("packings.theta_e@"))) {
     return draw_force_cumulative_figure(report_dir, row);

@@ -23,3 +23,5 @@ jamscale_add_boost_test(NAME verification_envelopes_test SOURCES envelopes_test.
                         LIBS jamscale_verification LABELS unit)
 jamscale_add_boost_test(NAME verification_packing_forces_test SOURCES packing_forces_test.cpp
                         LIBS jamscale_verification LABELS unit)
+jamscale_add_boost_test(NAME verification_crossover_test SOURCES crossover_test.cpp
+                        LIBS jamscale_verification jamscale::theory LABELS unit)

@@ -21,6 +21,8 @@
 ///   consistent_sigma of the difference caps a consistent verdict at tension.
 /// - A point whose x or y block error did not converge makes the row at most unresolved.
 
+#include <cmath>
+
 #include "jamscale/verification/report.hpp"
 
 namespace jamscale::verification {
@@ -35,6 +37,16 @@ struct PointObservables {
   std::string sim_commit = "unknown";
   std::string scene;  ///< the point's scene file, for the report
 };
+
+/// One observable of a point: its mean and 1σ error (NaN where summary.json has null), whether
+/// the error converged, and whether the observable's own fit window was drift-tested. Throws
+/// VerificationError naming the point when the point has no such observable.
+struct Observed {
+  double mean = std::nan(""), error = std::nan("");
+  bool converged = true;
+  bool window_tested = true;  ///< false: the observable's own fit window was not drift-tested
+};
+Observed observed(const PointObservables& p, const std::string& name);
 
 /// The row of one measurement of `claim` from its points (every point of the campaign may be
 /// given; those of `spec` are used). Pure: no files, no runs.

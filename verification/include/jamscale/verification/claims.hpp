@@ -54,6 +54,14 @@ struct ClaimTierSpec {
   double correction_factor = 0.0;
   std::string compare;                  ///< the exponent key compared (one of the claim's predicts)
   std::vector<std::string> hard_limit;  ///< [reference point, the same at half p/k], or empty
+  /// A flow-curve crossover (crossover.hpp): the points are rate ladders grouped by x, and the
+  /// fit is over one derived point per group. `between` = [first, second]: the crossover is where
+  /// first = second (e.g. power_dissipated_drag, power_dissipated_contacts); empty: no crossover.
+  struct Crossover {
+    std::vector<std::string> between;
+    std::string rate = "shear_rate";
+    std::string stress = "shear_stress";
+  } crossover;
   std::string note;                     ///< what this tier can and cannot show
 };
 

@@ -26,6 +26,11 @@ std::optional<Figure> draw_claim_figure(const std::filesystem::path& report_dir,
 /// from each point's velocity_correlation.tsv and mean lever (correlation_collapse.gp).
 std::optional<Figure> draw_correlation_collapse_figure(const std::filesystem::path& report_dir, const ReportRow& row);
 
+/// For a crossover row (extra.crossover, crossover.hpp) with a critical fit: figures/flow_curves_<id>.png,
+/// the ladders' σ/ε̇ against ε̇ and their collapse against ε̇/ε̇_{v→i} (flow_curve_collapse.gp).
+std::optional<Figure> draw_flow_curve_collapse_figure(const std::filesystem::path& report_dir,
+                                                      const ReportRow& row, double inverse_gamma_phi);
+
 /// The error-against-run-time figure of one hard-limit convergence table (convergence.hpp).
 std::optional<Figure> draw_convergence_figure(const std::filesystem::path& report_dir,
                                               const nlohmann::json& table);
