@@ -152,7 +152,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
         force_[c.i] -= fn;
         force_[c.j] += fn;
         energy += pair.energy(c.overlap);
-        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot});
+        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, pair.damping});
       });
   elastic_energy_ = energy;
   if (params_.drag > 0.0) {
@@ -208,9 +208,8 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
   const auto& mass = particles_.mass;
   double virial = 0.0, damping = 0.0, stiffness = 0.0, kinetic = 0.0;
   for (const auto& c : contacts_) {
-    const double eta = law_.pair(mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j])).damping;
     virial += c.force * c.distance;
-    damping += eta * c.distance * c.distance;
+    damping += c.damping * c.distance * c.distance;
     stiffness += params_.stiffness * c.distance * c.distance;
   }
   for (std::size_t i = 0; i < particles_.size(); ++i) {
@@ -220,14 +219,13 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
   const double p_hat = (virial + kinetic) / (d * volume) + dilation_ * b;
   const double c_bulk = (stiffness + 2.0 * kinetic) / (d * volume) + d * std::max(p_hat, 0.0);
   const double g = params_.shear_rate / (d * params_.pressure_relaxation_strain);
-  const double a = g * (p_hat / params_.target_pressure - 1.0) /
-                   (1.0 + g * (b + dt_ * c_bulk) / params_.target_pressure);
+  barostat_factor_ = 1.0 + g * (b + dt_ * c_bulk) / params_.target_pressure;
+  const double a = g * (p_hat / params_.target_pressure - 1.0) / barostat_factor_;
   const double change = a - dilation_;
   dilation_ = a;
   if (change == 0.0) return;
   for (auto& c : contacts_) {
-    const double eta = law_.pair(mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j])).damping;
-    const double df = -eta * change * c.distance;  // the dashpot's −η (Δa) r
+    const double df = -c.damping * change * c.distance;  // the dashpot's −η (Δa) r
     c.force += df;
     c.dashpot_force += df;
     const Vec<D> fn = (df / c.distance) * c.branch;
@@ -466,7 +464,9 @@ std::map<std::string, double> InertialSoft<D>::counters() const {
           {"contact_steps", tc_min_ / dt_},
           {"damping_ratio", law_.damping_ratio},
           {"contacts_created", double(collisions_)},
-          {"neighbor_list_builds", double(neighbors_.builds())}};
+          {"neighbor_list_builds", double(neighbors_.builds())},
+          {"volume_rate", volume_rate()},
+          {"barostat_implicit_factor", barostat_factor_}};
 }
 
 template <int D>
@@ -494,9 +494,11 @@ void InertialSoft<D>::save_state(std::ostream& out) const {
     w.value(c.overlap);
     w.value(c.force);
     w.value(c.dashpot_force);
+    w.value(c.damping);
   }
   for (double x : {elastic_energy_, time_, powers_.shear, powers_.dashpot, powers_.drag,
-                   powers_.dashpot_dilation, powers_.virial, dilation_, kinetic0_, elastic0_,
+                   powers_.dashpot_dilation, powers_.virial, dilation_, barostat_factor_,
+                   kinetic0_, elastic0_,
                    time0_, strain0_, shear_work_, dashpot_work_, drag_work_, barostat_work_,
                    total_dissipated_, max_overlap_}) {
     w.value(x);
@@ -526,9 +528,11 @@ void InertialSoft<D>::load_state(std::istream& in) {
     c.overlap = r.value<double>();
     c.force = r.value<double>();
     c.dashpot_force = r.value<double>();
+    c.damping = r.value<double>();
   }
   for (double* x : {&elastic_energy_, &time_, &powers_.shear, &powers_.dashpot, &powers_.drag,
-                    &powers_.dashpot_dilation, &powers_.virial, &dilation_, &kinetic0_, &elastic0_,
+                    &powers_.dashpot_dilation, &powers_.virial, &dilation_, &barostat_factor_,
+                    &kinetic0_, &elastic0_,
                     &time0_, &strain0_, &shear_work_, &dashpot_work_, &drag_work_,
                     &barostat_work_, &total_dissipated_, &max_overlap_}) {
     *x = r.value<double>();

@@ -131,6 +131,7 @@ class InertialSoft final : public Engine<D> {
     double distance, overlap;
     double force;          ///< k δ − η_ij ṽ_n (total, > 0 repulsive)
     double dashpot_force;  ///< −η_ij ṽ_n
+    double damping;        ///< η_ij
   };
   /// The step powers at the current state (for the trapezoids), split so that the dilation
   /// rate a of either adjacent step can be applied: dashpot power = dashpot + a · dashpot_dilation,
@@ -173,7 +174,12 @@ class InertialSoft final : public Engine<D> {
   double elastic_energy_ = 0.0;
   double time_ = 0.0;
   Powers powers_;  ///< at the current state
-  double dilation_ = 0.0;  ///< a = ė/d of the next step (from powers_; 0 at constant volume)
+  double dilation_ = 0.0;  ///< a = ė/d of the next step (settle_dilation; 0 at constant volume)
+  /// 1 + G (B + dt C)/p_t of the last settle_dilation(): the factor by which the implicit
+  /// solution divides the explicit law's ė (counter barostat_implicit_factor). Its dt C part ≫ 1
+  /// (stiff particles) means the explicit law would overshoot: the pressure is then corrected
+  /// in about one step; its B part is the dashpots' bulk viscosity, a real slowing down.
+  double barostat_factor_ = 1.0;
   // Interval accumulators.
   double kinetic0_ = 0.0, elastic0_ = 0.0, time0_ = 0.0, strain0_ = 0.0;
   double shear_work_ = 0.0, dashpot_work_ = 0.0, drag_work_ = 0.0, barostat_work_ = 0.0;

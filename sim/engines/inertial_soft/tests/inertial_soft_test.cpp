@@ -512,7 +512,9 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
   const double di = o["inertial_number"]["error"].get<double>();
   BOOST_TEST_MESSAGE("pressure " << p << " ± " << dp << " (target 1), inertial number " << i
                                  << " ± " << di << " (target 0.05), energy balance residual "
-                                 << o["energy_balance_residual"]["mean"]);
+                                 << o["energy_balance_residual"]["mean"] << ", barostat implicit factor "
+                                 << s["events"]["barostat_implicit_factor"]);
+  BOOST_TEST(s["events"]["barostat_implicit_factor"].get<double>() >= 1.0);  // 1 + G (B + dt C)/p_t
   BOOST_TEST(dp > 0.0);
   BOOST_TEST(di > 0.0);
   BOOST_TEST(std::abs(p - 1.0) < 3.0 * dp);
@@ -632,7 +634,9 @@ BOOST_AUTO_TEST_CASE(a_stiff_flow_at_kappa_1e7_follows_the_contact_time_and_stay
   BOOST_TEST_MESSAGE("kappa = 1e7: largest residual " << worst << ", max overlap "
                                                        << o.at("max_overlap") << ", p "
                                                        << o.at("pressure") << ", steps "
-                                                       << engine->counters().at("steps"));
+                                                       << engine->counters().at("steps")
+                                                       << ", barostat implicit factor "
+                                                       << engine->counters().at("barostat_implicit_factor"));
   BOOST_TEST(worst < std::pow(kPi / 50.0, 2));  // the stated tolerance
   BOOST_TEST(std::isfinite(o.at("pressure")));
   BOOST_TEST(o.at("max_overlap") < 1e-4);  // δ ~ p/k = 1e-7 per contact force of order p
