@@ -379,6 +379,58 @@ BOOST_AUTO_TEST_CASE(the_kinetic_stress_temperature_and_inertial_number_of_two_f
   BOOST_TEST(o.at("coordination") == 0.0);
 }
 
+BOOST_AUTO_TEST_CASE(under_pressure_two_free_particles_dilate_with_the_box_by_hand) {
+  // Two disks far apart in a 10 × 10 box sheared at ε̇ = 0.1, moving along x relative to the
+  // affine flow (u = (0.2, 0) and (−0.3, 0), so the shear drift leaves u alone): p is kinetic,
+  // p̂ = Σ m u²/(2 Ω), and the barostat's a = ė/2 solves a = G (p̂/p_t − 1)/(1 + G dt C/p_t) with
+  // G = ε̇/(2 Δγ_p) and C = 2 Σ m u²/(2 Ω) + 2 p̂ (no contacts: B = 0). One step dilates every
+  // length by e^{a dt} and scales u by e^{−a dt} (the two half-dilations around the drift).
+  const double rate = 0.1, m0 = kPi / 4, m1 = kPi / 4 * 1.96, pt = 5e-4, relax = 0.05;
+  sim::Particles<2> p;
+  p.resize(2);
+  p.diameter = {1.0, 1.4};
+  p.mass = {m0, m1};
+  p.position[0] = sim::Vec<2>(2, 3);
+  p.position[1] = sim::Vec<2>(6, 7);
+  p.velocity[0] = sim::Vec<2>(0.2 + rate * 3, 0);
+  p.velocity[1] = sim::Vec<2>(-0.3 + rate * 7, 0);
+  sim::InertialSoftParams prm;
+  prm.shear_rate = rate;
+  prm.pressure_control = true;
+  prm.target_pressure = pt;
+  prm.pressure_relaxation_strain = relax;
+  sim::InertialSoft<2> engine(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(10, 10)), prm);
+  const double sum_uu = m0 * 0.04 + m1 * 0.09, omega = 100.0;
+  const double p_hat = sum_uu / (2 * omega);
+  const double g = rate / (2 * relax), dt = engine.step();
+  const double c = 2 * sum_uu / (2 * omega) + 2 * p_hat;
+  const double a = g * (p_hat / pt - 1) / (1 + g * dt * c / pt);
+  constexpr double kRoundOff = 1e-12;
+  BOOST_TEST(engine.pressure() == p_hat, tt::tolerance(kRoundOff));
+  BOOST_TEST(engine.volume_rate() == 2 * a, tt::tolerance(kRoundOff));
+  BOOST_TEST(a > 0.0);  // p̂ = 6.9e-4 above the target: the box grows
+  engine.advance_time(dt);
+  const double lambda = std::exp(a * dt);
+  BOOST_TEST(engine.box().length(0) == 10 * lambda, tt::tolerance(kRoundOff));
+  BOOST_TEST(engine.box().length(1) == 10 * lambda, tt::tolerance(kRoundOff));
+  const auto s = engine.snapshot(sim::kVelocities);
+  BOOST_TEST(s.nonaffine_velocity[0][0] == 0.2 / lambda, tt::tolerance(kRoundOff));
+  BOOST_TEST(s.nonaffine_velocity[1][0] == -0.3 / lambda, tt::tolerance(kRoundOff));
+  BOOST_TEST(s.nonaffine_velocity[1][1] == 0.0);
+  // E_kin fell by Σ m u² (1 − e^{−2x})/2, x = a dt; the barostat's work is the trapezoid of
+  // a d Ω p = a Σ m u² over the step, Σ m u² x (1 + e^{−2x})/2, and no shear work is done
+  // (u_y = 0): the residual −W_baro − ΔE_kin is the trapezoid's error, −Σ m u² x³/3 + O(x⁴).
+  const auto b = engine.energy_balance();
+  const double x = a * dt, decay = -std::expm1(-2 * x);  // 1 − e^{−2x}
+  BOOST_TEST(b.kinetic_change == -0.5 * sum_uu * decay, tt::tolerance(1e-9));
+  BOOST_TEST(b.shear_work == 0.0);
+  const double residual = -sum_uu * (x * (2 - decay) / 2 - decay / 2);
+  BOOST_TEST_MESSAGE("a dt = " << x << ": residual " << b.residual << ", the trapezoid's "
+                               << residual);
+  // Relative 1e-4: ΔE_kin's round-off, 1e-16 E_kin = 5e-18, is 3e-6 of this residual (1.9e-12).
+  BOOST_TEST(b.residual == residual, tt::tolerance(1e-4));
+}
+
 BOOST_AUTO_TEST_CASE(an_approaching_overlapping_pair_feels_spring_and_its_own_dashpot) {
   // Disks d = 1 and 1.4 at distance 1.1 (δ = 0.1) on the x axis, approaching at 0.5, no shear:
   // f = k δ + η v with η = 2 ζ √(k m_ij), ζ = −ln e/√(π² + ln² e), m_ij = m0 m1/(m0 + m1).
