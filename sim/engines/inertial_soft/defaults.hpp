@@ -18,9 +18,10 @@ inline constexpr double kMaxOverlap = 0.3;   ///< [numerics] max_overlap, d_s
 /// theirs, barostat.hpp).
 inline constexpr double kPressureRelaxationStrain = 0.05;
 /// [numerics] max_steps: the run budget, refused before it starts above it. 1e9 steps are about
-/// a day of one core at N = 1000 (1.3–2.1e7 particle-steps/s measured, docs/engines/inertial-soft.md
-/// § Costs: 1e4–2e4 steps/s); a scene past it is most likely a slip (an inertial number or a
-/// stiffness orders of magnitude off), and one that is meant raises the key.
+/// a day of one core at N = 1000 (1.3–2.1e7 particle-steps/s measured,
+/// docs/engines/inertial-soft.md § Costs: 1e4–2e4 steps/s); a scene past it is most likely a slip
+/// (an inertial number or a stiffness orders of magnitude off), and one that is meant raises the
+/// key.
 inline constexpr double kMaxSteps = 1e9;
 
 /// Fewest steps per contact accepted: at 20 the error of e of a binary collision is 1 % at

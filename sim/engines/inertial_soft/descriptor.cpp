@@ -251,8 +251,8 @@ EngineDescriptor inertial_soft_descriptor() {
                    "velocity_decorrelation_strain",
                    "correlation_length"};
   d.snapshot_fields = kPositions | kVelocities | kContacts | kMasses | kKineticStress | kCollisions;
-  d.components = {"lees-edwards-box", "linear-spring-dashpot",      "verlet-list",
-                  "cell-list",        "velocity-verlet-integrator", "affine-drag",
+  d.components = {"lees-edwards-box",  "linear-spring-dashpot",      "verlet-list",
+                  "cell-list",         "velocity-verlet-integrator", "affine-drag",
                   "isotropic-barostat"};
   d.check = check;
   d.dimensionless = [](const Scene& s, const nlohmann::json& obs, nlohmann::json& out) {

@@ -397,13 +397,12 @@ typename InertialSoft<D>::EnergyBalance InertialSoft<D>::energy_balance() const 
   const double kinetic = kinetic_energy();
   b.kinetic_change = kinetic - kinetic0_;
   b.elastic_change = elastic_energy_ - elastic0_;
-  b.residual = b.shear_work - b.barostat_work - b.kinetic_change - b.elastic_change - b.dashpot -
-               b.drag;
+  b.residual =
+      b.shear_work - b.barostat_work - b.kinetic_change - b.elastic_change - b.dashpot - b.drag;
   // The work done on the particles, |W_shear| + |W_baro| (the barostat's may exceed the shear's
   // while the box relaxes); the energies and dissipations when no work was done.
   const double work = std::abs(b.shear_work) + std::abs(b.barostat_work);
-  b.scale = work != 0.0 ? work
-                        : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag);
+  b.scale = work != 0.0 ? work : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag);
   return b;
 }
 
@@ -497,10 +496,9 @@ void InertialSoft<D>::save_state(std::ostream& out) const {
     w.value(c.damping);
   }
   for (double x : {elastic_energy_, time_, powers_.shear, powers_.dashpot, powers_.drag,
-                   powers_.dashpot_dilation, powers_.virial, dilation_, barostat_factor_,
-                   kinetic0_, elastic0_,
-                   time0_, strain0_, shear_work_, dashpot_work_, drag_work_, barostat_work_,
-                   total_dissipated_, max_overlap_}) {
+                   powers_.dashpot_dilation, powers_.virial, dilation_, barostat_factor_, kinetic0_,
+                   elastic0_, time0_, strain0_, shear_work_, dashpot_work_, drag_work_,
+                   barostat_work_, total_dissipated_, max_overlap_}) {
     w.value(x);
   }
   w.value(interval_collisions_);
@@ -532,9 +530,8 @@ void InertialSoft<D>::load_state(std::istream& in) {
   }
   for (double* x : {&elastic_energy_, &time_, &powers_.shear, &powers_.dashpot, &powers_.drag,
                     &powers_.dashpot_dilation, &powers_.virial, &dilation_, &barostat_factor_,
-                    &kinetic0_, &elastic0_,
-                    &time0_, &strain0_, &shear_work_, &dashpot_work_, &drag_work_,
-                    &barostat_work_, &total_dissipated_, &max_overlap_}) {
+                    &kinetic0_, &elastic0_, &time0_, &strain0_, &shear_work_, &dashpot_work_,
+                    &drag_work_, &barostat_work_, &total_dissipated_, &max_overlap_}) {
     *x = r.value<double>();
   }
   interval_collisions_ = r.value<std::uint64_t>();

@@ -24,7 +24,8 @@
 ///
 /// Energy balance over the interval of each advance_to_strain() (INTERFACE.md observables):
 ///
-///     W_shear = ΔE_kin + ΔE_elastic + D_dashpot + D_drag,
+///     W_shear = W_baro + ΔE_kin + ΔE_elastic + D_dashpot + D_drag   (W_baro = 0 at constant
+///     volume),
 ///
 /// E_kin = Σ m |u|²/2 with u = V − ε̇ y x̂ (continuous across the boundary), E_elastic = Σ k δ²/2,
 /// W_shear the trapezoidal time integral of the stress power ε̇ Ω σ (σ = −σ_xy, contact part
@@ -36,17 +37,19 @@
 ///
 /// Pressure control (the shared barostat, barostat.hpp, as overdamped-soft and -hard): the box
 /// dilates isotropically, every length at d ln L/dt = a = ė/d with ė = (ε̇/Δγ_p)(p/p_t − 1), p
-/// the instantaneous total pressure (contacts as applied + kinetic) at the start of the step and
-/// held over the step. The particles follow the dilation as part of the stream: with u the
-/// velocity relative to V_s(r) = ε̇ y x̂ + a r,
+/// the instantaneous total pressure (contacts as applied + kinetic), a held over a step and set
+/// at the end of the one before, the law solved linearly implicitly (settle_dilation()). The
+/// particles follow the dilation as part of the stream: with u the velocity relative to
+/// V_s(r) = ε̇ y x̂ + a r,
 ///
 ///     dr/dt = u + V_s(r),   m du/dt = F − m ε̇ u_y x̂ − m a u   (g-SLLOD),
 ///
 /// and the dashpot sees the pair's full normal velocity, v_n = (u_j − u_i + ε̇ r_y x̂ + a r)·n.
-/// Then dE/dt = ε̇ Ω σ − ė Ω p − (dashpot) − (drag) exactly: the barostat takes W_baro = ∫ ė Ω p dt,
-/// −p dΩ with the instantaneous p. The step is the symmetric splitting kick(dt/2) · dilate(dt/2)
-/// · drift(dt) · dilate(dt/2) · kick(dt/2) (dilate: r and L × e^{a τ}, u × e^{−a τ}, exact for
-/// the frozen a), so it stays second order and takes one force evaluation per step.
+/// Then dE/dt = ε̇ Ω σ − ė Ω p − (dashpot) − (drag) exactly: the barostat takes
+/// W_baro = ∫ ė Ω p dt, −p dΩ with the instantaneous p. The step is the symmetric splitting
+/// kick(dt/2) · dilate(dt/2) · drift(dt) · dilate(dt/2) · kick(dt/2) (dilate: r and L × e^{a τ}, u
+/// × e^{−a τ}, exact for the frozen a), so it stays second order and takes one force evaluation per
+/// step.
 ///
 /// Limits (EngineError): a non-finite state, or an overlap above numerics.max_overlap (armed once
 /// the largest overlap is below it). Only the linear law, no friction.
@@ -119,7 +122,7 @@ class InertialSoft final : public Engine<D> {
     double barostat_work = 0.0;                          ///< W_baro = ∫ ė Ω p dt
     double kinetic_change = 0.0, elastic_change = 0.0;   ///< ΔE_kin, ΔE_elastic
     double residual = 0.0;  ///< W − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag
-    double scale = 0.0;  ///< |W| + |W_baro|, or E_kin + E_elastic + D when both are 0
+    double scale = 0.0;     ///< |W| + |W_baro|, or E_kin + E_elastic + D when both are 0
   };
   EnergyBalance energy_balance() const;
 
@@ -142,7 +145,9 @@ class InertialSoft final : public Engine<D> {
     double virial = 0.0;            ///< d Ω p = Σ_c f_c r_c + Σ_i m_i |u_i|²
   };
   /// The dashpot power of `p` with dilation rate a.
-  static double dashpot_power(const Powers& p, double a) { return p.dashpot + a * p.dashpot_dilation; }
+  static double dashpot_power(const Powers& p, double a) {
+    return p.dashpot + a * p.dashpot_dilation;
+  }
   /// Pressure control: sets a = ė/d for the next step from the state just computed (forces with
   /// the dashpots fed `predicted` velocities and the previous a), solving the barostat law
   /// linearly implicitly (see the .cpp), and changes the dashpot forces to the new a.
@@ -173,7 +178,7 @@ class InertialSoft final : public Engine<D> {
   std::vector<AppliedContact> contacts_;
   double elastic_energy_ = 0.0;
   double time_ = 0.0;
-  Powers powers_;  ///< at the current state
+  Powers powers_;          ///< at the current state
   double dilation_ = 0.0;  ///< a = ė/d of the next step (settle_dilation; 0 at constant volume)
   /// 1 + G (B + dt C)/p_t of the last settle_dilation(): the factor by which the implicit
   /// solution divides the explicit law's ė (counter barostat_implicit_factor). Its dt C part ≫ 1

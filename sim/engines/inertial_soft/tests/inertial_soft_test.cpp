@@ -244,8 +244,8 @@ void check_sheared_energy_balance(bool pressure = false) {
     sxx += (log_steps[k] - mx) * (log_steps[k] - mx);
   }
   const double order = -sxy / sxx;
-  BOOST_TEST_MESSAGE(D << "D" << control << " order of the energy-balance residual in dt: "
-                       << order);
+  BOOST_TEST_MESSAGE(D << "D" << control
+                       << " order of the energy-balance residual in dt: " << order);
   BOOST_TEST(order == 2.0, tt::tolerance(0.125));
 }
 
@@ -258,7 +258,8 @@ BOOST_AUTO_TEST_CASE(a_sheared_dense_flow_balances_energy_per_sample_at_second_o
   check_sheared_energy_balance<3>();
 }
 
-BOOST_AUTO_TEST_CASE(under_pressure_control_the_energy_balance_with_the_barostat_work_is_second_order) {
+BOOST_AUTO_TEST_CASE(
+    under_pressure_control_the_energy_balance_with_the_barostat_work_is_second_order) {
   // The same at constant pressure (p = 1, 𝓘 = 0.1, from φ = 0.8 and 0.55), over 10 samples: the
   // box dilates (W_baro = ∫ ė Ω p dt enters the balance) while the pressure relaxes to its target.
   check_sheared_energy_balance<2>(true);
@@ -519,7 +520,8 @@ BOOST_AUTO_TEST_CASE(a_snapshot_start_keeps_its_velocities_or_takes_the_affine_f
 }
 
 BOOST_AUTO_TEST_CASE(the_inertial_and_viscous_numbers_set_the_shear_rate_from_the_target_pressure) {
-  // ε̇ = 𝓘 √(p/ρ)/⟨d⟩ and ε̇ = 𝓙 p ⟨d⟩^{d−2}/ξ (Scene::resolved_shear_rate), at ρ = 2, p = 1, ξ = 0.5.
+  // ε̇ = 𝓘 √(p/ρ)/⟨d⟩ and ε̇ = 𝓙 p ⟨d⟩^{d−2}/ξ (Scene::resolved_shear_rate), at ρ = 2, p = 1, ξ =
+  // 0.5.
   for (int dim : {2, 3}) {
     std::string text = pressure_scene("density = 2.0\ndrag = 0.5\n", 50, dim, 0.05);
     const sim::Scene si = sim::parse_scene(text, "i.toml");
@@ -529,9 +531,9 @@ BOOST_AUTO_TEST_CASE(the_inertial_and_viscous_numbers_set_the_shear_rate_from_th
     constexpr double kRoundOff = 1e-14;
     BOOST_TEST(sim::inertial_soft_params(si, dm).shear_rate == 0.05 * std::sqrt(1.0 / 2.0) / dm,
                tt::tolerance(kRoundOff));
-    BOOST_TEST(sim::inertial_soft_params(sj, dm).shear_rate ==
-                   0.01 * 1.0 * std::pow(dm, dim - 2) / 0.5,
-               tt::tolerance(kRoundOff));
+    BOOST_TEST(
+        sim::inertial_soft_params(sj, dm).shear_rate == 0.01 * 1.0 * std::pow(dm, dim - 2) / 0.5,
+        tt::tolerance(kRoundOff));
     BOOST_TEST(sim::inertial_soft_params(si, dm).pressure_control);
     BOOST_TEST(sim::inertial_soft_params(si, dm).target_pressure == 1.0);
   }
@@ -549,8 +551,9 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
   fs::remove_all(tmp);
   std::string text = pressure_scene("restitution = 0.5\ndrag = 0.02\n", 50, 2, 0.05);
   text.replace(text.find("strain = 1.0"), 12, "strain = 2.2\ntransient = 0.2");
-  text += "[measure]\nevery = 0.01\nobservables = [\"stress\", \"inertial_number\", "
-          "\"energy_balance_residual\"]\n";
+  text +=
+      "[measure]\nevery = 0.01\nobservables = [\"stress\", \"inertial_number\", "
+      "\"energy_balance_residual\"]\n";
   const sim::Scene scene = sim::parse_scene(text, "pressure.toml");
   jamscale::simapp::RunOptions quiet;
   quiet.quiet = true;
@@ -564,7 +567,8 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
   const double di = o["inertial_number"]["error"].get<double>();
   BOOST_TEST_MESSAGE("pressure " << p << " ± " << dp << " (target 1), inertial number " << i
                                  << " ± " << di << " (target 0.05), energy balance residual "
-                                 << o["energy_balance_residual"]["mean"] << ", barostat implicit factor "
+                                 << o["energy_balance_residual"]["mean"]
+                                 << ", barostat implicit factor "
                                  << s["events"]["barostat_implicit_factor"]);
   BOOST_TEST(s["events"]["barostat_implicit_factor"].get<double>() >= 1.0);  // 1 + G (B + dt C)/p_t
   BOOST_TEST(dp > 0.0);
@@ -577,15 +581,14 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
        {"inertial_number", "viscous_number", "stiffness_level", "stokes_number"}) {
     BOOST_TEST(d.contains(name), name);
   }
-  const double rate = 0.05 * std::sqrt(1.0) /
-                      sim::mean_diameter(sim::make_diameters(64, sim::Dispersity::kBidisperse,
-                                                             1.4, 3));
+  const double rate =
+      0.05 * std::sqrt(1.0) /
+      sim::mean_diameter(sim::make_diameters(64, sim::Dispersity::kBidisperse, 1.4, 3));
   constexpr double kRoundOff = 1e-12;
   BOOST_TEST(d["viscous_number"].get<double>() == 0.02 * rate / p, tt::tolerance(kRoundOff));
   BOOST_TEST(d["stiffness_level"].get<double>() == 1e3 / p, tt::tolerance(kRoundOff));
-  BOOST_TEST(d["stokes_number"].get<double>() ==
-                 std::pow(d["inertial_number"].get<double>(), 2) /
-                     d["viscous_number"].get<double>(),
+  BOOST_TEST(d["stokes_number"].get<double>() == std::pow(d["inertial_number"].get<double>(), 2) /
+                                                     d["viscous_number"].get<double>(),
              tt::tolerance(kRoundOff));
   fs::remove_all(tmp);
 }
@@ -641,8 +644,8 @@ double largest_residual(const std::string& text, int samples) {
   double worst = 0.0;
   for (int k = 1; k <= samples; ++k) {
     engine->advance_to_strain(0.01 * k);
-    worst = std::max(worst, std::abs(engine->snapshot(0).engine_observables.at(
-                                "energy_balance_residual")));
+    worst = std::max(
+        worst, std::abs(engine->snapshot(0).engine_observables.at("energy_balance_residual")));
   }
   return worst;
 }
@@ -678,17 +681,16 @@ BOOST_AUTO_TEST_CASE(a_stiff_flow_at_kappa_1e7_follows_the_contact_time_and_stay
   double worst = 0.0;
   for (int k = 1; k <= 2; ++k) {
     engine->advance_to_strain(0.01 * k);
-    worst = std::max(worst, std::abs(engine->snapshot(0).engine_observables.at(
-                                "energy_balance_residual")));
+    worst = std::max(
+        worst, std::abs(engine->snapshot(0).engine_observables.at("energy_balance_residual")));
   }
   const auto o = sim::instantaneous_observables<2>(
       engine->snapshot(sim::kPositions | sim::kVelocities | sim::kContacts | sim::kMasses));
-  BOOST_TEST_MESSAGE("kappa = 1e7: largest residual " << worst << ", max overlap "
-                                                       << o.at("max_overlap") << ", p "
-                                                       << o.at("pressure") << ", steps "
-                                                       << engine->counters().at("steps")
-                                                       << ", barostat implicit factor "
-                                                       << engine->counters().at("barostat_implicit_factor"));
+  BOOST_TEST_MESSAGE("kappa = 1e7: largest residual "
+                     << worst << ", max overlap " << o.at("max_overlap") << ", p "
+                     << o.at("pressure") << ", steps " << engine->counters().at("steps")
+                     << ", barostat implicit factor "
+                     << engine->counters().at("barostat_implicit_factor"));
   BOOST_TEST(worst < std::pow(kPi / 50.0, 2));  // the stated tolerance
   BOOST_TEST(std::isfinite(o.at("pressure")));
   BOOST_TEST(o.at("max_overlap") < 1e-4);  // δ ~ p/k = 1e-7 per contact force of order p
@@ -698,7 +700,8 @@ BOOST_AUTO_TEST_CASE(a_very_polydisperse_mixture_takes_its_step_from_the_lightes
   // Diameters uniform in [1, 5] (mass ratio up to 125 in 2D: 25): t_c of the two smallest
   // particles sets dt; 10 samples at constant volume (φ = 0.8) with the balance holding.
   std::string text = sheared_scene("restitution = 0.5\n", 50);
-  text.replace(text.find("seed = 3\n"), 9, "seed = 3\ndispersity = \"polydisperse\"\nsize_ratio = 5\n");
+  text.replace(text.find("seed = 3\n"), 9,
+               "seed = 3\ndispersity = \"polydisperse\"\nsize_ratio = 5\n");
   const sim::Scene scene = sim::parse_scene(text, "poly.toml");
   auto engine = sim::make_engine<2>(scene);
   const auto* concrete = dynamic_cast<const sim::InertialSoft<2>*>(engine.get());
@@ -712,11 +715,11 @@ BOOST_AUTO_TEST_CASE(a_very_polydisperse_mixture_takes_its_step_from_the_lightes
   double worst = 0.0;
   for (int k = 1; k <= 10; ++k) {
     engine->advance_to_strain(0.01 * k);
-    worst = std::max(worst, std::abs(engine->snapshot(0).engine_observables.at(
-                                "energy_balance_residual")));
+    worst = std::max(
+        worst, std::abs(engine->snapshot(0).engine_observables.at("energy_balance_residual")));
   }
   BOOST_TEST_MESSAGE("polydisperse 1:5: largest residual " << worst << ", mass ratio "
-                                                            << m.back() / m.front());
+                                                           << m.back() / m.front());
   BOOST_TEST(worst < std::pow(kPi / 50.0, 2));
 }
 
