@@ -420,8 +420,9 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   s.volume_rate = volume_rate();
   if (fields & kPositions) s.position = particles_.position;
   if (fields & (kVelocities | kKineticStress)) {
-    s.velocity = particles_.velocity;  // + the dilation's a r under pressure control (the stream)
-    for (std::size_t i = 0; i < n; ++i) s.velocity[i] += dilation_ * particles_.position[i];
+    // u + ε̇ y x̂: under pressure control without the dilation's a r (the stream's other part),
+    // so that a snapshot start takes back the same u (its a is the new run's own).
+    s.velocity = particles_.velocity;
     s.nonaffine_velocity.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       s.nonaffine_velocity[i] = peculiar(i, particles_.velocity[i]);

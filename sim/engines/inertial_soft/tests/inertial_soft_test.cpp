@@ -593,6 +593,36 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
   fs::remove_all(tmp);
 }
 
+BOOST_AUTO_TEST_CASE(a_run_at_viscous_number_0_02_measures_it) {
+  // The suspension: ξ = 1, 𝓙 = 0.02 at p = 1 (ε̇ = 𝓙 p/ξ = 0.02; 2D, N = 64, κ = 1e3, e = 0.5),
+  // strain 1 after 0.2 of transient. ⟨𝓙⟩ = ξ ε̇/⟨p⟩ against its error, three standard errors as
+  // for 𝓘 above.
+  namespace fs = std::filesystem;
+  const fs::path tmp =
+      fs::temp_directory_path() / ("jamscale-inertial-soft-j-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::string text = pressure_scene("restitution = 0.5\ndrag = 1.0\n", 50, 2);
+  text.replace(text.find("inertial_number = 0.1"), 21, "viscous_number = 0.02");
+  text.replace(text.find("strain = 1.0"), 12, "strain = 1.2\ntransient = 0.2");
+  text += "[measure]\nevery = 0.01\nobservables = [\"stress\", \"inertial_number\"]\n";
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  BOOST_REQUIRE(jamscale::simapp::run_scene(sim::parse_scene(text, "j.toml"), tmp, quiet) == 0);
+  std::ifstream in(tmp / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  BOOST_REQUIRE(s["status"] == "completed");
+  const auto& j = s["observables"]["viscous_number"];
+  const double value = j["mean"].get<double>(), error = j["error"].get<double>();
+  BOOST_TEST_MESSAGE("viscous number " << value << " ± " << error << " (target 0.02), pressure "
+                                       << s["observables"]["pressure"]["mean"] << " ± "
+                                       << s["observables"]["pressure"]["error"] << ", St "
+                                       << s["dimensionless"]["stokes_number"]);
+  BOOST_TEST(error > 0.0);
+  BOOST_TEST(std::abs(value - 0.02) < 3.0 * error);
+  BOOST_TEST(s["dimensionless"].contains("stokes_number"));
+  fs::remove_all(tmp);
+}
+
 BOOST_AUTO_TEST_CASE(a_run_beyond_the_step_budget_is_refused_before_it_starts_with_the_estimate) {
   // The sheared scene (k = 1e3, ε̇ = 0.1, strain 1, 50 steps per contact) takes strain/(ε̇ dt)
   // with dt = t_c/50 of the two smallest disks (d = 1, m = π/4 each, m_ij = π/8).
