@@ -1,6 +1,8 @@
 #include "jamscale/verification/convergence.hpp"
 
 #include <cmath>
+#include <map>
+#include <tuple>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -55,13 +57,17 @@ std::vector<ConvergenceSpec> load_convergence(const std::filesystem::path& file)
       for (const auto& o : *obs) c.observables.push_back(o.value_or(std::string()));
     }
     if (c.observables.empty()) problems.push_back(where + ": 'observables' must list observable names");
-    c.reference = run_of((*t)["reference"].as_table(), where + ".reference", false);
+    if ((*t).contains("reference")) c.reference = run_of((*t)["reference"].as_table(), where + ".reference", false);
     if (const toml::array* a = (*t)["approach"].as_array()) {
       for (std::size_t k = 0; k < a->size(); ++k) {
         c.approach.push_back(run_of(a->get(k)->as_table(), where + ".approach[" + std::to_string(k) + "]", true));
       }
     }
     if (c.approach.empty()) problems.push_back(where + ": 'approach' must list the soft runs");
+    if (c.extrapolated() && !c.approach.empty() && c.approach.size() < 3) {
+      problems.push_back(where + ": without a 'reference' the hard value is extrapolated, which needs three "
+                         "'approach' runs or more (a line through two has no error)");
+    }
     out.push_back(std::move(c));
   }
   if (!problems.empty()) {
@@ -90,21 +96,69 @@ const PointResult& point_of(const ConvergenceRun& r, Tier tier, const VerifyCont
 
 }  // namespace
 
+Extrapolation extrapolate_to_hard(const std::vector<double>& p_over_k, const std::vector<double>& mean,
+                                  const std::vector<double>& error) {
+  const std::size_t n = p_over_k.size();
+  if (n < 3 || mean.size() != n || error.size() != n) {
+    throw VerificationError("the stiff-limit extrapolation needs three runs or more (with a mean and an error each)");
+  }
+  double s = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(error[k] > 0) || !std::isfinite(mean[k])) {
+      throw VerificationError("the stiff-limit extrapolation needs a finite mean and a positive error at every run");
+    }
+    const double w = 1.0 / (error[k] * error[k]);
+    s += w, sx += w * p_over_k[k], sy += w * mean[k], sxx += w * p_over_k[k] * p_over_k[k], sxy += w * p_over_k[k] * mean[k];
+  }
+  const double det = s * sxx - sx * sx;
+  Extrapolation e;
+  e.value = (sxx * sy - sx * sxy) / det;
+  e.slope = (s * sxy - sx * sy) / det;
+  double chi2 = 0;
+  for (std::size_t k = 0; k < n; ++k) chi2 += std::pow((mean[k] - e.value - e.slope * p_over_k[k]) / error[k], 2);
+  e.chi2_per_dof = chi2 / double(n - 2);
+  e.error = std::sqrt(sxx / det) * std::max(1.0, std::sqrt(e.chi2_per_dof));
+  return e;
+}
+
 json evaluate_convergence(const ConvergenceSpec& spec, const VerifyContext& ctx) {
   std::map<std::string, std::vector<PointResult>> cache;
-  const PointResult& ref = point_of(spec.reference, spec.tier, ctx, cache);
   json rows = json::array();
   auto obs = [](const PointResult& p, const std::string& name) {
     const auto& o = p.summary["observables"].at(name);
     return std::pair<double, double>{o["mean"].get<double>(), o["error"].is_number() ? o["error"].get<double>() : 0.0};
   };
   for (const std::string& name : spec.observables) {
-    const auto [h, he] = obs(ref, name);
-    rows.push_back({{"observable", name}, {"engine", ref.summary["scene"]["model"]["engine"]},
-                    {"point", spec.reference.campaign + "/" + spec.reference.point}, {"p_over_k", 0.0},
-                    {"mean", h}, {"error", he}, {"deviation", 0.0}, {"deviation_sigma", 0.0},
-                    {"total_error", he}, {"runtime_s", ref.summary.value("runtime_s", 0.0)},
-                    {"strain", ref.summary.value("strain_done", 0.0)}});
+    double h = 0, he = 0;
+    if (spec.extrapolated()) {
+      // The stiff limit from the approach itself (no hard engine for this model).
+      std::vector<double> x, y, e;
+      std::string engine;
+      for (const auto& r : spec.approach) {
+        const PointResult& p = point_of(r, spec.tier, ctx, cache);
+        const auto [m, err] = obs(p, name);
+        x.push_back(r.p_over_k);
+        y.push_back(m);
+        e.push_back(err);
+        engine = p.summary["scene"]["model"]["engine"];
+      }
+      const Extrapolation ex = extrapolate_to_hard(x, y, e);
+      h = ex.value;
+      he = ex.error;
+      rows.push_back({{"observable", name}, {"engine", engine + " (extrapolated)"},
+                      {"point", "p/k -> 0: weighted line through the runs below"}, {"p_over_k", 0.0},
+                      {"mean", h}, {"error", he}, {"deviation", 0.0}, {"deviation_sigma", 0.0},
+                      {"total_error", he}, {"runtime_s", 0.0}, {"strain", 0.0},
+                      {"slope", ex.slope}, {"chi2_per_dof", ex.chi2_per_dof}});
+    } else {
+      const PointResult& ref = point_of(spec.reference, spec.tier, ctx, cache);
+      std::tie(h, he) = obs(ref, name);
+      rows.push_back({{"observable", name}, {"engine", ref.summary["scene"]["model"]["engine"]},
+                      {"point", spec.reference.campaign + "/" + spec.reference.point}, {"p_over_k", 0.0},
+                      {"mean", h}, {"error", he}, {"deviation", 0.0}, {"deviation_sigma", 0.0},
+                      {"total_error", he}, {"runtime_s", ref.summary.value("runtime_s", 0.0)},
+                      {"strain", ref.summary.value("strain_done", 0.0)}});
+    }
     for (const auto& r : spec.approach) {
       const PointResult& p = point_of(r, spec.tier, ctx, cache);
       const auto [m, e] = obs(p, name);
@@ -118,7 +172,8 @@ json evaluate_convergence(const ConvergenceSpec& spec, const VerifyContext& ctx)
                       {"strain", p.summary.value("strain_done", 0.0)}});
     }
   }
-  return {{"id", spec.id}, {"description", spec.description}, {"tier", tier_name(spec.tier)}, {"rows", rows}};
+  return {{"id", spec.id}, {"description", spec.description}, {"tier", tier_name(spec.tier)},
+          {"extrapolated", spec.extrapolated()}, {"rows", rows}};
 }
 
 std::string convergence_markdown(const json& tables) {
@@ -129,7 +184,10 @@ std::string convergence_markdown(const json& tables) {
         "hard-particle value (and that in units of the combined error), its total error "
         "√(σ² + Δ²) — the error a soft run carries as an estimate of the hard-particle value — "
         "and its run time. A deviation that shrinks as p/k halves is the approach to the hard "
-        "limit; one that stays within 2σ at the smallest p/k is converged.\n";
+        "limit; one that stays within 2σ at the smallest p/k is converged. Where no hard engine "
+        "exists for the model (the stiff limit of inertial-soft), the hard value is the weighted "
+        "line through the runs extrapolated to p/k → 0, its error scaled by √(χ²/dof) when they "
+        "scatter, and each run's deviation is from that.\n";
   for (const auto& t : tables) {
     md << "\n### " << t["id"].get<std::string>() << "\n\n" << t["description"].get<std::string>() << "\n\n";
     if (t.contains("error")) {
@@ -139,8 +197,11 @@ std::string convergence_markdown(const json& tables) {
     cli::TextTable tt{{"observable", "engine", "p/k", "mean", "error", "deviation", "dev/σ", "total error", "strain", "runtime_s"}, {}};
     for (const auto& r : t["rows"]) {
       const bool hard = r["p_over_k"].get<double>() == 0.0;
+      const bool extrapolation = hard && t.value("extrapolated", false);
       tt.rows.push_back({r["observable"].get<std::string>(), r["engine"].get<std::string>(),
-                         hard ? std::string("0 (hard)") : cli::format_g(r["p_over_k"].get<double>(), 3),
+                         extrapolation ? std::string("→ 0 (extrapolated)")
+                         : hard        ? std::string("0 (hard)")
+                                       : cli::format_g(r["p_over_k"].get<double>(), 3),
                          cli::format_g(r["mean"].get<double>(), 5), cli::format_g(r["error"].get<double>(), 2),
                          hard ? std::string("—") : cli::format_g(r["deviation"].get<double>(), 3),
                          hard ? std::string("—") : cli::format_fixed(r["deviation_sigma"].get<double>(), 1),

@@ -1,5 +1,6 @@
 // The claims file: complete against Table 1, and strict about its own format.
 #include <boost/test/unit_test.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -93,7 +94,7 @@ BOOST_AUTO_TEST_CASE(convergence_tables_name_real_points_and_bad_ones_are_refuse
   BOOST_REQUIRE(!conv.empty());
   for (const auto& c : conv) {
     std::vector<v::ConvergenceRun> runs = c.approach;
-    runs.push_back(c.reference);
+    if (!c.extrapolated()) runs.push_back(c.reference);
     for (const auto& r : runs) {
       const auto it = campaigns.find(r.campaign);
       BOOST_REQUIRE_MESSAGE(it != campaigns.end(), c.id << " names campaign " << r.campaign);
@@ -113,6 +114,39 @@ BOOST_AUTO_TEST_CASE(convergence_tables_name_real_points_and_bad_ones_are_refuse
     const std::string msg = e.what();
     BOOST_TEST(msg.find("unknown key 'refrence'") != std::string::npos, msg);
     BOOST_TEST(msg.find("'p_over_k' must be > 0") != std::string::npos, msg);
+  }
+  fs::remove(file);
+}
+
+BOOST_AUTO_TEST_CASE(the_stiff_limit_is_the_weighted_line_at_zero_and_needs_three_runs) {
+  // Exactly on the line y = 0.3 − 20 p/k: the intercept back, χ² = 0, and for equal errors σ the
+  // intercept's error is σ √(Σx²/(n Σx² − (Σx)²)).
+  const std::vector<double> x{1e-3, 1e-4, 1e-5}, e{0.01, 0.01, 0.01};
+  std::vector<double> y;
+  for (double xi : x) y.push_back(0.3 - 20.0 * xi);
+  const auto ex = v::extrapolate_to_hard(x, y, e);
+  BOOST_TEST(ex.value == 0.3, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(ex.slope == -20.0, boost::test_tools::tolerance(1e-9));
+  const double sx = 1.11e-3, sxx = 1e-6 + 1e-8 + 1e-10;
+  BOOST_TEST(ex.error == 0.01 * std::sqrt(sxx / (3 * sxx - sx * sx)), boost::test_tools::tolerance(1e-9));
+  // Runs scattering 10σ off the line: the error is scaled up by √(χ²/dof).
+  std::vector<double> off = y;
+  off[1] += 0.1;
+  const auto scattered = v::extrapolate_to_hard(x, off, e);
+  BOOST_TEST(scattered.chi2_per_dof > 1.0);
+  BOOST_TEST(scattered.error > ex.error * std::sqrt(scattered.chi2_per_dof) * 0.999);
+  BOOST_CHECK_THROW(v::extrapolate_to_hard({1e-3, 1e-4}, {0.3, 0.3}, {0.01, 0.01}), v::VerificationError);
+  BOOST_CHECK_THROW(v::extrapolate_to_hard(x, y, {0.01, 0.0, 0.01}), v::VerificationError);
+  // A table without a reference and with two runs is refused when read.
+  const fs::path file = fs::temp_directory_path() / "jamscale_two_run_extrapolation.toml";
+  std::ofstream(file) << "[[convergence]]\nid = \"x\"\nobservables = [\"mu\"]\n"
+                         "approach = [{ campaign = \"c\", point = \"q\", p_over_k = 1e-3 },"
+                         " { campaign = \"c\", point = \"r\", p_over_k = 1e-4 }]\n";
+  try {
+    v::load_convergence(file);
+    BOOST_FAIL("accepted an extrapolation through two runs");
+  } catch (const v::VerificationError& err) {
+    BOOST_TEST(std::string(err.what()).find("needs three") != std::string::npos, err.what());
   }
   fs::remove(file);
 }

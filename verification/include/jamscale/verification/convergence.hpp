@@ -22,11 +22,25 @@ struct ConvergenceSpec {
   std::string id, description;
   Tier tier = Tier::kQuick;
   std::vector<std::string> observables;
-  ConvergenceRun reference;            ///< the hard engine
+  /// The hard engine's run; absent (campaign empty) where no hard engine exists for the model
+  /// (the stiff limit of inertial-soft): the hard value is then extrapolated from the approach.
+  ConvergenceRun reference;
   std::vector<ConvergenceRun> approach;  ///< the soft engine, p/k decreasing
+  bool extrapolated() const { return reference.campaign.empty(); }
 };
 
-/// Reads the [[convergence]] tables (validated: unknown keys, missing keys, all reported together).
+/// The stiff limit by extrapolation: the weighted least-squares line y = a + b (p/k) through
+/// the approach runs (weights 1/σ²), a its value at p/k → 0 with the covariance error, scaled up
+/// by √(χ²/dof) when the runs scatter more than their errors say (dof = runs − 2 ≥ 1).
+struct Extrapolation {
+  double value = 0.0, error = 0.0, slope = 0.0, chi2_per_dof = 0.0;
+};
+/// Throws VerificationError for fewer than three runs or a non-positive error.
+Extrapolation extrapolate_to_hard(const std::vector<double>& p_over_k, const std::vector<double>& mean,
+                                  const std::vector<double>& error);
+
+/// Reads the [[convergence]] tables (validated: unknown keys, missing keys, all reported together;
+/// without a `reference`, `approach` needs three runs or more for the extrapolation).
 std::vector<ConvergenceSpec> load_convergence(const std::filesystem::path& file);
 
 /// Runs (or reuses) the campaigns and builds the table: one row per run and observable with the
