@@ -117,9 +117,13 @@ Case make_case(const BenchOptions& o, const sim::EngineDescriptor& e, int dimens
 template <int D>
 void write_lammps(const BenchOptions& o, const sim::Scene& scene, const sim::Snapshot<D>& start,
                   double dt, double timed_strain) {
-  if (scene.engine != "inertial-soft") {
-    throw std::invalid_argument("bench --lammps-input: only for inertial-soft (got " +
-                                scene.engine + ")");
+  // LAMMPS's gran/hooke needs a spring–dashpot between particles with mass: an engine with
+  // these keys (inertial-soft), whatever its name.
+  if (!scene.has("model", "stiffness") || !scene.has("model", "restitution") ||
+      !scene.has("model", "density")) {
+    throw std::invalid_argument(
+        "bench --lammps-input: needs an engine with [model] stiffness, restitution and density "
+        "(a spring-dashpot with masses, such as inertial-soft; got " + scene.engine + ")");
   }
   LammpsModel m;
   m.stiffness = scene.number("model", "stiffness");
