@@ -377,6 +377,7 @@ std::optional<Figure> draw_convergence_figure(const fs::path& report_dir, const 
   std::string names, current;
   int blocks = 0;
   double hard = 0.0;
+  const bool extrapolated = table.value("extrapolated", false);
   for (const auto& r : table["rows"]) {
     const std::string obs = r["observable"].get<std::string>();
     if (obs != current) {
@@ -388,6 +389,7 @@ std::optional<Figure> draw_convergence_figure(const fs::path& report_dir, const 
     }
     if (r["p_over_k"].get<double>() == 0.0) hard = r["mean"].get<double>();
     if (hard == 0.0) continue;
+    if (extrapolated && r["p_over_k"].get<double>() == 0.0) continue;  // no run of its own
     t << r["runtime_s"].get<double>() << '\t' << r["total_error"].get<double>() / std::abs(hard) << '\t'
       << r["p_over_k"].get<double>() << '\n';
   }
@@ -398,8 +400,11 @@ std::optional<Figure> draw_convergence_figure(const fs::path& report_dir, const 
   v << "data='" << (data_dir / (name + ".tsv")).string() << "'; ttl='" << table["id"].get<std::string>()
     << ": error against run time'; n=" << blocks << "; names='" << names << "'";
   return draw(name, report_dir, data_dir,
-              table["id"].get<std::string>() + ": the soft engine's total error (statistical and its "
-              "distance from the hard value) against its run time, beside the hard engine's",
+              table["id"].get<std::string>() +
+                  (extrapolated ? ": each soft run's total error (statistical and its distance from the "
+                                  "value extrapolated to p/k → 0) against its run time"
+                                : ": the soft engine's total error (statistical and its distance from the "
+                                  "hard value) against its run time, beside the hard engine's"),
               "convergence", v.str());
 }
 
