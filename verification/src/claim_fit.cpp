@@ -268,9 +268,16 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
       row.extra["compared_with"] = {{"key", spec.compare},
                                     {"value", theory::find_exponent(spec.compare)->value(theta_e)}};
       apply_verdict(row, m, theory::find_exponent(spec.compare)->value(theta_e), rule_for(claim, spec));
-      for (const auto& p : points) row.runtime_s += p.runtime_s;
     } else if (!missing.empty()) {
       row.reason += "; ladders left out: " + missing;
+    }
+    // Every rung of the spec ran for this row, ladders left out included.
+    row.runtime_s = 0.0;
+    row.scenes.clear();
+    for (const auto& id : spec.points) {
+      const PointObservables& p = find_point(points, id);
+      row.runtime_s += p.runtime_s;
+      if (!p.scene.empty()) row.scenes.push_back(p.scene);
     }
     return row;
   }

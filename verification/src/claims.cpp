@@ -244,11 +244,13 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
         const toml::table* ct = cn->as_table();
         const toml::array* between = ct ? (*ct)["between"].as_array() : nullptr;
         bool ok = between && between->size() == 2;
-        for (const auto& [k, v] : ct ? *ct : toml::table{}) {
-          const std::string key(k.str());
-          if (key == "between") continue;
-          if ((key != "rate" && key != "stress") || !v.is_string()) ok = false;
-          else (key == "rate" ? spec.crossover.rate : spec.crossover.stress) = *v.value<std::string>();
+        if (ct) {
+          for (const auto& [k, v] : *ct) {
+            const std::string key(k.str());
+            if (key == "between") continue;
+            if ((key != "rate" && key != "stress") || !v.is_string()) ok = false;
+            else (key == "rate" ? spec.crossover.rate : spec.crossover.stress) = *v.value<std::string>();
+          }
         }
         for (std::size_t q = 0; ok && q < between->size(); ++q) {
           if (auto b = (*between)[q].value<std::string>(); b && !b->empty()) spec.crossover.between.push_back(*b);
@@ -273,7 +275,16 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
                                  : spec.model == "power-law"   ? 3u
                                  : spec.model == "mean"        ? 2u
                                                                : 1u;
-      // A crossover fits one derived point per rate ladder, and a ladder needs two rates.
+      // A crossover fits one derived point per rate ladder (its y one of the derived
+      // observables), and a ladder needs two rates; the number of ladders is known only from the
+      // runs' x (too few: the fit refuses at run time).
+      static const std::set<std::string> derived{"crossover_rate", "crossover_stress", "asymptote_crossover_rate"};
+      if (!spec.crossover.between.empty() &&
+          (!spec.hard_limit.empty() || (spec.model != "power-law" && spec.model != "critical-free") ||
+           spec.y.size() != 1 || !derived.count(spec.y.front().name))) {
+        problems.push_back(tw + ": a 'crossover' measurement fits y = crossover_rate, crossover_stress or "
+                           "asymptote_crossover_rate with model power-law or critical-free, and takes no 'hard_limit'");
+      }
       if (!spec.crossover.between.empty() && spec.points.size() < 2 * needed) {
         problems.push_back(tw + ": 'points' has " + std::to_string(spec.points.size()) + " for a crossover fit with model " +
                            spec.model + ", which needs at least " + std::to_string(needed) +

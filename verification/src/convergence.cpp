@@ -68,6 +68,13 @@ std::vector<ConvergenceSpec> load_convergence(const std::filesystem::path& file)
       problems.push_back(where + ": without a 'reference' the hard value is extrapolated, which needs three "
                          "'approach' runs or more (a line through two has no error)");
     }
+    std::set<double> seen;
+    for (const auto& r : c.approach) {
+      if (r.p_over_k > 0 && !seen.insert(r.p_over_k).second) {
+        problems.push_back(where + ": two 'approach' runs at p_over_k = " + cli::format_g(r.p_over_k, 3) +
+                           " (the runs must step p/k down)");
+      }
+    }
     out.push_back(std::move(c));
   }
   if (!problems.empty()) {
@@ -142,14 +149,23 @@ json evaluate_convergence(const ConvergenceSpec& spec, const VerifyContext& ctx)
         e.push_back(err);
         engine = p.summary["scene"]["model"]["engine"];
       }
+      // The law of approach is not known: linear in p/k where enduring contacts carry the stress
+      // (overlaps ∝ p/k), in √(p/k) where collisions do (overlaps ∝ v √(m/k)). The linear
+      // extrapolation is the value; half its difference to the √(p/k) one enters its error.
       const Extrapolation ex = extrapolate_to_hard(x, y, e);
+      std::vector<double> root;
+      for (double xi : x) root.push_back(std::sqrt(xi));
+      const Extrapolation ex_root = extrapolate_to_hard(root, y, e);
+      const double systematic = 0.5 * std::abs(ex.value - ex_root.value);
       h = ex.value;
-      he = ex.error;
+      he = std::hypot(ex.error, systematic);
       rows.push_back({{"observable", name}, {"engine", engine + " (extrapolated)"},
                       {"point", "p/k -> 0: weighted line through the runs below"}, {"p_over_k", 0.0},
                       {"mean", h}, {"error", he}, {"deviation", 0.0}, {"deviation_sigma", 0.0},
                       {"total_error", he}, {"runtime_s", 0.0}, {"strain", 0.0},
-                      {"slope", ex.slope}, {"chi2_per_dof", ex.chi2_per_dof}});
+                      {"slope", ex.slope}, {"chi2_per_dof", ex.chi2_per_dof},
+                      {"fit_error", ex.error}, {"value_sqrt_p_over_k", ex_root.value},
+                      {"systematic", systematic}});
     } else {
       const PointResult& ref = point_of(spec.reference, spec.tier, ctx, cache);
       std::tie(h, he) = obs(ref, name);
@@ -187,7 +203,9 @@ std::string convergence_markdown(const json& tables) {
         "limit; one that stays within 2σ at the smallest p/k is converged. Where no hard engine "
         "exists for the model (the stiff limit of inertial-soft), the hard value is the weighted "
         "line through the runs extrapolated to p/k → 0, its error scaled by √(χ²/dof) when they "
-        "scatter, and each run's deviation is from that.\n";
+        "scatter and combined with half the difference to the extrapolation in √(p/k) (the law "
+        "of approach is not known), and each run's deviation is from that value, which the runs "
+        "closest to p/k = 0 themselves fix.\n";
   for (const auto& t : tables) {
     md << "\n### " << t["id"].get<std::string>() << "\n\n" << t["description"].get<std::string>() << "\n\n";
     if (t.contains("error")) {

@@ -292,7 +292,7 @@ std::optional<Figure> draw_flow_curve_collapse_figure(const fs::path& report_dir
     const double dphi = xc - x;
     if (!(dphi > 0)) continue;
     for (const auto& r : g["rungs"]) {
-      const double rate = r["shear_rate"].get<double>(), eta = r["shear_stress"].get<double>() / rate;
+      const double rate = r["rate"].get<double>(), eta = r["stress"].get<double>() / rate;
       t << rate << '\t' << eta << '\t' << rate / c << '\t' << eta * std::pow(dphi, inverse_gamma_phi) << '\n';
     }
     t << "\n\n";

@@ -50,7 +50,9 @@ v::ClaimTierSpec crossover_spec(const std::vector<std::string>& ids) {
   return s;
 }
 
-const std::vector<double> kLadder{1.0 / 9, 1.0 / 3, 1.0, 3.0, 9.0};
+// Multiples of the crossover rate: no rung at it (R = 1 exactly would make the interpolation
+// trivial), the crossover between the second and third.
+const std::vector<double> kLadder{0.13, 0.4, 1.2, 3.6, 10.8};
 
 }  // namespace
 
@@ -84,7 +86,6 @@ BOOST_AUTO_TEST_CASE(the_crossover_rate_is_where_the_two_powers_are_equal) {
   const double t = std::log(1 / 0.5) / span;
   const double chord = std::exp(std::log(sigma(0.035)) + t * std::log(sigma(0.119) / sigma(0.035)));
   BOOST_TEST(o["crossover_stress"]["mean"].get<double>() == chord, boost::test_tools::tolerance(1e-12));
-  BOOST_TEST(chord > 1.4);
   // The asymptotes from the ends: eta_v = eta (1 + 0.2), B = eta/c (1 + 1/4) → rate_x = c 1.2/1.25.
   BOOST_TEST(o["asymptote_crossover_rate"]["mean"].get<double>() == 0.07 * 1.2 / 1.25,
              boost::test_tools::tolerance(1e-12));
@@ -101,6 +102,28 @@ BOOST_AUTO_TEST_CASE(a_ladder_that_does_not_bracket_the_crossover_gives_no_point
   BOOST_TEST_REQUIRE(cp.unbracketed.size() == 1u);
   BOOST_TEST(cp.unbracketed[0].find("not bracketed") != std::string::npos);
   BOOST_TEST(cp.unbracketed[0].find("packing_fraction=0.8 ") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(duplicated_rates_missing_errors_and_a_rising_ratio_leave_a_ladder_out_with_the_reason) {
+  std::vector<v::PointObservables> pts;
+  std::vector<std::string> ids;
+  ladder(pts, ids, 0.80, 0.07, {0.5, 0.5, 2.0});  // two rungs at one rate
+  ladder(pts, ids, 0.81, 0.05, kLadder);
+  pts[3 + 2].observables["power_dissipated_drag"]["error"] = nullptr;  // 0.81 (points 3 … 7): a bracketing rung
+  ladder(pts, ids, 0.82, 0.04, kLadder);
+  for (std::size_t k = 8; k < 13; ++k) {  // 0.82 (points 8 … 12): R rises with the rate
+    auto& o = pts[k].observables;
+    std::swap(o["power_dissipated_drag"], o["power_dissipated_contacts"]);
+  }
+  ladder(pts, ids, 0.83, 0.03, kLadder);
+  const auto cp = v::crossover_points(crossover_spec(ids), pts);
+  BOOST_TEST_REQUIRE(cp.ids.size() == 1u);
+  BOOST_TEST(cp.ids[0] == "packing_fraction=0.83");
+  BOOST_TEST_REQUIRE(cp.unbracketed.size() == 3u);
+  BOOST_TEST(cp.unbracketed[0].find("same rate") != std::string::npos, cp.unbracketed[0]);
+  BOOST_TEST(cp.unbracketed[1].find("errors") != std::string::npos, cp.unbracketed[1]);
+  BOOST_TEST(cp.unbracketed[2].find("rises") != std::string::npos, cp.unbracketed[2]);
+  BOOST_TEST(cp.detail[2]["crossings"]["rising"].get<int>() == 1);
 }
 
 BOOST_AUTO_TEST_CASE(a_missing_power_is_an_error_naming_the_point) {
@@ -132,8 +155,9 @@ BOOST_AUTO_TEST_CASE(the_fit_over_the_ladders_recovers_the_crossover_exponent) {
   claim.rule.verdict.alternative = v::Alternative{1.0, "frictional", "test"};
   const v::ReportRow row = v::measure_claim(claim, crossover_spec(ids), v::Tier::kQuick, 0.44, pts);
   BOOST_TEST_REQUIRE(row.measured.has_value());
-  // The crossover points are exact (ln R linear in ln rate) and carry σ ≈ 4 % each, so the fit
-  // returns 2.84 within its own error, which is ≪ 1 (resolved from the alternative 1.0).
+  // The crossover points are exact (ln R linear in ln rate) and carry σ ≈ 10 % each (5 % on
+  // each power, amplified by the interpolation), so the fit returns 2.84 within its own error,
+  // which is below 0.5 (resolved from the alternative 1.0).
   BOOST_TEST(std::abs(*row.measured - 2.84) < 2 * *row.error);
   BOOST_TEST(*row.error < 0.5);
   BOOST_TEST(row.extra["crossover"].size() == 6u);

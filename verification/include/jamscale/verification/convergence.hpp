@@ -29,9 +29,10 @@ struct ConvergenceSpec {
   bool extrapolated() const { return reference.campaign.empty(); }
 };
 
-/// The stiff limit by extrapolation: the weighted least-squares line y = a + b (p/k) through
-/// the approach runs (weights 1/σ²), a its value at p/k → 0 with the covariance error, scaled up
-/// by √(χ²/dof) when the runs scatter more than their errors say (dof = runs − 2 ≥ 1).
+/// The stiff limit by extrapolation: the weighted least-squares line y = a + b x through the
+/// approach runs (weights 1/σ²), a its value at x → 0 with the covariance error, scaled up by
+/// √(χ²/dof) when the runs scatter more than their errors say (dof = runs − 2 ≥ 1). The tables
+/// take x = p/k for the value and x = √(p/k) for a systematic (evaluate_convergence).
 struct Extrapolation {
   double value = 0.0, error = 0.0, slope = 0.0, chi2_per_dof = 0.0;
 };
