@@ -163,7 +163,8 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
 template <int D>
 typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& predicted) const {
   const std::size_t n = particles_.size();
-  VecArray<D> u(n);
+  VecArray<D>& u = powers_scratch_;  // every step: no allocation after the first
+  u.resize(n);
   for (std::size_t i = 0; i < n; ++i) u[i] = peculiar(i, particles_.velocity[i]);
   Powers p;
   // Ω σ = −Ω σ_xy: contact part −Σ f r_x r_y/r, kinetic part −Σ m u_x u_y.

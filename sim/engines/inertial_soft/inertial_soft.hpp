@@ -196,6 +196,7 @@ class InertialSoft final : public Engine<D> {
   double total_dissipated_ = 0.0;  ///< D_dashpot + D_drag since the start (kCollisions)
   // Scratch.
   VecArray<D> predicted_, peculiar_;
+  mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
   std::vector<AppliedContact> previous_contacts_;
 };
 

@@ -12,11 +12,15 @@
 #include "jamscale/test_support.hpp"
 #include "runner.hpp"
 #include "toy_engine.hpp"
+#include "tests/scene_problems.hpp"
 
 namespace sim = jamscale::sim;
 namespace fs = std::filesystem;
 
 namespace {
+
+using jamscale::testing::mentions;
+using jamscale::testing::scene_problems;
 
 const fs::path kDir = fs::temp_directory_path() / ("jamscale_toy_engine_test_" + std::to_string(::getpid()));
 
@@ -33,22 +37,6 @@ std::string scene_text(const std::string& extra = "") {
   return "name = \"toy\"\n[system]\nparticles = 32\nseed = 3\n[model]\nengine = \"toy-affine\"\n" + extra +
          "[drive]\ncontrol = \"volume\"\npacking_fraction = 0.3\nshear_rate = 0.5\nstrain = 0.2\n"
          "transient = 0.05\n[measure]\nevery = 0.01\nobservables = []\n";
-}
-
-std::vector<std::string> problems(const std::string& text) {
-  try {
-    sim::parse_scene(text, "toy.toml");
-  } catch (const sim::SceneError& e) {
-    return e.problems();
-  }
-  return {};
-}
-
-bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
-  for (const auto& p : ps) {
-    if (p.find(needle) != std::string::npos) return true;
-  }
-  return false;
 }
 
 }  // namespace
@@ -74,18 +62,18 @@ BOOST_AUTO_TEST_CASE(a_scene_of_an_engine_registered_by_a_test_runs_to_completio
 }
 
 BOOST_AUTO_TEST_CASE(the_registered_engine_keys_are_validated_by_its_descriptor) {
-  BOOST_TEST(mentions(problems(scene_text("drift = 20.0\n")),
+  BOOST_TEST(mentions(scene_problems(scene_text("drift = 20.0\n")),
                       "[model] drift = 20 is out of range: accepted [-10, 10]"));
-  BOOST_TEST(mentions(problems(scene_text("drift = \"fast\"\n")), "[model] drift must be a number"));
-  BOOST_TEST(mentions(problems(scene_text("drfit = 1.0\n")), "unknown key [model] drfit (did you mean 'drift'?)"));
+  BOOST_TEST(mentions(scene_problems(scene_text("drift = \"fast\"\n")), "[model] drift must be a number"));
+  BOOST_TEST(mentions(scene_problems(scene_text("drfit = 1.0\n")), "unknown key [model] drfit (did you mean 'drift'?)"));
   // Its key is known to the other engines' scenes as its own.
   const std::string soft = "[system]\nparticles = 64\n[model]\nengine = \"overdamped-soft\"\ndrift = 1.0\n"
                            "[drive]\ncontrol = \"pressure\"\npressure = 1e-3\nviscous_number = 1e-2\n"
                            "strain = 1.0\n";
-  BOOST_TEST(mentions(problems(soft), "[model] drift does not apply to engine 'overdamped-soft' (it "
+  BOOST_TEST(mentions(scene_problems(soft), "[model] drift does not apply to engine 'overdamped-soft' (it "
                                       "applies to: toy-affine)"));
   // It asked for no viscous number: the drive rates are the descriptor's.
-  BOOST_TEST(mentions(problems(scene_text() + "[drive]\n"), "line"));  // a section twice: TOML error
+  BOOST_TEST(mentions(scene_problems(scene_text() + "[drive]\n"), "line"));  // a section twice: TOML error
 }
 
 BOOST_AUTO_TEST_CASE(the_registry_refuses_inconsistent_descriptors) {

@@ -19,11 +19,15 @@
 #include "jamscale/sim/scene.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 #include "runner.hpp"
+#include "tests/scene_problems.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
 
 namespace {
+
+using jamscale::testing::mentions;
+using jamscale::testing::scene_problems;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -93,22 +97,24 @@ Collision binary_collision(double e, double contact_steps, double phase = 0.5) {
   return out;
 }
 
-std::vector<std::string> problems(const std::string& text) {
-  try {
-    sim::parse_scene(text, "scene.toml");
-  } catch (const sim::SceneError& e) {
-    return e.problems();
+// A scene text run as `jamscale-sim run` runs it, in a fresh temporary directory that is removed
+// afterwards: its summary.json.
+nlohmann::json run_summary(const std::string& text, const std::string& tag) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() /
+                       ("jamscale-inertial-soft-" + tag + "-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  jamscale::simapp::RunOptions quiet;
+  quiet.quiet = true;
+  const int status = jamscale::simapp::run_scene(sim::parse_scene(text, tag + ".toml"), tmp, quiet);
+  nlohmann::json summary;
+  if (status == 0) {
+    std::ifstream in(tmp / "summary.json");
+    summary = nlohmann::json::parse(in);
   }
-  return {};
-}
-
-bool mentions(const std::vector<std::string>& ps, const std::string& needle) {
-  for (const auto& p : ps) {
-    if (p.find(needle) != std::string::npos) return true;
-  }
-  BOOST_TEST_MESSAGE("problems do not mention '" << needle << "':");
-  for (const auto& p : ps) BOOST_TEST_MESSAGE("  " << p);
-  return false;
+  fs::remove_all(tmp);
+  BOOST_REQUIRE_MESSAGE(status == 0, "the run of '" << tag << "' exited with " << status);
+  return summary;
 }
 
 // A sheared dense flow: N = 64 at φ = 0.8 (2D) or 0.55 (3D), k = 1e3, ε̇ = 0.1 (𝓘 ~ 0.1).
@@ -289,11 +295,11 @@ BOOST_AUTO_TEST_CASE(with_restitution_one_all_dissipation_is_drag_and_without_dr
 
 BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_the_accepted_values) {
   const std::string good = sheared_scene("", 50);
-  BOOST_TEST(problems(good).empty());
+  BOOST_TEST(scene_problems(good).empty());
   auto with = [&](const std::string& from, const std::string& to) {
     std::string s = good;
     s.replace(s.find(from), from.size(), to);
-    return problems(s);
+    return scene_problems(s);
   };
   const auto coarse = with("contact_steps = 50", "contact_steps = 10");
   BOOST_TEST(mentions(coarse, "[numerics] contact_steps = 10 is below the minimum 20"));
@@ -459,21 +465,12 @@ BOOST_AUTO_TEST_CASE(an_approaching_overlapping_pair_feels_spring_and_its_own_da
 }
 
 BOOST_AUTO_TEST_CASE(a_scene_runs_end_to_end_and_its_summary_has_the_energy_balance) {
-  namespace fs = std::filesystem;
-  const fs::path tmp =
-      fs::temp_directory_path() / ("jamscale-inertial-soft-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
   std::string text = sheared_scene("restitution = 0.5\ndrag = 0.05\n", 50);
   text.replace(text.find("strain = 1.0"), 12, "strain = 0.3\ntransient = 0.1");
   text +=
       "[measure]\nevery = 0.01\nobservables = [\"stress\", \"coordination\", \"lever\", "
       "\"power\", \"energy\", \"contact_time_resolution\"]\n";
-  const sim::Scene scene = sim::parse_scene(text, "run.toml");
-  jamscale::simapp::RunOptions quiet;
-  quiet.quiet = true;
-  BOOST_REQUIRE(jamscale::simapp::run_scene(scene, tmp, quiet) == 0);
-  std::ifstream in(tmp / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in);
+  const nlohmann::json s = run_summary(text, "run");
   BOOST_TEST(s["status"] == "completed");
   const auto& o = s["observables"];
   for (const char* name :
@@ -486,7 +483,6 @@ BOOST_AUTO_TEST_CASE(a_scene_runs_end_to_end_and_its_summary_has_the_energy_bala
   BOOST_TEST(o["contact_time_resolution"]["mean"].get<double>() == 50.0, tt::tolerance(1e-12));
   BOOST_TEST(o["power_dissipated_drag"]["mean"].get<double>() > 0.0);
   BOOST_TEST(s["dimensionless"].contains("stiffness_level"));
-  fs::remove_all(tmp);
 }
 
 BOOST_AUTO_TEST_CASE(a_snapshot_start_keeps_its_velocities_or_takes_the_affine_flow_without_them) {
@@ -545,21 +541,12 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
   // ⟨𝓘⟩ = ε̇ ⟨d⟩ √(ρ/⟨p⟩) is 0.05 exactly when ⟨p⟩ = p_t: both are tested against their
   // block-averaging error (three standard errors, so that a correct engine fails by chance at
   // the 0.3 % level; the seed is fixed, so the numbers below are those of every run).
-  namespace fs = std::filesystem;
-  const fs::path tmp =
-      fs::temp_directory_path() / ("jamscale-inertial-soft-p-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
   std::string text = pressure_scene("restitution = 0.5\ndrag = 0.02\n", 50, 2, 0.05);
   text.replace(text.find("strain = 1.0"), 12, "strain = 2.2\ntransient = 0.2");
   text +=
       "[measure]\nevery = 0.01\nobservables = [\"stress\", \"inertial_number\", "
       "\"energy_balance_residual\"]\n";
-  const sim::Scene scene = sim::parse_scene(text, "pressure.toml");
-  jamscale::simapp::RunOptions quiet;
-  quiet.quiet = true;
-  BOOST_REQUIRE(jamscale::simapp::run_scene(scene, tmp, quiet) == 0);
-  std::ifstream in(tmp / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in);
+  const nlohmann::json s = run_summary(text, "pressure");
   BOOST_REQUIRE(s["status"] == "completed");
   const auto& o = s["observables"];
   const double p = o["pressure"]["mean"].get<double>(), dp = o["pressure"]["error"].get<double>();
@@ -590,26 +577,17 @@ BOOST_AUTO_TEST_CASE(a_run_at_inertial_number_0_05_measures_it_and_holds_the_tar
   BOOST_TEST(d["stokes_number"].get<double>() == std::pow(d["inertial_number"].get<double>(), 2) /
                                                      d["viscous_number"].get<double>(),
              tt::tolerance(kRoundOff));
-  fs::remove_all(tmp);
 }
 
 BOOST_AUTO_TEST_CASE(a_run_at_viscous_number_0_02_measures_it) {
   // The suspension: ξ = 1, 𝓙 = 0.02 at p = 1 (ε̇ = 𝓙 p/ξ = 0.02; 2D, N = 64, κ = 1e3, e = 0.5),
   // strain 1 after 0.2 of transient. ⟨𝓙⟩ = ξ ε̇/⟨p⟩ against its error, three standard errors as
   // for 𝓘 above.
-  namespace fs = std::filesystem;
-  const fs::path tmp =
-      fs::temp_directory_path() / ("jamscale-inertial-soft-j-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
   std::string text = pressure_scene("restitution = 0.5\ndrag = 1.0\n", 50, 2);
   text.replace(text.find("inertial_number = 0.1"), 21, "viscous_number = 0.02");
   text.replace(text.find("strain = 1.0"), 12, "strain = 1.2\ntransient = 0.2");
   text += "[measure]\nevery = 0.01\nobservables = [\"stress\", \"inertial_number\"]\n";
-  jamscale::simapp::RunOptions quiet;
-  quiet.quiet = true;
-  BOOST_REQUIRE(jamscale::simapp::run_scene(sim::parse_scene(text, "j.toml"), tmp, quiet) == 0);
-  std::ifstream in(tmp / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in);
+  const nlohmann::json s = run_summary(text, "j");
   BOOST_REQUIRE(s["status"] == "completed");
   const auto& j = s["observables"]["viscous_number"];
   const double value = j["mean"].get<double>(), error = j["error"].get<double>();
@@ -620,7 +598,6 @@ BOOST_AUTO_TEST_CASE(a_run_at_viscous_number_0_02_measures_it) {
   BOOST_TEST(error > 0.0);
   BOOST_TEST(std::abs(value - 0.02) < 3.0 * error);
   BOOST_TEST(s["dimensionless"].contains("stokes_number"));
-  fs::remove_all(tmp);
 }
 
 BOOST_AUTO_TEST_CASE(a_run_beyond_the_step_budget_is_refused_before_it_starts_with_the_estimate) {
@@ -630,8 +607,8 @@ BOOST_AUTO_TEST_CASE(a_run_beyond_the_step_budget_is_refused_before_it_starts_wi
   const double dt = law.contact_time(kPi / 8) / 50, steps = 1.0 / (0.1 * dt);
   BOOST_TEST_MESSAGE("the sheared scene takes " << steps << " steps");
   std::string text = sheared_scene("", 50);
-  BOOST_TEST(problems(text + "max_steps = 1e5\n").empty());  // steps = 7.8e3 ≤ 1e5
-  const auto refused = problems(text + "max_steps = 1000\n");
+  BOOST_TEST(scene_problems(text + "max_steps = 1e5\n").empty());  // steps = 7.8e3 ≤ 1e5
+  const auto refused = scene_problems(text + "max_steps = 1000\n");
   std::ostringstream estimate;
   estimate << "the run would take " << steps << " steps";
   BOOST_TEST(mentions(refused, "[numerics] max_steps = 1000: " + estimate.str()));
@@ -641,7 +618,7 @@ BOOST_AUTO_TEST_CASE(a_run_beyond_the_step_budget_is_refused_before_it_starts_wi
   std::string slow = pressure_scene("", 50, 2, 1e-4);
   slow.replace(slow.find("stiffness = 1e3"), 15, "stiffness = 1e7");
   slow.replace(slow.find("strain = 1.0"), 12, "strain = 10.0");
-  BOOST_TEST(mentions(problems(slow), "[numerics] max_steps = 1e+09: the run would take"));
+  BOOST_TEST(mentions(scene_problems(slow), "[numerics] max_steps = 1e+09: the run would take"));
   // A snapshot start is checked when the engine is made (its sizes are the file's), before it
   // runs: the engine factory refuses it with the same message.
   namespace fs = std::filesystem;
