@@ -1,7 +1,7 @@
 # verification/: claims as data, the report, and jamscale-verify. May use every other module.
 add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/envelopes.cpp src/report.cpp src/figures.cpp src/convergence.cpp src/crossover.cpp
             src/campaign.cpp src/claim_fit.cpp src/results_page.cpp
-            src/packing_forces.cpp src/references.cpp)
+            src/packing_forces.cpp src/references.cpp src/paper_figures.cpp src/point_curves.cpp)
 target_include_directories(jamscale_verification PUBLIC include)
 target_link_libraries(jamscale_verification
   PUBLIC jamscale::theory jamscale::cli nlohmann_json::nlohmann_json
@@ -44,6 +44,16 @@ add_test(NAME verification.results_page_has_a_row_for_every_claim_of_the_quick_t
                  -DPAGE=${JAMSCALE_VERIFICATION_CTEST_DIR}/results.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_results_page.cmake)
 set_tests_properties(verification.results_page_has_a_row_for_every_claim_of_the_quick_tier
+                     PROPERTIES LABELS verification FIXTURES_REQUIRED jamscale_quick_claim_reports)
+
+# `scripts/jamscale figures` on what the claim ctests wrote: every paper figure drawn, or not
+# drawn for want of data only (verification/cmake/check_paper_figures.cmake).
+add_test(NAME verification.paper_figures_are_drawn_from_the_quick_tier_reports
+         COMMAND ${CMAKE_COMMAND} -DVERIFY=$<TARGET_FILE:jamscale-verify>
+                 -DFROM=${JAMSCALE_VERIFICATION_CTEST_DIR}
+                 -DOUT=${JAMSCALE_VERIFICATION_CTEST_DIR}/report
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_paper_figures.cmake)
+set_tests_properties(verification.paper_figures_are_drawn_from_the_quick_tier_reports
                      PROPERTIES LABELS verification FIXTURES_REQUIRED jamscale_quick_claim_reports)
 
 add_subdirectory(tests)

@@ -20,6 +20,7 @@
 #include "jamscale/verification/convergence.hpp"
 #include "jamscale/verification/envelopes.hpp"
 #include "jamscale/verification/figures.hpp"
+#include "jamscale/verification/paper_figures.hpp"
 #include "jamscale/verification/report.hpp"
 #include "jamscale/verification/results_page.hpp"
 #include "jamscale/version.hpp"
@@ -98,6 +99,75 @@ int update_envelopes(const fs::path& file, const fs::path& from) {
   return 0;
 }
 
+// Every figure of a report: the theory's, each claim's, each convergence table's, and the paper's
+// (paper_figures.hpp, from the report's JSON form alone).
+std::vector<v::Figure> draw_all_figures(const v::Report& report, const nlohmann::json& report_json,
+                                        const fs::path& out) {
+  std::vector<v::Figure> figures = v::draw_theory_figures(out, report.theta_e);
+  const double inverse_gamma_phi = 1.0 / th::find_exponent("gamma_phi")->value(report.theta_e);
+  for (const auto& row : report.rows) {
+    // A row whose data a figure cannot read is listed as not drawn, with the reason.
+    const auto guarded = [&](const std::string& what, const auto& draw) {
+      try {
+        if (auto f = draw()) figures.push_back(*f);
+      } catch (const std::exception& e) {
+        figures.push_back({what + "_" + row.id, {}, false, std::string("its data could not be read: ") + e.what()});
+      }
+    };
+    guarded("claim", [&] { return v::draw_claim_figure(out, row); });
+    if (row.extra.is_object() && row.extra.value("y", "") == "velocity_decorrelation_strain" &&
+        row.extra.value("x", "") == "lever") {
+      guarded("collapse", [&] { return v::draw_correlation_collapse_figure(out, row); });
+    }
+    if (row.extra.is_object() && row.extra.contains("crossover")) {
+      guarded("flow_curves", [&] { return v::draw_flow_curve_collapse_figure(out, row, inverse_gamma_phi); });
+    }
+  }
+  for (const auto& table : report.convergence) {
+    if (auto f = v::draw_convergence_figure(out, table)) figures.push_back(*f);
+  }
+  for (auto& f : v::draw_paper_figures(report_json, out)) figures.push_back(std::move(f));
+  return figures;
+}
+
+void print_figures(const std::vector<v::Figure>& figures, const fs::path& out) {
+  for (const auto& f : figures) {
+    std::cerr << "figure " << f.name << ": " << (f.drawn ? (out / f.png).string() : "NOT DRAWN: " + f.message)
+              << '\n';
+  }
+}
+
+// --figures-only: every figure redrawn from a report (read_results_source: a verification.json,
+// its directory, or the ctests' per-claim reports) into `out`, running nothing. Exit 0 when the
+// report was read (figures that could not be drawn are listed, with their reasons).
+int redraw_figures(const fs::path& from, const fs::path& out) {
+  v::ResultsSource source;
+  try {
+    source = v::read_results_source(from);
+  } catch (const v::VerificationError& e) {
+    throw v::VerificationError(std::string(e.what()) +
+                               " (--figures-only redraws the figures of a report: make one first with "
+                               "`scripts/jamscale verify`, or name one with --from, e.g. "
+                               "build/verification-ctest after `scripts/jamscale test`)");
+  }
+  v::Report report;
+  report.tier = report_tier(source);
+  report.theta_e = source.report.value("theta_e", 0.0);
+  for (const auto& r : source.report.value("claims", nlohmann::json::array())) {
+    report.rows.push_back(v::row_from_json(r));
+  }
+  report.convergence = source.report.value("convergence", nlohmann::json::array());
+  fs::create_directories(out / "figures");
+  const auto figures = draw_all_figures(report, source.report, out);
+  print_figures(figures, out);
+  int drawn = 0;
+  for (const auto& f : figures) drawn += f.drawn ? 1 : 0;
+  std::cout << "figures: " << drawn << " of " << figures.size() << " drawn from " << source.description << " into "
+            << (out / "figures").string() << " (the paper's: " << (out / "figures" / "paper" / "index.tsv").string()
+            << ")\n";
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"jamscale-verify: measure the claims of the paper's Table 1 and Appendix C and\n"
                "check every number the paper prints; writes verification.md, verification.json\n"
@@ -136,15 +206,18 @@ int run(int argc, char** argv) {
   app.add_option("--claims", claims_file, "claims file")->capture_default_str();
   app.add_option("--theta-e", theta_text, "θe of the predictions (number, numerics, replica)")
       ->capture_default_str();
-  app.add_flag("--figures-only", figures_only, "only redraw the figures");
+  app.add_flag("--figures-only", figures_only,
+               "redraw every figure from the report in --from (default: --out) without running anything: "
+               "the paper's figures (figures/paper/), the claims' and the theory's");
   app.add_option("--runs", runs, "where the campaign runs live (finished runs are reused)")
       ->capture_default_str();
   app.add_flag("--list", list, "print the claim ids of --tier, one a line, and exit");
   app.add_option("--results-markdown", results_page,
                  "write the results page (markdown) from the report in --from, and exit");
   app.add_option("--from", results_from,
-                 "with --results-markdown: a report directory (verification.json), a report file, "
-                 "or a directory of per-claim reports (the ctests' verification-ctest/)")
+                 "with --results-markdown, --update-envelopes or --figures-only: a report directory "
+                 "(verification.json), a report file, or a directory of per-claim reports (the ctests' "
+                 "verification-ctest/)")
       ->capture_default_str();
   app.add_option("--note", results_note,
                  "with --results-markdown: one line for the page's header (e.g. how loaded the "
@@ -170,6 +243,7 @@ int run(int argc, char** argv) {
   }
   if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file, results_note);
   if (update) return update_envelopes(envelopes_file, results_from);
+  if (figures_only) return redraw_figures(app.count("--from") > 0 ? results_from : out, out);
 
   v::Report report;
   report.tier = tier;
@@ -190,7 +264,7 @@ int run(int argc, char** argv) {
 
   fs::create_directories(out / "figures");
   bool convergence_failed = false;
-  if (!figures_only) {
+  {
     for (const auto& c : claims) {
       if (!only.empty() && c.id != only) continue;
       for (auto& r : v::evaluate_claim(c, tier, report.theta_e, ctx)) report.rows.push_back(std::move(r));
@@ -218,27 +292,9 @@ int run(int argc, char** argv) {
   }
   // Figures belong to the whole report; a single claim (--only, as ctest runs it) draws none.
   if (only.empty()) {
-    report.figures = v::draw_theory_figures(out, report.theta_e);
-    for (const auto& row : report.rows) {
-      if (auto f = v::draw_claim_figure(out, row)) report.figures.push_back(*f);
-      if (row.extra.is_object() && row.extra.value("y", "") == "velocity_decorrelation_strain" &&
-          row.extra.value("x", "") == "lever") {
-        if (auto f = v::draw_correlation_collapse_figure(out, row)) report.figures.push_back(*f);
-      }
-      if (row.extra.is_object() && row.extra.contains("crossover")) {
-        const double inverse_gamma_phi = 1.0 / jamscale::theory::find_exponent("gamma_phi")->value(report.theta_e);
-        if (auto f = v::draw_flow_curve_collapse_figure(out, row, inverse_gamma_phi)) report.figures.push_back(*f);
-      }
-    }
-    for (const auto& table : report.convergence) {
-      if (auto f = v::draw_convergence_figure(out, table)) report.figures.push_back(*f);
-    }
+    report.figures = draw_all_figures(report, v::to_json(report), out);
+    print_figures(report.figures, out);
   }
-  for (const auto& f : report.figures) {
-    std::cerr << "figure " << f.name << ": " << (f.drawn ? (out / f.png).string() : "NOT DRAWN: " + f.message)
-              << '\n';
-  }
-  if (figures_only) return 0;
 
   const nlohmann::json report_json = v::to_json(report);
   if (only.empty()) {

@@ -2,6 +2,7 @@
 
 #include "jamscale/verification/crossover.hpp"
 #include "jamscale/verification/packing_forces.hpp"
+#include "jamscale/verification/point_curves.hpp"
 #include "jamscale/verification/references.hpp"
 
 #include <algorithm>
@@ -719,6 +720,18 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   }
   ReportRow row = measure_claim(claim, spec, tier, theta_e, points);
   if (!cumulative.is_null()) row.extra["force_cumulative"] = cumulative;
+  // The per-point curves the paper's Fig. 6b–d draw (point_curves.hpp), carried by the report.
+  json curves = json::array();
+  for (const auto& p : results) {
+    if (std::find(spec.points.begin(), spec.points.end(), p.id) == spec.points.end()) continue;
+    json c = nullptr;
+    if (spec.y_name == "lever_rate_exponent") c = lever_rate_curve(p.dir, p.id);
+    if (spec.y_name == "velocity_decorrelation_strain" && spec.x == "lever") {
+      c = velocity_correlation_curve(p.dir, p.id, p.summary);
+    }
+    if (!c.is_null()) curves.push_back(std::move(c));
+  }
+  if (!curves.empty()) row.extra["curves"] = curves;
   if (!spec.crossover.between.empty()) {
     row.extra["error_vs_runtime"] = {{"error", "not computed for a crossover fit (each point is a ladder of runs)"}};
   } else if (row.fit_window.is_object() && claim.kind == "claim") {

@@ -120,38 +120,30 @@ fs::path start_claim_data(const fs::path& report_dir, const ReportRow& row, std:
   return data_dir;
 }
 
-// The lever-rate claim (model = mean of per-run slopes): the binned −d𝓛/dγ of every point, read
-// from the lever_rate.tsv next to each point's scene: the bins the run's exponent was fitted over
-// (column `fitted`; files without it: bins with at least 20 rates).
+// The lever-rate claim (model = mean of per-run slopes): the binned −d𝓛/dγ of every point, as
+// the report carries it (extra.curves, point_curves.hpp: the bins each run fitted over).
 std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const ReportRow& row) {
+  if (!row.extra.contains("curves")) return std::nullopt;
   std::ostringstream t;
   const fs::path data_dir = start_claim_data(report_dir, row, t);
   std::string names;
   int blocks = 0;
   double lx = 0, ly = 0, xmin = INFINITY, xmax = 0;
   int n = 0;
-  for (const auto& scene : row.scenes) {
-    fs::path dir = scene.get<std::string>();
-    dir.replace_extension();
-    std::ifstream in(dir / "lever_rate.tsv");
-    if (!in) continue;
-    t << "# " << dir.filename().string() << "\n";
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#' || line.rfind("lever", 0) == 0) continue;
-      std::istringstream ls(line);
-      double l, r, e, c, fitted = -1;
-      if (!(ls >> l >> r >> e >> c) || !(r > 0)) continue;
-      if (!(ls >> fitted)) fitted = c >= 20 ? 1 : 0;
-      if (fitted != 1) continue;
-      t << l << '\t' << r << '\t' << e << '\t' << c << '\n';
+  for (const auto& curve : row.extra["curves"]) {
+    const std::string point = curve["point"].get<std::string>();
+    t << "# " << point << "\n";
+    for (const auto& r : curve["rows"]) {
+      const double l = r[0].get<double>(), rate = r[1].get<double>();
+      t << l << '\t' << rate << '\t' << r[2].get<double>() << '\t' << r[3].get<double>() << '\n';
       lx += std::log(l);
-      ly += std::log(r);
+      ly += std::log(rate);
       xmin = std::min(xmin, l);
       xmax = std::max(xmax, l);
       ++n;
     }
     t << "\n\n";
-    names += (names.empty() ? "" : " ") + dir.filename().string();
+    names += (names.empty() ? "" : " ") + point;
     ++blocks;
   }
   if (n == 0) return std::nullopt;
@@ -172,39 +164,31 @@ std::optional<Figure> draw_lever_rate_figure(const fs::path& report_dir, const R
 }  // namespace
 
 // The collapse of C(Δγ) against Δγ 𝓛² (paper Fig. 6c,d) for a claim on ε_v against 𝓛: each
-// state point's velocity_correlation.tsv, scaled by its mean lever from summary.json.
+// state point's C(Δγ) scaled by its rms lever, as the report carries them (extra.curves).
 std::optional<Figure> draw_correlation_collapse_figure(const fs::path& report_dir, const ReportRow& row) {
+  if (!row.extra.contains("curves")) return std::nullopt;
   std::ostringstream t;
   const fs::path data_dir = start_claim_data(report_dir, row, t);
   t << "# per state point: lag_strain, C, lag_strain * L^2\n";
   std::string names;
   double fraction = std::exp(-1.0), lo = INFINITY, hi = 0.0;
   int blocks = 0;
-  for (const auto& scene : row.scenes) {
-    fs::path dir = scene.get<std::string>();
-    dir.replace_extension();
-    std::ifstream in(dir / "velocity_correlation.tsv"), sj(dir / "summary.json");
-    if (!in || !sj) continue;
-    const auto summary = nlohmann::json::parse(sj, nullptr, false);
-    if (summary.is_discarded() || !summary.contains("observables") || !summary["observables"].contains("lever")) continue;
-    const double lever = summary["observables"]["lever"].value("mean", 0.0);
-    if (!(lever > 0)) continue;
-    if (summary.contains("scene")) fraction = summary["scene"]["measure"].value("decorrelation_fraction", fraction);
-    t << "# " << dir.filename().string() << ": L = " << lever << "\n";
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#' || line.rfind("lag", 0) == 0) continue;
-      std::istringstream ls(line);
-      double lag, c;
-      if (!(ls >> lag >> c)) continue;
-      t << lag << '\t' << c << '\t' << lag * lever * lever << '\n';
+  for (const auto& curve : row.extra["curves"]) {
+    const std::string point = curve["point"].get<std::string>();
+    const double lever = curve["lever"].get<double>();
+    fraction = curve.value("decorrelation_fraction", fraction);
+    t << "# " << point << ": L = " << lever << "\n";
+    for (const auto& r : curve["rows"]) {
+      const double lag = r[0].get<double>();
+      t << lag << '\t' << r[1].get<double>() << '\t' << lag * lever * lever << '\n';
     }
     t << "\n\n";
-    if (const auto& ev = summary["observables"]["velocity_decorrelation_strain"]; ev.is_object()) {
-      const double x = ev.value("mean", 0.0) * lever * lever;
+    if (curve["decorrelation_strain"].is_number()) {
+      const double x = curve["decorrelation_strain"].get<double>() * lever * lever;
       lo = std::min(lo, x);
       hi = std::max(hi, x);
     }
-    names += (names.empty() ? "" : " ") + dir.filename().string();
+    names += (names.empty() ? "" : " ") + point;
     ++blocks;
   }
   if (blocks < 2) return std::nullopt;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "cli_support.hpp"
@@ -309,6 +310,43 @@ void add_measured_theta_e(json& report) {
     if (row.value("id", std::string()) == m->row) p["is_the_measurement"] = true;
     row["predicted_from_measured_theta_e"] = std::move(p);
   }
+}
+
+ReportRow row_from_json(const json& j) {
+  if (!j.is_object() || !j.contains("id") || !j["id"].is_string()) {
+    throw VerificationError("a claim row without an id: " + j.dump().substr(0, 200));
+  }
+  ReportRow r;
+  r.id = j["id"].get<std::string>();
+  r.kind = j.value("kind", std::string());
+  r.relation = j.value("relation", std::string());
+  r.paper_ref = j.value("paper_ref", std::string());
+  r.predicted = j.value("predicted", json(nullptr));
+  if (j.contains("measured") && j["measured"].is_number()) r.measured = j["measured"].get<double>();
+  if (j.contains("error") && j["error"].is_number()) r.error = j["error"].get<double>();
+  r.literature = j.value("literature", json::array());
+  r.runtime_s = j.value("runtime_s", 0.0);
+  const std::string verdict = j.value("verdict", std::string());
+  bool known = false;
+  for (Verdict v : {Verdict::kConsistent, Verdict::kTension, Verdict::kInconsistent, Verdict::kUnresolved,
+                    Verdict::kUndetermined, Verdict::kNotRun, Verdict::kPass, Verdict::kFail}) {
+    if (verdict == verdict_name(v)) {
+      r.verdict = v;
+      known = true;
+    }
+  }
+  if (!known) throw VerificationError("claim row " + r.id + ": unknown verdict '" + verdict + "'");
+  r.verdict_rule = j.value("verdict_rule", json(nullptr));
+  r.reason = j.value("reason", std::string());
+  r.scenes = j.value("scenes", json::array());
+  r.fit_window = j.value("fit_window", json(nullptr));
+  static const std::set<std::string> named{"id",      "kind",    "relation",     "paper_ref", "predicted",
+                                           "measured", "error",   "literature",   "runtime_s", "verdict",
+                                           "verdict_rule", "reason", "scenes", "fit_window"};
+  for (const auto& [k, v] : j.items()) {
+    if (!named.count(k)) r.extra[k] = v;
+  }
+  return r;
 }
 
 json to_json(const Report& report) {

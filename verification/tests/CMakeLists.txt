@@ -29,3 +29,5 @@ jamscale_add_boost_test(NAME verification_references_test SOURCES references_tes
                         LIBS jamscale_verification jamscale::theory LABELS unit)
 jamscale_add_boost_test(NAME verification_campaign_test SOURCES campaign_test.cpp
                         LIBS jamscale_verification LABELS unit)
+jamscale_add_boost_test(NAME verification_paper_figures_test SOURCES paper_figures_test.cpp
+                        LIBS jamscale_verification jamscale::theory LABELS unit)

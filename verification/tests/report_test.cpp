@@ -14,6 +14,7 @@
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/paper_values.hpp"
 #include "jamscale/verification/figures.hpp"
+#include "jamscale/verification/point_curves.hpp"
 #include "jamscale/verification/report.hpp"
 
 namespace fs = std::filesystem;
@@ -271,9 +272,16 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   for (const auto& p : again["claims"][0]["points"]) BOOST_TEST(p["reused"].get<bool>());
 }
 
-BOOST_AUTO_TEST_CASE(figures_are_drawn_from_the_data_files) {
+BOOST_AUTO_TEST_CASE(figures_are_redrawn_from_a_report_and_refused_without_one) {
   ReportDir d;
+  // Nothing to draw from: refused (exit 2), nothing written.
+  BOOST_TEST(run_verify("--figures-only --out " + d.dir.string()) == 2);
+  BOOST_TEST(!fs::exists(d.dir / "figures"));
+  // From a report (here one without claim rows): the theory's figures, and the paper's listed.
+  fs::create_directories(d.dir);
+  std::ofstream(d.dir / "verification.json") << json{{"tier", "quick"}, {"theta_e", 0.44}, {"claims", json::array()}}.dump();
   BOOST_REQUIRE(run_verify("--figures-only --out " + d.dir.string()) == 0);
+  BOOST_TEST(slurp(d.dir / "figures/paper/index.tsv").find("fig5a_mu_vs_J\tno\t") != std::string::npos);
   for (const char* name : {"theory_exponents", "crossover"}) {
     const std::string png = slurp(d.dir / "figures" / (std::string(name) + ".png"));
     BOOST_TEST(png.size() > 10000u, name << ".png has " << png.size() << " bytes");
@@ -320,7 +328,6 @@ BOOST_AUTO_TEST_CASE(the_correlation_collapse_scales_each_lag_by_its_lever_squar
   for (int k = 0; k < 2; ++k) {
     const fs::path run = d.dir / "runs" / ("P" + std::to_string(k));
     fs::create_directories(run);
-    std::ofstream(run.string() + ".toml") << "name = \"P\"\n";
     std::ofstream c(run / "velocity_correlation.tsv");
     c.precision(17);
     c << "# C\nlag_strain\tC\n";
@@ -328,12 +335,12 @@ BOOST_AUTO_TEST_CASE(the_correlation_collapse_scales_each_lag_by_its_lever_squar
       const double lag = 0.1 * i / (levers[k] * levers[k]);
       c << lag << '\t' << std::exp(-lag * levers[k] * levers[k]) << '\n';
     }
+    c.close();
     const json summary = {{"observables",
                            {{"lever", {{"mean", levers[k]}, {"error", 0.1}}},
                             {"velocity_decorrelation_strain", {{"mean", eps_l2[k] / (levers[k] * levers[k])}}}}},
                           {"scene", {{"measure", {{"decorrelation_fraction", std::exp(-1.0)}}}}}};
-    std::ofstream(run / "summary.json") << summary.dump();
-    row.scenes.push_back(run.string() + ".toml");
+    row.extra["curves"].push_back(v::velocity_correlation_curve(run, "P" + std::to_string(k), summary));
   }
   const auto fig = v::draw_correlation_collapse_figure(d.dir, row);
   BOOST_REQUIRE(fig.has_value());
@@ -352,7 +359,7 @@ BOOST_AUTO_TEST_CASE(the_correlation_collapse_scales_each_lag_by_its_lever_squar
   }
   BOOST_TEST(rows == 42);
   // One state point is no collapse.
-  row.scenes.erase(row.scenes.begin());
+  row.extra["curves"].erase(0);
   BOOST_TEST(!v::draw_correlation_collapse_figure(d.dir, row).has_value());
 }
 

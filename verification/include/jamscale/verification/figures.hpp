@@ -23,7 +23,7 @@ std::optional<Figure> draw_claim_figure(const std::filesystem::path& report_dir,
 
 /// For a claim on ε_v against 𝓛 (y = velocity_decorrelation_strain, x = lever) with two or more
 /// state points: figures/collapse_<id>.png, C(Δγ) against Δγ and against Δγ 𝓛² (paper Fig. 6c,d)
-/// from each point's velocity_correlation.tsv and mean lever (correlation_collapse.gp).
+/// from each point's C(Δγ) and rms lever in extra.curves (point_curves.hpp; correlation_collapse.gp).
 std::optional<Figure> draw_correlation_collapse_figure(const std::filesystem::path& report_dir, const ReportRow& row);
 
 /// For a crossover row (extra.crossover, crossover.hpp) with a critical fit: figures/flow_curves_<id>.png,

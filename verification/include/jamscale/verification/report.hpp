@@ -113,6 +113,10 @@ void add_measured_theta_e(nlohmann::json& report);
 
 /// verification.json (INTERFACE.md § Verification), with add_measured_theta_e applied.
 nlohmann::json to_json(const Report& report);
+/// A claim row of verification.json read back (the inverse of to_json's row: the named fields,
+/// every other key into `extra`), so that figures can be redrawn from a report file. Throws
+/// VerificationError on a row without an id or with an unknown verdict.
+ReportRow row_from_json(const nlohmann::json& row);
 std::string to_markdown(const Report& report);
 /// The table printed on stdout by jamscale-verify.
 std::string to_text(const Report& report);
