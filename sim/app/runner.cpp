@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -138,10 +139,25 @@ json build_id_or_null() {
   }
 }
 
-// summary.json's generated_by: the program, its version and commit, the build id.
-json generated_by() {
-  return {{"program", "jamscale-sim"}, {"version", std::string(version_string())},
-          {"git_commit", std::string(git_commit())}, {"build_id", build_id_or_null()}};
+// summary.json's generated_by: the program, its version and commit, the build id, and where the
+// run was made: scene_hash (FNV-1a 64 of the scene file's bytes, as the build id; null when the
+// scene has no readable file), host (gethostname) and executor (JAMSCALE_EXECUTOR, as set by
+// jamscale-verify's Slurm array tasks; "local" when unset).
+json generated_by(const Scene& scene) {
+  json scene_hash = nullptr;
+  try {
+    if (!scene.file.empty()) scene_hash = jamscale::cli::executable_build_id(scene.file);
+  } catch (const std::exception&) {
+  }
+  char host[256] = {};
+  const char* executor = std::getenv("JAMSCALE_EXECUTOR");
+  return {{"program", "jamscale-sim"},
+          {"version", std::string(version_string())},
+          {"git_commit", std::string(git_commit())},
+          {"build_id", build_id_or_null()},
+          {"scene_hash", scene_hash},
+          {"host", ::gethostname(host, sizeof host - 1) == 0 ? json(std::string(host)) : json(nullptr)},
+          {"executor", executor && *executor ? std::string(executor) : std::string("local")}};
 }
 
 template <int D>
@@ -568,7 +584,7 @@ class Runner {
            {"runtime_s", runtime},
            {"events", events},
            {"status", status},
-           {"generated_by", generated_by()}};
+           {"generated_by", generated_by(scene_)}};
     if (unsheared()) j["collisions_per_particle_done"] = clock();
     if (!failure.empty()) j["error"] = failure;
     write_atomic(out_ / "summary.json", j.dump(2) + "\n");
@@ -808,7 +824,7 @@ class PackingRunner {
            {"means", means},
            {"runtime_s", runtime},
            {"status", status},
-           {"generated_by", generated_by()}};
+           {"generated_by", generated_by(scene_)}};
     if (engine_.packing_observables) j["observables"] = engine_.packing_observables(scene_, means);
     if (!failures.empty()) j["failures"] = failures;
     // One packing: its summary entries and files also beside the ensemble's summary.json
