@@ -1,7 +1,7 @@
 # verification/: claims as data, the report, and jamscale-verify. May use every other module.
 add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/envelopes.cpp src/report.cpp src/figures.cpp src/convergence.cpp src/crossover.cpp
             src/campaign.cpp src/claim_fit.cpp src/results_page.cpp
-            src/packing_forces.cpp src/references.cpp)
+            src/packing_forces.cpp src/references.cpp src/slurm.cpp)
 target_include_directories(jamscale_verification PUBLIC include)
 target_link_libraries(jamscale_verification
   PUBLIC jamscale::theory jamscale::cli nlohmann_json::nlohmann_json

@@ -12,10 +12,12 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <regex>
 
 #include "cli_support.hpp"
 #include "jamscale/theory/exponents.hpp"
 #include "jamscale/theory/theta.hpp"
+#include "jamscale/verification/campaign.hpp"
 #include "jamscale/verification/claims.hpp"
 #include "jamscale/verification/convergence.hpp"
 #include "jamscale/verification/envelopes.hpp"
@@ -107,6 +109,8 @@ int run(int argc, char** argv) {
                "  jamscale-verify --only viscous.gamma_mu --out /tmp/report\n"
                "  jamscale-verify --figures-only\n"
                "  jamscale-verify --list --tier quick\n"
+               "  jamscale-verify --tier full --executor slurm --slurm-partition batch --no-wait\n"
+               "  jamscale-verify --tier full --collect\n"
                "  jamscale-verify --results-markdown docs/results.md --from build/report\n"
                "  jamscale-verify --update-envelopes --from build/verification-ctest",
                "jamscale-verify"};
@@ -156,11 +160,58 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--update-envelopes", update,
                "rewrite --envelopes from the report in --from (its tier), print the changes, and exit");
+  // Executors (campaign.hpp, docs/executors.md).
+  std::string executor = "local";
+  bool collect = false;
+  bool dry_run = false;
+  bool no_wait = false;
+  v::SlurmOptions slurm;
+  app.add_option("--executor", executor, "how campaign points are run: local (this machine) | slurm (sbatch job arrays)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  app.add_flag("--collect", collect,
+               "run nothing: build the report from the runs that have finished; the claims with "
+               "missing points are not-run and name them");
+  app.add_flag("--dry-run", dry_run, "with --executor slurm: print the job-array scripts, submit nothing, write no report");
+  app.add_flag("--no-wait", no_wait, "with --executor slurm: submit and return (collect later with --collect)");
+  app.add_option("--slurm-partition", slurm.partition, "with --executor slurm: sbatch --partition");
+  app.add_option("--slurm-time", slurm.time,
+                 "with --executor slurm: sbatch --time (minutes, or [D-]HH:MM:SS; default: 3 x the "
+                 "cost estimate from the campaign's finished points, else 120 minutes)")
+      ->check(CLI::Validator(
+          [](const std::string& t) {
+            static const std::regex form("^([0-9]+-)?[0-9]+(:[0-9]+){0,2}$");
+            return std::regex_match(t, form) ? std::string()
+                                             : "'" + t + "' is not a Slurm time (accepted: M, M:S, H:M:S, D-H, D-H:M, D-H:M:S)";
+          },
+          "TIME"));
+  app.add_option("--slurm-cpus", slurm.cpus_per_task, "with --executor slurm: sbatch --cpus-per-task")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  app.add_option("--sbatch-arg", slurm.sbatch_args,
+                 "with --executor slurm: one more sbatch option, e.g. --sbatch-arg=--account=x (repeatable)");
+  app.add_option("--slurm-poll", slurm.poll_s, "with --executor slurm: seconds between squeue polls while waiting")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << "jamscale-verify: error: " << e.what() << '\n';
+    return 2;
+  }
+
+  if (executor != "slurm") {
+    for (const char* o : {"--dry-run", "--no-wait", "--slurm-partition", "--slurm-time", "--slurm-cpus", "--sbatch-arg",
+                          "--slurm-poll"}) {
+      if (app.count(o) > 0) {
+        std::cerr << "jamscale-verify: error: " << o << " needs --executor slurm (given: --executor " << executor << ")\n";
+        return 2;
+      }
+    }
+  }
+  if (collect && (dry_run || no_wait)) {
+    std::cerr << "jamscale-verify: error: --collect runs nothing: it takes neither --dry-run nor --no-wait\n";
     return 2;
   }
 
@@ -175,6 +226,14 @@ int run(int argc, char** argv) {
   report.tier = tier;
   report.theta_e = th::parse_theta_e(theta_text);
   const auto claims = v::load_claims(claims_file);
+  v::ExecutorOptions executor_options;
+  executor_options.kind = executor == "slurm" ? v::ExecutorKind::kSlurm : v::ExecutorKind::kLocal;
+  executor_options.collect = collect;
+  executor_options.dry_run = dry_run;
+  executor_options.wait = !no_wait;
+  executor_options.slurm = slurm;
+  executor_options.script_out = &std::cout;
+  v::set_campaign_executor(executor_options);
   const v::VerifyContext ctx{v::load_campaigns(claims_file), runs, sim_exe};
 
   if (!only.empty()) {
@@ -188,7 +247,7 @@ int run(int argc, char** argv) {
     }
   }
 
-  fs::create_directories(out / "figures");
+  if (!dry_run) fs::create_directories(out / "figures");
   bool convergence_failed = false;
   if (!figures_only) {
     for (const auto& c : claims) {
@@ -216,6 +275,7 @@ int run(int argc, char** argv) {
       }
     }
   }
+  if (dry_run) return 0;  // the scripts are printed; nothing ran, so no report
   // Figures belong to the whole report; a single claim (--only, as ctest runs it) draws none.
   if (only.empty()) {
     report.figures = v::draw_theory_figures(out, report.theta_e);

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include <thread>
 #include <toml++/toml.h>
 
+#include "jamscale/verification/slurm.hpp"
 #include "toml_file.hpp"
 
 namespace jamscale::verification {
@@ -122,58 +124,98 @@ bool is_outcome(const std::string& status) { return status == "jammed" || status
 
 bool is_finished(const std::string& status) { return status == "completed" || is_outcome(status); }
 
-std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const fs::path& runs_dir,
-                                      const fs::path& sim_exe, int parallel) {
-  const auto it = campaign.tiers.find(tier);
-  if (it == campaign.tiers.end()) {
-    throw VerificationError("campaign '" + campaign.id + "' has no " + tier_name(tier) + " tier");
-  }
-  const CampaignTier& ct = it->second;
-  const fs::path root = runs_dir / tier_name(tier) / campaign.id;
-  fs::create_directories(root);
-  const FileLock lock(root / ".lock");
+namespace {
 
-  // A finished run is reused, and an interrupted one resumed, only when the jamscale-sim that made
-  // it is the one that would run now (summary.json generated_by.build_id: a hash of the binary).
-  const std::string build = cli::executable_build_id(sim_exe);
-  std::vector<PointResult> results(ct.points.size());
-  std::vector<std::size_t> todo;
+ExecutorOptions& executor_setting() {
+  static ExecutorOptions options;
+  return options;
+}
+
+// A point's state before anything is run: reusable (summary kept), or to run, and then whether
+// its folder must be started afresh (a changed scene, another build) or can resume.
+struct PointState {
+  bool finished = false;
+  bool fresh = false;
+  std::string text;          // the scene
+  double runtime_s = 0.0;    // of a finished run of this scene, of any build (the cost estimate)
+};
+
+nlohmann::json read_summary(const fs::path& dir) {
+  if (!fs::exists(dir / "summary.json")) return nullptr;
+  auto j = nlohmann::json::parse(slurp(dir / "summary.json"), nullptr, false);
+  return j.is_discarded() ? nlohmann::json(nullptr) : j;
+}
+
+// Classifies every point (reads only). Reuse rule: the scene file is unchanged and the summary's
+// generated_by.build_id is `build`; a finished such run is reused.
+std::vector<PointState> classify(const Campaign& campaign, const CampaignTier& ct, const fs::path& root,
+                                 const std::string& build, const fs::path& sim_exe, bool quiet,
+                                 std::vector<PointResult>& results) {
+  std::vector<PointState> states(ct.points.size());
+  results.assign(ct.points.size(), {});
   for (std::size_t k = 0; k < ct.points.size(); ++k) {
     const StatePoint& p = ct.points[k];
     const fs::path dir = root / p.id;
     const fs::path scene = root / (p.id + ".toml");
-    const std::string text = scene_text(ct, p);
+    states[k].text = scene_text(ct, p);
     results[k] = {p.id, dir, nullptr, false};
-    const bool same_scene = fs::exists(scene) && slurp(scene) == text;
+    const bool same_scene = fs::exists(scene) && slurp(scene) == states[k].text;
     bool same_build = false;
     if (same_scene && fs::exists(dir / "summary.json")) {
-      const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"), nullptr, false);
-      const std::string made_by = summary.is_discarded() || !summary.contains("generated_by")
+      const nlohmann::json summary = read_summary(dir);
+      const std::string made_by = !summary.is_object() || !summary.contains("generated_by")
                                       ? std::string()
                                       : summary["generated_by"].value("build_id", std::string());
       same_build = made_by == build;
+      if (summary.is_object() && is_finished(summary.value("status", ""))) {
+        states[k].runtime_s = summary.value("runtime_s", 0.0);
+      }
       if (same_build && is_finished(summary.value("status", ""))) {
         results[k].summary = summary;
         results[k].reused = true;
+        states[k].finished = true;
         continue;
       }
-      if (!same_build) {
+      if (!same_build && !quiet) {
         std::cerr << "jamscale-verify: " << campaign.id << "/" << p.id << ": the run was made by build "
                   << (made_by.empty() ? std::string("(none recorded)") : made_by) << ", not by " << build
                   << " (" << sim_exe.string() << "): running it again\n";
       }
     }
-    if (!same_scene || !same_build) {
-      // A changed scene, or a run (or checkpoint) of another build: start again from nothing.
-      fs::remove_all(dir);
-      std::ofstream(scene) << text;
-    }
-    todo.push_back(k);
+    // A changed scene, or a run (or checkpoint) of another build: start again from nothing.
+    states[k].fresh = !same_scene || !same_build;
   }
-  // Run the missing points, `parallel` at a time; an interrupted one resumes from its checkpoint.
+  return states;
+}
+
+std::vector<std::string> missing_ids(const CampaignTier& ct, const std::vector<PointState>& states) {
+  std::vector<std::string> ids;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    if (!states[k].finished) ids.push_back(ct.points[k].id);
+  }
+  return ids;
+}
+
+std::string joined(const std::vector<std::string>& ids) {
+  std::string s;
+  for (const auto& id : ids) s += (s.empty() ? "" : ", ") + id;
+  return s;
+}
+
+[[noreturn]] void throw_incomplete(const Campaign& campaign, Tier tier, const std::vector<std::string>& ids,
+                                   std::size_t total, const std::string& why) {
+  throw CampaignIncomplete("campaign '" + campaign.id + "' (" + tier_name(tier) + "): " +
+                               std::to_string(ids.size()) + " of " + std::to_string(total) +
+                               " point(s) not finished: " + joined(ids) + " (" + why + ")",
+                           campaign.id, ids);
+}
+
+// The local pool: `parallel` runs at a time with std::system, as before the executors.
+void run_local(const CampaignTier& ct, const fs::path& root, const fs::path& sim_exe,
+               const std::vector<std::size_t>& todo, int parallel, std::vector<PointResult>& results,
+               std::vector<std::string>& failures) {
   std::atomic<std::size_t> next{0};
   std::mutex m;
-  std::vector<std::string> failures;
   auto worker = [&] {
     for (std::size_t q; (q = next++) < todo.size();) {
       const std::size_t k = todo[q];
@@ -205,6 +247,137 @@ std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const
   std::vector<std::thread> threads;
   for (int t = 0; t < std::max(1, parallel); ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
+}
+
+SlurmArray slurm_array(const Campaign& campaign, Tier tier, const CampaignTier& ct, const fs::path& root,
+                       const fs::path& sim_exe, const std::vector<PointState>& states,
+                       const SlurmOptions& options) {
+  SlurmArray a;
+  a.job_name = "jamscale-" + campaign.id + "-" + tier_name(tier);
+  a.sim_exe = fs::absolute(sim_exe);
+  a.root = fs::absolute(root);
+  a.options = options;
+  std::vector<double> missing_work;
+  std::vector<MeasuredCost> finished;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const std::string& id = ct.points[k].id;
+    // The cost of a finished run of the same scene, reused or not (a rebuild runs it again).
+    if (states[k].runtime_s > 0) finished.push_back({scene_work(states[k].text), states[k].runtime_s});
+    if (states[k].finished) continue;
+    missing_work.push_back(scene_work(states[k].text));
+    // A fresh point's folder is removed before submission: it resumes nothing.
+    a.tasks.push_back({id, a.root / (id + ".toml"), a.root / id, a.root / (id + ".log"),
+                       !states[k].fresh && fs::exists(root / id / "checkpoint")});
+  }
+  const TimeLimit t = slurm_time_limit(missing_work, finished, options);
+  a.time = t.time;
+  a.time_reason = t.reason;
+  return a;
+}
+
+// The Slurm executor: submits (or finds still queued) the array of the points to run, and waits.
+void run_slurm(const Campaign& campaign, Tier tier, const fs::path& root, const SlurmArray& array,
+               const ExecutorOptions& ex, const std::vector<std::string>& ids, std::size_t total) {
+  // A job of an earlier submission that is still queued is waited for, not submitted again.
+  const fs::path job_file = root / "slurm-job";
+  std::string job;
+  if (fs::exists(job_file)) {
+    std::istringstream(slurp(job_file)) >> job;
+    if (!job.empty() && !slurm_job_queued(job, ex.slurm)) job.clear();
+  }
+  if (job.empty()) {
+    const fs::path script = root / "slurm-array.sh";
+    cli::write_atomic(script, slurm_array_script(array));
+    job = sbatch_submit(script, ex.slurm);
+    cli::write_atomic(job_file, job + "\n");
+    std::cerr << "jamscale-verify: " << campaign.id << " (" << tier_name(tier) << "): submitted Slurm job "
+              << job << ", " << array.tasks.size() << " task(s): " << joined(ids) << " (" << script.string()
+              << ")\n";
+  } else {
+    std::cerr << "jamscale-verify: " << campaign.id << " (" << tier_name(tier) << "): Slurm job " << job
+              << " of an earlier submission is still queued\n";
+  }
+  if (!ex.wait) throw_incomplete(campaign, tier, ids, total, "Slurm job " + job + " submitted; --no-wait");
+  slurm_wait(job, ex.slurm);
+  fs::remove(job_file);
+}
+
+}  // namespace
+
+void set_campaign_executor(const ExecutorOptions& options) { executor_setting() = options; }
+
+const ExecutorOptions& campaign_executor() { return executor_setting(); }
+
+std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const fs::path& runs_dir,
+                                      const fs::path& sim_exe) {
+  return run_campaign(campaign, tier, runs_dir, sim_exe, campaign_executor());
+}
+
+std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const fs::path& runs_dir,
+                                      const fs::path& sim_exe, const ExecutorOptions& ex) {
+  const auto it = campaign.tiers.find(tier);
+  if (it == campaign.tiers.end()) {
+    throw VerificationError("campaign '" + campaign.id + "' has no " + tier_name(tier) + " tier");
+  }
+  const CampaignTier& ct = it->second;
+  const fs::path root = runs_dir / tier_name(tier) / campaign.id;
+  // A finished run is reused, and an interrupted one resumed, only when the jamscale-sim that made
+  // it is the one that would run now (summary.json generated_by.build_id: a hash of the binary).
+  const std::string build = cli::executable_build_id(sim_exe);
+  std::vector<PointResult> results;
+  const bool writes = !ex.collect && !(ex.kind == ExecutorKind::kSlurm && ex.dry_run);
+  if (!writes) {
+    // --collect and --dry-run read the run folders and change nothing (no lock, no folder).
+    const auto states = classify(campaign, ct, root, build, sim_exe, true, results);
+    const auto ids = missing_ids(ct, states);
+    if (ids.empty()) return results;
+    if (ex.collect) throw_incomplete(campaign, tier, ids, states.size(), "--collect runs nothing");
+    // Each campaign's script once per process, though several claims need it.
+    static std::mutex printed_mutex;
+    static std::vector<fs::path> printed;
+    std::lock_guard<std::mutex> g(printed_mutex);
+    if (std::find(printed.begin(), printed.end(), root) == printed.end() && ex.script_out) {
+      printed.push_back(root);
+      *ex.script_out << "# --dry-run: campaign " << campaign.id << " (" << tier_name(tier)
+                     << "), would be written to " << (fs::absolute(root) / "slurm-array.sh").string()
+                     << " and submitted with sbatch\n"
+                     << slurm_array_script(slurm_array(campaign, tier, ct, root, sim_exe, states, ex.slurm));
+    }
+    throw_incomplete(campaign, tier, ids, states.size(), "--dry-run submits nothing");
+  }
+  fs::create_directories(root);
+  const FileLock lock(root / ".lock");
+  const auto states = classify(campaign, ct, root, build, sim_exe, false, results);
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    if (states[k].finished) continue;
+    if (states[k].fresh) {
+      fs::remove_all(results[k].dir);
+      std::ofstream(root / (ct.points[k].id + ".toml")) << states[k].text;
+    }
+    todo.push_back(k);
+  }
+  if (todo.empty()) return results;
+  std::vector<std::string> failures;
+  if (ex.kind == ExecutorKind::kLocal) {
+    run_local(ct, root, sim_exe, todo, ex.parallel, results, failures);
+  } else {
+    const SlurmArray array = slurm_array(campaign, tier, ct, root, sim_exe, states, ex.slurm);
+    run_slurm(campaign, tier, root, array, ex, missing_ids(ct, states), states.size());
+    // The runs' exit codes stay with Slurm: a point is finished when its summary says so.
+    for (std::size_t k : todo) {
+      const nlohmann::json summary = read_summary(results[k].dir);
+      if (summary.is_object() && is_finished(summary.value("status", ""))) {
+        results[k].summary = summary;
+      } else {
+        const fs::path log = root / (ct.points[k].id + ".log");
+        failures.push_back(ct.points[k].id + " (" +
+                           (summary.is_object() ? "status " + summary.value("status", std::string("?"))
+                                                : std::string("no summary.json")) +
+                           ", see " + log.string() + " and " + (root / "slurm-<job>_<task>.out").string() + ")");
+      }
+    }
+  }
   if (!failures.empty()) {
     std::string msg = "campaign '" + campaign.id + "': runs failed: ";
     for (std::size_t i = 0; i < failures.size(); ++i) msg += (i ? "; " : "") + failures[i];

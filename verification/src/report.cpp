@@ -99,6 +99,13 @@ std::vector<ReportRow> evaluate_claim(const Claim& claim, Tier tier, double thet
     if (spec) {
       try {
         row = run_fit_claim(claim, *spec, tier, theta_e, ctx);
+      } catch (const CampaignIncomplete& e) {
+        // Points not run yet (--collect, --dry-run, --no-wait): not a failed evaluation.
+        row = ReportRow{};
+        row.verdict = Verdict::kNotRun;
+        row.reason = std::string("not run: ") + e.what();
+        row.extra["missing_points"] = e.missing;
+        row.extra["missing_campaign"] = e.campaign;
       } catch (const std::exception& e) {
         // The evaluation broke (a run failed, an observable is missing): reported, and
         // jamscale-verify exits 1 so that the claim's ctest fails.

@@ -29,3 +29,10 @@ jamscale_add_boost_test(NAME verification_references_test SOURCES references_tes
                         LIBS jamscale_verification jamscale::theory LABELS unit)
 jamscale_add_boost_test(NAME verification_campaign_test SOURCES campaign_test.cpp
                         LIBS jamscale_verification LABELS unit)
+# The Slurm executor with stand-ins for sbatch, squeue and jamscale-sim (slurm.hpp): the array
+# script, a re-submission of only the missing point, --collect; and the provenance jamscale-sim
+# writes into summary.json.
+jamscale_add_boost_test(NAME verification_slurm_test SOURCES slurm_test.cpp
+                        LIBS jamscale_verification LABELS unit)
+target_compile_definitions(verification_slurm_test PRIVATE JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
+add_dependencies(verification_slurm_test jamscale-sim)
