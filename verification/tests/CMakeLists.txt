@@ -36,3 +36,11 @@ jamscale_add_boost_test(NAME verification_slurm_test SOURCES slurm_test.cpp
                         LIBS jamscale_verification LABELS unit)
 target_compile_definitions(verification_slurm_test PRIVATE JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
 add_dependencies(verification_slurm_test jamscale-sim)
+# A campaign through a real one-node Slurm that the test starts (munged, slurmctld, slurmd in a
+# temp dir; stopped on exit): one task cancelled, --collect, the re-submission of that task alone,
+# the report equal to the local executor's. Exit 77 (skipped) when the daemons cannot start here.
+add_test(NAME verification_slurm_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_integration.sh $<TARGET_FILE:jamscale-sim>
+                 $<TARGET_FILE:jamscale-verify>)
+set_tests_properties(verification_slurm_integration PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                     TIMEOUT 180)
