@@ -341,6 +341,10 @@ int run(int argc, char** argv) {
         if (c.tier != tier && tier != v::Tier::kFull) continue;  // the full report shows both
         try {
           report.convergence.push_back(v::evaluate_convergence(c, ctx));
+        } catch (const v::CampaignIncomplete& e) {
+          // --collect or --no-wait: its runs are not all in yet; listed, not a failure.
+          report.convergence.push_back(
+              {{"id", c.id}, {"description", c.description}, {"error", std::string("not run: ") + e.what()}});
         } catch (const std::exception& e) {
           // Reported in the table, and the exit code says an evaluation failed (as for claims).
           report.convergence.push_back({{"id", c.id}, {"description", c.description}, {"error", e.what()}});
