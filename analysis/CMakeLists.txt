@@ -24,9 +24,13 @@ target_link_libraries(jamscale_analysis PRIVATE jamscale_analysis_deps jamscale:
 add_library(jamscale::analysis ALIAS jamscale_analysis)
 
 add_executable(jamscale-analyze app/jamscale_analyze.cpp app/fit_command.cpp app/series_commands.cpp
-               app/column_set.cpp)
+               app/column_set.cpp app/lammps_command.cpp)
+# `lammps` reads a LAMMPS run's dumps with sim's reader (jamscale_lammps_dump: standard types in
+# its header, the core's observables behind it, no engine): z and the lever are sim's code, not
+# written again here. The checks below still hold: no simulation header in these objects, no
+# CHOLMOD, SPQR, toml++ or Boost in the binary.
 target_link_libraries(jamscale-analyze PRIVATE jamscale::analysis jamscale::cli jamscale::version
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+                      CLI11::CLI11 nlohmann_json::nlohmann_json jamscale_lammps_dump)
 
 add_subdirectory(tests)
 

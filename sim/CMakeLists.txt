@@ -41,10 +41,17 @@ add_library(jamscale::sim ALIAS jamscale_sim)
 # jamscale-sim's commands (the runner, bench, engines) as a library, so that tests run scenes as
 # the binary does. The application (not the sim library) links analysis for the block errors of
 # summary.json: the modules stay independent, the application composes them.
-add_library(jamscale_sim_app STATIC app/runner.cpp app/accumulators.cpp app/bench.cpp app/engines_command.cpp)
+add_library(jamscale_sim_app STATIC app/runner.cpp app/accumulators.cpp app/bench.cpp app/lammps_input.cpp
+            app/lammps_export.cpp app/engines_command.cpp)
 target_include_directories(jamscale_sim_app PUBLIC app)
 target_link_libraries(jamscale_sim_app PUBLIC jamscale::sim
                       PRIVATE jamscale::analysis jamscale::cli jamscale::version)
+# The reader of the LAMMPS round trip's dumps (jamscale-analyze lammps): frames into snapshots and
+# through sim's observables. Its header has standard types only and it links the core alone (no
+# engine, no CHOLMOD), so the analysis tool can call it without including the simulation stack.
+add_library(jamscale_lammps_dump STATIC app/lammps_dump.cpp)
+target_include_directories(jamscale_lammps_dump PUBLIC app)
+target_link_libraries(jamscale_lammps_dump PRIVATE jamscale_sim_core nlohmann_json::nlohmann_json)
 add_executable(jamscale-sim app/jamscale_sim.cpp)
 target_link_libraries(jamscale-sim PRIVATE jamscale_sim_app jamscale::cli jamscale::version CLI11::CLI11)
 

@@ -42,8 +42,15 @@ struct AutocorrOptions {
   cli::Format format = cli::Format::kTsv;
 };
 
+struct LammpsOptions {
+  std::string dir;  ///< the export directory LAMMPS ran in
+  cli::Format format = cli::Format::kText;
+};
+
 std::string run_fit(const FitOptions& o);
 std::string run_block(const BlockOptions& o);
 std::string run_autocorr(const AutocorrOptions& o);
+/// Throws UsageError for a directory or dump that cannot be read (the message names the file).
+std::string run_lammps(const LammpsOptions& o);
 
 }  // namespace jamscale::analyze

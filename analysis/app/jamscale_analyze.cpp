@@ -18,6 +18,9 @@
 //   block:    command, file, column, samples, mean, error, error_of_error, level, block_size,
 //             converged, naive_error, statistical_inefficiency, levels: [{level, block_size,
 //             blocks, error, error_of_error}].
+//   lammps:   command ("lammps"), dir, dimension, particles, frames, averaged_samples, transient,
+//             every, stress_mismatch, observables {NAME: {mean, error, samples, error_converged,
+//             estimator}} (names and estimators as summary.json's).
 //   autocorr: command, file, column, samples, tau_int, tau_int_error, window, window_factor,
 //             converged, max_lag, acf: [ρ(0), ρ(1), …].
 // Every error is 1σ. NaN and infinite values are written as null.
@@ -101,7 +104,8 @@ int run(int argc, char** argv) {
       "  jamscale-analyze fit --x phi --y eta --critical 0.8433 --xmin 0.80 --format json "
       "a.tsv b.tsv\n"
       "  jamscale-analyze block --column pressure run/timeseries.tsv\n"
-      "  jamscale-analyze autocorr --column lever --max-lag 200 run/timeseries.tsv > acf.tsv",
+      "  jamscale-analyze autocorr --column lever --max-lag 200 run/timeseries.tsv > acf.tsv\n"
+      "  jamscale-analyze lammps lammps-run --format json",
       "jamscale-analyze"};
   app.set_version_flag("--version", std::string("jamscale-analyze ") +
                                         std::string(jamscale::version_string()) + " (" +
@@ -149,6 +153,14 @@ int run(int argc, char** argv) {
   ac_cmd->add_option("--format", opt.autocorr_format, "text | json | tsv (gnuplot reads tsv)")
       ->capture_default_str();
 
+  jamscale::analyze::LammpsOptions lammps;
+  std::string lammps_format = "text";
+  auto* lammps_cmd = app.add_subcommand(
+      "lammps",
+      "μ, φ, p, z, 𝓛 of a LAMMPS run of jamscale-sim export --to lammps, with block errors");
+  lammps_cmd->add_option("DIR", lammps.dir, "the export directory LAMMPS ran in")->required();
+  lammps_cmd->add_option("--format", lammps_format, "text | json")->capture_default_str();
+
   check_subcommand(app, argc, argv);
   try {
     app.parse(argc, argv);
@@ -176,6 +188,12 @@ int run(int argc, char** argv) {
     ac.format = parse_format(opt.autocorr_format);
     if (*opt.o_lag) ac.max_lag = opt.max_lag;
     output = jamscale::analyze::run_autocorr(ac);
+  }
+  if (*lammps_cmd) {
+    lammps.format = parse_format(lammps_format);
+    if (lammps.format == Format::kTsv)
+      throw UsageError("lammps --format: 'tsv' (accepted: text, json)");
+    output = jamscale::analyze::run_lammps(lammps);
   }
   std::cout << output;
   return 0;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "jamscale/sim/engine.hpp"
+#include "lammps_input.hpp"
 
 namespace jamscale::simapp {
 
@@ -44,42 +45,5 @@ struct BenchOptions {
 
 /// Prints one table row per case; returns the exit code.
 int run_bench(const BenchOptions& options);
-
-/// The model of an inertial-soft scene as LAMMPS needs it.
-struct LammpsModel {
-  double stiffness = 0.0;    ///< k (gran/hooke Kn: force per distance)
-  double restitution = 0.0;  ///< e of every pair in jamscale
-  double dt = 0.0;           ///< the engine's step
-  double shear_rate = 0.0;   ///< ε̇ (fix deform xy erate)
-  double skin = 0.0;         ///< Verlet skin (LAMMPS `neighbor`)
-  long steps = 0;            ///< steps to run
-  long thermo_every = 0;     ///< steps between stress samples
-  std::string source;        ///< a comment: what wrote it
-};
-
-/// gran/hooke's damping is F_damp = −m_ij γ_n v_n with one γ_n for all pairs (damping per unit
-/// reduced mass, 1/time), so its damping ratio β_ij = (γ_n/2) √(m_ij/k) grows with the pair's
-/// reduced mass: one γ_n gives jamscale's e (η_ij = 2 ζ √(k m_ij), the same ζ for every pair) to
-/// one reduced mass only. γ_n = 2 ζ √(k/m*) with m* that of the smallest and the largest particle
-/// (the small–large pair of a bidisperse system); the other pairs' e are listed.
-struct LammpsDamping {
-  double gamma_n = 0.0;
-  double matched_reduced_mass = 0.0;  ///< m*
-  struct PairE {
-    double diameter_i, diameter_j, reduced_mass, restitution;  ///< e in LAMMPS
-  };
-  std::vector<PairE> pairs;  ///< each pair of distinct diameters (at most 8 species)
-};
-
-struct LammpsInput {
-  std::string input;  ///< in.lammps (reads data.lammps)
-  std::string data;   ///< data.lammps
-  LammpsDamping damping;
-};
-
-/// The LAMMPS input of `state` (positions, velocities, masses and diameters filled; drag 0).
-/// Throws std::invalid_argument when the system has a drag (gran/hooke has none).
-template <int D>
-LammpsInput lammps_input(const sim::Snapshot<D>& state, const LammpsModel& model);
 
 }  // namespace jamscale::simapp

@@ -5,6 +5,7 @@
 //   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
 //                      [--engine NAME] [--viscous-number J] [--packing-fraction PHI --shear-rate R]
 //                      [--scene FILE] [--strain S] [--lammps-input DIR]
+//   jamscale-sim export --to lammps SCENE.toml --out DIR
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
 // output left behind), 3 the engine stopped at one of its limits, or a packing did not converge
 // (the summary says why and what was written is kept), 130 interrupted (checkpoint written, or
@@ -21,6 +22,7 @@
 #include "jamscale/version.hpp"
 #include "bench.hpp"
 #include "engines_command.hpp"
+#include "lammps_export.hpp"
 #include "runner.hpp"
 
 namespace sim = jamscale::sim;
@@ -85,6 +87,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
   bench->add_option("--lammps-input", bench_options.lammps_input,
                     "inertial-soft: write DIR/in.lammps and DIR/data.lammps, the same system for LAMMPS (scripts/bench-lammps)");
+  std::string export_format, export_scene, export_out;
+  auto* export_cmd = cli.add_subcommand(
+      "export", "write an inertial-soft scene as a LAMMPS run (jamscale-analyze lammps reads its dumps)");
+  export_cmd->add_option("--to", export_format, "the format: lammps")->required();
+  export_cmd->add_option("scene", export_scene, "scene file")->required();
+  export_cmd->add_option("--out", export_out, "directory for in.lammps, data.lammps, jamscale-export.json")
+      ->required();
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -95,6 +104,7 @@ int main(int argc, char** argv) {
   try {
     if (*bench) return app::run_bench(bench_options);
     if (*engines) return app::print_engines(engine_name, engine_format);
+    if (*export_cmd) return app::run_export(export_format, export_scene, export_out);
     const sim::Scene scene = sim::load_scene(scene_file);
     if (*check) {
       std::cout << scene.to_json().dump(2) << '\n';

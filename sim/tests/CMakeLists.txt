@@ -44,3 +44,22 @@ target_compile_definitions(sim_snapshot_ase_test PRIVATE
 # The LAMMPS input of `jamscale-sim bench --lammps-input` (scripts/bench-lammps), without LAMMPS.
 jamscale_add_boost_test(NAME sim_bench_lammps_test SOURCES bench_lammps_test.cpp
                         LIBS jamscale_sim_app LABELS unit)
+
+# The reader of the LAMMPS round trip's dumps and `jamscale-analyze lammps` on a hand-written run
+# (needs no LAMMPS).
+jamscale_add_boost_test(NAME sim_lammps_dump_test SOURCES lammps_dump_test.cpp
+                        LIBS jamscale_lammps_dump nlohmann_json::nlohmann_json LABELS unit)
+target_compile_definitions(sim_lammps_dump_test PRIVATE
+                           JAMSCALE_ANALYZE_EXE="$<TARGET_FILE:jamscale-analyze>")
+add_dependencies(sim_lammps_dump_test jamscale-analyze)
+
+# The LAMMPS round trip: our engine against `mpirun -np 2 lmp` on one exported scene (integration:
+# it starts MPI; exits 77, skipped, without lmp or mpirun).
+jamscale_add_boost_test(NAME sim_lammps_round_trip_test SOURCES lammps_round_trip_test.cpp
+                        LIBS nlohmann_json::nlohmann_json LABELS integration)
+target_compile_definitions(sim_lammps_round_trip_test PRIVATE
+                           JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>"
+                           JAMSCALE_ANALYZE_EXE="$<TARGET_FILE:jamscale-analyze>"
+                           JAMSCALE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(sim_lammps_round_trip_test jamscale-sim jamscale-analyze)
+set_tests_properties(sim_lammps_round_trip_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
