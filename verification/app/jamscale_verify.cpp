@@ -170,6 +170,45 @@ int redraw_figures(const fs::path& from, const fs::path& out) {
   return 0;
 }
 
+// --campaign ID: one campaign's points run (or reused, or listed under --collect) by the process's
+// executor, without a claim: a user's sweep. Prints point, status, strain done, runtime, reused
+// and folder as TSV. Exit 0 when every point has finished (or, with --dry-run / --no-wait, was
+// printed / submitted: the missing ones are named on stderr); 1 when points are still missing
+// under --collect or a run failed (named on stderr); 2 for an unknown campaign or tier.
+int run_one_campaign(const std::string& id, v::Tier tier, const fs::path& file, const fs::path& runs,
+                     const fs::path& sim_exe) {
+  const auto campaigns = v::load_campaigns(file);
+  const auto it = campaigns.find(id);
+  if (it == campaigns.end()) {
+    std::vector<std::string> ids;
+    for (const auto& [k, c] : campaigns) ids.push_back(k);
+    const std::string near = jamscale::cli::closest_match(id, ids);
+    throw v::VerificationError("--campaign: no campaign '" + id + "' in " + file.string() +
+                               (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  }
+  if (!it->second.tiers.count(tier)) {
+    throw v::VerificationError("--campaign: campaign '" + id + "' in " + file.string() + " has no " +
+                               v::tier_name(tier) + " tier (give --tier)");
+  }
+  std::vector<v::PointResult> results;
+  try {
+    results = v::run_campaign(it->second, tier, runs, sim_exe);
+  } catch (const v::CampaignIncomplete& e) {
+    std::cerr << "jamscale-verify: " << e.what() << '\n';
+    return v::campaign_executor().collect ? 1 : 0;
+  } catch (const v::VerificationError& e) {
+    std::cerr << "jamscale-verify: error: " << e.what() << '\n';
+    return 1;
+  }
+  std::cout << "point\tstatus\tstrain_done\truntime_s\treused\tdir\n";
+  for (const auto& r : results) {
+    std::cout << r.id << '\t' << r.summary.value("status", std::string("?")) << '\t'
+              << r.summary.value("strain_done", 0.0) << '\t' << r.summary.value("runtime_s", 0.0) << '\t'
+              << (r.reused ? "yes" : "no") << '\t' << r.dir.string() << '\n';
+  }
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"jamscale-verify: measure the claims of the paper's Table 1 and Appendix C and\n"
                "check every number the paper prints; writes verification.md, verification.json\n"
@@ -206,6 +245,11 @@ int run(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(tiers))
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--only", only, "run one claim (its id)");
+  std::string campaign_only;
+  app.add_option("--campaign", campaign_only,
+                 "run (or, with --collect, list) one campaign of --claims at --tier through --executor, "
+                 "no claim and no report: a sweep of scenes x parameters x seeds written as [[campaign]] "
+                 "tables; prints a TSV of its points");
   app.add_option("--out", out, "report directory")->capture_default_str();
   app.add_option("--claims", claims_file, "claims file")->capture_default_str();
   app.add_option("--theta-e", theta_text, "θe of the predictions (number, numerics, replica)")
@@ -299,7 +343,6 @@ int run(int argc, char** argv) {
   v::Report report;
   report.tier = tier;
   report.theta_e = th::parse_theta_e(theta_text);
-  const auto claims = v::load_claims(claims_file);
   v::ExecutorOptions executor_options;
   executor_options.kind = executor == "slurm" ? v::ExecutorKind::kSlurm : v::ExecutorKind::kLocal;
   executor_options.collect = collect;
@@ -308,6 +351,8 @@ int run(int argc, char** argv) {
   executor_options.slurm = slurm;
   executor_options.script_out = &std::cout;
   v::set_campaign_executor(executor_options);
+  if (!campaign_only.empty()) return run_one_campaign(campaign_only, tier, claims_file, runs, sim_exe);
+  const auto claims = v::load_claims(claims_file);
   const v::VerifyContext ctx{v::load_campaigns(claims_file), runs, sim_exe};
 
   if (!only.empty()) {

@@ -4,6 +4,7 @@
 # failed, or the report's rows could not be read — or when one of the figures that need no fitted
 # critical point (they are drawn from the points and curves alone) is missing.
 # Arguments: -DVERIFY=<jamscale-verify> -DFROM=<verification-ctest dir> -DOUT=<report dir to write>.
+cmake_minimum_required(VERSION 3.20)  # if(IN_LIST) in script mode
 foreach(_arg VERIFY FROM OUT)
   if(NOT DEFINED ${_arg})
     message(FATAL_ERROR "check_paper_figures.cmake: -D${_arg}=... is required")

@@ -363,6 +363,33 @@ BOOST_AUTO_TEST_CASE(the_correlation_collapse_scales_each_lag_by_its_lever_squar
   BOOST_TEST(!v::draw_correlation_collapse_figure(d.dir, row).has_value());
 }
 
+BOOST_AUTO_TEST_CASE(a_campaign_runs_alone_as_a_sweep_and_collect_names_what_is_missing) {
+  ReportDir d;
+  const fs::path claims = write_test_claims(d.dir / "in");
+  const std::string verify = std::string(JAMSCALE_VERIFY_EXE) + " --claims " + claims.string() + " --runs " +
+                             (d.dir / "runs").string() + " --tier quick --campaign tiny";
+  const auto first = jamscale::testing::run_captured(verify, d.dir / "cwd");
+  BOOST_REQUIRE_MESSAGE(first.exit_code == 0, first.err);
+  // The header and one row per point, each completed and made now.
+  BOOST_TEST(jamscale::testing::count_lines(first.out) == 4, first.out);
+  BOOST_TEST(first.out.find("a\tcompleted\t") != std::string::npos, first.out);
+  BOOST_TEST(first.out.find("\tno\t") != std::string::npos);
+  // --collect runs nothing: every point reused; with one folder gone, exit 1 naming it.
+  const auto again = jamscale::testing::run_captured(verify + " --collect", d.dir / "cwd");
+  BOOST_TEST(again.exit_code == 0, again.err);
+  BOOST_TEST(again.out.find("\tno\t") == std::string::npos, again.out);
+  fs::remove_all(d.dir / "runs" / "quick" / "tiny" / "b");
+  const auto missing = jamscale::testing::run_captured(verify + " --collect", d.dir / "cwd");
+  BOOST_TEST(missing.exit_code == 1);
+  BOOST_TEST(missing.err.find("b") != std::string::npos, missing.err);
+  BOOST_TEST(!fs::exists(d.dir / "runs" / "quick" / "tiny" / "b"));
+  // An unknown campaign is bad usage, with the nearest name.
+  const auto unknown = jamscale::testing::run_captured(
+      std::string(JAMSCALE_VERIFY_EXE) + " --claims " + claims.string() + " --campaign tinyy", d.dir / "cwd");
+  BOOST_TEST(unknown.exit_code == 2);
+  BOOST_TEST(unknown.err.find("did you mean 'tiny'") != std::string::npos, unknown.err);
+}
+
 BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
   ReportDir d;
   const std::string claims = " --claims " + write_test_claims(d.dir / "in").string();
