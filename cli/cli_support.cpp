@@ -9,7 +9,12 @@
 #include <ostream>
 #include <stdexcept>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 namespace jamscale::cli {
 namespace {
@@ -34,20 +39,93 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return prev[b.size()];
 }
 
+WriteError::WriteError(const std::filesystem::path& path, const std::string& what_failed, int error_number)
+    : std::runtime_error("cannot write " + path.string() + ": " + what_failed + ": " + std::strerror(error_number)),
+      errno_(error_number) {}
+
+namespace {
+
+// write(2) until every byte is written; false (errno set) on an error or a write of 0 bytes.
+bool write_all(int fd, const std::string& content) {
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      return false;
+    }
+    p += n;
+    left -= std::size_t(n);
+  }
+  return true;
+}
+
+}  // namespace
+
 void write_atomic(const std::filesystem::path& path, const std::string& content) {
   const auto tmp = path.parent_path() /
                    ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(path, "open " + tmp.filename().string(), errno);
+  auto fail = [&](const char* what) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw WriteError(path, what, e);
+  };
+  if (!write_all(fd, content)) fail("write");
+  if (::fsync(fd) != 0) fail("fsync");
+  if (::close(fd) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw WriteError(path, "close", e);
   }
-  std::filesystem::rename(tmp, path);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw WriteError(path, "rename", e);
+  }
+}
+
+void append_file(const std::filesystem::path& path, const std::string& content) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(path, "open", errno);
+  const bool ok = write_all(fd, content);
+  const int e = errno;
+  if (::close(fd) != 0 && ok) throw WriteError(path, "close", errno);
+  if (!ok) throw WriteError(path, "write", e);
+}
+
+DirectoryLock::DirectoryLock(const std::filesystem::path& dir) : path_(dir / ".lock") {
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw WriteError(path_, "open", errno);
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int e = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    std::string pid = n > 0 ? std::string(buf, std::size_t(n)) : std::string("?");
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    if (e == EWOULDBLOCK) {
+      throw LockHeld(dir.string() + " is in use by another run (pid " + pid + " holds the lock " + path_.string() +
+                     "): wait for it to end, or use another --out");
+    }
+    throw WriteError(path_, "flock", e);
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != ssize_t(pid.size())) {
+    const int e = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw WriteError(path_, "write", e);
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }
 
 std::size_t display_width(std::string_view s) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,10 +35,47 @@ std::string format_fixed(double x, int decimals);
 /// Number of displayed characters of a UTF-8 string (combining marks count zero).
 std::size_t display_width(std::string_view s);
 
-/// Writes `content` to `path` through a temporary file in the same directory and a rename, so a
-/// reader never sees a half-written file. Throws std::runtime_error naming the file on failure
-/// (and leaves no temporary behind).
+/// A file that could not be written: the message names the path, the call that failed and the
+/// system's reason (strerror of errno: "No space left on device", "Read-only file system", ...).
+class WriteError : public std::runtime_error {
+ public:
+  WriteError(const std::filesystem::path& path, const std::string& what_failed, int error_number);
+  int error_number() const { return errno_; }
+
+ private:
+  int errno_;
+};
+
+/// Writes `content` to `path` through a temporary file in the same directory, flushed to disk
+/// (fsync) and renamed over `path`, so a reader never sees a half-written file and a crash leaves
+/// the old file or the new one. Throws WriteError on failure (and leaves no temporary behind;
+/// `path` is then untouched).
 void write_atomic(const std::filesystem::path& path, const std::string& content);
+
+/// Appends `content` to `path` (created if missing). Throws WriteError on a failed or short
+/// write; what was appended before the failure stays (the caller truncates if it must).
+void append_file(const std::filesystem::path& path, const std::string& content);
+
+/// An exclusive lock on a directory: flock(2) on `dir`/.lock, which then holds the holder's pid.
+/// The kernel releases it when the holder exits, however it exits (kill -9 included), so a stale
+/// lock file never blocks anyone. Throws LockHeld when another process holds it and WriteError
+/// when the lock file cannot be made.
+class DirectoryLock {
+ public:
+  class LockHeld : public std::runtime_error {
+   public:
+    using std::runtime_error::runtime_error;
+  };
+  explicit DirectoryLock(const std::filesystem::path& dir);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
 
 /// Levenshtein distance between two strings.
 std::size_t edit_distance(std::string_view a, std::string_view b);

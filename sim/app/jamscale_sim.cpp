@@ -1,12 +1,13 @@
 // jamscale-sim: runs scenes (INTERFACE.md § Scene files).
-//   jamscale-sim run SCENE.toml --out DIR [--resume] [--quiet]
+//   jamscale-sim run SCENE.toml --out DIR [--resume [--allow-other-build]] [--quiet]
 //   jamscale-sim check SCENE.toml
 //   jamscale-sim engines [NAME] [--format text|json|markdown]
 //   jamscale-sim bench [--dimension 2|3] [--particles N] [--seconds S]
 //                      [--engine NAME] [--viscous-number J] [--packing-fraction PHI --shear-rate R]
 //                      [--scene FILE] [--strain S] [--lammps-input DIR]
 // Exit codes: 0 completed (check: valid), 2 bad usage or invalid scene (one line on stderr; no
-// output left behind), 3 the engine stopped at one of its limits, or a packing did not converge
+// output left behind), or an output that cannot be written (full disk, read-only folder, the
+// folder locked by another run: the path, the call and the reason; the last checkpoint intact), 3 the engine stopped at one of its limits, or a packing did not converge
 // (the summary says why and what was written is kept), 130 interrupted (checkpoint written, or
 // the finished packings kept; continue with --resume).
 
@@ -43,7 +44,10 @@ int main(int argc, char** argv) {
   run->add_option("scene", scene_file, "scene file (TOML)")->required();
   run->add_option("--out", out, "output directory")->required();
   run->add_flag("--resume", options.resume, "continue an interrupted run from its checkpoint");
-  run->add_flag("--quiet", options.quiet, "no progress line");
+  run->add_flag("--quiet", options.quiet, "no progress line (there is none either when stderr is not a terminal)");
+  run->add_flag("--allow-other-build", options.allow_other_build,
+                "with --resume: continue a checkpoint that another build of jamscale-sim wrote (or one that records "
+                "no build); the resumed trajectory is then not guaranteed to be the one this build gives");
   auto* check = cli.add_subcommand("check", "validate a scene and print it with its defaults");
   check->add_option("scene", scene_file, "scene file (TOML)")->required();
   std::string engine_name, engine_format = "text";

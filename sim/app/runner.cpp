@@ -144,6 +144,42 @@ json generated_by() {
           {"git_commit", std::string(git_commit())}, {"build_id", build_id_or_null()}};
 }
 
+// fs::create_directories, its failure a WriteError naming the folder and the reason.
+void make_directories(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw cli::WriteError(dir, "mkdir", ec.value());
+}
+
+// The lock of the output folder (cli::DirectoryLock), taken before anything in it is looked at or
+// written; a fresh run makes the folder first. A --resume of a folder that does not exist takes
+// none (prepare_directory refuses it).
+std::unique_ptr<cli::DirectoryLock> lock_directory(const fs::path& out, const RunOptions& options) {
+  if (options.resume && !fs::is_directory(out)) return nullptr;
+  if (!options.resume) make_directories(out);
+  try {
+    return std::make_unique<cli::DirectoryLock>(out);
+  } catch (const cli::DirectoryLock::LockHeld& e) {
+    throw RunError(e.what());
+  }
+}
+
+// The temporaries of write_atomic (".NAME.tmp.PID") that a killed run left in the output folder
+// and its subfolders: removed under the folder's lock, where no other writer can be at work.
+void remove_stale_temporaries(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::is_directory(out, ec)) return;
+  std::vector<fs::path> stale;
+  for (auto it = fs::recursive_directory_iterator(out, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos && it->is_regular_file(ec)) {
+      stale.push_back(it->path());
+    }
+  }
+  for (const auto& p : stale) fs::remove(p, ec);
+}
+
 template <int D>
 class Runner {
  public:
@@ -151,23 +187,34 @@ class Runner {
       : scene_(scene), out_(std::move(out)), options_(options) {}
 
   int run() {
+    lock_ = lock_directory(out_, options_);
     prepare_directory();
-    engine_ = make_engine<D>(scene_);
-    // Samples every `every` of the clock (strain, or collisions per particle at shear_rate = 0:
-    // Scene::Clock); a last, shorter interval ends exactly at the run length.
-    total_samples_ = static_cast<std::size_t>(std::ceil(scene_.strain / scene_.every - 1e-9));
-    first_averaged_ = static_cast<std::size_t>(std::floor(scene_.transient / scene_.every + 1e-9)) + 1;
-    const std::size_t averaged = total_samples_ >= first_averaged_ ? total_samples_ - first_averaged_ + 1 : 0;
-    for (const auto& o : scene_.observables) {
-      const sim::ObservableSpec* spec = find_observable(o);
-      if (spec && spec->kind == ObservableKind::kRunLevel) {
-        accumulators_.push_back(make_accumulator<D>(o, scene_, averaged, *engine_));
-      } else if (!spec || spec->kind == ObservableKind::kPerSample) {
-        columns_.push_back(o);
-      }
+    setup();
+    try {
+      return run_locked();
+    } catch (const cli::WriteError& e) {
+      return write_failed(e.what());
+    } catch (const fs::filesystem_error& e) {
+      return write_failed(e.what());
     }
-    series_.assign(columns_.size(), {});
-    choose_internal_series();
+  }
+
+ private:
+  // An output that cannot be written (a full disk, a read-only folder): the rows written after
+  // the last checkpoint are cut off (a truncation needs no space), so the folder is as that
+  // checkpoint left it and --resume continues from there.
+  int write_failed(const std::string& what) {
+    std::error_code ec;
+    if (checkpointed_rows_ > 0) fs::resize_file(out_ / "timeseries.tsv", checkpointed_rows_, ec);
+    std::cerr << "jamscale-sim: error: " << what << "\n";
+    if (fs::exists(out_ / "checkpoint")) {
+      std::cerr << "jamscale-sim: the checkpoint in " << out_.string() << " (" << clock_name() << " "
+                << last_checkpoint_strain_ << ") is intact: make room, then continue with --resume\n";
+    }
+    return kExitCannotWrite;
+  }
+
+  int run_locked() {
     if (options_.resume) {
       load_checkpoint();
     } else {
@@ -176,6 +223,7 @@ class Runner {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const auto start = std::chrono::steady_clock::now();
+    progress_.start(clock());
     std::string failure;
     std::string status = "completed";
     try {
@@ -194,7 +242,7 @@ class Runner {
           write_checkpoint();
           runtime_before_ -= so_far;
         }
-        progress(start);
+        progress_.update(clock(), false);
       }
     } catch (const EngineError& e) {
       // A jammed state (a state of self-stress) and an inelastic collapse are outcomes of the
@@ -210,7 +258,7 @@ class Runner {
         // the state itself is what failed: nothing more to save
       }
     }
-    if (progress_shown_) std::cerr << "\n";
+    progress_.finish();
     const double runtime = runtime_before_ + elapsed(start);
     const bool stopped = status != "completed" && status != "interrupted";
     if (!stopped) {
@@ -252,7 +300,21 @@ class Runner {
     }
   }
 
+  // (Run under the lock of lock_directory.)
   void prepare_directory() {
+    remove_stale_temporaries(out_);
+    if (options_.resume && fs::is_directory(out_) && !fs::exists(out_ / "checkpoint") &&
+        !fs::exists(out_ / "summary.json")) {
+      // Killed before its first checkpoint: there is no state to continue from, and the rows it
+      // wrote (if any) are the first rows of the run, made again identically.
+      if (!options_.quiet) {
+        std::cerr << "jamscale-sim: " << out_.string() << " has no checkpoint yet (the run was killed before its "
+                  << "first one): starting it again\n";
+      }
+      options_.resume = false;
+      std::error_code ec;
+      fs::remove(out_ / "timeseries.tsv", ec);
+    }
     if (options_.resume) {
       if (!fs::exists(out_ / "checkpoint")) {
         throw RunError("--resume: no checkpoint in " + out_.string());
@@ -263,8 +325,8 @@ class Runner {
         fs::exists(out_ / "timeseries.tsv")) {
       throw RunError(out_.string() + " already holds a run: use --resume to continue it, or another --out");
     }
-    fs::create_directories(out_);
-    if (scene_.snapshot_every > 0) fs::create_directories(out_ / "snapshots");
+    make_directories(out_);
+    if (scene_.snapshot_every > 0) make_directories(out_ / "snapshots");
   }
 
   // The union of what the requested observables need (observable_registry.hpp); positions and
@@ -307,7 +369,7 @@ class Runner {
   }
 
   void start_timeseries() {
-    std::ofstream ts(out_ / "timeseries.tsv", std::ios::trunc);
+    std::ostringstream ts;
     ts << "# jamscale-sim " << version_string() << " (" << git_commit() << "), scene '" << scene_.name
        << "', engine " << scene_.engine << ", " << scene_.dimension << "D, N = " << scene_.particles << "\n"
        << "# one row per sample, every " << scene_.every << " of " << clock_name() << "; rows with "
@@ -317,15 +379,15 @@ class Runner {
     if (unsheared()) ts << "\tcollisions_per_particle";
     for (const auto& c : columns_) ts << '\t' << c;
     ts << '\n';
-    ts.flush();
-    if (!ts) throw RunError("cannot write " + (out_ / "timeseries.tsv").string());
+    write_atomic(out_ / "timeseries.tsv", ts.str());
+    checkpointed_rows_ = ts.str().size();
   }
 
   void record_sample() {
     const bool averaged = sample_ >= first_averaged_;
     const Snapshot<D> s = engine_->snapshot(snapshot_fields());
     const auto obs = instantaneous_observables<D>(s);
-    std::ofstream ts(out_ / "timeseries.tsv", std::ios::app);
+    std::ostringstream ts;
     ts << format_row_value(s.strain) << '\t' << format_row_value(s.time);
     if (unsheared()) ts << '\t' << format_row_value(clock());
     for (std::size_t k = 0; k < columns_.size(); ++k) {
@@ -335,6 +397,7 @@ class Runner {
       if (averaged) series_[k].push_back(v);
     }
     ts << '\n';
+    cli::append_file(out_ / "timeseries.tsv", ts.str());
     for (std::size_t k = 0; k < internal_.size() && averaged; ++k) {
       const auto it = obs.find(internal_[k]);
       internal_series_[k].push_back(it == obs.end() ? std::nan("") : it->second);
@@ -354,9 +417,11 @@ class Runner {
   void write_checkpoint() {
     CheckpointWriter c;
     c.section("scene", kRunSectionVersion, scene_.to_json().dump());
+    c.section("build", kRunSectionVersion, this_build().dump());
+    const std::uint64_t rows = fs::file_size(out_ / "timeseries.tsv");
     c.section("run", kRunSectionVersion, bytes_of([&](StateWriter& w, std::ostream&) {
                 w.value(static_cast<std::uint64_t>(sample_));
-                w.value(static_cast<std::uint64_t>(fs::file_size(out_ / "timeseries.tsv")));
+                w.value(rows);
                 w.value(static_cast<std::uint64_t>(snapshots_));
                 w.value(next_snapshot_strain_);
                 w.value(runtime_before_);
@@ -380,6 +445,52 @@ class Runner {
     c.section("engine", kRunSectionVersion, bytes_of([&](StateWriter&, std::ostream& o) { engine_->save_state(o); }));
     write_atomic(out_ / "checkpoint", c.finish());
     last_checkpoint_strain_ = clock();
+    checkpointed_rows_ = rows;
+  }
+
+  // What the checkpoint's "build" section records: the program, version, commit, build id
+  // (cli_support.hpp) and engine. A resume by another build is refused (the trajectory is
+  // bit-identical only within one build) unless --allow-other-build.
+  json this_build() const {
+    json b = generated_by();
+    b["engine"] = scene_.engine;
+    return b;
+  }
+
+  // The checkpoint's scene (its JSON text) against this scene: another engine is named as such.
+  void check_engine(const std::string& text) const {
+    const json stored = json::parse(text, nullptr, false);
+    if (stored.is_discarded() || !stored.is_object()) throw CheckpointError("the scene section is not JSON");
+    const json model = stored.value("model", json::object());
+    const std::string engine = model.is_object() ? model.value("engine", std::string("?")) : std::string("?");
+    if (engine != scene_.engine) {
+      throw RunError("--resume: the checkpoint in " + out_.string() + " was written by engine '" + engine +
+                     "', and the scene asks for engine '" + scene_.engine +
+                     "' (a checkpoint continues only the run that wrote it: use another --out)");
+    }
+  }
+
+  void check_build(const std::optional<json>& stored) const {
+    if (options_.allow_other_build) return;
+    const json mine = this_build();
+    if (!stored) {
+      throw RunError("--resume: the checkpoint in " + out_.string() +
+                     " records no build (it was written by a jamscale-sim before checkpoints named their "
+                     "build); this build is " + mine.value("build_id", std::string("?")) +
+                     " (--allow-other-build continues it anyway, without the guarantee of a bit-identical resume)");
+    }
+    const std::string id = stored->is_object() ? stored->value("build_id", std::string()) : std::string();
+    if (id.empty() || id != mine.value("build_id", std::string("?"))) {
+      const std::string who = stored->is_object()
+                                  ? stored->value("version", std::string("?")) + " (" +
+                                        stored->value("git_commit", std::string("?")) + "), build " +
+                                        (id.empty() ? std::string("?") : id)
+                                  : std::string("?");
+      throw RunError("--resume: the checkpoint in " + out_.string() + " was written by another build: jamscale-sim " +
+                     who + "; this is " + mine.value("version", std::string("?")) + " (" +
+                     mine.value("git_commit", std::string("?")) + "), build " + mine.value("build_id", std::string("?")) +
+                     " (--allow-other-build continues it anyway, without the guarantee of a bit-identical resume)");
+    }
   }
 
   template <class Write>
@@ -391,7 +502,38 @@ class Runner {
   }
 
   void load_checkpoint() {
-    const std::string bytes = slurp_binary(out_ / "checkpoint");
+    load_checkpoint_bytes(slurp_binary(out_ / "checkpoint"));
+    // Rows written after the checkpoint are written again, identically.
+    fs::resize_file(out_ / "timeseries.tsv", timeseries_size_);
+    checkpointed_rows_ = timeseries_size_;
+    last_checkpoint_strain_ = clock();
+  }
+
+ public:
+  // Sets the runner up as run() does, without touching the output directory (the fuzz target of
+  // the checkpoint loader and its replay test).
+  void setup() {
+    engine_ = make_engine<D>(scene_);
+    // Samples every `every` of the clock (strain, or collisions per particle at shear_rate = 0:
+    // Scene::Clock); a last, shorter interval ends exactly at the run length.
+    total_samples_ = static_cast<std::size_t>(std::ceil(scene_.strain / scene_.every - 1e-9));
+    first_averaged_ = static_cast<std::size_t>(std::floor(scene_.transient / scene_.every + 1e-9)) + 1;
+    const std::size_t averaged = total_samples_ >= first_averaged_ ? total_samples_ - first_averaged_ + 1 : 0;
+    for (const auto& o : scene_.observables) {
+      const sim::ObservableSpec* spec = find_observable(o);
+      if (spec && spec->kind == ObservableKind::kRunLevel) {
+        accumulators_.push_back(make_accumulator<D>(o, scene_, averaged, *engine_));
+      } else if (!spec || spec->kind == ObservableKind::kPerSample) {
+        columns_.push_back(o);
+      }
+    }
+    series_.assign(columns_.size(), {});
+    choose_internal_series();
+  }
+
+  // The checkpoint's bytes into this runner, as --resume reads them; throws RunError naming the
+  // checkpoint and the reason when they are refused.
+  void load_checkpoint_bytes(const std::string& bytes) {
     const std::string tag = CheckpointReader::leading_tag(bytes);
     try {
       if (tag == kCheckpointMagicV3) {
@@ -402,15 +544,14 @@ class Runner {
       } else {
         throw CheckpointError("not a jamscale checkpoint");
       }
-      // Rows written after the checkpoint are written again, identically.
-      fs::resize_file(out_ / "timeseries.tsv", timeseries_size_);
-      last_checkpoint_strain_ = clock();
     } catch (const std::runtime_error& e) {
       if (dynamic_cast<const RunError*>(&e)) throw;
       throw RunError("--resume: cannot read " + (out_ / "checkpoint").string() + ": " + e.what() +
                      " (the run can be started again with another --out)");
     }
   }
+
+ private:
 
   static std::string slurp_binary(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -428,7 +569,15 @@ class Runner {
   }
 
   void load_sections(const CheckpointReader& c) {
-    check_scene(c.bytes("scene", kRunSectionVersion));
+    const std::string scene_text = c.bytes("scene", kRunSectionVersion);
+    check_engine(scene_text);
+    std::optional<json> build;
+    if (c.has("build")) {
+      build = json::parse(c.bytes("build", kRunSectionVersion), nullptr, false);
+      if (build->is_discarded()) throw CheckpointError("the build section is not JSON");
+    }
+    check_build(build);
+    check_scene(scene_text);
     {
       std::istringstream in(c.bytes("run", kRunSectionVersion), std::ios::binary);
       StateReader r(in);
@@ -455,7 +604,7 @@ class Runner {
         r.vector(internal_series_[k]);
       }
     }
-    std::size_t sections = 4;  // scene, run, series, engine
+    std::size_t sections = build ? 5 : 4;  // scene, build (since it was written), run, series, engine
     for (auto& a : accumulators_) {
       if (!c.has(a->observable())) {
         throw RunError("--resume: the checkpoint has no state for '" + a->observable() + "'");
@@ -480,6 +629,9 @@ class Runner {
     if (n > (1u << 24)) throw CheckpointError("corrupt scene length");
     std::string scene_text(n, '\0');
     in.read(scene_text.data(), static_cast<std::streamsize>(n));
+    if (!in) throw CheckpointError("truncated");
+    check_engine(scene_text);
+    check_build(std::nullopt);
     check_scene(scene_text);
     sample_ = r.value<std::uint64_t>();
     timeseries_size_ = r.value<std::uint64_t>();
@@ -506,22 +658,6 @@ class Runner {
     for (const auto& n : internal_) names += (names.empty() ? "" : ", ") + n;
     return RunError("--resume: the checkpoint in " + out_.string() + " holds no series of " + names +
                     ", which this build's run estimators need (start the run again with another --out)");
-  }
-
-  void progress(std::chrono::steady_clock::time_point start) {
-    if (options_.quiet || !isatty(STDERR_FILENO)) return;
-    const double t = elapsed(start);
-    const double done = clock();
-    const double rate = t > 0 ? (done - start_strain()) / t : 0;
-    const double left = rate > 0 ? (scene_.strain - done) / rate : 0;
-    const char* unit = unsheared() ? "coll/particle" : "strain";
-    std::fprintf(stderr, "\r%s %.4g / %.4g   %.3g %s/s   %.0f s left   ", unit, done,
-                 scene_.strain, rate, unit, left);
-    progress_shown_ = true;
-  }
-  double start_strain() {
-    if (!start_strain_) start_strain_ = clock() - scene_.every;
-    return *start_strain_;
   }
 
   void write_tables() {
@@ -620,9 +756,10 @@ class Runner {
   std::vector<std::string> internal_;  ///< series kept for the run estimators, not columns
   std::vector<std::vector<double>> internal_series_;
   std::vector<std::unique_ptr<RunAccumulator<D>>> accumulators_;
-  std::uint64_t timeseries_size_ = 0;  ///< of the checkpoint being resumed
-  bool progress_shown_ = false;
-  std::optional<double> start_strain_;
+  std::uint64_t timeseries_size_ = 0;    ///< of the checkpoint being resumed
+  std::uint64_t checkpointed_rows_ = 0;  ///< timeseries.tsv's size at the last checkpoint
+  std::unique_ptr<cli::DirectoryLock> lock_;
+  ProgressLine progress_{options_, scene_.strain, unsheared() ? "collisions per particle" : "strain"};
 };
 
 // A packing engine's scene (registry.hpp, EngineKind::kPacking): [system] packings packings from
@@ -636,11 +773,26 @@ class PackingRunner {
       : scene_(scene), engine_(engine), out_(std::move(out)), options_(options) {}
 
   int run() {
+    lock_ = lock_directory(out_, options_);
     prepare_directory();
+    try {
+      return run_locked();
+    } catch (const cli::WriteError& e) {
+      std::cerr << "jamscale-sim: error: " << e.what() << "\n";
+      return kExitCannotWrite;
+    } catch (const fs::filesystem_error& e) {
+      std::cerr << "jamscale-sim: error: " << e.what() << "\n";
+      return kExitCannotWrite;
+    }
+  }
+
+ private:
+  int run_locked() {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     std::string status = "completed";
     std::vector<std::string> failures;
+    progress_.start(0);
     for (std::size_t k = 0; k < scene_.packings; ++k) {
       const fs::path dir = packing_dir(k);
       json summary;
@@ -652,7 +804,7 @@ class PackingRunner {
           break;
         }
         summary = make(k);
-        progress(k);
+        progress_.update(double(k + 1), false);
       }
       if (!summary.value("converged", false)) {
         failures.push_back("packing " + std::to_string(k) + " (seed " + std::to_string(scene_.seed + k) +
@@ -661,7 +813,7 @@ class PackingRunner {
       }
       done_.push_back(std::move(summary));
     }
-    if (progress_shown_) std::cerr << "\n";
+    progress_.finish();
     if (status == "completed" && !failures.empty()) status = "not-converged";
     write_table();
     write_summary(status, failures);
@@ -678,7 +830,6 @@ class PackingRunner {
     return kExitCompleted;
   }
 
- private:
   static std::string slurp(const fs::path& p) {
     std::ifstream in(p);
     std::ostringstream s;
@@ -694,6 +845,7 @@ class PackingRunner {
 
   // The scene is written first (scene.json); a resumed campaign must have the same one.
   void prepare_directory() {
+    remove_stale_temporaries(out_);
     const fs::path scene_file = out_ / "scene.json";
     const std::string scene_text = scene_.to_json().dump(2) + "\n";
     if (options_.resume) {
@@ -707,7 +859,7 @@ class PackingRunner {
     if (fs::exists(out_ / "summary.json") || fs::exists(scene_file) || fs::exists(out_ / "packings")) {
       throw RunError(out_.string() + " already holds packings: use --resume to continue, or another --out");
     }
-    fs::create_directories(out_ / "packings");
+    make_directories(out_ / "packings");
     write_atomic(scene_file, scene_text);
   }
 
@@ -739,12 +891,6 @@ class PackingRunner {
     if (components_.empty()) components_ = o.components;
     write_atomic(dir / "summary.json", summary.dump(2) + "\n");
     return summary;
-  }
-
-  void progress(std::size_t k) {
-    if (options_.quiet || !isatty(STDERR_FILENO)) return;
-    std::fprintf(stderr, "\rpacking %zu / %zu   ", k + 1, scene_.packings);
-    progress_shown_ = true;
   }
 
   // packings.tsv: one row per finished packing, the columns of its summary's `row`.
@@ -831,16 +977,92 @@ class PackingRunner {
   RunOptions options_;
   std::vector<json> done_;  ///< the summaries of the finished packings, in order
   std::vector<std::string> components_;
-  bool progress_shown_ = false;
+  std::unique_ptr<cli::DirectoryLock> lock_;
+  ProgressLine progress_{options_, double(scene_.packings), "packings"};
 };
 
 }  // namespace
 
 int run_scene(const Scene& scene, const fs::path& out, const RunOptions& options) {
-  const EngineDescriptor* e = engine_registry().find(scene.engine);
-  if (e && e->kind == EngineKind::kPacking) return PackingRunner(scene, *e, out, options).run();
-  if (scene.dimension == 2) return Runner<2>(scene, out, options).run();
-  return Runner<3>(scene, out, options).run();
+  try {
+    const EngineDescriptor* e = engine_registry().find(scene.engine);
+    if (e && e->kind == EngineKind::kPacking) return PackingRunner(scene, *e, out, options).run();
+    if (scene.dimension == 2) return Runner<2>(scene, out, options).run();
+    return Runner<3>(scene, out, options).run();
+  } catch (const cli::WriteError& e) {
+    // Before the run started (the folder, its lock, the timeseries header): nothing to keep.
+    throw RunError(e.what());
+  }
+}
+
+void load_checkpoint_bytes(const Scene& scene, const std::string& bytes, const RunOptions& options) {
+  RunOptions o = options;
+  o.resume = true;
+  o.quiet = true;
+  if (scene.dimension == 2) {
+    Runner<2> r(scene, fs::path(), o);
+    r.setup();
+    r.load_checkpoint_bytes(bytes);
+  } else {
+    Runner<3> r(scene, fs::path(), o);
+    r.setup();
+    r.load_checkpoint_bytes(bytes);
+  }
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--";
+  char b[48];
+  const auto s = static_cast<long long>(std::llround(seconds));
+  if (s < 60) {
+    std::snprintf(b, sizeof b, "%lld s", s);
+  } else if (s < 3600) {
+    std::snprintf(b, sizeof b, "%lld min %02lld s", s / 60, s % 60);
+  } else if (s < 100LL * 3600) {
+    std::snprintf(b, sizeof b, "%lld h %02lld min", s / 3600, (s % 3600) / 60);
+  } else {
+    std::snprintf(b, sizeof b, "%lld d %02lld h", s / 86400, (s % 86400) / 3600);
+  }
+  return b;
+}
+
+std::string format_progress(std::string_view unit, double done, double total, double rate) {
+  const double fraction = total > 0 ? std::clamp(done / total, 0.0, 1.0) : 0.0;
+  char b[160];
+  std::snprintf(b, sizeof b, "%.*s %.4g / %.4g (%.0f%%)", int(unit.size()), unit.data(), done, total,
+                std::floor(100 * fraction + 1e-9));  // 1.2 / 3 is 0.39999…: 40%, not 39%
+  std::string line = b;
+  if (std::isfinite(rate) && rate > 0) {
+    std::snprintf(b, sizeof b, "  %.3g/s", rate);
+    line += b;
+    line += "  " + format_duration(std::max(0.0, total - done) / rate) + " left";
+  }
+  return line;
+}
+
+ProgressLine::ProgressLine(const RunOptions& options, double total, std::string unit)
+    : enabled_(!options.quiet && ::isatty(STDERR_FILENO)), total_(total), unit_(std::move(unit)) {}
+
+void ProgressLine::start(double done) {
+  done0_ = done;
+  start_ = last_ = std::chrono::steady_clock::now();
+}
+
+void ProgressLine::update(double done, bool force) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && shown_ && now - last_ < std::chrono::milliseconds(250)) return;
+  last_ = now;
+  const double t = std::chrono::duration<double>(now - start_).count();
+  const double rate = t > 0 ? (done - done0_) / t : 0.0;
+  std::fprintf(stderr, "\r%s\033[K", format_progress(unit_, done, total_, rate).c_str());
+  std::fflush(stderr);
+  shown_ = true;
+}
+
+void ProgressLine::finish() {
+  if (shown_) std::fputs("\n", stderr);
+  shown_ = false;
 }
 
 }  // namespace jamscale::simapp

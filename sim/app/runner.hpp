@@ -12,7 +12,10 @@
 /// packings that have a summary.json; a packing that did not converge is recorded and the run
 /// exits kExitEngineFailure after making the rest.
 
+#include <chrono>
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "jamscale/sim/scene.hpp"
 
@@ -21,12 +24,46 @@ namespace jamscale::simapp {
 /// Exit codes of `jamscale-sim run`.
 inline constexpr int kExitCompleted = 0;
 inline constexpr int kExitBadInput = 2;
+/// An output that cannot be written (a full disk, a read-only folder, another run holding the
+/// folder's lock): the same code as bad input, with a message naming the path, the call that
+/// failed and the system's reason. The last checkpoint is left intact.
+inline constexpr int kExitCannotWrite = kExitBadInput;
 inline constexpr int kExitEngineFailure = 3;
 inline constexpr int kExitInterrupted = 130;
 
 struct RunOptions {
   bool resume = false;
   bool quiet = false;
+  /// --resume a checkpoint that another build wrote (or one that records no build).
+  bool allow_other_build = false;
+};
+
+/// A duration for people: "42 s", "3 min 20 s", "2 h 05 min", "--" when unknown (not finite or
+/// negative).
+std::string format_duration(double seconds);
+
+/// The progress line of a long run: "strain 1.2 / 3 (40%)  0.52 strain/s  1 min 05 s left".
+/// `rate` ≤ 0 or not finite: no rate and no time left yet.
+std::string format_progress(std::string_view unit, double done, double total, double rate);
+
+/// The one-line progress on stderr: drawn only when stderr is a terminal and not --quiet, redrawn
+/// at most four times a second, in place ('\r' and erase to the end of the line); finish() ends
+/// the line. Logs (stderr not a terminal) get none of it.
+class ProgressLine {
+ public:
+  ProgressLine(const RunOptions& options, double total, std::string unit);
+  bool enabled() const { return enabled_; }
+  void start(double done);
+  void update(double done, bool force);
+  void finish();
+
+ private:
+  bool enabled_;
+  double total_;
+  std::string unit_;
+  double done0_ = 0;
+  std::chrono::steady_clock::time_point start_, last_;
+  bool shown_ = false;
 };
 
 /// Bad usage found by the runner (output directory conflicts, checkpoint mismatch): exit 2.
@@ -37,5 +74,10 @@ class RunError : public std::runtime_error {
 
 /// Runs the scene; returns the exit code. Throws RunError for bad usage before any output.
 int run_scene(const sim::Scene& scene, const std::filesystem::path& out, const RunOptions& options);
+
+/// Reads checkpoint bytes as `--resume` would, into a runner of `scene` that writes nothing (the
+/// checkpoint loader's fuzz target and its replay test). Throws RunError with the reason when the
+/// bytes are refused; returns normally when they load.
+void load_checkpoint_bytes(const sim::Scene& scene, const std::string& bytes, const RunOptions& options = {});
 
 }  // namespace jamscale::simapp

@@ -44,3 +44,18 @@ target_compile_definitions(sim_snapshot_ase_test PRIVATE
 # The LAMMPS input of `jamscale-sim bench --lammps-input` (scripts/bench-lammps), without LAMMPS.
 jamscale_add_boost_test(NAME sim_bench_lammps_test SOURCES bench_lammps_test.cpp
                         LIBS jamscale_sim_app LABELS unit)
+
+# The runner's robustness (runner_fixtures.hpp): the folder lock, checkpoints of other builds and
+# engines, the progress line (unit); a full disk and a read-only folder (unit, SKIP 77 where the
+# condition cannot be made); kill -9 at 30 random times (integration: about 30 s).
+foreach(_t runner_robustness_test runner_io_test runner_kill_test)
+  set(_label unit)
+  if(_t STREQUAL "runner_kill_test")
+    set(_label integration)
+  endif()
+  jamscale_add_boost_test(NAME sim_${_t} SOURCES ${_t}.cpp
+                          LIBS jamscale_sim_app nlohmann_json::nlohmann_json LABELS ${_label})
+  target_compile_definitions(sim_${_t} PRIVATE JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
+  add_dependencies(sim_${_t} jamscale-sim)
+endforeach()
+set_tests_properties(sim_runner_io_test PROPERTIES SKIP_RETURN_CODE 77)

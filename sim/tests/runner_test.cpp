@@ -469,8 +469,11 @@ BOOST_AUTO_TEST_CASE(checkpoints_of_the_positional_format_resume_to_the_same_tra
     const fs::path out = kDir / (std::string("v3-") + engine);
     fs::create_directories(kDir);
     fs::copy(data / "interrupted", out, fs::copy_options::recursive);
+    // Another build's checkpoint, which records no build: refused unless --allow-other-build.
     BOOST_TEST(sh(exe() + " run " + (data / "scene.toml").string() + " --out " + out.string() +
-                  " --resume --quiet") == 0, engine);
+                  " --resume --quiet 2> /dev/null") == 2, engine);
+    BOOST_TEST(sh(exe() + " run " + (data / "scene.toml").string() + " --out " + out.string() +
+                  " --resume --allow-other-build --quiet") == 0, engine);
     std::string rows;
     std::istringstream in(slurp(out / "timeseries.tsv"));
     for (std::string line; std::getline(in, line);) {

@@ -90,6 +90,7 @@ class StateReader {
   void vector(std::vector<double>& v) {
     const auto n = value<std::uint64_t>();
     if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt size");
+    check_room(n, sizeof(double));
     v.resize(n);
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
     if (!in_) throw std::runtime_error("checkpoint: truncated");
@@ -104,11 +105,26 @@ class StateReader {
   void vec_array(VecArray<D>& v) {
     const auto n = value<std::uint64_t>();
     if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt size");
+    check_room(n, D * sizeof(double));
     v.resize(n);
     for (auto& x : v) x = vec<D>();
   }
 
  private:
+  // A size read from the stream is checked against the bytes left before anything is allocated:
+  // a corrupt size must give "truncated", not an allocation of gigabytes.
+  void check_room(std::uint64_t items, std::size_t item_bytes) {
+    const auto at = in_.tellg();
+    if (at < 0) return;  // a stream that cannot tell: the read itself finds the truncation
+    in_.seekg(0, std::ios::end);
+    const auto end = in_.tellg();
+    in_.seekg(at);
+    if (end >= at && items > std::uint64_t(end - at) / item_bytes) {
+      throw std::runtime_error("checkpoint: truncated (" + std::to_string(items) + " items announced, " +
+                               std::to_string(std::uint64_t(end - at)) + " bytes left)");
+    }
+  }
+
   std::istream& in_;
 };
 
