@@ -26,6 +26,8 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 # Warnings as errors: CI turns this on (scripts/jamscale under CI=true) so that a warning cannot
 # land unnoticed; off by default so that a newer compiler's new warning does not stop a user's build.
 option(JAMSCALE_WERROR "Treat compiler warnings as errors" OFF)
+# libFuzzer targets of the input readers (fuzz/, preset `fuzz`, clang only; run by scripts/fuzz).
+option(JAMSCALE_FUZZ "Build the libFuzzer targets fuzz_scene, fuzz_xyz, fuzz_tsv, fuzz_checkpoint" OFF)
 if(JAMSCALE_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -70,4 +72,5 @@ if(JAMSCALE_COMPONENTS STREQUAL "all")
   add_subdirectory(analysis)
   add_subdirectory(sim)
   add_subdirectory(verification)
+  add_subdirectory(fuzz)
 endif()

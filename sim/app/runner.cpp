@@ -503,7 +503,15 @@ class Runner {
 
   void load_checkpoint() {
     load_checkpoint_bytes(slurp_binary(out_ / "checkpoint"));
-    // Rows written after the checkpoint are written again, identically.
+    // Rows written after the checkpoint are written again, identically. The file only grows
+    // after a checkpoint: one shorter than the checkpoint says was cut by someone (and a corrupt
+    // size must not make a sparse file of petabytes).
+    const std::uint64_t have = fs::exists(out_ / "timeseries.tsv") ? fs::file_size(out_ / "timeseries.tsv") : 0;
+    if (timeseries_size_ > have) {
+      throw RunError("--resume: the checkpoint in " + out_.string() + " continues a timeseries.tsv of " +
+                     std::to_string(timeseries_size_) + " bytes, and the file has " + std::to_string(have) +
+                     " (it was cut or replaced: start the run again with another --out)");
+    }
     fs::resize_file(out_ / "timeseries.tsv", timeseries_size_);
     checkpointed_rows_ = timeseries_size_;
     last_checkpoint_strain_ = clock();
@@ -548,6 +556,11 @@ class Runner {
       if (dynamic_cast<const RunError*>(&e)) throw;
       throw RunError("--resume: cannot read " + (out_ / "checkpoint").string() + ": " + e.what() +
                      " (the run can be started again with another --out)");
+    } catch (const std::invalid_argument& e) {
+      // A state the engine's own checks refuse (a box below twice the neighbour range, ...):
+      // found by scripts/fuzz, target checkpoint (tests/corpus/checkpoint/box-length-near-zero).
+      throw RunError("--resume: " + (out_ / "checkpoint").string() + " holds a state the engine refuses: " +
+                     e.what() + " (the run can be started again with another --out)");
     }
   }
 

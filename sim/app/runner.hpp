@@ -78,6 +78,7 @@ int run_scene(const sim::Scene& scene, const std::filesystem::path& out, const R
 /// Reads checkpoint bytes as `--resume` would, into a runner of `scene` that writes nothing (the
 /// checkpoint loader's fuzz target and its replay test). Throws RunError with the reason when the
 /// bytes are refused; returns normally when they load.
-void load_checkpoint_bytes(const sim::Scene& scene, const std::string& bytes, const RunOptions& options = {});
+void load_checkpoint_bytes(const sim::Scene& scene, const std::string& bytes,
+                           const RunOptions& options = {});
 
 }  // namespace jamscale::simapp

@@ -579,7 +579,7 @@ class CholmodSolver final : public ContactSolver<D> {
       }
     }
     for (std::size_t col = 0; col < np; ++col) ap[col + 1] += ap[col];
-    std::vector<int> ai(std::size_t(ap[np])), at(ap.begin(), ap.end() - 1);
+    std::vector<int> ai(static_cast<std::size_t>(ap[np])), at(ap.begin(), ap.end() - 1);
     diagonal_.assign(np, 0);
     for (std::size_t c = 0; c < np; ++c) {
       const int pc = position_[c];

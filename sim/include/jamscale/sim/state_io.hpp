@@ -11,6 +11,7 @@
 ///     per section: tag name, u32 section version, u64 length, u64 FNV-1a checksum, the bytes
 ///     tag "end"
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <istream>
 #include <map>
@@ -279,6 +280,21 @@ void read_configuration(StateReader& r, const std::string& engine, VecArray<D>& 
   const Vec<D> lengths = r.vec<D>();
   const double strain = r.value<double>();
   const double origin = r.value<double>();
+  // Values no run makes: the box's rounding (box.hpp) is exact only for |x| < 2^62, and a corrupt
+  // value there is undefined behaviour, not an error (found by scripts/fuzz, target checkpoint:
+  // tests/corpus/checkpoint/position-9e215). The bounds are far beyond any scene's.
+  constexpr double kMaxLength = 1e9, kMaxStrain = 1e9;
+  for (int a = 0; a < D; ++a) {
+    if (!(lengths[a] > 0 && lengths[a] <= kMaxLength)) throw std::runtime_error("checkpoint: corrupt box length");
+  }
+  if (!(std::abs(strain) <= kMaxStrain) || !(std::abs(origin) <= kMaxLength)) {
+    throw std::runtime_error("checkpoint: corrupt box strain or offset");
+  }
+  for (const auto& x : position) {
+    for (int a = 0; a < D; ++a) {
+      if (!(std::abs(x[a]) <= kMaxLength)) throw std::runtime_error("checkpoint: corrupt particle position");
+    }
+  }
   box = LeesEdwardsBox<D>(lengths, strain, origin);
 }
 

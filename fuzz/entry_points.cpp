@@ -1,0 +1,134 @@
+#include "entry_points.hpp"
+
+#include <unistd.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "jamscale/analysis/error.hpp"
+#include "jamscale/analysis/tsv_table.hpp"
+#include "jamscale/sim/scene.hpp"
+#include "jamscale/sim/snapshot_io.hpp"
+#include "jamscale/sim/state_io.hpp"
+#include "runner.hpp"
+
+#ifndef JAMSCALE_FUZZ_CHECKPOINT_SCENE
+#error "JAMSCALE_FUZZ_CHECKPOINT_SCENE: the path of tests/fuzz/checkpoint-scene.toml"
+#endif
+
+namespace jamscale::fuzz {
+namespace fs = std::filesystem;
+
+Outcome scene(std::string_view bytes) {
+  try {
+    (void)sim::parse_scene(std::string(bytes), "fuzz.toml");
+    return Outcome::kAccepted;
+  } catch (const sim::SceneError&) {
+    return Outcome::kRefused;
+  }
+}
+
+namespace {
+
+// read_xyz reads a file: the bytes go to one per process, rewritten for every input.
+const fs::path& xyz_file() {
+  static const fs::path p =
+      fs::temp_directory_path() / ("jamscale-fuzz-" + std::to_string(::getpid()) + ".xyz");
+  return p;
+}
+
+template <int D>
+Outcome xyz_in(const fs::path& file) {
+  try {
+    (void)sim::read_xyz<D>(file);
+    return Outcome::kAccepted;
+  } catch (const sim::SnapshotError&) {
+    return Outcome::kRefused;
+  }
+}
+
+}  // namespace
+
+Outcome xyz(std::string_view bytes) {
+  {
+    std::ofstream out(xyz_file(), std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  const Outcome two = xyz_in<2>(xyz_file());
+  const Outcome three = xyz_in<3>(xyz_file());
+  return two == Outcome::kAccepted || three == Outcome::kAccepted ? Outcome::kAccepted
+                                                                  : Outcome::kRefused;
+}
+
+Outcome tsv(std::string_view bytes) {
+  std::istringstream in{std::string(bytes)};
+  try {
+    (void)analysis::TsvTable::parse(in, "fuzz.tsv");
+    return Outcome::kAccepted;
+  } catch (const analysis::AnalysisError&) {
+    return Outcome::kRefused;
+  }
+}
+
+std::string with_recomputed_checksums(const std::string& bytes) {
+  // The layout of CheckpointWriter: tag(magic), u32 format, then per section tag(name), u32
+  // version, u64 length, u64 checksum, bytes; a tag is a u64 length and its characters.
+  std::string out = bytes;
+  std::size_t at = 0;
+  auto u64 = [&](std::uint64_t& x) {
+    if (at + 8 > out.size()) return false;
+    std::memcpy(&x, out.data() + at, 8);
+    at += 8;
+    return true;
+  };
+  std::uint64_t n = 0;
+  if (!u64(n) || n > 256 || at + n + 4 > out.size()) return bytes;
+  at += n + 4;
+  for (;;) {
+    if (!u64(n) || n > 256 || at + n > out.size()) return out;
+    const std::string name = out.substr(at, n);
+    at += n;
+    if (name == "end") return out;
+    std::uint64_t length = 0, checksum = 0;
+    at += 4;
+    if (!u64(length)) return out;
+    const std::size_t sum_at = at;
+    if (!u64(checksum) || length > out.size() - at) return out;
+    checksum = sim::fnv1a64(out.substr(at, length));
+    std::memcpy(out.data() + sum_at, &checksum, 8);
+    at += length;
+  }
+}
+
+Outcome checkpoint(std::string_view bytes) {
+  static const sim::Scene s = sim::load_scene(JAMSCALE_FUZZ_CHECKPOINT_SCENE);
+  // The seeds come from the release build's jamscale-sim: another build than this one.
+  simapp::RunOptions options;
+  options.allow_other_build = true;
+  const std::string raw(bytes);
+  Outcome outcome = Outcome::kAccepted;
+  for (const std::string& b : {raw, with_recomputed_checksums(raw)}) {
+    try {
+      simapp::load_checkpoint_bytes(s, b, options);
+    } catch (const simapp::RunError&) {
+      outcome = Outcome::kRefused;
+    }
+  }
+  return outcome;
+}
+
+EntryPoint entry_point(std::string_view target) {
+  if (target == "scene") return &scene;
+  if (target == "xyz") return &xyz;
+  if (target == "tsv") return &tsv;
+  if (target == "checkpoint") return &checkpoint;
+  return nullptr;
+}
+
+const std::vector<std::string>& targets() {
+  static const std::vector<std::string> t{"scene", "xyz", "tsv", "checkpoint"};
+  return t;
+}
+
+}  // namespace jamscale::fuzz

@@ -1,0 +1,45 @@
+#pragma once
+/// \file entry_points.hpp
+/// The readers of outside input, each behind one entry point that takes the bytes of a file: the
+/// libFuzzer targets (fuzz/target.cpp, CMake option JAMSCALE_FUZZ, scripts/fuzz) call them, and so
+/// does the corpus replay test of the normal build (fuzz/corpus_replay_test.cpp), which feeds every
+/// file of tests/corpus/<target>/. An entry point returns normally when the reader accepted the
+/// input or refused it with its documented error (SceneError, SnapshotError, AnalysisError, a
+/// refused checkpoint's RunError); anything else (another exception, a crash, a hang, a sanitizer
+/// report) is a bug of the reader.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace jamscale::fuzz {
+
+/// What an entry point did with an input: accepted, or refused with the reader's error.
+enum class Outcome { kAccepted, kRefused };
+
+/// A scene file's text through parse_scene (scene.hpp).
+Outcome scene(std::string_view bytes);
+/// An extended-XYZ snapshot through read_xyz<2> and read_xyz<3> (snapshot_io.hpp).
+Outcome xyz(std::string_view bytes);
+/// A TSV table through TsvTable::parse (analysis/tsv_table.hpp).
+Outcome tsv(std::string_view bytes);
+/// Checkpoint bytes through the runner's loader (runner.hpp, load_checkpoint_bytes) for the scene
+/// tests/fuzz/checkpoint-scene.toml, twice: as they are, and with every section's checksum
+/// recomputed, so that mutations reach the sections' own readers (the engine's state, the series,
+/// the accumulators) instead of stopping at the checksum. Refused: kRefused even if the second
+/// reading accepted.
+Outcome checkpoint(std::string_view bytes);
+
+/// The entry point of a target name ("scene", "xyz", "tsv", "checkpoint"); nullptr if unknown.
+using EntryPoint = Outcome (*)(std::string_view);
+EntryPoint entry_point(std::string_view target);
+/// The target names, in the order above.
+const std::vector<std::string>& targets();
+
+/// `bytes` with every section's checksum of a sectioned checkpoint recomputed; the bytes as they
+/// are when they are not laid out as one (state_io.hpp).
+std::string with_recomputed_checksums(const std::string& bytes);
+
+}  // namespace jamscale::fuzz
