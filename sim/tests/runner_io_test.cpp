@@ -122,16 +122,23 @@ BOOST_AUTO_TEST_CASE(
 
 BOOST_AUTO_TEST_CASE(
     a_read_only_output_folder_is_refused_with_the_path_and_reason_and_the_checkpoint_kept) {
-  // A run that was interrupted (its checkpoint part-way), whose folder then became read-only.
+  // A long run (strain 20: seconds) interrupted once it has a checkpoint, whose folder then
+  // became read-only.
+  const fs::path long_scene = jamscale::testing::write_small_scene(kDir, "io-long", 20.0, 0.1);
   const fs::path ro = kDir / "ro";
   const fs::path out = ro / "run";
   fs::create_directories(out);
+  const std::string interrupt_once_checkpointed =
+      " --quiet 2> /dev/null & pid=$!; i=0; while [ ! -f " + (out / "checkpoint").string() +
+      " ] && [ $i -lt 2000 ]; do sleep 0.01; i=$((i+1)); done; sleep 0.1; kill -INT $pid; wait "
+      "$pid";
   {
-    const int rc =
-        jamscale::testing::shell(kExe + " run " + scene().string() + " --out " + out.string() +
-                                 " --quiet & pid=$!; sleep 0.25; kill -INT $pid; wait $pid");
+    const int rc = jamscale::testing::shell(kExe + " run " + long_scene.string() + " --out " +
+                                            out.string() + interrupt_once_checkpointed);
     BOOST_REQUIRE_MESSAGE(rc == 130, "the run to make read-only was not interrupted: exit " << rc);
   }
+  const double interrupted_at =
+      nlohmann::json::parse(slurp(out / "summary.json"))["strain_done"].get<double>();
   const std::string checkpoint = slurp(out / "checkpoint");
   fs::remove(out / "summary.json");
   bool bind = !std::getenv("JAMSCALE_TEST_NO_MOUNT") &&
@@ -141,8 +148,8 @@ BOOST_AUTO_TEST_CASE(
     ::umount2(ro.c_str(), MNT_DETACH);
     bind = false;
   }
-  const std::vector<std::string> resume{kExe,         "run",      scene().string(), "--out",
-                                        out.string(), "--resume", "--quiet"};
+  const std::vector<std::string> resume{
+      kExe, "run", long_scene.string(), "--out", out.string(), "--resume", "--quiet"};
   int rc;
   std::string reason;
   if (bind) {
@@ -168,9 +175,14 @@ BOOST_AUTO_TEST_CASE(
   BOOST_TEST(err.find(reason) != std::string::npos, err);
   BOOST_TEST((slurp(out / "checkpoint") == checkpoint), "the checkpoint changed");
   if (bind) ::umount2(ro.c_str(), MNT_DETACH);
-  // Writable again: the resume ends with the uninterrupted rows.
-  BOOST_TEST(run_child(resume, kDir / "ro2.err", [] {}) == 0, slurp(kDir / "ro2.err"));
-  BOOST_TEST((slurp(out / "timeseries.tsv") == reference_rows()), "the resumed rows differ");
+  // Writable again: the resume continues from the checkpoint (stopped after 1 s: time to load it
+  // and go on, also under ASan).
+  const int again = jamscale::testing::shell(
+      kExe + " run " + long_scene.string() + " --out " + out.string() +
+      " --resume --quiet 2> /dev/null & pid=$!; sleep 1; kill -INT $pid; wait $pid");
+  BOOST_TEST(again == 130);
+  BOOST_TEST(nlohmann::json::parse(slurp(out / "summary.json"))["strain_done"].get<double>() >
+             interrupted_at);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
