@@ -11,6 +11,7 @@
 ///     per section: tag name, u32 section version, u64 length, u64 FNV-1a checksum, the bytes
 ///     tag "end"
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <istream>
 #include <map>
@@ -90,6 +91,7 @@ class StateReader {
   void vector(std::vector<double>& v) {
     const auto n = value<std::uint64_t>();
     if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt size");
+    check_room(n, sizeof(double));
     v.resize(n);
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
     if (!in_) throw std::runtime_error("checkpoint: truncated");
@@ -104,11 +106,26 @@ class StateReader {
   void vec_array(VecArray<D>& v) {
     const auto n = value<std::uint64_t>();
     if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt size");
+    check_room(n, D * sizeof(double));
     v.resize(n);
     for (auto& x : v) x = vec<D>();
   }
 
  private:
+  // A size read from the stream is checked against the bytes left before anything is allocated:
+  // a corrupt size must give "truncated", not an allocation of gigabytes.
+  void check_room(std::uint64_t items, std::size_t item_bytes) {
+    const auto at = in_.tellg();
+    if (at < 0) return;  // a stream that cannot tell: the read itself finds the truncation
+    in_.seekg(0, std::ios::end);
+    const auto end = in_.tellg();
+    in_.seekg(at);
+    if (end >= at && items > std::uint64_t(end - at) / item_bytes) {
+      throw std::runtime_error("checkpoint: truncated (" + std::to_string(items) + " items announced, " +
+                               std::to_string(std::uint64_t(end - at)) + " bytes left)");
+    }
+  }
+
   std::istream& in_;
 };
 
@@ -263,6 +280,21 @@ void read_configuration(StateReader& r, const std::string& engine, VecArray<D>& 
   const Vec<D> lengths = r.vec<D>();
   const double strain = r.value<double>();
   const double origin = r.value<double>();
+  // Values no run makes: the box's rounding (box.hpp) is exact only for |x| < 2^62, and a corrupt
+  // value there is undefined behaviour, not an error (found by scripts/fuzz, target checkpoint:
+  // tests/corpus/checkpoint/position-9e215). The bounds are far beyond any scene's.
+  constexpr double kMaxLength = 1e9, kMaxStrain = 1e9;
+  for (int a = 0; a < D; ++a) {
+    if (!(lengths[a] > 0 && lengths[a] <= kMaxLength)) throw std::runtime_error("checkpoint: corrupt box length");
+  }
+  if (!(std::abs(strain) <= kMaxStrain) || !(std::abs(origin) <= kMaxLength)) {
+    throw std::runtime_error("checkpoint: corrupt box strain or offset");
+  }
+  for (const auto& x : position) {
+    for (int a = 0; a < D; ++a) {
+      if (!(std::abs(x[a]) <= kMaxLength)) throw std::runtime_error("checkpoint: corrupt particle position");
+    }
+  }
   box = LeesEdwardsBox<D>(lengths, strain, origin);
 }
 
