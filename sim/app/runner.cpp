@@ -468,7 +468,7 @@ class Runner {
   // (cli_support.hpp) and engine. A resume by another build is refused (the trajectory is
   // bit-identical only within one build) unless --allow-other-build.
   json this_build() const {
-    json b = generated_by();
+    json b = generated_by(scene_);
     b["engine"] = scene_.engine;
     return b;
   }
