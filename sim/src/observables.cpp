@@ -212,36 +212,14 @@ void VelocityCorrelation::save(std::ostream& out) const {
   }
 }
 
-namespace {
-
-// A count read from a checkpoint, checked against the bytes left in the stream (each item takes
-// at least `item_bytes`) before anything is allocated: a corrupt count is a truncated checkpoint,
-// not a std::length_error or an allocation of gigabytes (found by scripts/fuzz, target
-// checkpoint: tests/corpus/checkpoint/velocity-correlation-origins-count).
-std::uint64_t checked_count(StateReader& r, std::istream& in, std::size_t item_bytes) {
-  const auto n = r.value<std::uint64_t>();
-  const auto at = in.tellg();
-  if (at < 0) return n;
-  in.seekg(0, std::ios::end);
-  const auto end = in.tellg();
-  in.seekg(at);
-  if (end >= at && n > std::uint64_t(end - at) / item_bytes) {
-    throw std::runtime_error("checkpoint: truncated (" + std::to_string(n) + " items announced, " +
-                             std::to_string(std::uint64_t(end - at)) + " bytes left)");
-  }
-  return n;
-}
-
-}  // namespace
-
 void VelocityCorrelation::load(std::istream& in) {
   StateReader r(in);
   r.expect_tag("velocity-correlation");
   samples_ = r.value<std::size_t>();
-  origins_.resize(checked_count(r, in, 3 * sizeof(std::uint64_t)));  // index, pair count, vr size
+  origins_.resize(r.count(3 * sizeof(std::uint64_t)));  // index, pair count, vr size
   for (auto& o : origins_) {
     o.index = r.value<std::size_t>();
-    const auto m = checked_count(r, in, 2 * sizeof(std::uint32_t));
+    const auto m = r.count(2 * sizeof(std::uint32_t));
     o.i.resize(m);
     o.j.resize(m);
     for (std::size_t k = 0; k < m; ++k) {

@@ -490,8 +490,7 @@ Figure table_figure(const json& report, const fs::path& report_dir) {
       "{data} index 1 using 1:2 with points pt 6 ps 1.3 lc 2 title 'literature'"};
   p.caption =
       "each claim row's measured exponent minus the theory's, with its 1σ error, and the "
-      "literature "
-      "values of Table 1 for the same exponent (minus the same prediction).";
+      "literature values of Table 1 for the same exponent (minus the same prediction).";
   return draw(p, report_dir);
 }
 
@@ -552,8 +551,8 @@ Figure runtime_figure(const json& report, const fs::path& report_dir) {
   p.blocks.push_back(std::move(other));
   p.caption =
       "the 1σ error of every claim row against the CPU time its points took, for the first "
-      "quarter, "
-      "half and the whole of each run, and the other tier's row of the same claim (full reports).";
+      "quarter, half and the whole of each run, and the other tier's row of the same claim "
+      "(full reports).";
   return draw(p, report_dir);
 }
 

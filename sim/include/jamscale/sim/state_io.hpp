@@ -96,6 +96,13 @@ class StateReader {
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
     if (!in_) throw std::runtime_error("checkpoint: truncated");
   }
+  /// A count read from the stream, checked against the bytes left (each item takes at least
+  /// `item_bytes`) before anything is allocated: a corrupt count is a truncated checkpoint.
+  std::uint64_t count(std::size_t item_bytes) {
+    const auto n = value<std::uint64_t>();
+    check_room(n, item_bytes);
+    return n;
+  }
   template <int D>
   Vec<D> vec() {
     Vec<D> v;
