@@ -250,4 +250,59 @@ const std::string& running_build_id() {
   return id;
 }
 
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--";
+  char b[48];
+  const auto s = static_cast<long long>(std::llround(seconds));
+  if (s < 60) {
+    std::snprintf(b, sizeof b, "%lld s", s);
+  } else if (s < 3600) {
+    std::snprintf(b, sizeof b, "%lld min %02lld s", s / 60, s % 60);
+  } else if (s < 100LL * 3600) {
+    std::snprintf(b, sizeof b, "%lld h %02lld min", s / 3600, (s % 3600) / 60);
+  } else {
+    std::snprintf(b, sizeof b, "%lld d %02lld h", s / 86400, (s % 86400) / 3600);
+  }
+  return b;
+}
+
+std::string format_progress(std::string_view unit, double done, double total, double rate) {
+  const double fraction = total > 0 ? std::clamp(done / total, 0.0, 1.0) : 0.0;
+  char b[160];
+  std::snprintf(b, sizeof b, "%.*s %.4g / %.4g (%.0f%%)", int(unit.size()), unit.data(), done, total,
+                std::floor(100 * fraction + 1e-9));  // 1.2 / 3 is 0.39999…: 40%, not 39%
+  std::string line = b;
+  if (std::isfinite(rate) && rate > 0) {
+    std::snprintf(b, sizeof b, "  %.3g/s", rate);
+    line += b;
+    line += "  " + format_duration(std::max(0.0, total - done) / rate) + " left";
+  }
+  return line;
+}
+
+ProgressLine::ProgressLine(bool quiet, double total, std::string unit)
+    : enabled_(!quiet && ::isatty(STDERR_FILENO)), total_(total), unit_(std::move(unit)) {}
+
+void ProgressLine::start(double done) {
+  done0_ = done;
+  start_ = last_ = std::chrono::steady_clock::now();
+}
+
+void ProgressLine::update(double done, bool force) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && shown_ && now - last_ < std::chrono::milliseconds(250)) return;
+  last_ = now;
+  const double t = std::chrono::duration<double>(now - start_).count();
+  const double rate = t > 0 ? (done - done0_) / t : 0.0;
+  std::fprintf(stderr, "\r%s\033[K", format_progress(unit_, done, total_, rate).c_str());
+  std::fflush(stderr);
+  shown_ = true;
+}
+
+void ProgressLine::finish() {
+  if (shown_) std::fputs("\n", stderr);
+  shown_ = false;
+}
+
 }  // namespace jamscale::cli

@@ -38,34 +38,6 @@ struct RunOptions {
   bool allow_other_build = false;
 };
 
-/// A duration for people: "42 s", "3 min 20 s", "2 h 05 min", "--" when unknown (not finite or
-/// negative).
-std::string format_duration(double seconds);
-
-/// The progress line of a long run: "strain 1.2 / 3 (40%)  0.52 strain/s  1 min 05 s left".
-/// `rate` ≤ 0 or not finite: no rate and no time left yet.
-std::string format_progress(std::string_view unit, double done, double total, double rate);
-
-/// The one-line progress on stderr: drawn only when stderr is a terminal and not --quiet, redrawn
-/// at most four times a second, in place ('\r' and erase to the end of the line); finish() ends
-/// the line. Logs (stderr not a terminal) get none of it.
-class ProgressLine {
- public:
-  ProgressLine(const RunOptions& options, double total, std::string unit);
-  bool enabled() const { return enabled_; }
-  void start(double done);
-  void update(double done, bool force);
-  void finish();
-
- private:
-  bool enabled_;
-  double total_;
-  std::string unit_;
-  double done0_ = 0;
-  std::chrono::steady_clock::time_point start_, last_;
-  bool shown_ = false;
-};
-
 /// Bad usage found by the runner (output directory conflicts, checkpoint mismatch): exit 2.
 class RunError : public std::runtime_error {
  public:

@@ -73,7 +73,7 @@ foreach(_t runner_robustness_test runner_io_test runner_kill_test)
     set(_label integration)
   endif()
   jamscale_add_boost_test(NAME sim_${_t} SOURCES ${_t}.cpp
-                          LIBS jamscale_sim_app nlohmann_json::nlohmann_json LABELS ${_label})
+                          LIBS jamscale_sim_app jamscale::cli nlohmann_json::nlohmann_json LABELS ${_label})
   target_compile_definitions(sim_${_t} PRIVATE JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>")
   add_dependencies(sim_${_t} jamscale-sim)
 endforeach()

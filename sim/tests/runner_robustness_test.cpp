@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli_support.hpp"
 #include "jamscale/sim/state_io.hpp"
 #include "runner.hpp"
 #include "runner_fixtures.hpp"
@@ -126,8 +127,9 @@ BOOST_AUTO_TEST_CASE(a_checkpoint_of_another_build_or_engine_is_refused_with_the
 }
 
 BOOST_AUTO_TEST_CASE(the_progress_line_formats_strain_rate_and_time_left) {
-  using jamscale::simapp::format_duration;
-  using jamscale::simapp::format_progress;
+  using jamscale::cli::format_duration;  // the progress line of runs and campaigns
+                                         // (cli_support.hpp)
+  using jamscale::cli::format_progress;
   BOOST_TEST(format_duration(42.4) == "42 s");
   BOOST_TEST(format_duration(200) == "3 min 20 s");
   BOOST_TEST(format_duration(2 * 3600 + 5 * 60 + 1) == "2 h 05 min");

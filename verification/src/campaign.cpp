@@ -210,12 +210,17 @@ std::string joined(const std::vector<std::string>& ids) {
                            campaign.id, ids);
 }
 
-// The local pool: `parallel` runs at a time with std::system, as before the executors.
+// The local pool: `parallel` runs at a time with std::system, as before the executors. On a
+// terminal a progress line counts the points done (`label` names the campaign); logs get none.
 void run_local(const CampaignTier& ct, const fs::path& root, const fs::path& sim_exe,
                const std::vector<std::size_t>& todo, int parallel, std::vector<PointResult>& results,
-               std::vector<std::string>& failures) {
+               std::vector<std::string>& failures, const std::string& label) {
   std::atomic<std::size_t> next{0};
   std::mutex m;
+  cli::ProgressLine progress(false, double(todo.size()), "points of " + label);
+  progress.start(0.0);
+  progress.update(0.0, true);
+  std::size_t done = 0;
   auto worker = [&] {
     for (std::size_t q; (q = next++) < todo.size();) {
       const std::size_t k = todo[q];
@@ -242,11 +247,13 @@ void run_local(const CampaignTier& ct, const fs::path& root, const fs::path& sim
       } else {
         results[k].summary = std::move(summary);
       }
+      progress.update(double(++done), true);
     }
   };
   std::vector<std::thread> threads;
   for (int t = 0; t < std::max(1, parallel); ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
+  progress.finish();
 }
 
 SlurmArray slurm_array(const Campaign& campaign, Tier tier, const CampaignTier& ct, const fs::path& root,
@@ -360,7 +367,8 @@ std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const
   if (todo.empty()) return results;
   std::vector<std::string> failures;
   if (ex.kind == ExecutorKind::kLocal) {
-    run_local(ct, root, sim_exe, todo, ex.parallel, results, failures);
+    run_local(ct, root, sim_exe, todo, ex.parallel, results, failures,
+              "campaign " + campaign.id + " (" + tier_name(tier) + ")");
   } else {
     const SlurmArray array = slurm_array(campaign, tier, ct, root, sim_exe, states, ex.slurm);
     run_slurm(campaign, tier, root, array, ex, missing_ids(ct, states), states.size());

@@ -374,6 +374,7 @@ BOOST_AUTO_TEST_CASE(a_campaign_runs_alone_as_a_sweep_and_collect_names_what_is_
   BOOST_TEST(jamscale::testing::count_lines(first.out) == 4, first.out);
   BOOST_TEST(first.out.find("a\tcompleted\t") != std::string::npos, first.out);
   BOOST_TEST(first.out.find("\tno\t") != std::string::npos);
+  BOOST_TEST(first.err.find("points of campaign") == std::string::npos, first.err);  // a log: no progress
   // --collect runs nothing: every point reused; with one folder gone, exit 1 naming it.
   const auto again = jamscale::testing::run_captured(verify + " --collect", d.dir / "cwd");
   BOOST_TEST(again.exit_code == 0, again.err);
@@ -383,6 +384,13 @@ BOOST_AUTO_TEST_CASE(a_campaign_runs_alone_as_a_sweep_and_collect_names_what_is_
   BOOST_TEST(missing.exit_code == 1);
   BOOST_TEST(missing.err.find("b") != std::string::npos, missing.err);
   BOOST_TEST(!fs::exists(d.dir / "runs" / "quick" / "tiny" / "b"));
+  // On a terminal (script(1)), the campaign's progress line counts the points it runs (a and b).
+  if (jamscale::testing::shell("command -v script > /dev/null") == 0) {
+    fs::remove_all(d.dir / "runs" / "quick" / "tiny" / "a");
+    const fs::path tty = d.dir / "tty";
+    BOOST_REQUIRE(jamscale::testing::shell("script -qec '" + verify + "' " + tty.string() + " > /dev/null") == 0);
+    BOOST_TEST(slurp(tty).find("points of campaign tiny (quick) 2 / 2 (100%)") != std::string::npos, slurp(tty));
+  }
   // An unknown campaign is bad usage, with the nearest name.
   const auto unknown = jamscale::testing::run_captured(
       std::string(JAMSCALE_VERIFY_EXE) + " --claims " + claims.string() + " --campaign tinyy", d.dir / "cwd");
