@@ -4,21 +4,12 @@
 // findings without clang; the fuzzing itself is scripts/fuzz, not a ctest.
 #include <boost/test/unit_test.hpp>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "entry_points.hpp"
+#include "jamscale/test_support.hpp"
 
 namespace fs = std::filesystem;
-
-namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-}  // namespace
+using jamscale::testing::slurp;
 
 BOOST_AUTO_TEST_CASE(every_corpus_file_is_accepted_or_refused_with_the_readers_error) {
   const fs::path root = JAMSCALE_CORPUS_DIR;
