@@ -12,6 +12,7 @@
 #                            validation: what applications link (jamscale::sim)
 add_library(jamscale_sim_core STATIC
   src/particles.cpp
+  src/contact_law.cpp
   src/neighbor_list.cpp
   src/observables.cpp
   src/snapshot_io.cpp

@@ -40,7 +40,10 @@ std::vector<KeySpec> keys() {
       drag,
       string_key("model", "contact_law", "linear",
                  {{"linear", "spring–dashpot f = k δ − η v_n"},
-                  {"hertz", "Hertzian contacts: not built yet (refused)"}},
+                  {"hertz",
+                   "Hertzian f = k δ^{3/2} − η δ^{1/4} v_n (Tsuji's dashpot: the same e at "
+                   "every impact speed; k in force/length^{3/2}; the step is set by the "
+                   "collision whose largest overlap is numerics.max_overlap)"}},
                  "normal contact law"),
       number_key(
           "model", "friction", defaults::kFriction,
@@ -52,7 +55,10 @@ std::vector<KeySpec> keys() {
       skin_key(defaults::kSkin),
       number_key("numerics", "max_overlap", defaults::kMaxOverlap, closed(1e-6, 0.9), "d_s",
                  "stop with an error above this overlap (armed once the largest overlap is below "
-                 "it)"),
+                 "it); with contact_law = \"hertz\" it also sets the step: dt = t_c/contact_steps "
+                 "for the collision whose largest overlap is this (t_c ∝ δ_max^{−1/4}), so a "
+                 "value near the flow's own overlaps (a few times (p⟨d⟩^{d−1}/k)^{2/3}) is the "
+                 "cheapest safe choice"),
       pressure_relaxation_key(defaults::kPressureRelaxationStrain),
       number_key("numerics", "max_steps", defaults::kMaxSteps, closed(1.0, 1e15), "",
                  "run budget: a scene whose run would take more steps, strain/(ε̇ dt), is "
@@ -78,6 +84,16 @@ double lightest_pair_mass(const Scene& s, std::vector<double> diameter) {
   return m0 * m1 / (m0 + m1);
 }
 
+// The contact law's parameters of a scene (enough for its contact time and stable step).
+InertialSoftParams law_params(const Scene& s) {
+  InertialSoftParams p;
+  p.stiffness = s.number("model", "stiffness");
+  p.restitution = s.number("model", "restitution");
+  p.max_overlap = s.number("numerics", "max_overlap");
+  p.hertz = s.text("model", "contact_law") == "hertz";
+  return p;
+}
+
 // A scene's rate is resolvable: given, or a viscous number with drag > 0, or either number with
 // a target pressure (the problems are reported by check()).
 bool rate_resolvable(const Scene& s) {
@@ -91,9 +107,7 @@ bool rate_resolvable(const Scene& s) {
 std::string budget_problem(const Scene& s, const std::vector<double>& diameter) {
   if (!rate_resolvable(s) || diameter.size() < 2 || !(s.strain > 0.0)) return "";
   const double rate = s.resolved_shear_rate(mean_diameter(diameter));
-  const auto law = UniformRestitutionSpringDashpot::from_restitution(
-      s.number("model", "stiffness"), s.number("model", "restitution"));
-  const double tc = law.contact_time(lightest_pair_mass(s, diameter));
+  const double tc = inertial_soft_contact_time(law_params(s), lightest_pair_mass(s, diameter));
   const double dt = tc / double(s.integer("numerics", "contact_steps"));
   const double steps = s.strain / (rate * dt);
   const double budget = s.number("numerics", "max_steps");
@@ -129,11 +143,6 @@ void check(const Scene& s, std::vector<std::string>& problems) {
         "[drive] viscous_number needs [model] drag > 0 (𝓙 = ξ ε̇/(p ⟨d⟩^{d−2}); a dry run is "
         "driven by inertial_number or shear_rate)");
   }
-  if (s.text("model", "contact_law") == "hertz") {
-    problems.push_back(
-        "[model] contact_law = \"hertz\" is not built yet for inertial-soft; use "
-        "\"linear\"");
-  }
   if (s.number("model", "friction") != 0.0) {
     std::ostringstream m;
     m << "[model] friction = " << s.number("model", "friction")
@@ -142,12 +151,10 @@ void check(const Scene& s, std::vector<std::string>& problems) {
   }
   const auto steps = s.integer("numerics", "contact_steps");
   if (steps < defaults::kMinContactSteps) {
-    const double k = s.number("model", "stiffness");
+    const InertialSoftParams law = law_params(s);
     const double m = lightest_pair_mass(s);
-    const auto law =
-        UniformRestitutionSpringDashpot::from_restitution(k, s.number("model", "restitution"));
-    const double tc = law.contact_time(m);
-    const double stable = inertial_soft_stable_step(k, law.damping_ratio, m);
+    const double tc = inertial_soft_contact_time(law, m);
+    const double stable = inertial_soft_stable_step(law, m);
     std::ostringstream msg;
     msg << "[numerics] contact_steps = " << steps << " is below the minimum "
         << defaults::kMinContactSteps << ": accepted [" << defaults::kMinContactSteps
@@ -199,14 +206,11 @@ std::unique_ptr<Engine<D>> make(const Scene& scene) {
 }  // namespace
 
 InertialSoftParams inertial_soft_params(const Scene& scene, double mean_diameter) {
-  InertialSoftParams p;
-  p.stiffness = scene.number("model", "stiffness");
-  p.restitution = scene.number("model", "restitution");
+  InertialSoftParams p = law_params(scene);
   p.drag = scene.number("model", "drag");
   p.shear_rate = scene.resolved_shear_rate(mean_diameter);
   p.contact_steps = double(scene.integer("numerics", "contact_steps"));
   p.skin = scene.number("numerics", "skin");
-  p.max_overlap = scene.number("numerics", "max_overlap");
   p.pressure_control = scene.control == Control::kPressure;
   if (p.pressure_control) {
     p.target_pressure = *scene.pressure;
@@ -251,7 +255,8 @@ EngineDescriptor inertial_soft_descriptor() {
                    "velocity_decorrelation_strain",
                    "correlation_length"};
   d.snapshot_fields = kPositions | kVelocities | kContacts | kMasses | kKineticStress | kCollisions;
-  d.components = {"lees-edwards-box",  "linear-spring-dashpot",      "verlet-list",
+  d.components = {"lees-edwards-box",  "linear-spring-dashpot",      "hertz-spring-dashpot",
+                  "verlet-list",
                   "cell-list",         "velocity-verlet-integrator", "affine-drag",
                   "isotropic-barostat"};
   d.check = check;
@@ -268,7 +273,12 @@ EngineDescriptor inertial_soft_descriptor() {
     const double dd = std::pow(dm, s.dimension - 2);
     const double rate = s.resolved_shear_rate(dm);
     const double inertial = rate * dm * std::sqrt(s.number("model", "density") / p);
-    out["stiffness_level"] = k / (p * dd);
+    // κ = ⟨d⟩/δ of a typical contact (force p⟨d⟩^{d−1}): k/(p⟨d⟩^{d−2}) for the linear law,
+    // (k ⟨d⟩^{3/2}/(p ⟨d⟩^{d−1}))^{2/3} for Hertz (δ^{3/2} k = p ⟨d⟩^{d−1}).
+    out["stiffness_level"] =
+        s.text("model", "contact_law") == "hertz"
+            ? std::pow(k * std::pow(dm, 1.5) / (p * std::pow(dm, s.dimension - 1)), 2.0 / 3.0)
+            : k / (p * dd);
     if (!out.contains("inertial_number")) out["inertial_number"] = inertial;
     if (s.number("model", "drag") > 0.0) {
       const double viscous = s.number("model", "drag") * rate / (p * dd);

@@ -53,6 +53,28 @@ double inertial_soft_stable_step(double stiffness, double damping_ratio, double 
   return lo;
 }
 
+double inertial_soft_contact_time(const InertialSoftParams& params, double reduced_mass) {
+  if (params.hertz) {
+    return UniformRestitutionHertzDashpot::from_restitution(params.stiffness, params.restitution)
+        .contact_time_at_overlap(reduced_mass, params.max_overlap);
+  }
+  return UniformRestitutionSpringDashpot::from_restitution(params.stiffness, params.restitution)
+      .contact_time(reduced_mass);
+}
+
+double inertial_soft_stable_step(const InertialSoftParams& params, double reduced_mass) {
+  if (params.hertz) {
+    const auto law =
+        UniformRestitutionHertzDashpot::from_restitution(params.stiffness, params.restitution);
+    const double k = law.tangent_stiffness(params.max_overlap);
+    const double eta = law.dashpot(params.max_overlap, reduced_mass);
+    return inertial_soft_stable_step(k, eta / (2.0 * std::sqrt(k * reduced_mass)), reduced_mass);
+  }
+  const auto law =
+      UniformRestitutionSpringDashpot::from_restitution(params.stiffness, params.restitution);
+  return inertial_soft_stable_step(params.stiffness, law.damping_ratio, reduced_mass);
+}
+
 template <int D>
 InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
                               const InertialSoftParams& params)
@@ -82,13 +104,19 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
     throw EngineError(EngineError::Kind::kInvalid, m.str());
   }
   law_ = UniformRestitutionSpringDashpot::from_restitution(params.stiffness, params.restitution);
+  if (params.hertz) {
+    hertz_law_ = UniformRestitutionHertzDashpot::from_restitution(params.stiffness,
+                                                                  params.restitution);
+  }
   // The lightest pair (the two lightest particles) has the shortest contact time.
   std::vector<double> m = particles_.mass;
   std::partial_sort(m.begin(), m.begin() + 2, m.end());
   const double m_min = m[0] * m[1] / (m[0] + m[1]);
-  tc_min_ = law_.contact_time(m_min);
+  lightest_pair_mass_ = m_min;
+  tc_min_ = params.hertz ? hertz_law_.contact_time_at_overlap(m_min, params.max_overlap)
+                         : law_.contact_time(m_min);
   if (!(params.contact_steps >= double(d::kMinContactSteps))) {
-    const double stable = inertial_soft_stable_step(params.stiffness, law_.damping_ratio, m_min);
+    const double stable = inertial_soft_stable_step(params, m_min);
     std::ostringstream msg;
     msg << "inertial-soft: contact_steps = " << params.contact_steps << " is below the minimum "
         << d::kMinContactSteps << " (the stable step of the lightest pair is dt = " << stable
@@ -144,15 +172,24 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
       neighbors_.pairs(), particles_.position, particles_.diameter, box_,
       [&](const PairOverlap<D>& c) {
         const double m = mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j]);
-        const LinearSpringDashpot pair = law_.pair(m);
         const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
-        const double dashpot = -pair.damping * vn;
-        const double f = pair.stiffness * c.overlap + dashpot;
+        double damping = 0.0, spring = 0.0;
+        if (params_.hertz) {
+          damping = hertz_law_.dashpot(c.overlap, m);
+          spring = hertz_law_.spring(c.overlap);
+          energy += hertz_law_.energy(c.overlap);
+        } else {
+          const LinearSpringDashpot pair = law_.pair(m);
+          damping = pair.damping;
+          spring = pair.stiffness * c.overlap;
+          energy += pair.energy(c.overlap);
+        }
+        const double dashpot = -damping * vn;
+        const double f = spring + dashpot;
         const Vec<D> fn = (f / c.distance) * c.branch;
         force_[c.i] -= fn;
         force_[c.j] += fn;
-        energy += pair.energy(c.overlap);
-        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, pair.damping});
+        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
       });
   elastic_energy_ = energy;
   if (params_.drag > 0.0) {
@@ -211,7 +248,8 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
   for (const auto& c : contacts_) {
     virial += c.force * c.distance;
     damping += c.damping * c.distance * c.distance;
-    stiffness += params_.stiffness * c.distance * c.distance;
+    const double k = params_.hertz ? hertz_law_.tangent_stiffness(c.overlap) : params_.stiffness;
+    stiffness += k * c.distance * c.distance;
   }
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     kinetic += mass[i] * peculiar(i, predicted[i]).squaredNorm();
@@ -275,6 +313,7 @@ void InertialSoft<D>::start_interval() {
   strain0_ = box_.strain();
   shear_work_ = dashpot_work_ = drag_work_ = barostat_work_ = 0.0;
   interval_collisions_ = 0;
+  interval_max_overlap_ = max_overlap_;
 }
 
 template <int D>
@@ -344,6 +383,7 @@ void InertialSoft<D>::check_overlap() {
                                                         std::to_string(box_.strain()) + ", time " +
                                                         std::to_string(time_));
   }
+  interval_max_overlap_ = std::max(interval_max_overlap_, max_overlap_);
   if (!overlap_limit_armed_ && max_overlap_ <= params_.max_overlap) overlap_limit_armed_ = true;
   if (overlap_limit_armed_ && max_overlap_ > params_.max_overlap) {
     std::ostringstream msg;
@@ -452,7 +492,12 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   o["collision_rate"] = dt > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dt) : nan;
   o["collisions_per_strain"] =
       dg > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dg) : nan;
-  o["contact_time_resolution"] = tc_min_ / dt_;
+  // Hertz: the contact of the lightest pair at the interval's largest overlap (the hardest
+  // impact seen), which lasts at least as long as the step's reference t_c(max_overlap).
+  o["contact_time_resolution"] =
+      params_.hertz && interval_max_overlap_ > 0.0
+          ? hertz_law_.contact_time_at_overlap(lightest_pair_mass_, interval_max_overlap_) / dt_
+          : tc_min_ / dt_;
   return s;
 }
 
@@ -463,7 +508,8 @@ std::map<std::string, double> InertialSoft<D>::counters() const {
           {"step", dt_},
           {"shortest_contact_time", tc_min_},
           {"contact_steps", tc_min_ / dt_},
-          {"damping_ratio", law_.damping_ratio},
+          {params_.hertz ? "hertz_damping" : "damping_ratio",
+           params_.hertz ? hertz_law_.unit.damping : law_.damping_ratio},
           {"contacts_created", double(collisions_)},
           {"neighbor_list_builds", double(neighbors_.builds())},
           {"volume_rate", volume_rate()},
@@ -472,8 +518,9 @@ std::map<std::string, double> InertialSoft<D>::counters() const {
 
 template <int D>
 std::vector<std::string> InertialSoft<D>::components() const {
-  std::vector<std::string> c{"lees-edwards-box", "linear-spring-dashpot", "verlet-list",
-                             "velocity-verlet-integrator"};
+  std::vector<std::string> c{"lees-edwards-box",
+                             params_.hertz ? "hertz-spring-dashpot" : "linear-spring-dashpot",
+                             "verlet-list", "velocity-verlet-integrator"};
   c.push_back(neighbors_.uses_cells() ? "cell-list" : "all-pairs-list");
   if (params_.drag > 0.0) c.push_back("affine-drag");
   if (params_.pressure_control) c.push_back("isotropic-barostat");
@@ -500,7 +547,7 @@ void InertialSoft<D>::save_state(std::ostream& out) const {
   for (double x : {elastic_energy_, time_, powers_.shear, powers_.dashpot, powers_.drag,
                    powers_.dashpot_dilation, powers_.virial, dilation_, barostat_factor_, kinetic0_,
                    elastic0_, time0_, strain0_, shear_work_, dashpot_work_, drag_work_,
-                   barostat_work_, total_dissipated_, max_overlap_}) {
+                   barostat_work_, total_dissipated_, max_overlap_, interval_max_overlap_}) {
     w.value(x);
   }
   w.value(interval_collisions_);
@@ -540,7 +587,8 @@ void InertialSoft<D>::load_state(std::istream& in) {
     for (double* x : {&elastic_energy_, &time_, &powers_.shear, &powers_.dashpot, &powers_.drag,
                       &powers_.dashpot_dilation, &powers_.virial, &dilation_, &barostat_factor_,
                       &kinetic0_, &elastic0_, &time0_, &strain0_, &shear_work_, &dashpot_work_,
-                      &drag_work_, &barostat_work_, &total_dissipated_, &max_overlap_}) {
+                      &drag_work_, &barostat_work_, &total_dissipated_, &max_overlap_,
+                      &interval_max_overlap_}) {
       *x = r.value<double>();
     }
     interval_collisions_ = r.value<std::uint64_t>();

@@ -51,8 +51,19 @@
 /// × e^{−a τ}, exact for the frozen a), so it stays second order and takes one force evaluation per
 /// step.
 ///
+/// Hertzian contacts (params.hertz): f_ij = k δ^{3/2} − η_ij δ^{1/4} v_n, η_ij = α(e) √(k m_ij)
+/// (contact_law.hpp, UniformRestitutionHertzDashpot: Tsuji's dashpot, the one whose restitution
+/// is the same at every impact speed, so every pair and every impact has e), elastic energy
+/// (2/5) k δ^{5/2}. A Hertzian contact lasts longer the softer the impact, t_c ∝ δ_max^{−1/4}:
+/// the step is dt = t_c(δ_max)/contact_steps with t_c(δ_max) the duration of the lightest pair's
+/// collision whose largest overlap is numerics.max_overlap, the largest the run accepts, so that
+/// every contact the run can have is resolved by at least contact_steps steps. The stable-step
+/// check linearizes the law at that overlap. The barostat's stiffness term takes the tangent
+/// stiffness (3/2) k δ^{1/2} of each contact. contact_time_resolution is then t_c at the
+/// interval's largest overlap over dt (≥ contact_steps).
+///
 /// Limits (EngineError): a non-finite state, or an overlap above numerics.max_overlap (armed once
-/// the largest overlap is below it). Only the linear law, no friction.
+/// the largest overlap is below it). No friction.
 
 #include <cstdint>
 #include <vector>
@@ -78,12 +89,22 @@ struct InertialSoftParams {
   bool pressure_control = false;  ///< the box dilates to hold target_pressure (barostat.hpp)
   double target_pressure = 0.0;   ///< p_t > 0 (pressure control)
   double pressure_relaxation_strain = inertial_soft_defaults::kPressureRelaxationStrain;  ///< Δγ_p
+  /// Hertzian contacts, f = k δ^{3/2} − η_ij δ^{1/4} v_n (UniformRestitutionHertzDashpot),
+  /// instead of the linear spring–dashpot.
+  bool hertz = false;
 };
 
 /// The largest step for which the scheme above is stable on one pair of reduced mass m with
 /// spring k and damping ratio ζ (spectral radius of its linear step map ≤ 1, by bisection):
 /// 2/ω0 at ζ = 0 (velocity Verlet), smaller with the dashpot.
 double inertial_soft_stable_step(double stiffness, double damping_ratio, double reduced_mass);
+
+/// The shortest contact of a pair of reduced mass m under `params`' law: the linear t_c, or the
+/// Hertzian collision whose largest overlap is params.max_overlap. dt = that/contact_steps.
+double inertial_soft_contact_time(const InertialSoftParams& params, double reduced_mass);
+/// The stable step of the scheme on that pair (Hertz: the law linearized at params.max_overlap,
+/// tangent stiffness (3/2) k δ^{1/2} and dashpot η δ^{1/4}).
+double inertial_soft_stable_step(const InertialSoftParams& params, double reduced_mass);
 
 template <int D>
 class InertialSoft final : public Engine<D> {
@@ -168,6 +189,8 @@ class InertialSoft final : public Engine<D> {
   LeesEdwardsBox<D> box_;
   InertialSoftParams params_;
   UniformRestitutionSpringDashpot law_;
+  UniformRestitutionHertzDashpot hertz_law_;  ///< params.hertz
+  double lightest_pair_mass_ = 0.0;
   Barostat barostat_;  ///< pressure control: ė from p (unused at constant volume)
   double cutoff_;
   double tc_min_ = 0.0, dt_ = 0.0;
@@ -193,6 +216,7 @@ class InertialSoft final : public Engine<D> {
   std::uint64_t steps_ = 0, collisions_ = 0;
   bool overlap_limit_armed_ = false;
   double max_overlap_ = 0.0;
+  double interval_max_overlap_ = 0.0;  ///< the largest overlap since the interval began
   double total_dissipated_ = 0.0;  ///< D_dashpot + D_drag since the start (kCollisions)
   // Scratch.
   VecArray<D> predicted_, peculiar_;

@@ -306,8 +306,7 @@ BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_th
   BOOST_TEST(mentions(coarse, "the stable step is "));
   BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\nrestitution = 0.005\n"),
                       "[model] restitution = 0.005 is out of range: accepted [0.01, 1]"));
-  BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\ncontact_law = \"hertz\"\n"),
-                      "contact_law = \"hertz\" is not built yet"));
+  BOOST_TEST(with("stiffness = 1e3\n", "stiffness = 1e3\ncontact_law = \"hertz\"\n").empty());
   BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\nfriction = 0.5\n"),
                       "friction = 0.5 is not built yet"));
   BOOST_TEST(mentions(with("shear_rate = 0.1", "inertial_number = 0.1"),

@@ -125,4 +125,66 @@ struct UniformRestitutionSpringDashpot {
   }
 };
 
+/// The head-on collision of the Hertz law with the Tsuji dashpot, in units where it is universal.
+/// For a pair of reduced mass m_ij, f = k δ^{3/2} − α √(k m_ij) δ^{1/4} v_n, and the lengths
+/// L = (m_ij v²/k)^{2/5} and times T = L/v of an impact at speed v bring m_ij δ̈ = −f to
+///
+///     x'' = −x^{3/2} − α x^{1/4} x',   x(0) = 0, x'(0) = 1,
+///
+/// which holds no v: every impact speed has the same restitution e(α) and the same dimensionless
+/// contact time τ(α) and largest overlap x_max(α) (Tsuji, Tanaka & Ishida, Powder Technol. 71,
+/// 239 (1992)). hertz_dashpot_collision() integrates it to the separation, x = 0 again, in three
+/// pieces chosen so that the integrand is smooth in each (δ^{1/4} and δ^{3/2} are not at δ = 0):
+/// the approach in s = t^{1/4}, the middle in t, the separation in w = x^{1/4}, each with 2048
+/// fixed RK4 steps (at α = 0 it gives the exact τ = (4/5) x_max B(2/5, 1/2) to 1e-12,
+/// contact_law_test.cpp).
+struct HertzDashpotCollision {
+  double damping = 0.0;       ///< α
+  double restitution = 1.0;   ///< e = −x'(τ)
+  double contact_time = 0.0;  ///< τ, in units of T
+  double max_overlap = 0.0;   ///< x_max, in units of L
+};
+HertzDashpotCollision hertz_dashpot_collision(double damping);
+
+/// Hertzian contacts with one restitution e for every pair and every impact speed (Tsuji et
+/// al. 1992): f = k δ^{3/2} − η_ij δ^{1/4} v_n with η_ij = α √(k m_ij), α = α(e) solved from the
+/// dimensionless collision above. k is the scene's `stiffness` as it stands (force per
+/// length^{3/2}; HertzRepulsion). Unlike the linear law, a contact's duration depends on the
+/// impact: t_c = τ √(m_ij/k) L^{−1/4} for a collision whose largest overlap is δ_max = x_max L,
+/// shorter for harder impacts, so an engine takes its step from the largest overlap it accepts.
+struct UniformRestitutionHertzDashpot {
+  double stiffness = 0.0;          ///< k
+  HertzDashpotCollision unit;      ///< α and the dimensionless collision of e
+
+  /// α(e) for e ∈ (0, 1] by regula falsi on hertz_dashpot_collision() (|e(α) − e| ≤ 1e-13).
+  static UniformRestitutionHertzDashpot from_restitution(double stiffness, double restitution);
+
+  /// The dashpot coefficient of a pair at overlap δ: η_ij δ^{1/4} (f_dashpot = −that × v_n).
+  double dashpot(double overlap, double reduced_mass) const {
+    return unit.damping * std::sqrt(stiffness * reduced_mass) * std::sqrt(std::sqrt(overlap));
+  }
+  double spring(double overlap) const { return stiffness * overlap * std::sqrt(overlap); }
+  double energy(double overlap) const {
+    return 0.4 * stiffness * overlap * overlap * std::sqrt(overlap);
+  }
+  /// df/dδ of the spring, (3/2) k δ^{1/2}.
+  double tangent_stiffness(double overlap) const { return 1.5 * stiffness * std::sqrt(overlap); }
+  /// The duration of a collision of a pair of reduced mass m whose largest overlap is δ_max.
+  double contact_time_at_overlap(double reduced_mass, double max_overlap) const {
+    const double length = max_overlap / unit.max_overlap;
+    return unit.contact_time * std::sqrt(reduced_mass / stiffness) / std::sqrt(std::sqrt(length));
+  }
+  /// The duration and the largest overlap of an impact at normal speed v.
+  double contact_time(double reduced_mass, double speed) const {
+    return unit.contact_time * impact_length(reduced_mass, speed) / speed;
+  }
+  double max_overlap(double reduced_mass, double speed) const {
+    return unit.max_overlap * impact_length(reduced_mass, speed);
+  }
+  /// L = (m v²/k)^{2/5}.
+  double impact_length(double reduced_mass, double speed) const {
+    return std::pow(reduced_mass * speed * speed / stiffness, 0.4);
+  }
+};
+
 }  // namespace jamscale::sim
