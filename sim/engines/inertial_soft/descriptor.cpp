@@ -251,6 +251,7 @@ EngineDescriptor inertial_soft_descriptor() {
                    "temperature",
                    "collision_rate",
                    "collisions_per_strain",
+                   "energy_dissipated_per_collision",
                    "max_overlap",
                    "velocity_decorrelation_strain",
                    "correlation_length"};

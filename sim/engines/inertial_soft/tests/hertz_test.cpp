@@ -161,6 +161,36 @@ BOOST_AUTO_TEST_CASE(the_restitution_converges_at_the_order_of_the_dashpots_onse
   BOOST_TEST(std::abs(hertz_collision<2>(1.0, 1.0, 200).restitution - 1.0) < 1e-8);
 }
 
+BOOST_AUTO_TEST_CASE(one_collision_dissipates_what_its_restitution_takes_per_contact_created) {
+  // A head-on collision of d = 1 and 1.4 at unit speed within one interval, linear and Hertz,
+  // e = 0.5: one contact created, energy_dissipated_per_collision = (1 − e'²) m_ij/2 with e' the
+  // measured restitution; the two differ by the interval's energy-balance residual (O(dt²):
+  // 1e-5 of the kinetic energy at t_c/dt = 400).
+  for (bool hertz : {false, true}) {
+    sim::Particles<2> p;
+    p.resize(2);
+    p.diameter = {1.0, 1.4};
+    for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<2>(p.diameter[i]);
+    const double m = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+    sim::InertialSoftParams prm;
+    prm.hertz = hertz;
+    prm.restitution = 0.5;
+    prm.contact_steps = 400;
+    prm.max_overlap = 0.05;
+    p.position = {sim::Vec<2>(9.0, 10.0), sim::Vec<2>(10.3, 10.0)};
+    p.velocity = {sim::Vec<2>(0.5, 0.0), sim::Vec<2>(-0.5, 0.0)};
+    sim::InertialSoft<2> engine(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(20.0, 20.0)), prm);
+    engine.advance_time(1.0);  // 0.1 of approach, the contact (< 0.1 here), then apart
+    const auto& v = engine.particles().velocity;
+    const double e = v[1][0] - v[0][0];
+    BOOST_TEST_REQUIRE(e > 0.4);  // the collision happened and ended
+    const auto o = engine.snapshot(0).engine_observables;
+    BOOST_TEST(o.at("collisions_per_strain") != o.at("collisions_per_strain"));  // no shear: NaN
+    BOOST_TEST(o.at("energy_dissipated_per_collision") == 0.5 * m * (1.0 - e * e),
+               tt::tolerance(1e-5));
+  }
+}
+
 namespace {
 
 // A sheared dense flow with Hertzian contacts: N = 64, φ = 0.8 (2D) or 0.55 (3D), k = 1e3,
