@@ -9,6 +9,8 @@ namespace jamscale::sim::inertial_hard_defaults {
 inline constexpr double kRestitution = 0.5;  ///< [model] restitution e (PHYSICS.md: 0.5 is common)
 inline constexpr double kDensity = 1.0;      ///< [model] density ρ
 inline constexpr double kTcDuration = 0.0;   ///< [model] tc_duration t_c (0: the TC model is off)
+/// [model] restitution_speed v0 (0: e is the same at every impact speed).
+inline constexpr double kRestitutionSpeed = 0.0;
 /// [numerics] skin: the neighbour shell, d_s. Pairs closer than d_max + skin are listed; a
 /// particle's shell event fires when it has moved 0.4 skin from its reference (relative to the
 /// affine flow), and the strain event when the affine deformation alone could close the rest

@@ -44,6 +44,11 @@ std::vector<KeySpec> keys() {
                  "elastic, 0 = perfectly inelastic"),
       number_key("model", "density", defaults::kDensity, positive(), "",
                  "mass density ρ: m_i = ρ v_i (the inertial number 𝓘 = ε̇ ⟨d⟩ √(ρ/p))"),
+      number_key("model", "restitution_speed", defaults::kRestitutionSpeed, nonnegative(),
+                 "velocity",
+                 "v0 of a velocity-dependent restitution (McNamara & Falcon 2005): an impact at "
+                 "normal speed g < v0 has e(g) = 1 − (1 − e)(g/v0)^{3/4} (→ 1 as g → 0), one at "
+                 "g ≥ v0 has e; 0 = the same e at every speed"),
       number_key("model", "tc_duration", defaults::kTcDuration, nonnegative(), "time",
                  "TC model (Luding & McNamara 1998): a collision of a particle that collided less "
                  "than t_c ago is elastic; 0 = off (then an inelastic collapse stops the run)"),
@@ -211,6 +216,7 @@ InertialHardParams inertial_hard_params(const Scene& scene) {
   InertialHardParams p;
   p.restitution = scene.number("model", "restitution");
   p.tc_duration = scene.number("model", "tc_duration");
+  p.restitution_speed = scene.number("model", "restitution_speed");
   p.shear_rate = scene.shear_rate.value_or(0.0);
   p.skin = scene.number("numerics", "skin");
   p.pair_search = scene.text("numerics", "pair_search") == "all-pairs" ? PairSearch::kAllPairs
@@ -263,7 +269,8 @@ EngineDescriptor inertial_hard_descriptor() {
                   "verlet-list",
                   "cell-list",
                   "all-pairs-prediction",
-                  "tc-model"};
+                  "tc-model",
+                  "velocity-dependent-restitution"};
   d.check = check;
   d.make2 = make<2>;
   d.make3 = make<3>;

@@ -84,17 +84,18 @@ InertialHard<D>::InertialHard(Particles<D> particles, LeesEdwardsBox<D> box,
     throw EngineError(EngineError::Kind::kInvalid, "inertial-hard: needs at least 2 particles");
   const auto& p = params;
   if (!(p.restitution >= 0.0 && p.restitution <= 1.0) || !(p.tc_duration >= 0.0) ||
+      !(p.restitution_speed >= 0.0) || !std::isfinite(p.restitution_speed) ||
       !(p.shear_rate >= 0.0) || !std::isfinite(p.shear_rate) || !(p.skin > 0.0) ||
       !(p.contact_window > 0.0) || !(p.collapse_window > 0.0) ||
       !(p.collapse_fraction > 0.0 && p.collapse_fraction < 1.0) || !(p.max_collisions >= 1.0) ||
       !(p.max_overlap > 0.0)) {
     std::ostringstream m;
-    m << "inertial-hard: needs restitution in [0, 1], tc_duration >= 0, shear rate >= 0, skin > 0, "
-         "contact_window > 0, collapse_window > 0, collapse_fraction in (0, 1), max_collisions "
-         ">= 1 and max_overlap > 0 (got "
-      << p.restitution << ", " << p.tc_duration << ", " << p.shear_rate << ", " << p.skin << ", "
-      << p.contact_window << ", " << p.collapse_window << ", " << p.collapse_fraction << ", "
-      << p.max_collisions << ", " << p.max_overlap << ")";
+    m << "inertial-hard: needs restitution in [0, 1], tc_duration >= 0, a finite "
+         "restitution_speed >= 0, shear rate >= 0, skin > 0, contact_window > 0, collapse_window "
+         "> 0, collapse_fraction in (0, 1), max_collisions >= 1 and max_overlap > 0 (got "
+      << p.restitution << ", " << p.tc_duration << ", " << p.restitution_speed << ", "
+      << p.shear_rate << ", " << p.skin << ", " << p.contact_window << ", " << p.collapse_window
+      << ", " << p.collapse_fraction << ", " << p.max_collisions << ", " << p.max_overlap << ")";
     throw EngineError(EngineError::Kind::kInvalid, m.str());
   }
   d_max_ = *std::max_element(particles_.diameter.begin(), particles_.diameter.end());
@@ -656,7 +657,10 @@ void InertialHard<D>::collide(std::uint32_t i, std::uint32_t j) {
   }
   const bool tc = params_.tc_duration > 0.0 && (now_ - last_collision_[i] < params_.tc_duration ||
                                                 now_ - last_collision_[j] < params_.tc_duration);
-  const double e = tc ? 1.0 : params_.restitution;
+  double e = tc ? 1.0 : params_.restitution;
+  if (!tc && params_.restitution_speed > 0.0 && -gn < params_.restitution_speed) {
+    e = 1.0 - (1.0 - params_.restitution) * std::pow(-gn / params_.restitution_speed, 0.75);
+  }
   if (tc) ++tc_elastic_;
   const double mi = particles_.mass[i], mj = particles_.mass[j];
   const double mij = mi * mj / (mi + mj);
@@ -750,7 +754,8 @@ void InertialHard<D>::check_collapse() {
       m << (a ? ", " : " ") << order[a] << " (" << window_count_[order[a]] << ")";
     }
     m << " (restitution " << params_.restitution
-      << "; the TC model, [model] tc_duration > 0, prevents it)";
+      << "; the TC model, [model] tc_duration > 0, or a velocity-dependent restitution, "
+         "[model] restitution_speed > 0, prevents it)";
     throw EngineError(EngineError::Kind::kCollapse, m.str());
   }
   window_duration_ = duration;
@@ -1044,6 +1049,7 @@ std::vector<std::string> InertialHard<D>::components() const {
     c.push_back("all-pairs-prediction");
   }
   if (params_.tc_duration > 0.0) c.push_back("tc-model");
+  if (params_.restitution_speed > 0.0) c.push_back("velocity-dependent-restitution");
   return c;
 }
 

@@ -26,7 +26,10 @@
 /// on j is J n, J = −(1 + e) m_ij g_n, m_ij = m_i m_j/(m_i + m_j) (on i: −J n), so the normal
 /// relative velocity becomes −e g_n, and the energy (1 − e²) m_ij g_n²/2 is dissipated. TC model
 /// (Luding & McNamara, Granular Matter 1, 113 (1998)): if either particle collided less than t_c
-/// ago, e = 1.
+/// ago, e = 1. Velocity-dependent restitution (params.restitution_speed v0 > 0; McNamara &
+/// Falcon, PRE 71, 031302 (2005)): e(g) = 1 − (1 − e)(g/v0)^{3/4} for an impact speed g = −g_n
+/// below v0, e above it (continuous at v0; e → 1 for grazing impacts, so a slow cluster's
+/// collisions become elastic: a physical cure of inelastic collapse beside TC).
 ///
 /// Machinery (Smallenburg, arXiv:2201.01100, with a binary heap): one scheduled event per
 /// particle (its earliest: a collision or its shell event) in a binary heap indexed by particle
@@ -92,10 +95,11 @@ enum class PairSearch { kNeighborList, kAllPairs };
 
 /// The engine's parameters. Defaults are the scene keys' (defaults.hpp).
 struct InertialHardParams {
-  double restitution = inertial_hard_defaults::kRestitution;  ///< e ∈ [0, 1]
-  double tc_duration = inertial_hard_defaults::kTcDuration;   ///< t_c ≥ 0 (0: no TC)
-  double shear_rate = 0.0;                                    ///< ε̇ ≥ 0
-  double skin = inertial_hard_defaults::kSkin;                ///< the shell s, d_s
+  double restitution = inertial_hard_defaults::kRestitution;             ///< e ∈ [0, 1]
+  double tc_duration = inertial_hard_defaults::kTcDuration;              ///< t_c ≥ 0 (0: no TC)
+  double restitution_speed = inertial_hard_defaults::kRestitutionSpeed;  ///< v0 ≥ 0 (0: constant e)
+  double shear_rate = 0.0;                                               ///< ε̇ ≥ 0
+  double skin = inertial_hard_defaults::kSkin;                           ///< the shell s, d_s
   PairSearch pair_search = PairSearch::kNeighborList;
   double contact_window = inertial_hard_defaults::kContactWindow;        ///< mean collision times
   double collapse_window = inertial_hard_defaults::kCollapseWindow;      ///< collisions/particle

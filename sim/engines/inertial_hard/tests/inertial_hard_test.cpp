@@ -5,6 +5,7 @@
 // scenes, and a bit-identical save/load.
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <numbers>
@@ -112,7 +113,7 @@ constexpr int kSamples = 10;
 // Two particles of diameters 1 and 1.4 (unequal masses) approaching head-on along x in a large
 // box, no shear: the engine's one collision.
 template <int D>
-sim::InertialHard<D>::CollisionRecord head_on(double e) {
+sim::InertialHard<D>::CollisionRecord head_on(double e, double restitution_speed = 0.0) {
   sim::Particles<D> p;
   p.resize(2);
   p.diameter = {1.0, 1.4};
@@ -124,6 +125,7 @@ sim::InertialHard<D>::CollisionRecord head_on(double e) {
   p.velocity[1][0] = -0.3;
   sim::InertialHardParams prm;
   prm.restitution = e;
+  prm.restitution_speed = restitution_speed;
   sim::InertialHard<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(20.0)), prm);
   engine.record_collisions(true);
   engine.advance_time(1.0);
@@ -150,6 +152,39 @@ BOOST_AUTO_TEST_CASE(a_head_on_collision_reverses_the_normal_velocity_times_rest
       BOOST_TEST(std::abs(c3.normal_velocity_after - e) <= 4 * kRoundOff);
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(a_velocity_dependent_restitution_follows_its_law_on_either_side_of_v0) {
+  // Impact speed g = 1: below v0 = 4, e(1) = 1 − (1 − e)(1/4)^{3/4}; above v0 = 0.5, e itself.
+  for (double e : {0.0, 0.5}) {
+    const double slow = 1.0 - (1.0 - e) * std::pow(0.25, 0.75);
+    const auto below = head_on<2>(e, 4.0), above = head_on<2>(e, 0.5);
+    const auto at = head_on<3>(e, 1.0);
+    BOOST_TEST(std::abs(below.normal_velocity_after - slow) <= 4e-15);  // a few ulp, as above
+    BOOST_TEST(std::abs(above.normal_velocity_after - e) <= 4e-15);
+    BOOST_TEST(std::abs(at.normal_velocity_after - e) <= 4e-15);  // g = v0: continuous
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_velocity_dependent_restitution_runs_the_flow_that_collapses_without_tc) {
+  // The flow of the collapse test below (2D N = 256, e = 0.5, ε̇ = 1, no TC), which collapses at
+  // strain ≈ 0.2 with a constant e, runs 2 strains with v0 = 0.01 (1 % of ε̇ ⟨d⟩: impacts that
+  // slow are nearly elastic, those of the flow, ~ε̇ ⟨d⟩ 𝓛, are not touched), with its energy
+  // bookkeeping exact per sample (measured |residual| ≤ 6e-15; 1e-12 allows the sums' round-off).
+  const std::string base = replace(
+      replace(replace(kSheared, "particles = 64", "particles = 256"), "seed = 3", "seed = 1"),
+      "shear_rate = 0.5", "shear_rate = 1.0");
+  auto engine = engine_of<2>(
+      replace(base, "restitution = 0.5", "restitution = 0.5\nrestitution_speed = 0.01"));
+  for (int k = 1; k <= 20; ++k) {
+    engine->advance_to_strain(0.1 * k);
+    const auto o = engine->snapshot(sim::kVelocities).engine_observables;
+    BOOST_TEST(std::abs(o.at("energy_balance_residual")) <= 1e-12);
+  }
+  BOOST_TEST(engine->strain() == 2.0);
+  const auto parts = engine->components();
+  BOOST_TEST(
+      (std::find(parts.begin(), parts.end(), "velocity-dependent-restitution") != parts.end()));
 }
 
 BOOST_AUTO_TEST_CASE(a_collision_clock_with_nothing_left_to_collide_stops_typed) {
@@ -627,6 +662,9 @@ BOOST_AUTO_TEST_CASE(refusals_name_the_key_and_the_accepted_range) {
   BOOST_TEST(mentions(
       scene_problems(replace(kSheared, "restitution = 0.5", "restitution = 0.5\ntc_duration = -1")),
       "tc_duration = -1 is out of range: accepted [0, inf)"));
+  BOOST_TEST(mentions(scene_problems(replace(kSheared, "restitution = 0.5",
+                                             "restitution = 0.5\nrestitution_speed = -0.1")),
+                      "restitution_speed = -0.1 is out of range: accepted [0, inf)"));
 }
 
 BOOST_AUTO_TEST_CASE(a_resumed_engine_continues_bit_identically) {
