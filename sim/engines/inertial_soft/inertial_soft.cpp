@@ -492,12 +492,12 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   o["collision_rate"] = dt > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dt) : nan;
   o["collisions_per_strain"] =
       dg > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dg) : nan;
-  // Hertz: the contact of the lightest pair at the interval's largest overlap (the hardest
-  // impact seen), which lasts at least as long as the step's reference t_c(max_overlap).
   // The dashpots' dissipation (the collisional part; the drag's is not a collision's) per contact
   // created in the interval.
   o["energy_dissipated_per_collision"] =
       interval_collisions_ > 0 ? dashpot_work_ / double(interval_collisions_) : nan;
+  // Hertz: the contact of the lightest pair at the interval's largest overlap (the hardest
+  // impact seen), which lasts at least as long as the step's reference t_c(max_overlap).
   o["contact_time_resolution"] =
       params_.hertz && interval_max_overlap_ > 0.0
           ? hertz_law_.contact_time_at_overlap(lightest_pair_mass_, interval_max_overlap_) / dt_
