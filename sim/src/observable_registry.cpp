@@ -59,6 +59,11 @@ const std::vector<ObservableSpec>& observable_specs() {
       {"power_dissipated_drag", K::kPerSample, 0,
        "power per particle dissipated by the drag −ξ(V − V_aff), averaged over the sample interval "
        "(the energy balance's D_drag/(N Δt))"},
+      {"power_dissipated_friction", K::kPerSample, 0,
+       "power per particle dissipated by Coulomb slip at the contacts, averaged over the sample "
+       "interval (the energy balance's D_friction/(N Δt); 0 without friction)"},
+      {"sliding_fraction", K::kPerSample, 0,
+       "fraction of the contacts at the Coulomb limit k_t |ξ| = μ_p f_n⁺ (0 without friction)"},
       {"energy_balance_residual", K::kPerSample, 0,
        "(W_shear − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag)/(|W_shear| + |W_baro|) "
        "over the sample interval (W_shear the work of the shear stress, σ ε̇ Ω integrated; "

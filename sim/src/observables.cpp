@@ -64,7 +64,16 @@ std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
   const double dmean = mean_diameter(s.diameter);
   // The kinetic (streaming) part is zero for the overdamped engines (INTERFACE.md: pressure with
   // the kinetic part added for inertial engines).
-  const Mat<D> sigma = contact_stress<D>(s.contacts, volume) + s.kinetic_stress;
+  Mat<D> sigma = contact_stress<D>(s.contacts, volume) + s.kinetic_stress;
+  if (!s.tangential_forces.empty()) {
+    // The tangential forces, symmetrized: the antisymmetric part of Σ r f_tᵀ/Ω is the torque
+    // density, whose mean vanishes in a steady state.
+    Mat<D> t = Mat<D>::Zero();
+    for (std::size_t k = 0; k < s.contacts.size(); ++k) {
+      t += s.contacts[k].branch * s.tangential_forces[k].transpose();
+    }
+    sigma += (0.5 / volume) * (t + t.transpose());
+  }
   const double p = sigma.trace() / D;
   const double shear = -sigma(kFlow, kGradient);
   const auto coord = coordination<D>(n, s.contacts);

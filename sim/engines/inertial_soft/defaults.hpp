@@ -10,7 +10,11 @@ inline constexpr double kStiffness = 1e4;    ///< [model] stiffness k (κ = k/p 
 inline constexpr double kRestitution = 0.5;  ///< [model] restitution e (PHYSICS.md: 0.5 is common)
 inline constexpr double kDensity = 1.0;      ///< [model] density ρ
 inline constexpr double kDrag = 0.0;         ///< [model] drag ξ (0: dry granular)
-inline constexpr double kFriction = 0.0;     ///< [model] friction μ_p (only 0 is built)
+inline constexpr double kFriction = 0.0;     ///< [model] friction μ_p (0: frictionless)
+/// [model] tangential_stiffness_ratio k_t/k: 2/7 gives homogeneous spheres equal normal and
+/// tangential (sticking) frequencies, ω_t² = (1 + m_ij Σ a²/I) k_t/m_ij = (7/2) k_t/m_ij
+/// (Schäfer, Dippel & Wolf 1996); disks: (3) k_t/m_ij, so ω_t/ω_n = √(6/7) at 2/7.
+inline constexpr double kTangentialStiffnessRatio = 2.0 / 7.0;
 inline constexpr long kContactSteps = 50;    ///< [numerics] contact_steps, t_c/dt
 inline constexpr double kSkin = 0.3;         ///< [numerics] skin, d_s
 inline constexpr double kMaxOverlap = 0.3;   ///< [numerics] max_overlap, d_s

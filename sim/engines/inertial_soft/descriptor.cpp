@@ -45,7 +45,13 @@ std::vector<KeySpec> keys() {
       number_key(
           "model", "friction", defaults::kFriction,
           Range{0.0, std::numeric_limits<double>::infinity(), false, true}, "",
-          "Coulomb friction coefficient μ_p of the contacts; only 0 (frictionless) is built"),
+          "Coulomb friction coefficient μ_p of the contacts: a Cundall–Strack tangential spring "
+          "capped at μ_p f_n, with the particles' rotations; 0 = frictionless"),
+      number_key("model", "tangential_stiffness_ratio", defaults::kTangentialStiffnessRatio,
+                 Range{0.0, 1.0, true, false}, "",
+                 "k_t/k of the tangential spring (friction > 0); 2/7 gives spheres equal normal "
+                 "and tangential frequencies (disks: ω_t/ω_n = √(6/7)); up to 1 the step stays "
+                 "t_c/contact_steps (ω_t/ω_n ≤ √3.5 = 1.87: ω_t dt ≤ 0.3 at 20 steps)"),
       integer_key("numerics", "contact_steps", defaults::kContactSteps, closed(1, 1e8),
                   "t_c/dt: velocity-Verlet steps per contact of the lightest pair (the shortest "
                   "contact time); at least 20 (refused below, with the stable step)"),
@@ -134,12 +140,6 @@ void check(const Scene& s, std::vector<std::string>& problems) {
         "[model] contact_law = \"hertz\" is not built yet for inertial-soft; use "
         "\"linear\"");
   }
-  if (s.number("model", "friction") != 0.0) {
-    std::ostringstream m;
-    m << "[model] friction = " << s.number("model", "friction")
-      << " is not built yet for inertial-soft (frictionless only): accepted 0";
-    problems.push_back(m.str());
-  }
   const auto steps = s.integer("numerics", "contact_steps");
   if (steps < defaults::kMinContactSteps) {
     const double k = s.number("model", "stiffness");
@@ -207,6 +207,8 @@ InertialSoftParams inertial_soft_params(const Scene& scene, double mean_diameter
   p.contact_steps = double(scene.integer("numerics", "contact_steps"));
   p.skin = scene.number("numerics", "skin");
   p.max_overlap = scene.number("numerics", "max_overlap");
+  p.friction = scene.number("model", "friction");
+  p.tangential_stiffness_ratio = scene.number("model", "tangential_stiffness_ratio");
   p.pressure_control = scene.control == Control::kPressure;
   if (p.pressure_control) {
     p.target_pressure = *scene.pressure;
@@ -219,9 +221,9 @@ EngineDescriptor inertial_soft_descriptor() {
   EngineDescriptor d;
   d.name = "inertial-soft";
   d.summary =
-      "spring–dashpot DEM: frictionless soft particles with mass, one restitution for "
-      "every pair, velocity Verlet, optional drag against the affine flow; constant volume or "
-      "pressure (the shared barostat)";
+      "spring–dashpot DEM: soft particles with mass, one restitution for every pair, optional "
+      "Coulomb friction (tangential spring, rotations), velocity Verlet, optional drag against "
+      "the affine flow; constant volume or pressure (the shared barostat)";
   d.keys = keys();
   d.drive_rates = {"shear_rate", "viscous_number", "inertial_number"};
   d.observables = {"pressure",
@@ -240,6 +242,8 @@ EngineDescriptor inertial_soft_descriptor() {
                    "power_dissipated",
                    "power_dissipated_contacts",
                    "power_dissipated_drag",
+                   "power_dissipated_friction",
+                   "sliding_fraction",
                    "energy_balance_residual",
                    "contact_time_resolution",
                    "kinetic_energy",
@@ -253,7 +257,7 @@ EngineDescriptor inertial_soft_descriptor() {
   d.snapshot_fields = kPositions | kVelocities | kContacts | kMasses | kKineticStress | kCollisions;
   d.components = {"lees-edwards-box",  "linear-spring-dashpot",      "verlet-list",
                   "cell-list",         "velocity-verlet-integrator", "affine-drag",
-                  "isotropic-barostat"};
+                  "isotropic-barostat", "coulomb-friction"};
   d.check = check;
   d.dimensionless = [](const Scene& s, const nlohmann::json& obs, nlohmann::json& out) {
     // From the run's mean pressure and the drive's ε̇: 𝓘 = ε̇ ⟨d⟩ √(ρ/p), 𝓙 = ξ ε̇/(p ⟨d⟩^{d−2})

@@ -70,14 +70,18 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
   if (!(params.stiffness > 0.0) ||
       !(params.restitution >= d::kMinRestitution && params.restitution <= 1.0) ||
       !(params.drag >= 0.0) || !(params.shear_rate >= 0.0) ||
+      !(params.friction >= 0.0 && std::isfinite(params.friction)) ||
+      !(params.tangential_stiffness_ratio > 0.0 && params.tangential_stiffness_ratio <= 1.0) ||
       (params.pressure_control &&
        !(params.target_pressure > 0.0 && params.pressure_relaxation_strain > 0.0))) {
     std::ostringstream m;
     m << "inertial-soft: needs stiffness > 0, restitution in [" << d::kMinRestitution
-      << ", 1], drag >= 0, shear rate >= 0 and, under pressure control, a target pressure and "
-         "relaxation strain > 0 (got "
+      << ", 1], drag >= 0, shear rate >= 0, a finite friction >= 0, a tangential stiffness "
+         "ratio in (0, 1] and, under pressure control, a target pressure and relaxation strain > "
+         "0 (got "
       << params.stiffness << ", " << params.restitution << ", " << params.drag << ", "
-      << params.shear_rate << ", " << params.target_pressure << ", "
+      << params.shear_rate << ", " << params.friction << ", "
+      << params.tangential_stiffness_ratio << ", " << params.target_pressure << ", "
       << params.pressure_relaxation_strain << ")";
     throw EngineError(EngineError::Kind::kInvalid, m.str());
   }
@@ -105,6 +109,7 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
   }
   compute_forces(particles_.velocity);
   settle_dilation(particles_.velocity);
+  if (params_.friction > 0.0) start_friction();
   powers_ = powers(particles_.velocity);
   max_overlap_ = 0.0;
   for (const auto& c : contacts_) max_overlap_ = std::max(max_overlap_, c.overlap);
@@ -184,6 +189,7 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
     virial += particles_.mass[i] * u[i].squaredNorm();
     if (params_.drag > 0.0) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
   }
+  if (frictional_) omega_sigma -= tangential_shear_virial();
   p.shear = params_.shear_rate * omega_sigma;
   p.dashpot = dashpot;
   p.dashpot_dilation = dashpot_dilation;
@@ -264,6 +270,7 @@ double InertialSoft<D>::kinetic_energy() const {
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     e += particles_.mass[i] * peculiar(i, particles_.velocity[i]).squaredNorm();
   }
+  if (frictional_) return 0.5 * e + rotational_energy();
   return 0.5 * e;
 }
 
@@ -274,6 +281,7 @@ void InertialSoft<D>::start_interval() {
   time0_ = time_;
   strain0_ = box_.strain();
   shear_work_ = dashpot_work_ = drag_work_ = barostat_work_ = 0.0;
+  friction_work_ = 0.0;
   interval_collisions_ = 0;
 }
 
@@ -284,6 +292,7 @@ void InertialSoft<D>::one_step(double dt) {
   auto& v = particles_.velocity;
   const double rate = dilation_;  // a, held over the step (pressure control; 0 at constant volume)
   for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  if (frictional_) kick_spins(0.5 * dt);
   dilate(rate, 0.5 * dt);
   box_.set_strain(box_.strain() + params_.shear_rate * dt);
   const double jump = params_.shear_rate * box_.length(kGradient);
@@ -300,7 +309,10 @@ void InertialSoft<D>::one_step(double dt) {
   previous_contacts_.swap(contacts_);
   compute_forces(predicted_);
   settle_dilation(predicted_);  // a of the next step; the dashpots follow it
+  // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
+  const double slip = frictional_ ? apply_friction(dt) : 0.0;
   for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  if (frictional_) kick_spins(0.5 * dt);
   const Powers p = powers(predicted_);
   // The trapezoids, with the step's own a at both ends (a changes between steps).
   const double dashpot = 0.5 * dt * (dashpot_power(powers_, rate) + dashpot_power(p, rate));
@@ -309,6 +321,10 @@ void InertialSoft<D>::one_step(double dt) {
   drag_work_ += 0.5 * dt * (powers_.drag + p.drag);
   barostat_work_ += 0.5 * dt * rate * (powers_.virial + p.virial);
   total_dissipated_ += dashpot + 0.5 * dt * (powers_.drag + p.drag);
+  if (frictional_) {
+    friction_work_ += slip;
+    total_dissipated_ += slip;
+  }
   powers_ = p;
   // Contacts created in this step: both lists are sorted by (i, j) (the pair loop's order).
   std::size_t a = 0;
@@ -398,12 +414,15 @@ typename InertialSoft<D>::EnergyBalance InertialSoft<D>::energy_balance() const 
   const double kinetic = kinetic_energy();
   b.kinetic_change = kinetic - kinetic0_;
   b.elastic_change = elastic_energy_ - elastic0_;
-  b.residual =
-      b.shear_work - b.barostat_work - b.kinetic_change - b.elastic_change - b.dashpot - b.drag;
+  b.friction = friction_work_;
+  b.residual = b.shear_work - b.barostat_work - b.kinetic_change - b.elastic_change - b.dashpot -
+               b.drag - b.friction;
   // The work done on the particles, |W_shear| + |W_baro| (the barostat's may exceed the shear's
   // while the box relaxes); the energies and dissipations when no work was done.
   const double work = std::abs(b.shear_work) + std::abs(b.barostat_work);
-  b.scale = work != 0.0 ? work : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag);
+  b.scale = work != 0.0 ? work
+                        : kinetic0_ + elastic0_ + std::abs(b.dashpot) + std::abs(b.drag) +
+                              std::abs(b.friction);
   return b;
 }
 
@@ -439,6 +458,14 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   // Contacts are always filled: the stress needs them and they are held (no cost).
   s.contacts.reserve(contacts_.size());
   for (const auto& c : contacts_) s.contacts.push_back({c.i, c.j, c.branch, c.force, c.overlap});
+  std::size_t sliding = 0;
+  if (frictional_) {
+    s.tangential_forces.reserve(contacts_.size());
+    for (const auto& t : tangential_) {
+      s.tangential_forces.push_back(t.force);
+      sliding += t.sliding;
+    }
+  }
   s.collisions = double(collisions_);
   s.dissipated_energy = total_dissipated_;
   // The interval's own measurements.
@@ -449,6 +476,8 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   o["energy_balance_residual"] = b.scale > 0.0 ? b.residual / b.scale : 0.0;
   o["power_dissipated_contacts"] = dt > 0.0 ? dashpot_work_ / (double(n) * dt) : nan;
   o["power_dissipated_drag"] = dt > 0.0 ? drag_work_ / (double(n) * dt) : nan;
+  o["power_dissipated_friction"] = dt > 0.0 ? friction_work_ / (double(n) * dt) : nan;
+  o["sliding_fraction"] = contacts_.empty() ? nan : double(sliding) / double(contacts_.size());
   o["collision_rate"] = dt > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dt) : nan;
   o["collisions_per_strain"] =
       dg > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dg) : nan;
@@ -477,6 +506,7 @@ std::vector<std::string> InertialSoft<D>::components() const {
   c.push_back(neighbors_.uses_cells() ? "cell-list" : "all-pairs-list");
   if (params_.drag > 0.0) c.push_back("affine-drag");
   if (params_.pressure_control) c.push_back("isotropic-barostat");
+  if (frictional_) c.push_back("coulomb-friction");
   return c;
 }
 
@@ -507,6 +537,7 @@ void InertialSoft<D>::save_state(std::ostream& out) const {
   w.value(steps_);
   w.value(collisions_);
   w.value(overlap_limit_armed_);
+  if (frictional_) save_friction(w);
 }
 
 template <int D>
@@ -547,10 +578,151 @@ void InertialSoft<D>::load_state(std::istream& in) {
     steps_ = r.value<std::uint64_t>();
     collisions_ = r.value<std::uint64_t>();
     overlap_limit_armed_ = r.value<bool>();
+    if (frictional_) load_friction(r);
   } catch (const std::runtime_error& e) {
     throw EngineError(EngineError::Kind::kInvalid, e.what());
   }
   neighbors_.build(particles_.position, box_);
+}
+
+// --- Friction (friction.hpp) ---------------------------------------------------------------------
+
+template <int D>
+void InertialSoft<D>::start_friction() {
+  const std::size_t n = particles_.size();
+  frictional_ = true;
+  tangential_stiffness_ = params_.tangential_stiffness_ratio * params_.stiffness;
+  spin_.assign(n, friction::affine_spin<D>(params_.shear_rate));
+  torque_.assign(n, friction::zero_spin<D>());
+  inverse_inertia_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = particles_.diameter[i];
+    inverse_inertia_[i] = 1.0 / (friction::inertia_factor<D>() * particles_.mass[i] * d * d);
+  }
+  tangential_.assign(contacts_.size(), friction::Tangential<D>{});
+}
+
+template <int D>
+double InertialSoft<D>::apply_friction(double dt) {
+  previous_tangential_.swap(tangential_);
+  tangential_.assign(contacts_.size(), friction::Tangential<D>{});
+  torque_.assign(particles_.size(), friction::zero_spin<D>());
+  const auto& dia = particles_.diameter;
+  const double kt = tangential_stiffness_;
+  double slip = 0.0, energy = 0.0;
+  // Both lists are sorted by (i, j): a merge finds each contact's previous state; a previous
+  // contact passed over has opened and releases its spring energy as slip.
+  std::size_t a = 0;
+  auto before = [](const AppliedContact& p, const AppliedContact& c) {
+    return p.i < c.i || (p.i == c.i && p.j < c.j);
+  };
+  auto release = [&](std::size_t k) {
+    slip += 0.5 * kt * previous_tangential_[k].spring.squaredNorm();
+  };
+  for (std::size_t k = 0; k < contacts_.size(); ++k) {
+    const AppliedContact& c = contacts_[k];
+    while (a < previous_contacts_.size() && before(previous_contacts_[a], c)) release(a++);
+    const bool existed = a < previous_contacts_.size() && previous_contacts_[a].i == c.i &&
+                         previous_contacts_[a].j == c.j;
+    if (!existed) continue;  // a new contact: ξ = 0, no force
+    const AppliedContact& old = previous_contacts_[a];
+    const Vec<D> n = c.branch / c.distance, n_old = old.branch / old.distance;
+    const Vec<D> carried = friction::transport<D>(previous_tangential_[a].spring, n_old, n);
+    const Vec<D> n_mid = (old.branch + c.branch).normalized();
+    // The levers to the contact point, a = d/2 − δ/2 (a_i + a_j = |r_ij|), at the step's middle.
+    const double half_overlap = 0.25 * (old.overlap + c.overlap);
+    const double ai_mid = 0.5 * dia[c.i] - half_overlap, aj_mid = 0.5 * dia[c.j] - half_overlap;
+    Vec<D> step = (c.branch - old.branch) -
+                  dt * friction::cross<D>(ai_mid * spin_[c.i] + aj_mid * spin_[c.j], n_mid);
+    step -= step.dot(n_mid) * n_mid;
+    Vec<D> trial = carried + step;
+    trial -= trial.dot(n) * n;
+    const auto limited =
+        friction::coulomb_limit<D>(carried, trial, kt, params_.friction, c.force);
+    ++a;
+    friction::Tangential<D>& t = tangential_[k];
+    t.spring = limited.spring;
+    t.force = -kt * limited.spring;
+    t.sliding = limited.sliding;
+    slip += limited.dissipated;
+    energy += 0.5 * kt * limited.spring.squaredNorm();
+    force_[c.i] -= t.force;
+    force_[c.j] += t.force;
+    // Torques of −f_t at a_i n on i and of f_t at −a_j n on j, a = d/2 − δ/2: the levers add up
+    // to |r_ij|, so the pair's torques about the centre of mass cancel (angular momentum).
+    const double ai = 0.5 * (dia[c.i] - c.overlap), aj = 0.5 * (dia[c.j] - c.overlap);
+    torque_[c.i] -= friction::moment<D>(ai * n, t.force);
+    torque_[c.j] -= friction::moment<D>(aj * n, t.force);
+  }
+  while (a < previous_contacts_.size()) release(a++);
+  elastic_energy_ += energy;
+  return slip;
+}
+
+template <int D>
+void InertialSoft<D>::kick_spins(double half_dt) {
+  for (std::size_t i = 0; i < spin_.size(); ++i) spin_[i] += (half_dt * inverse_inertia_[i]) * torque_[i];
+}
+
+template <int D>
+double InertialSoft<D>::rotational_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < spin_.size(); ++i) {
+    e += friction::squared_norm<D>(spin_[i]) / inverse_inertia_[i];
+  }
+  return 0.5 * e;
+}
+
+template <int D>
+double InertialSoft<D>::tangential_shear_virial() const {
+  double s = 0.0;
+  for (std::size_t k = 0; k < contacts_.size(); ++k) {
+    s += tangential_[k].force[kFlow] * contacts_[k].branch[kGradient];
+  }
+  return s;
+}
+
+template <int D>
+void InertialSoft<D>::save_friction(StateWriter& w) const {
+  for (std::size_t i = 0; i < spin_.size(); ++i) {
+    if constexpr (D == 2) {
+      w.value(spin_[i]);
+      w.value(torque_[i]);
+    } else {
+      w.vec<3>(spin_[i]);
+      w.vec<3>(torque_[i]);
+    }
+  }
+  for (const auto& t : tangential_) {
+    w.vec<D>(t.spring);
+    w.vec<D>(t.force);
+    w.value(t.sliding);
+  }
+  w.value(friction_work_);
+}
+
+template <int D>
+void InertialSoft<D>::load_friction(StateReader& r) {
+  // The counts are the particles' and the contacts' just read (no count of their own).
+  if (particles_.position.size() != spin_.size()) {
+    throw std::runtime_error("checkpoint: positions for another number of particles (corrupt)");
+  }
+  for (std::size_t i = 0; i < spin_.size(); ++i) {
+    if constexpr (D == 2) {
+      spin_[i] = r.value<double>();
+      torque_[i] = r.value<double>();
+    } else {
+      spin_[i] = r.vec<3>();
+      torque_[i] = r.vec<3>();
+    }
+  }
+  tangential_.resize(contacts_.size());
+  for (auto& t : tangential_) {
+    t.spring = r.vec<D>();
+    t.force = r.vec<D>();
+    t.sliding = r.value<bool>();
+  }
+  friction_work_ = r.value<double>();
 }
 
 template class InertialSoft<2>;

@@ -52,12 +52,18 @@
 /// step.
 ///
 /// Limits (EngineError): a non-finite state, or an overlap above numerics.max_overlap (armed once
-/// the largest overlap is below it). Only the linear law, no friction.
+/// the largest overlap is below it). Only the linear law.
+///
+/// Friction (μ_p > 0; friction.hpp): a Cundall–Strack tangential spring with a Coulomb limit,
+/// the particles' rotations (ω kicked with the torques in the same half-kicks), E_kin with
+/// Σ I ω²/2, E_elastic with Σ k_t |ξ|²/2, the slip dissipation D_friction in the balance, the
+/// shear power with the full contact force (−ε̇ Σ F_x r_y). At μ_p = 0 none of it runs.
 
 #include <cstdint>
 #include <vector>
 
 #include "engines/inertial_soft/defaults.hpp"
+#include "engines/inertial_soft/friction.hpp"
 #include "jamscale/sim/barostat.hpp"
 #include "jamscale/sim/contact_law.hpp"
 #include "jamscale/sim/engine.hpp"
@@ -65,6 +71,9 @@
 #include "jamscale/sim/particles.hpp"
 
 namespace jamscale::sim {
+
+class StateWriter;
+class StateReader;
 
 /// The engine's parameters. Defaults are the scene keys' (defaults.hpp).
 struct InertialSoftParams {
@@ -78,6 +87,8 @@ struct InertialSoftParams {
   bool pressure_control = false;  ///< the box dilates to hold target_pressure (barostat.hpp)
   double target_pressure = 0.0;   ///< p_t > 0 (pressure control)
   double pressure_relaxation_strain = inertial_soft_defaults::kPressureRelaxationStrain;  ///< Δγ_p
+  double friction = inertial_soft_defaults::kFriction;  ///< μ_p ≥ 0 (0: frictionless)
+  double tangential_stiffness_ratio = inertial_soft_defaults::kTangentialStiffnessRatio;  ///< k_t/k
 };
 
 /// The largest step for which the scheme above is stable on one pair of reduced mass m with
@@ -120,11 +131,16 @@ class InertialSoft final : public Engine<D> {
   struct EnergyBalance {
     double shear_work = 0.0, dashpot = 0.0, drag = 0.0;  ///< W_shear, D_dashpot, D_drag
     double barostat_work = 0.0;                          ///< W_baro = ∫ ė Ω p dt
+    double friction = 0.0;                               ///< D_friction (Coulomb slip)
     double kinetic_change = 0.0, elastic_change = 0.0;   ///< ΔE_kin, ΔE_elastic
-    double residual = 0.0;  ///< W − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag
+    double residual = 0.0;  ///< W − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag − D_fric
     double scale = 0.0;     ///< |W| + |W_baro|, or E_kin + E_elastic + D when both are 0
   };
   EnergyBalance energy_balance() const;
+  /// The angular velocities (empty at μ_p = 0).
+  const std::vector<friction::Spin<D>>& spins() const { return spin_; }
+  /// Sets the angular velocity of particle i (μ_p > 0; the tests' initial conditions).
+  void set_spin(std::size_t i, const friction::Spin<D>& w) { spin_.at(i) = w; }
 
  private:
   /// A contact of the current state, as the forces were applied.
@@ -163,6 +179,22 @@ class InertialSoft final : public Engine<D> {
   Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;
   void start_interval();
   void check_overlap();
+  // Friction (friction.hpp): called only at μ_p > 0.
+  /// ω, torques and tangential states of a new engine (ω of the affine flow, ξ = 0).
+  void start_friction();
+  /// After the normal forces (and the dilation's dashpot change) of a step of length dt: carries
+  /// each persisting contact's ξ over from previous_tangential_, increments and limits it, adds
+  /// f_t to force_ and the torques to torque_, k_t |ξ|²/2 to elastic_energy_; returns the slip
+  /// dissipation of the step.
+  double apply_friction(double dt);
+  /// ω += τ dt/(2 I) (a half-kick).
+  void kick_spins(double half_dt);
+  /// Σ I |ω|²/2.
+  double rotational_energy() const;
+  /// Σ_c f_t,x r_y: the tangential forces' part of −Ω σ_xy as the power needs it.
+  double tangential_shear_virial() const;
+  void save_friction(StateWriter& w) const;
+  void load_friction(StateReader& r);
 
   Particles<D> particles_;
   LeesEdwardsBox<D> box_;
@@ -198,6 +230,13 @@ class InertialSoft final : public Engine<D> {
   VecArray<D> predicted_, peculiar_;
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
   std::vector<AppliedContact> previous_contacts_;
+  // Friction (μ_p > 0 only; empty otherwise).
+  bool frictional_ = false;
+  double tangential_stiffness_ = 0.0;  ///< k_t = r k
+  std::vector<friction::Spin<D>> spin_, torque_;
+  std::vector<double> inverse_inertia_;
+  std::vector<friction::Tangential<D>> tangential_, previous_tangential_;  ///< by contacts_ index
+  double friction_work_ = 0.0;  ///< D_friction of the interval
 };
 
 }  // namespace jamscale::sim

@@ -308,8 +308,6 @@ BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_th
                       "[model] restitution = 0.005 is out of range: accepted [0.01, 1]"));
   BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\ncontact_law = \"hertz\"\n"),
                       "contact_law = \"hertz\" is not built yet"));
-  BOOST_TEST(mentions(with("stiffness = 1e3\n", "stiffness = 1e3\nfriction = 0.5\n"),
-                      "friction = 0.5 is not built yet"));
   BOOST_TEST(mentions(with("shear_rate = 0.1", "inertial_number = 0.1"),
                       "[drive] inertial_number needs control = \"pressure\""));
   BOOST_TEST(with("control = \"volume\"\npacking_fraction = 0.8\nshear_rate = 0.1",
@@ -322,12 +320,15 @@ BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_th
 
 BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) {
   // At constant volume and at constant pressure (the box, its dilation rate and the barostat's
-  // work are state too).
-  for (int run = 0; run < 4; ++run) {
+  // work are state too), and with friction (runs 4, 5: ω and the tangential springs are state).
+  for (int run = 0; run < 6; ++run) {
     const int dim = 2 + run % 2;
-    const std::string model = "restitution = 0.5\ndrag = 0.1\n";
+    const bool friction = run >= 4;
+    const std::string model =
+        friction ? "restitution = 0.5\nfriction = 0.5\n" : "restitution = 0.5\ndrag = 0.1\n";
     const sim::Scene s = sim::parse_scene(
-        run < 2 ? sheared_scene(model, 50, dim) : pressure_scene(model, 50, dim), "resume.toml");
+        run < 2 || friction ? sheared_scene(model, 50, dim) : pressure_scene(model, 50, dim),
+        "resume.toml");
     auto check = [&]<int D>() {
       auto a = sim::make_engine<D>(s);
       a->advance_to_strain(0.02);
@@ -340,7 +341,11 @@ BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) 
       const auto sa = a->snapshot(sim::kPositions | sim::kVelocities);
       const auto sb = b->snapshot(sim::kPositions | sim::kVelocities);
       bool same = sa.engine_observables == sb.engine_observables &&
-                  sa.contacts.size() == sb.contacts.size();
+                  sa.contacts.size() == sb.contacts.size() &&
+                  sa.tangential_forces == sb.tangential_forces &&
+                  dynamic_cast<const sim::InertialSoft<D>&>(*a).spins() ==
+                      dynamic_cast<const sim::InertialSoft<D>&>(*b).spins();
+      BOOST_TEST(sa.tangential_forces.empty() == !friction);
       for (std::size_t i = 0; i < sa.position.size(); ++i) {
         same = same && sa.position[i] == sb.position[i] && sa.velocity[i] == sb.velocity[i];
       }

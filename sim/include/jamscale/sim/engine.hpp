@@ -65,6 +65,9 @@ struct Snapshot {
   VecArray<D> velocity;            ///< kVelocities
   VecArray<D> nonaffine_velocity;  ///< kVelocities: V_i − V_aff(R_i) (and − the dilation flow)
   std::vector<Contact<D>> contacts;  ///< kContacts
+  /// kContacts of a frictional engine: the tangential force f_t ⊥ n on j of contacts[k] (−f_t on
+  /// i); empty without friction.
+  VecArray<D> tangential_forces;
   double max_overlap = 0.0;          ///< always filled: largest overlap / d_s
   double drag = 0.0;                 ///< ξ of the affine solvent (0: none; J needs it)
   double volume_rate = 0.0;          ///< d ln Ω / dt (pressure control)
