@@ -181,24 +181,27 @@ void check_sticking_collision() {
 
 // N = 64 sheared at φ = 0.8 (2D) or 0.55 (3D), k = 1e3, ε̇ = 0.1, e = 0.5: as the frictionless
 // test of inertial_soft_test.cpp, with `model` added.
-std::string sheared_scene(const std::string& model, long contact_steps, int dimension) {
+// `pressure`: at p = 1 (κ = 1e3) and 𝓘 = 0.1 from the same φ instead, the box dilating.
+std::string sheared_scene(const std::string& model, long contact_steps, int dimension,
+                          bool pressure = false) {
+  const std::string drive = pressure
+                                ? "control = \"pressure\"\npressure = 1.0\ninertial_number = 0.1"
+                                : "control = \"volume\"\nshear_rate = 0.1";
   return "[system]\ndimension = " + std::to_string(dimension) +
          "\nparticles = 64\nseed = 3\n[model]\nengine = \"inertial-soft\"\nstiffness = 1e3\n"
          "restitution = 0.5\n" +
-         model +
-         "[drive]\ncontrol = \"volume\"\npacking_fraction = " + (dimension == 2 ? "0.8" : "0.55") +
-         "\nshear_rate = 0.1\nstrain = 1.0\n[numerics]\n" +
-         "contact_steps = " + std::to_string(contact_steps) + "\n";
+         model + "[drive]\n" + drive + "\npacking_fraction = " + (dimension == 2 ? "0.8" : "0.55") +
+         "\nstrain = 1.0\n[numerics]\n" + "contact_steps = " + std::to_string(contact_steps) + "\n";
 }
 
 // The energy-balance residual per sample (10 samples of 0.01 strain) at t_c/dt = 50 … 400, with
 // the slip dissipation in it: below (π dt/t_c)² and of second order.
 template <int D>
-void check_frictional_energy_balance() {
+void check_frictional_energy_balance(bool pressure) {
   std::vector<double> x, y;
   for (long steps : {50, 100, 200, 400}) {
     auto engine = sim::make_engine<D>(
-        sim::parse_scene(sheared_scene("friction = 0.5\n", steps, D), "f.toml"));
+        sim::parse_scene(sheared_scene("friction = 0.5\n", steps, D, pressure), "f.toml"));
     double mean = 0.0, slip = 0.0, sliding = 0.0, largest = 0.0;
     const int samples = 10;
     for (int k = 1; k <= samples; ++k) {
@@ -210,9 +213,9 @@ void check_frictional_energy_balance() {
       slip += o.at("power_dissipated_friction") / samples;
       sliding += o.at("sliding_fraction") / samples;
     }
-    BOOST_TEST_MESSAGE(D << "D friction 0.5, t_c/dt = " << steps << ": residual mean " << mean
-                         << ", max " << largest << "; slip power " << slip << ", sliding fraction "
-                         << sliding);
+    BOOST_TEST_MESSAGE(D << "D friction 0.5" << (pressure ? " (pressure)" : "")
+                         << ", t_c/dt = " << steps << ": residual mean " << mean << ", max "
+                         << largest << "; slip power " << slip << ", sliding fraction " << sliding);
     const auto c = engine->components();
     BOOST_TEST(std::count(c.begin(), c.end(), "coulomb-friction") == 1);
     BOOST_TEST(slip > 0.0);  // the slip is in the balance
@@ -229,7 +232,8 @@ void check_frictional_energy_balance() {
     sxx += (x[k] - mx) * (x[k] - mx);
   }
   const double order = -sxy / sxx;
-  BOOST_TEST_MESSAGE(D << "D friction: order of the residual in dt " << order);
+  BOOST_TEST_MESSAGE(D << "D friction" << (pressure ? " (pressure)" : "")
+                       << ": order of the residual in dt " << order);
   // As the frictionless test: the runs at different dt part (chaos), so each mean fluctuates;
   // an O(dt) error (order 1) fails.
   BOOST_TEST(order == 2.0, tt::tolerance(0.125));
@@ -264,8 +268,12 @@ BOOST_AUTO_TEST_CASE(a_sticking_collision_conserves_angular_momentum_about_the_c
 }
 
 BOOST_AUTO_TEST_CASE(a_frictional_sheared_flow_balances_energy_at_second_order) {
-  check_frictional_energy_balance<2>();
-  check_frictional_energy_balance<3>();
+  check_frictional_energy_balance<2>(false);
+  check_frictional_energy_balance<3>(false);
+  // Under pressure control the Coulomb limit takes f_n after the dilation's change of the
+  // dashpots (settle_dilation()), and the barostat's work enters the balance.
+  check_frictional_energy_balance<2>(true);
+  check_frictional_energy_balance<3>(true);
 }
 
 BOOST_AUTO_TEST_CASE(friction_zero_runs_the_frictionless_engine_bit_for_bit) {
