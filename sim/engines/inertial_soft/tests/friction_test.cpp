@@ -35,6 +35,16 @@ double spin_z(const fr::Spin<D>& w) {
   }
 }
 
+// Two particles of diameters d0, d1 and masses ρ v (ρ = 1), at rest at the origin.
+template <int D>
+sim::Particles<D> two_particles(double d0, double d1) {
+  sim::Particles<D> p;
+  p.resize(2);
+  p.diameter = {d0, d1};
+  for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<D>(p.diameter[i]);
+  return p;
+}
+
 // Two equal particles (d = 1, ρ = 1) approach head-on along x at relative normal speed 1, with
 // no tangential velocity of the centres but both spinning at ω = −1 ẑ: the contact point of j
 // slides past i's at v_t = 2 a ω = 1 (+y). With e = 1 (no dashpot, f_n ≥ 0) the normal impulse
@@ -48,10 +58,7 @@ double spin_z(const fr::Spin<D>& w) {
 // 7e-6. Measured 2.4e-6 (v_t), 5.7e-6 (ω), 4.1e-6 (J_t) in 2D; tolerance 3e-5, 3× the estimate.
 template <int D>
 void check_sliding_collision() {
-  sim::Particles<D> p;
-  p.resize(2);
-  p.diameter = {1.0, 1.0};
-  for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<D>(1.0);
+  sim::Particles<D> p = two_particles<D>(1.0, 1.0);
   const double m = p.mass[0], a = 0.5, mu = 0.05;
   sim::InertialSoftParams prm;
   prm.stiffness = 1e10;
@@ -132,10 +139,7 @@ double angular_momentum(const sim::InertialSoft<D>& e) {
 // Unequal particles (d = 1, 1.4), e = 0.5, μ = 10 (it sticks), an oblique impact with spins.
 template <int D>
 void check_sticking_collision() {
-  sim::Particles<D> p;
-  p.resize(2);
-  p.diameter = {1.0, 1.4};
-  for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<D>(p.diameter[i]);
+  sim::Particles<D> p = two_particles<D>(1.0, 1.4);
   sim::InertialSoftParams prm;
   prm.stiffness = 1e4;
   prm.restitution = 0.5;
