@@ -45,6 +45,34 @@ sim::Particles<D> two_particles(double d0, double d1) {
   return p;
 }
 
+// Two equal disks or spheres (d = 1) of the sliding collisions below: k = 1e10, t_c/dt = 2000,
+// head-on along x at relative normal speed 1 from a gap `gap`, both spinning at `spin` ẑ.
+template <int D>
+sim::InertialSoft<D> sliding_pair(double restitution, double mu, double spin, double gap) {
+  sim::Particles<D> p = two_particles<D>(1.0, 1.0);
+  sim::InertialSoftParams prm;
+  prm.stiffness = 1e10;
+  prm.restitution = restitution;
+  prm.friction = mu;
+  prm.contact_steps = 2000;
+  sim::Vec<D> c = sim::Vec<D>::Constant(3.0);
+  p.position[0] = c;
+  p.position[1] = c;
+  p.position[1][0] += 1.0 + gap;
+  p.velocity[0][0] = 0.5;
+  p.velocity[1][0] = -0.5;
+  sim::InertialSoft<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(6.0)), prm);
+  fr::Spin<D> w = fr::zero_spin<D>();
+  if constexpr (D == 2) {
+    w = spin;
+  } else {
+    w[2] = spin;
+  }
+  engine.set_spin(0, w);
+  engine.set_spin(1, w);
+  return engine;
+}
+
 // Two equal particles (d = 1, ρ = 1) approach head-on along x at relative normal speed 1, with
 // no tangential velocity of the centres but both spinning at ω = −1 ẑ: the contact point of j
 // slides past i's at v_t = 2 a ω = 1 (+y). With e = 1 (no dashpot, f_n ≥ 0) the normal impulse
@@ -58,31 +86,11 @@ sim::Particles<D> two_particles(double d0, double d1) {
 // 7e-6. Measured 2.4e-6 (v_t), 5.7e-6 (ω), 4.1e-6 (J_t) in 2D; tolerance 3e-5, 3× the estimate.
 template <int D>
 void check_sliding_collision() {
-  sim::Particles<D> p = two_particles<D>(1.0, 1.0);
-  const double m = p.mass[0], a = 0.5, mu = 0.05;
-  sim::InertialSoftParams prm;
-  prm.stiffness = 1e10;
-  prm.restitution = 1.0;
-  prm.friction = mu;
-  prm.contact_steps = 2000;
-  sim::Vec<D> c = sim::Vec<D>::Constant(3.0);
-  p.position[0] = c;
-  p.position[1] = c;
-  const double tc = std::numbers::pi * std::sqrt(0.5 * m / prm.stiffness);
-  p.position[1][0] += 1.0 + 10.5 * tc / prm.contact_steps;
-  p.velocity[0][0] = 0.5;
-  p.velocity[1][0] = -0.5;
-  sim::InertialSoft<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(6.0)), prm);
-  fr::Spin<D> w = fr::zero_spin<D>();
-  if constexpr (D == 2) {
-    w = -1.0;
-  } else {
-    w[2] = -1.0;
-  }
-  engine.set_spin(0, w);
-  engine.set_spin(1, w);
+  const double m = sim::particle_volume<D>(1.0), a = 0.5, mu = 0.05;
+  const double tc = std::numbers::pi * std::sqrt(0.5 * m / 1e10), dt = tc / 2000;
+  sim::InertialSoft<D> engine = sliding_pair<D>(1.0, mu, -1.0, 10.5 * dt);
   // Half-way through the contact: it slides.
-  engine.advance_time(10.5 * tc / prm.contact_steps + 0.5 * tc);
+  engine.advance_time(10.5 * dt + 0.5 * tc);
   const auto mid = engine.snapshot(sim::kContacts);
   BOOST_REQUIRE(mid.contacts.size() == 1u);
   BOOST_TEST(mid.engine_observables.at("sliding_fraction") == 1.0);
@@ -120,6 +128,47 @@ void check_sliding_collision() {
   BOOST_TEST(spin_z<D>(s[0]) + 1.0 == w_expected + 1.0, tt::tolerance(3e-5));
   BOOST_TEST(spin_z<D>(s[1]) + 1.0 == w_expected + 1.0, tt::tolerance(3e-5));
   BOOST_TEST(m * v[1][1] == -mu * jn, tt::tolerance(3e-5));  // the tangential impulse, μ J_n
+}
+
+// The same collision with e = 0.5: the dashpot pulls at the end of the contact (f_n < 0), where
+// the tangential force is 0, so the tangential impulse is μ ∫ f_n⁺ dt, not μ (1 + e) m_ij v_n
+// (the pull is 3 % of ∫ f_n⁺ here). ∫ f_n⁺ dt is the trapezoid of the applied f_n⁺ at the step
+// ends (what the half-kicks deliver). At the first touch f_n jumps to η v_n while ξ starts at 0:
+// the spring sticks until k_t |ξ| = μ_p f_n, for τ = μ_p η v_n/(k_t v_t), which misses
+// 4 μ_p ζ² v_n/(3 r v_t) of the impulse (1.1 % at μ_p = 0.05, v_t = 1, measured 1.26 %: a
+// property of the law, not an error). Here μ_p = 0.01 and v_t = 10 (ω = −10): 2.2e-4, plus the
+// first step's ξ = 0, ζ ω0 dt/(1 + e) = 2.2e-4 at t_c/dt = 2000. Tolerance 1e-3.
+template <int D>
+void check_sliding_collision_with_dashpot() {
+  const double m = sim::particle_volume<D>(1.0), a = 0.5, mu = 0.01;
+  sim::InertialSoft<D> engine = sliding_pair<D>(0.5, mu, -10.0, 1e-9);
+  auto normal_force = [&] {
+    const auto s = engine.snapshot(sim::kContacts);
+    return s.contacts.empty() ? 0.0 : s.contacts[0].force;
+  };
+  double positive = 0.0, net = 0.0, f0 = normal_force();
+  bool touched = false;
+  for (int k = 0; k < 10000; ++k) {
+    engine.advance_time(engine.step());
+    const double f1 = normal_force();
+    positive += 0.5 * engine.step() * (std::max(f0, 0.0) + std::max(f1, 0.0));
+    net += 0.5 * engine.step() * (f0 + f1);
+    touched = touched || f1 != 0.0;
+    f0 = f1;
+    if (touched && f1 == 0.0) break;
+  }
+  BOOST_REQUIRE(touched && f0 == 0.0);  // the collision is over
+  const auto& v = engine.particles().velocity;
+  const double inertia = fr::inertia_factor<D>() * m;
+  BOOST_TEST_MESSAGE(std::setprecision(9) << D << "D sliding, e = 0.5: J_t " << m * v[1][1]
+                                          << ", μ ∫ f_n⁺ " << -mu * positive << ", μ ∫ f_n "
+                                          << -mu * net << "; ω " << spin_z<D>(engine.spins()[0])
+                                          << " (" << -10.0 + a * mu * positive / inertia << ")");
+  BOOST_TEST(m * v[1][1] == -mu * positive, tt::tolerance(1e-3));
+  BOOST_TEST(spin_z<D>(engine.spins()[0]) + 10.0 == a * mu * positive / inertia,
+             tt::tolerance(1e-3));
+  // The pull matters at this tolerance: μ ∫ f_n dt (the net normal impulse) is off by more.
+  BOOST_TEST(positive - net > 1e-2 * positive);
 }
 
 // Angular momentum about the origin, Σ R × m V + I ω (z; 2D and the 3D runs stay in the plane).
@@ -264,6 +313,8 @@ BOOST_AUTO_TEST_SUITE(inertial_soft_friction)
 BOOST_AUTO_TEST_CASE(an_oblique_collision_in_gross_sliding_has_the_analytic_impulses) {
   check_sliding_collision<2>();
   check_sliding_collision<3>();
+  check_sliding_collision_with_dashpot<2>();
+  check_sliding_collision_with_dashpot<3>();
 }
 
 BOOST_AUTO_TEST_CASE(a_sticking_collision_conserves_angular_momentum_about_the_centre_of_mass) {
