@@ -48,7 +48,13 @@ std::vector<KeySpec> keys() {
       number_key(
           "model", "friction", defaults::kFriction,
           Range{0.0, std::numeric_limits<double>::infinity(), false, true}, "",
-          "Coulomb friction coefficient μ_p of the contacts; only 0 (frictionless) is built"),
+          "Coulomb friction coefficient μ_p of the contacts: a Cundall–Strack tangential spring "
+          "capped at μ_p f_n, with the particles' rotations; 0 = frictionless"),
+      number_key("model", "tangential_stiffness_ratio", defaults::kTangentialStiffnessRatio,
+                 Range{0.0, 1.0, true, false}, "",
+                 "k_t/k of the tangential spring (friction > 0); 2/7 gives spheres equal normal "
+                 "and tangential frequencies (disks: ω_t/ω_n = √(6/7)); up to 1 the step stays "
+                 "t_c/contact_steps (ω_t/ω_n ≤ √3.5 = 1.87: ω_t dt ≤ 0.3 at 20 steps)"),
       integer_key("numerics", "contact_steps", defaults::kContactSteps, closed(1, 1e8),
                   "t_c/dt: velocity-Verlet steps per contact of the lightest pair (the shortest "
                   "contact time); at least 20 (refused below, with the stable step)"),
@@ -143,10 +149,12 @@ void check(const Scene& s, std::vector<std::string>& problems) {
         "[drive] viscous_number needs [model] drag > 0 (𝓙 = ξ ε̇/(p ⟨d⟩^{d−2}); a dry run is "
         "driven by inertial_number or shear_rate)");
   }
-  if (s.number("model", "friction") != 0.0) {
+  if (s.text("model", "contact_law") == "hertz" && s.number("model", "friction") > 0.0) {
     std::ostringstream m;
     m << "[model] friction = " << s.number("model", "friction")
-      << " is not built yet for inertial-soft (frictionless only): accepted 0";
+      << " with contact_law = \"hertz\" is not built (the tangential spring is linear, k_t = r k, "
+         "and Hertz's k is a force per length^{3/2}): accepted friction = 0 with \"hertz\", or "
+         "contact_law = \"linear\"";
     problems.push_back(m.str());
   }
   const auto steps = s.integer("numerics", "contact_steps");
@@ -211,6 +219,8 @@ InertialSoftParams inertial_soft_params(const Scene& scene, double mean_diameter
   p.shear_rate = scene.resolved_shear_rate(mean_diameter);
   p.contact_steps = double(scene.integer("numerics", "contact_steps"));
   p.skin = scene.number("numerics", "skin");
+  p.friction = scene.number("model", "friction");
+  p.tangential_stiffness_ratio = scene.number("model", "tangential_stiffness_ratio");
   p.pressure_control = scene.control == Control::kPressure;
   if (p.pressure_control) {
     p.target_pressure = *scene.pressure;
@@ -223,9 +233,9 @@ EngineDescriptor inertial_soft_descriptor() {
   EngineDescriptor d;
   d.name = "inertial-soft";
   d.summary =
-      "spring–dashpot DEM: frictionless soft particles with mass, one restitution for "
-      "every pair, velocity Verlet, optional drag against the affine flow; constant volume or "
-      "pressure (the shared barostat)";
+      "spring–dashpot DEM: soft particles with mass, one restitution for every pair, optional "
+      "Coulomb friction (tangential spring, rotations), velocity Verlet, optional drag against "
+      "the affine flow; constant volume or pressure (the shared barostat)";
   d.keys = keys();
   d.drive_rates = {"shear_rate", "viscous_number", "inertial_number"};
   d.observables = {"pressure",
@@ -244,6 +254,8 @@ EngineDescriptor inertial_soft_descriptor() {
                    "power_dissipated",
                    "power_dissipated_contacts",
                    "power_dissipated_drag",
+                   "power_dissipated_friction",
+                   "sliding_fraction",
                    "energy_balance_residual",
                    "contact_time_resolution",
                    "kinetic_energy",
@@ -259,7 +271,7 @@ EngineDescriptor inertial_soft_descriptor() {
   d.components = {"lees-edwards-box",  "linear-spring-dashpot",      "hertz-spring-dashpot",
                   "verlet-list",
                   "cell-list",         "velocity-verlet-integrator", "affine-drag",
-                  "isotropic-barostat"};
+                  "isotropic-barostat", "coulomb-friction"};
   d.check = check;
   d.dimensionless = [](const Scene& s, const nlohmann::json& obs, nlohmann::json& out) {
     // From the run's mean pressure and the drive's ε̇: 𝓘 = ε̇ ⟨d⟩ √(ρ/p), 𝓙 = ξ ε̇/(p ⟨d⟩^{d−2})
