@@ -2,7 +2,7 @@
 add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/envelopes.cpp src/report.cpp src/figures.cpp src/convergence.cpp src/crossover.cpp
             src/campaign.cpp src/claim_fit.cpp src/results_page.cpp
             src/packing_forces.cpp src/references.cpp src/paper_figures.cpp src/point_curves.cpp
-            src/slurm.cpp)
+            src/slurm.cpp src/axis.cpp)
 target_include_directories(jamscale_verification PUBLIC include)
 target_link_libraries(jamscale_verification
   PUBLIC jamscale::theory jamscale::cli nlohmann_json::nlohmann_json

@@ -1,5 +1,7 @@
 #include "jamscale/verification/claim_fit.hpp"
 
+#include "jamscale/verification/axis.hpp"
+
 #include "jamscale/verification/crossover.hpp"
 #include "jamscale/verification/packing_forces.hpp"
 #include "jamscale/verification/point_curves.hpp"
@@ -42,20 +44,9 @@ Observed observed(const PointObservables& p, const std::string& name) {
 
 namespace {
 
-// y as a product of powers: value Π v^p, relative error √Σ (p σ/v)² (factors taken as independent).
-Observed observed_product(const PointObservables& p, const std::vector<ObservableTerm>& terms) {
-  if (terms.size() == 1 && terms[0].power == 1.0) return observed(p, terms[0].name);
-  Observed r{1.0, 0.0, true};
-  double rel2 = 0.0;
-  for (const auto& t : terms) {
-    const Observed o = observed(p, t.name);
-    r.mean *= std::pow(o.mean, t.power);
-    rel2 += std::pow(t.power * o.error / o.mean, 2);
-    r.converged = r.converged && o.converged;
-    r.window_tested = r.window_tested && o.window_tested;
-  }
-  r.error = std::abs(r.mean) * std::sqrt(rel2);
-  return r;
+// The factors of x (a spec built in code may set `x` alone: one observable).
+std::vector<ObservableTerm> x_axis(const ClaimTierSpec& spec) {
+  return spec.x_terms.empty() ? std::vector<ObservableTerm>{{spec.x, 1.0}} : spec.x_terms;
 }
 
 const PointObservables& find_point(const std::vector<PointObservables>& points, const std::string& id) {
@@ -63,6 +54,26 @@ const PointObservables& find_point(const std::vector<PointObservables>& points, 
     if (p.id == id) return p;
   }
   throw VerificationError("claims file names point '" + id + "', which its campaign does not have");
+}
+
+// Every name of x and y is an observable or a scene constant at every point of the spec: else a
+// VerificationError naming the claim, the key and the token.
+void check_axis_names(const Claim& claim, const ClaimTierSpec& spec, Tier tier,
+                      const std::vector<PointObservables>& points) {
+  const auto check = [&](const char* key, const std::string& text, const std::vector<ObservableTerm>& terms) {
+    for (const auto& id : spec.points) {
+      const PointObservables& p = find_point(points, id);
+      for (const auto& t : terms) {
+        if (p.observables.contains(t.name)) continue;
+        throw VerificationError("claim '" + claim.id + "' (" + tier_name(tier) + " tier" +
+                                (spec.label.empty() ? "" : ", " + spec.label) + "): '" + key + "' = '" + text +
+                                "' names '" + t.name + "': point '" + id + "' has no observable '" + t.name +
+                                "' and it is not a scene constant the point's scene fixes (" + kSceneConstants + ")");
+      }
+    }
+  };
+  check("x", spec.x, x_axis(spec));
+  check("y", spec.y_name, spec.y);
 }
 
 // The fit with the errors of x entering by effective variance (Orear, Am. J. Phys. 50, 912
@@ -129,7 +140,8 @@ json error_vs_runtime(const ClaimTierSpec& spec, const std::vector<PointResult>&
   json out = json::array();
   std::vector<an::TsvTable> tables;
   std::vector<double> transients, runtimes;
-  if (spec.y.size() != 1 || spec.y[0].power != 1.0) return out;  // a product has no column
+  // A product has no column.
+  if (!is_single_observable(spec.y) || !is_single_observable(x_axis(spec))) return out;
   const std::string y_col = spec.y[0].name;
   for (const auto& id : spec.points) {
     const auto it = std::find_if(points.begin(), points.end(), [&](const PointResult& p) { return p.id == id; });
@@ -186,7 +198,8 @@ std::string packing_column(const std::string& observable) {
 json error_vs_packings(const ClaimTierSpec& spec, const std::vector<PointResult>& points,
                        const an::PowerLawModel& model, const std::vector<double>& fractions) {
   json out = json::array();
-  if (spec.y.size() != 1 || spec.y[0].power != 1.0) return out;  // a product has no column
+  // A product has no column.
+  if (!is_single_observable(spec.y) || !is_single_observable(x_axis(spec))) return out;
   const std::string x_col = packing_column(spec.x), y_col = packing_column(spec.y[0].name);
   std::vector<an::TsvTable> tables;
   for (const auto& id : spec.points) {
@@ -349,9 +362,11 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
   std::vector<std::string> untested_windows;  // points whose own fit window was not drift-tested
   json point_rows = json::array();
   double runtime = 0.0;
+  check_axis_names(claim, spec, tier, points);
+  const std::vector<ObservableTerm> x_terms = x_axis(spec);
   for (const auto& id : spec.points) {
     const PointObservables& p = find_point(points, id);
-    const Observed ox = observed(p, spec.x), oy = observed_product(p, spec.y);
+    const Observed ox = observed_axis(p, x_terms), oy = observed_axis(p, spec.y);
     x.push_back(ox.mean);
     y.push_back(oy.mean);
     sy.push_back(oy.error);
@@ -624,6 +639,23 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
       return row;
     }
   }
+  if (!is_single_observable(x_terms) && spec.measure == "exponent" && spec.map_scale != 0.0) {
+    // A compound x (an exact combination such as 𝓛²/ε_v): the prefactor y/x^b at the predicted
+    // exponent b, which the prediction says is flat; its drift over the window is the leading
+    // correction the fit absorbs.
+    const double b = (predicted_here - spec.map_offset) / spec.map_scale;
+    json pre = json::array();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double v = y[k] / std::pow(x[k], b);
+      pre.push_back({{"id", spec.points[k]}, {"value", v}, {"error", v * std::hypot(sy[k] / y[k], b * sx[k] / x[k])}});
+    }
+    row.extra["prefactor"] = {{"exponent", b}, {"points", pre}};
+    const json &lo = pre.front(), &hi = pre.back();
+    row.reason += "; y/x^" + cli::format_g(b, 3) + " = " + cli::format_g(lo["value"].get<double>(), 3) + " ± " +
+                  cli::format_g(lo["error"].get<double>(), 2) + " at " + spec.points.front() + ", " +
+                  cli::format_g(hi["value"].get<double>(), 3) + " ± " + cli::format_g(hi["error"].get<double>(), 2) +
+                  " at " + spec.points.back();
+  }
   m.value = measured;
   m.error = sigma;
 
@@ -645,8 +677,8 @@ ReportRow measure_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
                         {"shift", shift}, {"shift_error", shift_sigma},
                         {"relative_shift", shift / a.mean}, {"converged", ok}});
     };
-    check(spec.x, observed(ref, spec.x), observed(half, spec.x));
-    check(spec.y_name, observed_product(ref, spec.y), observed_product(half, spec.y));
+    check(spec.x, observed_axis(ref, x_terms), observed_axis(half, x_terms));
+    check(spec.y_name, observed_axis(ref, spec.y), observed_axis(half, spec.y));
     row.extra["hard_limit"] = {{"reference", spec.hard_limit[0]},
                                {"half_p_over_k", spec.hard_limit[1]},
                                {"checks", checks},
@@ -685,6 +717,8 @@ ReportRow run_fit_claim(const Claim& claim, const ClaimTierSpec& spec, Tier tier
     }
     // Independent references for the checks (references.hpp), from the point's scene and inputs.
     add_reference_observables(p.summary, p.dir, observables);
+    // The scene constants an axis may name (axis.hpp: density, shear_rate, mean_diameter).
+    add_scene_constants(p.summary, observables);
     if (wants_force_exponents && p.summary.value("kind", "") == "packing" &&
         std::find(spec.points.begin(), spec.points.end(), p.id) != spec.points.end()) {
       const std::vector<PackingForces> forces = read_ensemble_forces(p.dir);

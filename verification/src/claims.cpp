@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include "cli_support.hpp"
+#include "jamscale/verification/axis.hpp"
 #include "toml_file.hpp"
 
 #include "jamscale/theory/exponents.hpp"
@@ -15,14 +16,26 @@ const char* tier_name(Tier tier) { return tier == Tier::kQuick ? "quick" : "full
 
 namespace {
 
-// y = "name" or y = { name = power, ... } (a product of powers, shown as name^power · …).
+// An axis written as a string: one observable, or a product of powers (axis.hpp), e.g.
+// "lever^2 / velocity_decorrelation_strain"; shown as written.
+bool parse_axis_string(const toml::table& tt, const char* key, const std::string& where,
+                       std::vector<ObservableTerm>& terms, std::string& name, std::vector<std::string>& problems) {
+  auto text = tt[key].value<std::string>();
+  if (!text || text->empty()) return false;
+  try {
+    terms = parse_axis(*text);
+    name = *text;
+  } catch (const VerificationError& e) {
+    problems.push_back(where + ": '" + key + "': " + e.what());
+  }
+  return true;
+}
+
+// y = "name", y = "expression" or y = { name = power, ... } (a product of powers, shown as
+// name^power · …).
 void parse_y(const toml::table& tt, const std::string& where, ClaimTierSpec& spec,
              std::vector<std::string>& problems) {
-  if (auto one = tt["y"].value<std::string>(); one && !one->empty()) {
-    spec.y = {{*one, 1.0}};
-    spec.y_name = *one;
-    return;
-  }
+  if (parse_axis_string(tt, "y", where, spec.y, spec.y_name, problems)) return;
   if (const toml::table* terms = tt["y"].as_table(); terms && !terms->empty()) {
     for (const auto& [name, power] : *terms) {
       auto p = power.value<double>();
@@ -206,8 +219,11 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
         }
       };
       tstr("campaign", spec.campaign, false);
-      tstr("x", spec.x, false);
-      parse_y(*tt, tw, spec, problems);
+      const std::string axis_where = where + " (" + c.id + ")" + tw.substr(where.size());  // names the claim
+      if (!parse_axis_string(*tt, "x", axis_where, spec.x_terms, spec.x, problems)) {
+        problems.push_back(tw + ": 'x' must be a non-empty string (an observable or a product of powers: axis.hpp)");
+      }
+      parse_y(*tt, axis_where, spec, problems);
       tstr("model", spec.model, false);
       tstr("measure", spec.measure, false);
       tstr("note", spec.note, true);
@@ -281,9 +297,10 @@ std::vector<Claim> load_claims(const std::filesystem::path& file) {
       static const std::set<std::string> derived{"crossover_rate", "crossover_stress", "asymptote_crossover_rate"};
       if (!spec.crossover.between.empty() &&
           (!spec.hard_limit.empty() || (spec.model != "power-law" && spec.model != "critical-free") ||
-           spec.y.size() != 1 || !derived.count(spec.y.front().name))) {
+           spec.y.size() != 1 || !derived.count(spec.y.front().name) || !is_single_observable(spec.x_terms))) {
         problems.push_back(tw + ": a 'crossover' measurement fits y = crossover_rate, crossover_stress or "
-                           "asymptote_crossover_rate with model power-law or critical-free, and takes no 'hard_limit'");
+                           "asymptote_crossover_rate against one observable x with model power-law or critical-free, "
+                           "and takes no 'hard_limit'");
       }
       if (!spec.crossover.between.empty() && spec.points.size() < 2 * needed) {
         problems.push_back(tw + ": 'points' has " + std::to_string(spec.points.size()) + " for a crossover fit with model " +

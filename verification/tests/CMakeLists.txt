@@ -46,3 +46,5 @@ add_test(NAME verification_slurm_integration
                  $<TARGET_FILE:jamscale-verify>)
 set_tests_properties(verification_slurm_integration PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                      TIMEOUT 180)
+jamscale_add_boost_test(NAME verification_axis_test SOURCES axis_test.cpp
+                        LIBS jamscale_verification jamscale::theory LABELS unit)

@@ -7,9 +7,11 @@
 /// The measurement (measure_claim) is a pure function of the points' summary observables, so it
 /// is unit-tested on synthetic campaigns; run_fit_claim runs (or reuses) the campaign first.
 ///
-/// - y may be a product of powers of observables (the exact combinations of the power balance,
-///   𝓛²𝓙/μ and ε_v μ/𝓙); its error combines the factors' relative errors in quadrature, as if
-///   they were independent (the factors come from one run, so this is an estimate).
+/// - x and y may each be a product of powers of observables and scene constants (axis.hpp: the
+///   exact combinations of the power balance, 𝓛²𝓙/μ, ε_v μ/𝓙, σ/(ρ ε̇² ⟨d⟩²) against 𝓛²/ε_v);
+///   the error combines the factors' relative errors in quadrature, as if they were independent
+///   (the factors come from one run, so this is an estimate). A compound x adds the prefactor
+///   y/x^b at the predicted b at every point (`prefactor`).
 /// - The errors of x enter by effective variance, σ_eff² = σ_y² + (dy/dx σ_x)², iterated with the
 ///   fitted b and x_c (four passes).
 /// - σ_fit is the fit's 1σ exponent error (covariance, scaled up by √(χ²/dof) when the fit is

@@ -37,9 +37,14 @@ struct ClaimTierSpec {
   std::string size_partner;  ///< label of the same measurement at another N (finite-size check)
   std::string campaign;
   std::vector<std::string> points;      ///< the campaign points fitted
-  std::string x;                        ///< observable name in the points' summary.json
+  /// x as written: an observable of the points' summary.json, or a product of powers of
+  /// observables and scene constants (axis.hpp), e.g. "lever^2 / velocity_decorrelation_strain";
+  /// `x_terms` its factors.
+  std::string x;
+  std::vector<ObservableTerm> x_terms;
   /// y: one observable, or a product of powers of several (e.g. 𝓛² 𝓙 / μ, the exact combination
-  /// of the power balance); `y_name` is how it is shown.
+  /// of the power balance), as an expression (axis.hpp) or a table {name = power}; `y_name` is
+  /// how it is shown.
   std::vector<ObservableTerm> y;
   std::string y_name;
   std::string model;                    ///< "power-law" (y = A x^b) | "critical-free" (A|x−x_c|^b) | "mean" (y itself is the exponent) | "ratio" (a check: y/x at each point)
