@@ -11,6 +11,7 @@
 
 #include "engines/inertial_soft/descriptor.hpp"
 #include "engines/inertial_soft/inertial_soft.hpp"
+#include "engines/inertial_soft/tests/head_on_collision.hpp"
 #include "jamscale/sim/contact_law.hpp"
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/scene.hpp"
@@ -23,19 +24,14 @@ namespace {
 // Two particles (d = 1 and 1.4, ρ = 1) approaching head-on at relative speed `speed` in a large
 // box, Hertzian, the step set from this collision's own largest overlap (max_overlap just above
 // it): what the engine measures against what the law says.
-struct Collision {
-  double restitution = 0.0, contact_time = 0.0, max_overlap = 0.0;
+struct Collision : jamscale::testing::HeadOnCollision {
   double law_contact_time = 0.0, law_max_overlap = 0.0;
-  double max_energy_error = 0.0;
 };
 
 template <int D>
 Collision hertz_collision(double e, double speed, double contact_steps) {
-  sim::Particles<D> p;
-  p.resize(2);
-  p.diameter = {1.0, 1.4};
-  for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<D>(p.diameter[i]);
-  const double m = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+  const double m1 = sim::particle_volume<D>(1.0), m2 = sim::particle_volume<D>(1.4);
+  const double m = m1 * m2 / (m1 + m2);
   sim::InertialSoftParams prm;
   prm.hertz = true;
   prm.stiffness = 1e4;
@@ -46,39 +42,9 @@ Collision hertz_collision(double e, double speed, double contact_steps) {
   out.law_contact_time = law.contact_time(m, speed);
   out.law_max_overlap = law.max_overlap(m, speed);
   prm.max_overlap = out.law_max_overlap;  // dt = this collision's t_c/contact_steps
-  const double tc = out.law_contact_time, dt = tc / contact_steps;
-  const double contact = 1.2, gap = 10.5 * dt * speed;
-  sim::Vec<D> c = sim::Vec<D>::Constant(10.0);
-  p.position[0] = c;
-  p.position[1] = c;
-  p.position[1][0] += contact + gap;
-  p.velocity[0][0] = 0.5 * speed;
-  p.velocity[1][0] = -0.5 * speed;
-  sim::InertialSoft<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(20.0)), prm);
-  BOOST_REQUIRE(std::abs(engine.step() - dt) <= 1e-12 * dt);
-  const double e0 = engine.kinetic_energy();
-  auto overlap = [&] {
-    const auto& q = engine.particles().position;
-    return contact - engine.box().minimum_image(q[1] - q[0]).norm();
-  };
-  double t_prev = 0.0, d_prev = overlap(), start = -1.0, end = -1.0;
-  while (engine.time() < 30.0 * dt + tc) {
-    engine.advance_time(dt);
-    const double t = engine.time(), d = overlap();
-    if (d_prev <= 0.0 && d > 0.0 && start < 0.0)
-      start = t_prev + (t - t_prev) * (-d_prev) / (d - d_prev);
-    if (d_prev > 0.0 && d <= 0.0 && start >= 0.0)
-      end = t_prev + (t - t_prev) * d_prev / (d_prev - d);
-    out.max_overlap = std::max(out.max_overlap, d);
-    const double energy = engine.kinetic_energy() + engine.elastic_energy();
-    out.max_energy_error = std::max(out.max_energy_error, std::abs(energy - e0) / e0);
-    t_prev = t;
-    d_prev = d;
-  }
-  BOOST_REQUIRE(start >= 0.0 && end > start);
-  out.contact_time = end - start;
-  const auto& v = engine.particles().velocity;
-  out.restitution = (v[1][0] - v[0][0]) / speed;
+  const double tc = out.law_contact_time;
+  static_cast<jamscale::testing::HeadOnCollision&>(out) =
+      jamscale::testing::head_on_collision<D>(prm, speed, tc / contact_steps, tc, 10.5);
   return out;
 }
 

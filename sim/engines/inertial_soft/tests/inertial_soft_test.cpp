@@ -19,6 +19,7 @@
 #include "jamscale/sim/scene.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 #include "runner.hpp"
+#include "engines/inertial_soft/tests/head_on_collision.hpp"
 #include "tests/scene_problems.hpp"
 
 namespace sim = jamscale::sim;
@@ -33,67 +34,29 @@ constexpr double kPi = std::numbers::pi;
 
 // Two particles of diameters 1 and 1.4 (ρ = 1: unequal masses, so the dashpot is the pair's own)
 // on the x axis of a large box, approaching head-on at relative speed 1, no shear.
-struct Collision {
-  double restitution = 0.0;   ///< measured: post/pre normal relative speed
-  double contact_time = 0.0;  ///< measured: from the first to the last zero of the overlap
+struct Collision : jamscale::testing::HeadOnCollision {
   double analytic_e = 0.0, analytic_tc = 0.0;
-  double max_energy_error = 0.0;  ///< max |E(t) − E(0)|/E(0) (E kinetic + elastic)
 };
 
 template <int D>
 Collision binary_collision(double e, double contact_steps, double phase = 0.5) {
-  sim::Particles<D> p;
-  p.resize(2);
-  p.diameter = {1.0, 1.4};
-  for (int i = 0; i < 2; ++i) p.mass[i] = sim::particle_volume<D>(p.diameter[i]);
   sim::InertialSoftParams prm;
   prm.stiffness = 1e4;
   prm.restitution = e;
   prm.contact_steps = contact_steps;
-  const double m = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+  const double m1 = sim::particle_volume<D>(1.0), m2 = sim::particle_volume<D>(1.4);
+  const double m = m1 * m2 / (m1 + m2);
   const auto law = sim::UniformRestitutionSpringDashpot::from_restitution(prm.stiffness, e);
   const double tc = law.contact_time(m), dt = tc / contact_steps;
   // The contact starts half-way between two steps (gap = 10.5 dt at unit speed), so, since
   // t_c = contact_steps · dt, it ends half-way too: there the first-order error of the dashpot's
   // jump (from 0 to η v at the first touch, and back at the last) cancels between the half-kicks
   // on either side, and what is left is the scheme's O(dt²).
-  const double contact = 1.2, gap = (10.0 + phase) * dt;
-  sim::Vec<D> c = sim::Vec<D>::Constant(10.0);
-  p.position[0] = c;
-  p.position[1] = c;
-  p.position[1][0] += contact + gap;
-  p.velocity[0][0] = 0.5;
-  p.velocity[1][0] = -0.5;
-  sim::InertialSoft<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(20.0)), prm);
-  BOOST_REQUIRE(std::abs(engine.step() - dt) <= 1e-15 * dt);
   Collision out;
+  static_cast<jamscale::testing::HeadOnCollision&>(out) =
+      jamscale::testing::head_on_collision<D>(prm, 1.0, dt, tc, 10.0 + phase);
   out.analytic_e = e;
   out.analytic_tc = tc;
-  const double e0 = engine.kinetic_energy();
-  auto overlap = [&] {
-    const auto& q = engine.particles().position;
-    return contact - engine.box().minimum_image(q[1] - q[0]).norm();
-  };
-  double t_prev = 0.0, d_prev = overlap(), start = -1.0, end = -1.0;
-  const double duration = 30.0 * dt + tc;
-  while (engine.time() < duration) {
-    engine.advance_time(dt);
-    const double t = engine.time(), d = overlap();
-    // Zeros of δ(t) by linear interpolation between steps: exact at the start (free flight),
-    // O(dt²)/t_c at the end.
-    if (d_prev <= 0.0 && d > 0.0 && start < 0.0)
-      start = t_prev + (t - t_prev) * (-d_prev) / (d - d_prev);
-    if (d_prev > 0.0 && d <= 0.0 && start >= 0.0)
-      end = t_prev + (t - t_prev) * d_prev / (d_prev - d);
-    const double energy = engine.kinetic_energy() + engine.elastic_energy();
-    out.max_energy_error = std::max(out.max_energy_error, std::abs(energy - e0) / e0);
-    t_prev = t;
-    d_prev = d;
-  }
-  BOOST_REQUIRE(start >= 0.0 && end > start);
-  out.contact_time = end - start;
-  const auto& v = engine.particles().velocity;
-  out.restitution = (v[1][0] - v[0][0]) / 1.0;
   return out;
 }
 
