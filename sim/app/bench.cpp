@@ -194,8 +194,7 @@ void bench_case(const BenchOptions& o, const Case& c) {
       pressure.push_back(s.engine_observables.at("pressure"));
       shear.push_back(s.engine_observables.at("shear_stress"));
     } else {
-      const sim::Mat<D> sigma =
-          sim::contact_stress<D>(s.contacts, s.box.volume()) + s.kinetic_stress;
+      const sim::Mat<D> sigma = sim::snapshot_stress<D>(s);
       pressure.push_back(sigma.trace() / D);
       shear.push_back(-sigma(sim::kFlow, sim::kGradient));
     }

@@ -14,6 +14,10 @@ namespace {
 // piece, so the error is ~ (1/2048)^4 of its derivatives (at α = 0 the contact time is exact to
 // 1e-12, contact_law_test.cpp).
 constexpr int kSteps = 2048;
+// The smallest restitution whose collision the pieces resolve (e = 1e-6 at α ≈ 2.1; the law's
+// accepted e, ≥ kMinRestitution = 1e-4, needs α ≤ 2.0).
+constexpr double kSlowestSeparation = 1e-6;
+constexpr double kMinRestitution = 1e-4;
 
 using State = std::array<double, 2>;
 
@@ -87,6 +91,13 @@ HertzDashpotCollision hertz_dashpot_collision(double alpha) {
   }
   out.contact_time = z[0];
   out.restitution = -z[1];
+  // Beyond α ≈ 2 the separation crawls (e(2.2) ≈ 3e-8) and the fixed pieces no longer resolve
+  // it (at α = 3 the contact time changes by 8× from 2048 to 16384 steps): refused, not returned.
+  if (!(out.restitution >= kSlowestSeparation)) {
+    throw std::invalid_argument("hertz_dashpot_collision: damping " + std::to_string(alpha) +
+                                " gives a separation too slow to resolve (e below " +
+                                std::to_string(kSlowestSeparation) + ")");
+  }
   return out;
 }
 
@@ -95,32 +106,43 @@ UniformRestitutionHertzDashpot UniformRestitutionHertzDashpot::from_restitution(
   if (!(stiffness > 0.0)) {
     throw std::invalid_argument("UniformRestitutionHertzDashpot: stiffness must be > 0");
   }
-  if (!(restitution > 0.0 && restitution <= 1.0)) {
-    throw std::invalid_argument("UniformRestitutionHertzDashpot: restitution must be in (0, 1]");
+  if (!(restitution >= kMinRestitution && restitution <= 1.0)) {
+    throw std::invalid_argument("UniformRestitutionHertzDashpot: restitution must be in [1e-4, 1]");
   }
   UniformRestitutionHertzDashpot law;
   law.stiffness = stiffness;
   law.unit = hertz_dashpot_collision(0.0);
   if (restitution == 1.0) return law;
-  // e(α) falls from 1 at α = 0 towards 0: bracket, then regula falsi (Illinois) in α.
+  // e(α) falls from 1 at α = 0 towards 0: bracket (α × 1.25), then regula falsi (Illinois) in α.
+  // An α whose separation is not resolved has e below 1e-6 < the accepted e: it counts as e = 0
+  // (below the root) and is never the answer.
+  auto restitution_of = [](double alpha, HertzDashpotCollision& c) {
+    try {
+      c = hertz_dashpot_collision(alpha);
+      return c.restitution;
+    } catch (const std::invalid_argument&) {
+      c = HertzDashpotCollision{alpha, 0.0, 0.0, 0.0};
+      return 0.0;
+    }
+  };
   double lo = 0.0, e_lo = law.unit.restitution - restitution;
   double hi = 1.0;
-  HertzDashpotCollision c = hertz_dashpot_collision(hi);
-  for (int n = 0; c.restitution > restitution; ++n) {
+  HertzDashpotCollision c;
+  double e = restitution_of(hi, c);
+  for (int n = 0; e > restitution; ++n) {
     if (n > 60) throw std::runtime_error("UniformRestitutionHertzDashpot: no bracket for e");
     lo = hi;
-    e_lo = c.restitution - restitution;
-    hi *= 2.0;
-    c = hertz_dashpot_collision(hi);
+    e_lo = e - restitution;
+    hi *= 1.25;
+    e = restitution_of(hi, c);
   }
-  double e_hi = c.restitution - restitution;
+  double e_hi = e - restitution;
   // The tolerance: e to 1e-13, a few hundred times the integration's own accuracy at e ~ 1.
   constexpr double kTolerance = 1e-13;
   int side = 0;
   for (int n = 0; n < 200; ++n) {
     const double mid = (lo * e_hi - hi * e_lo) / (e_hi - e_lo);
-    c = hertz_dashpot_collision(mid);
-    const double g = c.restitution - restitution;
+    const double g = restitution_of(mid, c) - restitution;
     if (std::abs(g) <= kTolerance || hi - lo <= 1e-15 * hi) {
       law.unit = c;
       return law;

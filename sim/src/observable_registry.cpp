@@ -65,12 +65,15 @@ const std::vector<ObservableSpec>& observable_specs() {
       {"sliding_fraction", K::kPerSample, 0,
        "fraction of the contacts at the Coulomb limit k_t |ξ| = μ_p f_n⁺ (0 without friction)"},
       {"energy_balance_residual", K::kPerSample, 0,
-       "(W_shear − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag)/(|W_shear| + |W_baro|) "
+       "(W_shear − W_baro − ΔE_kin − ΔE_elastic − D_dashpot − D_drag − D_friction)/(|W_shear| + "
+       "|W_baro|) "
        "over the sample interval (W_shear the work of the shear stress, σ ε̇ Ω integrated; "
        "W_baro = ∫ ė Ω p dt the barostat's under pressure control, else 0; over the energy "
        "scale E_kin + E_elastic + D when no work is done): the integrator's error, O(dt²)"},
       {"contact_time_resolution", K::kPerSample, 0,
-       "t_c/dt of the pair with the shortest contact time (the steps per binary contact)"},
+       "t_c/dt of the pair with the shortest contact time (the steps per binary contact; "
+       "Hertzian contacts: t_c of the lightest pair's collision at the interval's largest "
+       "overlap)"},
       {"kinetic_energy", K::kPerSample, v | kMasses,
        "kinetic energy per particle, Σ m_i |u_i|²/(2N), u relative to the affine flow"},
       {"granular_temperature", K::kPerSample, v | kMasses,
@@ -89,7 +92,8 @@ const std::vector<ObservableSpec>& observable_specs() {
        "Z = p/(n T) over the sample interval, p and T their time means over it (event-driven "
        "engines: Z = 1 + p_collisional/p_kinetic)"},
       {"energy_dissipated_per_collision", K::kPerSample, kCollisions,
-       "energy dissipated per collision, the mean over the sample interval"},
+       "energy dissipated per collision, the mean over the sample interval (inertial-soft: by "
+       "the dashpots and Coulomb slip per contact created; not the drag's)"},
       {"velocity_decorrelation_strain", K::kRunLevel, c | v,
        "ε_v: where C(Δγ) of the contacts' relative velocities falls below decorrelation_fraction"},
       {"correlation_length", K::kRunLevel, x | v, "ℓ_c: first minimum of C_⊥(x)"},
@@ -118,7 +122,8 @@ const std::vector<ObservableGroup>& observable_groups() {
       {"coordination", {"coordination", "coordination_deficit", "rattler_fraction"}, {}},
       {"lever", {"lever", "nonaffine_velocity"}, {}, {"lever_particle", "lever_mean"}},
       {"power", {"power_injected", "power_dissipated"},
-       {"power_dissipated_contacts", "power_dissipated_drag", "energy_balance_residual"}},
+       {"power_dissipated_contacts", "power_dissipated_drag", "power_dissipated_friction",
+        "energy_balance_residual"}},
       {"energy", {"kinetic_energy", "granular_temperature", "collision_rate"},
        {"temperature", "collisions_per_strain"}},
   };

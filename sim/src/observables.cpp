@@ -56,24 +56,29 @@ Coordination<D> coordination(std::size_t n, const std::vector<Contact<D>>& conta
 }
 
 template <int D>
-std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
-  const std::size_t n = s.diameter.size();
-  assert(s.position.empty() || s.position.size() == n);
-  assert(s.nonaffine_velocity.empty() || s.nonaffine_velocity.size() == n);
+Mat<D> snapshot_stress(const Snapshot<D>& s) {
   const double volume = s.box.volume();
-  const double dmean = mean_diameter(s.diameter);
   // The kinetic (streaming) part is zero for the overdamped engines (INTERFACE.md: pressure with
   // the kinetic part added for inertial engines).
   Mat<D> sigma = contact_stress<D>(s.contacts, volume) + s.kinetic_stress;
   if (!s.tangential_forces.empty()) {
-    // The tangential forces, symmetrized: the antisymmetric part of Σ r f_tᵀ/Ω is the torque
-    // density, whose mean vanishes in a steady state.
     Mat<D> t = Mat<D>::Zero();
     for (std::size_t k = 0; k < s.contacts.size(); ++k) {
       t += s.contacts[k].branch * s.tangential_forces[k].transpose();
     }
     sigma += (0.5 / volume) * (t + t.transpose());
   }
+  return sigma;
+}
+
+template <int D>
+std::map<std::string, double> instantaneous_observables(const Snapshot<D>& s) {
+  const std::size_t n = s.diameter.size();
+  assert(s.position.empty() || s.position.size() == n);
+  assert(s.nonaffine_velocity.empty() || s.nonaffine_velocity.size() == n);
+  const double volume = s.box.volume();
+  const double dmean = mean_diameter(s.diameter);
+  const Mat<D> sigma = snapshot_stress<D>(s);
   const double p = sigma.trace() / D;
   const double shear = -sigma(kFlow, kGradient);
   const auto coord = coordination<D>(n, s.contacts);
@@ -692,6 +697,7 @@ void LeverRateHistogram::load(std::istream& in) {
 #define JAMSCALE_INSTANTIATE(D)                                                                \
   template Mat<D> contact_stress<D>(const std::vector<Contact<D>>&, double);                   \
   template Coordination<D> coordination<D>(std::size_t, const std::vector<Contact<D>>&);       \
+  template Mat<D> snapshot_stress<D>(const Snapshot<D>&);                                      \
   template std::map<std::string, double> instantaneous_observables<D>(const Snapshot<D>&);     \
   template void VelocityCorrelation::add_sample<D>(const Snapshot<D>&);                        \
   template void TransverseCorrelation::add_sample<D>(const Snapshot<D>&);

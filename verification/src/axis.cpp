@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 
@@ -22,8 +23,7 @@ class AxisParser {
     if (pos_ == s_.size()) fail("an empty expression");
     std::vector<ObservableTerm> terms = expr();
     skip();
-    if (pos_ != s_.size())
-      fail("'" + s_.substr(pos_, 1) + "' where '*', '/' or the end was expected");
+    if (pos_ != s_.size()) fail("'" + symbol() + "' where '*', '/' or the end was expected");
     if (terms.empty()) fail("no observable (a constant has no exponent to fit)");
     for (const auto& t : terms) {
       if (t.power == 0.0)
@@ -35,9 +35,23 @@ class AxisParser {
  private:
   using Terms = std::vector<ObservableTerm>;
 
+  // The position in characters (UTF-8 code points, not bytes), 1-based; the end of the text is
+  // named as such.
   [[noreturn]] void fail(const std::string& what) const {
-    throw VerificationError("axis '" + s_ + "': " + what + " at character " +
-                            std::to_string(pos_ + 1));
+    std::size_t chars = 0;
+    for (std::size_t k = 0; k < pos_ && k < s_.size(); ++k) {
+      if ((static_cast<unsigned char>(s_[k]) & 0xC0) != 0x80) ++chars;
+    }
+    throw VerificationError("axis '" + s_ + "': " + what +
+                            (pos_ >= s_.size() ? std::string(" at the end")
+                                               : " at character " + std::to_string(chars + 1)));
+  }
+  // The whole UTF-8 character at pos_ (a lone byte of it would make the message invalid UTF-8,
+  // which the report's JSON refuses).
+  std::string symbol() const {
+    std::size_t end = pos_ + 1;
+    while (end < s_.size() && (static_cast<unsigned char>(s_[end]) & 0xC0) == 0x80) ++end;
+    return s_.substr(pos_, end - pos_);
   }
   void skip() {
     while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
@@ -83,7 +97,7 @@ class AxisParser {
         ++pos_;
       r.push_back({s_.substr(start, pos_ - start), 1.0});
     } else {
-      fail("'" + std::string(1, c) + "' where a name or '(' was expected");
+      fail("'" + symbol() + "' where a name or '(' was expected");
     }
     const double p = power();
     for (auto& t : r) t.power *= p;
@@ -95,10 +109,13 @@ class AxisParser {
     if (pos_ == s_.size() || s_[pos_] != '^') return 1.0;
     ++pos_;
     skip();
-    const char* begin = s_.c_str() + pos_;
-    char* end = nullptr;
-    const double p = std::strtod(begin, &end);
-    if (end == begin || !std::isfinite(p)) fail("a power that is not a number");
+    // A signed decimal (std::from_chars: no locale, no hexadecimal, no leading '+').
+    const char* begin = s_.data() + pos_;
+    const char* last = s_.data() + s_.size();
+    double p = 0.0;
+    const auto [end, ec] = std::from_chars(begin, last, p, std::chars_format::general);
+    if (ec != std::errc() || end == begin || !std::isfinite(p))
+      fail("a power that is not a number");
     pos_ += static_cast<std::size_t>(end - begin);
     return p;
   }
@@ -133,8 +150,19 @@ Observed observed_axis(const PointObservables& p, const std::vector<ObservableTe
   double rel2 = 0.0;
   for (const auto& t : terms) {
     const Observed o = observed(p, t.name);
+    // A power law's axis: a finite factor ≤ 0 has no real power (and a 0 makes the log error
+    // infinite) — refused loudly rather than a NaN that the fit would drop in silence. A NaN
+    // factor (not measured at this point) makes the product NaN, as a single observable would.
+    if (std::isfinite(o.mean) && !(o.mean > 0.0)) {
+      throw VerificationError("point '" + p.id + "': the factor '" + t.name +
+                              "' of a product axis is " + std::to_string(o.mean) +
+                              " (a product of powers needs positive factors)");
+    }
     r.mean *= std::pow(o.mean, t.power);
-    rel2 += std::pow(t.power * o.error / o.mean, 2);
+    // A factor without an error (non-finite) leaves the product's error unknown: not converged,
+    // never exact.
+    if (!std::isfinite(o.error)) r.converged = false;
+    rel2 += std::pow(t.power * (std::isfinite(o.error) ? o.error : 0.0) / o.mean, 2);
     r.converged = r.converged && o.converged;
     r.window_tested = r.window_tested && o.window_tested;
   }

@@ -60,8 +60,10 @@ const PointObservables& find_point(const std::vector<PointObservables>& points, 
 // VerificationError naming the claim, the key and the token.
 void check_axis_names(const Claim& claim, const ClaimTierSpec& spec, Tier tier,
                       const std::vector<PointObservables>& points) {
+  std::vector<std::string> ids = spec.points;
+  ids.insert(ids.end(), spec.hard_limit.begin(), spec.hard_limit.end());
   const auto check = [&](const char* key, const std::string& text, const std::vector<ObservableTerm>& terms) {
-    for (const auto& id : spec.points) {
+    for (const auto& id : ids) {
       const PointObservables& p = find_point(points, id);
       for (const auto& t : terms) {
         if (p.observables.contains(t.name)) continue;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "jamscale/verification/axis.hpp"
 #include "jamscale/verification/claim_fit.hpp"
@@ -107,6 +108,16 @@ BOOST_AUTO_TEST_CASE(a_bad_expression_is_refused_naming_the_token) {
   BOOST_TEST(contains(error_of([] { v::parse_axis("mu / mu"); }), "the powers of 'mu' cancel"));
   BOOST_TEST(contains(error_of([] { v::parse_axis("  "); }), "an empty expression"));
   BOOST_TEST(contains(error_of([] { v::parse_axis("1"); }), "no observable"));
+  // A non-ASCII name: the whole character in the message (a lone byte of it would be invalid
+  // UTF-8, which nlohmann::json refuses when the report is written), counted as one character.
+  const std::string greek = error_of([] { v::parse_axis("σ / shear_rate"); });
+  BOOST_TEST(contains(greek, "'σ' where a name or '(' was expected at character 1"), greek);
+  BOOST_TEST(contains(error_of([] { v::parse_axis("shear_rate / σ"); }), "at character 14"));
+  BOOST_CHECK_NO_THROW(nlohmann::json(greek).dump());
+  // Powers are plain decimals: no hexadecimal (strtod would take 0x1p1 as 2), and the end of the
+  // text is named as such.
+  BOOST_TEST(contains(error_of([] { v::parse_axis("a^0x1p1"); }), "'x' where '*', '/'"));
+  BOOST_TEST(contains(error_of([] { v::parse_axis("mu *"); }), "at the end"));
 }
 
 BOOST_AUTO_TEST_CASE(a_bad_axis_in_the_claims_file_names_the_claim_key_and_token) {
@@ -161,6 +172,15 @@ BOOST_AUTO_TEST_CASE(the_error_of_a_product_is_the_delta_method_against_finite_d
   BOOST_TEST(!v::observed_axis(p, terms).converged);
   BOOST_TEST(contains(error_of([&] { v::observed_axis(p, v::parse_axis("s / q")); }),
                       "no observable 'q'"));
+  // A factor without an error makes the product's error unknown (not converged, never exact); a
+  // factor ≤ 0 has no real power: refused naming the point and the factor.
+  p.observables["e"]["error_converged"] = true;
+  BOOST_TEST_REQUIRE(v::observed_axis(p, terms).converged);
+  p.observables["e"]["error"] = nullptr;
+  BOOST_TEST(!v::observed_axis(p, terms).converged);
+  p.observables["e"] = obs(0.0, 0.1);
+  BOOST_TEST(contains(error_of([&] { v::observed_axis(p, terms); }),
+                      "the factor 'e' of a product axis is 0"));
 }
 
 BOOST_AUTO_TEST_CASE(the_scene_constants_are_those_the_engine_resolves) {

@@ -31,6 +31,8 @@ inline constexpr double kMaxSteps = 1e9;
 /// Fewest steps per contact accepted: at 20 the error of e of a binary collision is 1 % at
 /// e = 0.5 (measured, −1.0e-2), and the step is at most half the stable step of the scheme for
 /// every accepted e (t_c/dt_stable ≤ 10.0, at e = kMinRestitution; inertial_soft_stable_step()).
+/// Hertzian contacts can need more (t_c/dt_stable = 14.7 at e = 0.01): a step above half the
+/// stable step is refused for either law (inertial_soft_step_problem()).
 inline constexpr long kMinContactSteps = 20;
 /// Smallest restitution accepted. e → 0 is critical damping (ζ → 1): t_c = √(π² + ln² e)/ω0
 /// grows without bound (at e = 0 the contact never ends), while the explicit dashpot's stable

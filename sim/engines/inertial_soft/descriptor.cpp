@@ -54,7 +54,8 @@ std::vector<KeySpec> keys() {
                  Range{0.0, 1.0, true, false}, "",
                  "k_t/k of the tangential spring (friction > 0); 2/7 gives spheres equal normal "
                  "and tangential frequencies (disks: ω_t/ω_n = √(6/7)); up to 1 the step stays "
-                 "t_c/contact_steps (ω_t/ω_n ≤ √3.5 = 1.87: ω_t dt ≤ 0.3 at 20 steps)"),
+                 "t_c/contact_steps (ω_t/ω_n ≤ √3.5 = 1.87: ω_t dt ≤ 1.87 √(π² + ln² e)/20, 0.30 "
+                 "at e = 0.5 and 0.52 at e = 0.01, against the stability limit 2)"),
       integer_key("numerics", "contact_steps", defaults::kContactSteps, closed(1, 1e8),
                   "t_c/dt: velocity-Verlet steps per contact of the lightest pair (the shortest "
                   "contact time); at least 20 (refused below, with the stable step)"),
@@ -158,22 +159,13 @@ void check(const Scene& s, std::vector<std::string>& problems) {
     problems.push_back(m.str());
   }
   const auto steps = s.integer("numerics", "contact_steps");
-  if (steps < defaults::kMinContactSteps) {
-    const InertialSoftParams law = law_params(s);
-    const double m = lightest_pair_mass(s);
-    const double tc = inertial_soft_contact_time(law, m);
-    const double stable = inertial_soft_stable_step(law, m);
-    std::ostringstream msg;
-    msg << "[numerics] contact_steps = " << steps << " is below the minimum "
-        << defaults::kMinContactSteps << ": accepted [" << defaults::kMinContactSteps
-        << ", 1e+08] (t_c = " << tc << " of the lightest pair, dt = t_c/" << steps << " = "
-        << tc / double(steps) << "; the stable step is " << stable << " = t_c/" << tc / stable
-        << ")";
-    problems.push_back(msg.str());
-  }
+  InertialSoftParams law = law_params(s);
+  law.contact_steps = double(steps);
+  const std::string step_problem = inertial_soft_step_problem(law, lightest_pair_mass(s));
+  if (!step_problem.empty()) problems.push_back(step_problem);
   check_box_holds_neighbour_range(s, s.number("numerics", "skin"), problems);
   // The run budget, for a random start here (its sizes are the scene's); a file's at make().
-  if (s.initial == "random" && steps >= defaults::kMinContactSteps) {
+  if (s.initial == "random" && step_problem.empty()) {
     if (std::string b = budget_problem(s, scene_diameters(s)); !b.empty()) problems.push_back(b);
   }
 }

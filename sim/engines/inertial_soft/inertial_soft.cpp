@@ -35,14 +35,15 @@ double step_map_radius(double k, double eta, double m, double dt) {
 
 double inertial_soft_stable_step(double stiffness, double damping_ratio, double reduced_mass) {
   const double w0 = std::sqrt(stiffness / reduced_mass);
-  const double eta = 2.0 * damping_ratio * std::sqrt(stiffness * reduced_mass);
+  // The map depends on ω0 dt and ζ alone: computed with k = m = 1 (ω0 = 1), so that its entries
+  // are of order one whatever k is (with k = 1e10 as given, the eigenvalues' round-off exceeded
+  // the slack and every step looked unstable).
+  const double eta = 2.0 * damping_ratio;
   // ρ ≤ 1 up to round-off of the eigenvalues (|λ| = 1 exactly for the undamped spring).
   constexpr double kRadiusSlack = 1e-9;
-  auto stable = [&](double dt) {
-    return step_map_radius(stiffness, eta, reduced_mass, dt) <= 1.0 + kRadiusSlack;
-  };
-  double lo = 1e-3 / w0, hi = lo;
-  while (stable(hi) && hi < 10.0 / w0) {
+  auto stable = [&](double x) { return step_map_radius(1.0, eta, 1.0, x) <= 1.0 + kRadiusSlack; };
+  double lo = 1e-3, hi = lo;
+  while (stable(hi) && hi < 10.0) {
     lo = hi;
     hi *= 1.02;
   }
@@ -50,7 +51,7 @@ double inertial_soft_stable_step(double stiffness, double damping_ratio, double 
     const double mid = 0.5 * (lo + hi);
     (stable(mid) ? lo : hi) = mid;
   }
-  return lo;
+  return lo / w0;
 }
 
 double inertial_soft_contact_time(const InertialSoftParams& params, double reduced_mass) {
@@ -73,6 +74,28 @@ double inertial_soft_stable_step(const InertialSoftParams& params, double reduce
   const auto law =
       UniformRestitutionSpringDashpot::from_restitution(params.stiffness, params.restitution);
   return inertial_soft_stable_step(params.stiffness, law.damping_ratio, reduced_mass);
+}
+
+std::string inertial_soft_step_problem(const InertialSoftParams& params, double reduced_mass) {
+  namespace d = inertial_soft_defaults;
+  const double tc = inertial_soft_contact_time(params, reduced_mass);
+  const double dt = tc / params.contact_steps;
+  const bool few = !(params.contact_steps >= double(d::kMinContactSteps));
+  const double stable = inertial_soft_stable_step(params, reduced_mass);
+  if (!few && dt <= 0.5 * stable) return "";
+  std::ostringstream m;
+  m << "[numerics] contact_steps = " << params.contact_steps;
+  if (few) {
+    m << " is below the minimum " << d::kMinContactSteps;
+  } else {
+    m << " gives a step above half the stable step";
+  }
+  m << ": accepted [" << std::max<double>(d::kMinContactSteps, std::ceil(2.0 * tc / stable))
+    << ", 1e+08] (t_c = " << tc << " of the lightest pair"
+    << (params.hertz ? ", a Hertzian collision whose largest overlap is numerics.max_overlap" : "")
+    << ", dt = t_c/" << params.contact_steps << " = " << dt << "; the stable step is " << stable
+    << " = t_c/" << tc / stable << ")";
+  return m.str();
 }
 
 template <int D>
@@ -126,13 +149,8 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
   lightest_pair_mass_ = m_min;
   tc_min_ = params.hertz ? hertz_law_.contact_time_at_overlap(m_min, params.max_overlap)
                          : law_.contact_time(m_min);
-  if (!(params.contact_steps >= double(d::kMinContactSteps))) {
-    const double stable = inertial_soft_stable_step(params, m_min);
-    std::ostringstream msg;
-    msg << "inertial-soft: contact_steps = " << params.contact_steps << " is below the minimum "
-        << d::kMinContactSteps << " (the stable step of the lightest pair is dt = " << stable
-        << " = t_c/" << tc_min_ / stable << ", t_c = " << tc_min_ << ")";
-    throw EngineError(EngineError::Kind::kInvalid, msg.str());
+  if (const std::string why = inertial_soft_step_problem(params, m_min); !why.empty()) {
+    throw EngineError(EngineError::Kind::kInvalid, "inertial-soft: " + why);
   }
   dt_ = tc_min_ / params.contact_steps;
   inverse_mass_.resize(n);
@@ -528,10 +546,11 @@ Snapshot<D> InertialSoft<D>::snapshot(unsigned fields) const {
   o["collision_rate"] = dt > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dt) : nan;
   o["collisions_per_strain"] =
       dg > 0.0 ? 2.0 * double(interval_collisions_) / (double(n) * dg) : nan;
-  // The dashpots' dissipation (the collisional part; the drag's is not a collision's) per contact
-  // created in the interval.
+  // The contacts' dissipation (dashpots and Coulomb slip; the drag's is not a collision's) per
+  // contact created in the interval.
   o["energy_dissipated_per_collision"] =
-      interval_collisions_ > 0 ? dashpot_work_ / double(interval_collisions_) : nan;
+      interval_collisions_ > 0 ? (dashpot_work_ + friction_work_) / double(interval_collisions_)
+                               : nan;
   // Hertz: the contact of the lightest pair at the interval's largest overlap (the hardest
   // impact seen), which lasts at least as long as the step's reference t_c(max_overlap).
   o["contact_time_resolution"] =

@@ -57,8 +57,9 @@
 /// (2/5) k δ^{5/2}. A Hertzian contact lasts longer the softer the impact, t_c ∝ δ_max^{−1/4}:
 /// the step is dt = t_c(δ_max)/contact_steps with t_c(δ_max) the duration of the lightest pair's
 /// collision whose largest overlap is numerics.max_overlap, the largest the run accepts, so that
-/// every contact the run can have is resolved by at least contact_steps steps. The stable-step
-/// check linearizes the law at that overlap. The barostat's stiffness term takes the tangent
+/// every contact the run can have is resolved by at least contact_steps steps. A step above half
+/// the stable step of the law linearized at that overlap is refused (inertial_soft_step_problem;
+/// e = 0.01 needs 30 steps). The barostat's stiffness term takes the tangent
 /// stiffness (3/2) k δ^{1/2} of each contact. contact_time_resolution is then t_c at the
 /// interval's largest overlap over dt (≥ contact_steps).
 ///
@@ -116,6 +117,11 @@ double inertial_soft_contact_time(const InertialSoftParams& params, double reduc
 /// The stable step of the scheme on that pair (Hertz: the law linearized at params.max_overlap,
 /// tangent stiffness (3/2) k δ^{1/2} and dashpot η δ^{1/4}).
 double inertial_soft_stable_step(const InertialSoftParams& params, double reduced_mass);
+/// Why params.contact_steps is refused for the lightest pair of reduced mass m ("" if it is not):
+/// below kMinContactSteps, or a step dt = t_c/contact_steps above half the stable step (which
+/// the linear law cannot reach for an accepted e, defaults.hpp, but a Hertzian one can: its
+/// t_c(max_overlap)/dt_stable is 3.05 at e = 0.5 and 14.7 at e = 0.01).
+std::string inertial_soft_step_problem(const InertialSoftParams& params, double reduced_mass);
 
 template <int D>
 class InertialSoft final : public Engine<D> {

@@ -162,14 +162,21 @@ BOOST_AUTO_TEST_CASE(a_velocity_dependent_restitution_follows_its_law_on_either_
     const auto at = head_on<3>(e, 1.0);
     BOOST_TEST(std::abs(below.normal_velocity_after - slow) <= 4e-15);  // a few ulp, as above
     BOOST_TEST(std::abs(above.normal_velocity_after - e) <= 4e-15);
-    BOOST_TEST(std::abs(at.normal_velocity_after - e) <= 4e-15);  // g = v0: continuous
+    BOOST_TEST(std::abs(at.normal_velocity_after - e) <= 4e-15);  // g = v0: e itself
+    // Just below v0 (g = 0.999 v0): e(g) = e + (1 − e)(1 − 0.999^{3/4}), within 1e-3 (1 − e) of
+    // e — continuity, which a law with another branch below v0 (e.g. 1 − B g^{3/4} with another
+    // B) would fail.
+    const auto below_v0 = head_on<2>(e, 1.0 / 0.999);
+    const double expected = 1.0 - (1.0 - e) * std::pow(0.999, 0.75);
+    BOOST_TEST(std::abs(below_v0.normal_velocity_after - expected) <= 4e-15);
+    BOOST_TEST(std::abs(below_v0.normal_velocity_after - e) <= 1e-3 * (1.0 - e));
   }
 }
 
 BOOST_AUTO_TEST_CASE(a_velocity_dependent_restitution_runs_the_flow_that_collapses_without_tc) {
   // The flow of the collapse test below (2D N = 256, e = 0.5, ε̇ = 1, no TC), which collapses at
-  // strain ≈ 0.2 with a constant e, runs 2 strains with v0 = 0.01 (1 % of ε̇ ⟨d⟩: impacts that
-  // slow are nearly elastic, those of the flow, ~ε̇ ⟨d⟩ 𝓛, are not touched), with its energy
+  // strain ≈ 0.2 with a constant e, runs 2 strains with v0 = 0.01 (ε̇ = 1, ⟨d⟩ = 1.2: impacts
+  // that slow are nearly elastic, those of the flow, ~ε̇ ⟨d⟩ 𝓛, are not touched), with its energy
   // bookkeeping exact per sample (measured |residual| ≤ 6e-15; 1e-12 allows the sums' round-off).
   const std::string base = replace(
       replace(replace(kSheared, "particles = 64", "particles = 256"), "seed = 3", "seed = 1"),

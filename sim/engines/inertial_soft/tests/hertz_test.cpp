@@ -15,6 +15,7 @@
 #include "jamscale/sim/contact_law.hpp"
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/scene.hpp"
+#include "tests/scene_problems.hpp"
 
 namespace sim = jamscale::sim;
 namespace tt = boost::test_tools;
@@ -78,6 +79,13 @@ BOOST_AUTO_TEST_CASE(the_damping_is_solved_for_the_restitution_and_falls_with_it
   }
   BOOST_CHECK_THROW(sim::UniformRestitutionHertzDashpot::from_restitution(1e4, 0.0),
                     std::invalid_argument);
+  // Below the resolved range: refused, not answered with an unresolved collision.
+  BOOST_CHECK_THROW(sim::UniformRestitutionHertzDashpot::from_restitution(1e4, 1e-5),
+                    std::invalid_argument);
+  BOOST_CHECK_THROW(sim::hertz_dashpot_collision(3.0), std::invalid_argument);
+  BOOST_TEST(
+      sim::UniformRestitutionHertzDashpot::from_restitution(1e4, 1e-4).unit.restitution == 1e-4,
+      tt::tolerance(1e-8));
   BOOST_CHECK_THROW(sim::UniformRestitutionHertzDashpot::from_restitution(1e4, 1.5),
                     std::invalid_argument);
 }
@@ -123,7 +131,7 @@ BOOST_AUTO_TEST_CASE(the_restitution_converges_at_the_order_of_the_dashpots_onse
   const double order = std::log(coarse / fine) / std::log(4.0);
   BOOST_TEST_MESSAGE("order of e's error, 200 -> 800 steps: " << order);
   BOOST_TEST(order >= 1.25 - 0.05);  // above the asymptotic 5/4 (pre-asymptotic: larger)
-  BOOST_TEST(order <= 2.0);          // and not the scheme's 2: the onset's error is seen
+  BOOST_TEST(order <= 1.75);         // and not the scheme's 2 (with noise ~0.05): the onset is seen
   BOOST_TEST(std::abs(hertz_collision<2>(1.0, 1.0, 200).restitution - 1.0) < 1e-8);
 }
 
@@ -255,18 +263,17 @@ BOOST_AUTO_TEST_CASE(a_hertzian_scene_names_its_law_and_its_stiffness_level) {
   const double d = 1.2;  // the 50:50 mixture of 1 and 1.4
   const double delta = std::pow(0.5 * d / 1e3, 2.0 / 3.0);
   BOOST_TEST(out["stiffness_level"].get<double>() == d / delta, tt::tolerance(1e-12));
-  // A step too coarse for the law linearized at max_overlap is refused with the stable step.
-  std::string coarse = hertz_scene(50, 2, false);
-  coarse.replace(coarse.find("contact_steps = 50"), 18, "contact_steps = 10");
-  try {
-    sim::parse_scene(coarse, "coarse.toml");
-    BOOST_FAIL("contact_steps = 10 was accepted");
-  } catch (const sim::SceneError& e) {
-    bool said = false;
-    for (const auto& p : e.problems())
-      said = said || p.find("the stable step is") != std::string::npos;
-    BOOST_TEST(said);
-  }
+  // At e = 0.01 the Hertzian t_c(max_overlap) is 14.7 stable steps of the law linearized there
+  // (the linear law's: 10.0), so the fewest accepted steps, 20, would be above half the stable
+  // step: refused by that rule (not by the floor of 20), naming the steps that are accepted (30).
+  std::string coarse = hertz_scene(20, 2, false);
+  coarse.replace(coarse.find("restitution = 0.5"), 17, "restitution = 0.01");
+  BOOST_TEST(jamscale::testing::mentions(
+      jamscale::testing::scene_problems(coarse),
+      "[numerics] contact_steps = 20 gives a step above half the stable step: accepted [30,"));
+  std::string fine = coarse;
+  fine.replace(fine.find("contact_steps = 20"), 18, "contact_steps = 30");
+  BOOST_TEST(jamscale::testing::scene_problems(fine).empty());
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -285,15 +285,16 @@ BOOST_AUTO_TEST_CASE(what_is_not_built_and_too_coarse_a_step_are_refused_with_th
 
 BOOST_AUTO_TEST_CASE(a_saved_and_loaded_state_continues_with_identical_numbers) {
   // At constant volume and at constant pressure (the box, its dilation rate and the barostat's
-  // work are state too), and with friction (runs 4, 5: ω and the tangential springs are state).
-  for (int run = 0; run < 6; ++run) {
+  // work are state too), and with friction (runs 4-7: ω and the tangential springs are state;
+  // 6, 7 under pressure, where settle_dilation() runs before the friction).
+  for (int run = 0; run < 8; ++run) {
     const int dim = 2 + run % 2;
     const bool friction = run >= 4;
+    const bool pressure = (run / 2) % 2 == 1;
     const std::string model =
         friction ? "restitution = 0.5\nfriction = 0.5\n" : "restitution = 0.5\ndrag = 0.1\n";
     const sim::Scene s = sim::parse_scene(
-        run < 2 || friction ? sheared_scene(model, 50, dim) : pressure_scene(model, 50, dim),
-        "resume.toml");
+        pressure ? pressure_scene(model, 50, dim) : sheared_scene(model, 50, dim), "resume.toml");
     auto check = [&]<int D>() {
       auto a = sim::make_engine<D>(s);
       a->advance_to_strain(0.02);

@@ -144,6 +144,8 @@ struct HertzDashpotCollision {
   double contact_time = 0.0;  ///< τ, in units of T
   double max_overlap = 0.0;   ///< x_max, in units of L
 };
+/// Throws std::invalid_argument for α < 0 or an α whose separation is too slow to resolve
+/// (e < 1e-6, α ≳ 2.1).
 HertzDashpotCollision hertz_dashpot_collision(double damping);
 
 /// Hertzian contacts with one restitution e for every pair and every impact speed (Tsuji et
@@ -156,7 +158,8 @@ struct UniformRestitutionHertzDashpot {
   double stiffness = 0.0;          ///< k
   HertzDashpotCollision unit;      ///< α and the dimensionless collision of e
 
-  /// α(e) for e ∈ (0, 1] by regula falsi on hertz_dashpot_collision() (|e(α) − e| ≤ 1e-13).
+  /// α(e) for e ∈ [1e-4, 1] by regula falsi on hertz_dashpot_collision() (|e(α) − e| ≤ 1e-13);
+  /// below 1e-4 the slow separation is not resolved (refused).
   static UniformRestitutionHertzDashpot from_restitution(double stiffness, double restitution);
 
   /// The dashpot coefficient of a pair at overlap δ: η_ij δ^{1/4} (f_dashpot = −that × v_n).

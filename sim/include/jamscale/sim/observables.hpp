@@ -19,6 +19,12 @@ namespace jamscale::sim {
 template <int D>
 Mat<D> contact_stress(const std::vector<Contact<D>>& contacts, double volume);
 
+/// The stress of a snapshot: contacts + kinetic, and the tangential forces (friction),
+/// symmetrized: the antisymmetric part of Σ r f_tᵀ/Ω is the torque density, whose mean vanishes
+/// in a steady state.
+template <int D>
+Mat<D> snapshot_stress(const Snapshot<D>& s);
+
 /// Non-rattlers: particles left after iteratively removing those with fewer than D+1 contacts.
 template <int D>
 struct Coordination {
