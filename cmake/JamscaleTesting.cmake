@@ -15,10 +15,18 @@ function(jamscale_boost_test_setup)
   target_compile_definitions(jamscale_test_main PUBLIC BOOST_TEST_DYN_LINK)
 endfunction()
 
+# Tests a build leaves out entirely (neither built nor registered): the sanitizer preset asan-fast
+# names the four longest there (CMakePresets.json), which its CI run does not execute, so that
+# their compilation under ASan does not count against the CI budget either.
+set(JAMSCALE_OMITTED_TESTS "" CACHE STRING "test executables not built in this build (a list)")
+
 # jamscale_add_boost_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit ...)
 # Builds one executable and registers it as one ctest.
 function(jamscale_add_boost_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(T_NAME IN_LIST JAMSCALE_OMITTED_TESTS)
+    return()
+  endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE jamscale_test_main ${T_LIBS})
   set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")

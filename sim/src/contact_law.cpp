@@ -12,7 +12,7 @@ namespace {
 
 // Fixed RK4 steps per piece of the dimensionless collision: the integrand is smooth in each
 // piece, so the error is ~ (1/2048)^4 of its derivatives (at α = 0 the contact time is exact to
-// 1e-12, contact_law_test.cpp).
+// 1e-12: hertz_test.cpp).
 constexpr int kSteps = 2048;
 // The smallest restitution whose collision the pieces resolve (e = 1e-6 at α ≈ 2.1; the law's
 // accepted e, ≥ kMinRestitution = 1e-4, needs α ≤ 2.0).
@@ -137,13 +137,15 @@ UniformRestitutionHertzDashpot UniformRestitutionHertzDashpot::from_restitution(
     e = restitution_of(hi, c);
   }
   double e_hi = e - restitution;
-  // The tolerance: e to 1e-13, a few hundred times the integration's own accuracy at e ~ 1.
+  // The tolerance: e to 1e-13, below what the tests ask of the law (1e-12) and above the
+  // integration's round-off.
   constexpr double kTolerance = 1e-13;
   int side = 0;
   for (int n = 0; n < 200; ++n) {
     const double mid = (lo * e_hi - hi * e_lo) / (e_hi - e_lo);
     const double g = restitution_of(mid, c) - restitution;
     if (std::abs(g) <= kTolerance || hi - lo <= 1e-15 * hi) {
+      if (!(c.restitution > 0.0)) break;  // an unresolved α is never the answer
       law.unit = c;
       return law;
     }

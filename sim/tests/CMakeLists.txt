@@ -12,10 +12,12 @@ jamscale_add_boost_test(NAME sim_observables_test SOURCES observables_test.cpp L
                         LABELS unit)
 jamscale_add_boost_test(NAME sim_runner_test SOURCES runner_test.cpp
                         LIBS jamscale::sim nlohmann_json::nlohmann_json LABELS physics)
-target_compile_definitions(sim_runner_test PRIVATE
-                           JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>"
-                           JAMSCALE_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(sim_runner_test jamscale-sim)
+if(TARGET sim_runner_test)  # JAMSCALE_OMITTED_TESTS may leave it out (the sanitizer build)
+  target_compile_definitions(sim_runner_test PRIVATE
+                             JAMSCALE_SIM_EXE="$<TARGET_FILE:jamscale-sim>"
+                             JAMSCALE_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_dependencies(sim_runner_test jamscale-sim)
+endif()
 jamscale_add_boost_test(NAME sim_power_balance_test SOURCES power_balance_test.cpp
                         LIBS jamscale::sim LABELS physics)
 
