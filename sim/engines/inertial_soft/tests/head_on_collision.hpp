@@ -38,6 +38,8 @@ HeadOnCollision head_on_collision(const sim::InertialSoftParams& params, double 
   p.velocity[0][0] = 0.5 * speed;
   p.velocity[1][0] = -0.5 * speed;
   sim::InertialSoft<D> engine(p, sim::LeesEdwardsBox<D>(sim::Vec<D>::Constant(20.0)), params);
+  // The caller's dt and the engine's come from the law by separate arithmetic (Hertz: t_c through
+  // pow and the dimensionless collision's τ): they agree to a few ulp; 1e-12 bounds that with room.
   BOOST_REQUIRE(std::abs(engine.step() - dt) <= 1e-12 * dt);
   HeadOnCollision out;
   const double e0 = engine.kinetic_energy();
