@@ -109,6 +109,14 @@ std::string slurm_array_script(const SlurmArray& a) {
   s << "  *) echo \"jamscale: no point for array task ${SLURM_ARRAY_TASK_ID:-(unset)}\" >&2; exit "
        "2 ;;\n"
     << "esac\n"
+    // A fresh point's folder was removed before submission, so a checkpoint there now is this
+    // task's own first attempt's: Slurm requeued it (node failure, preemption, scontrol requeue).
+    << "if [ -z \"$resume\" ] && [ \"${SLURM_RESTART_COUNT:-0}\" -gt 0 ] && [ -f "
+       "\"$out/checkpoint\" ]; "
+       "then\n"
+    << "  resume=--resume\n"
+    << "  echo \"jamscale: requeued (restart ${SLURM_RESTART_COUNT}): resuming $out\"\n"
+    << "fi\n"
     << "echo \"jamscale: point $point on $(hostname)\"\n"
     << "exec \"$sim\" run \"$scene\" --out \"$out\" --quiet ${resume:+\"$resume\"} > \"$log\" "
        "2>&1\n";

@@ -166,6 +166,21 @@ BOOST_AUTO_TEST_CASE(
                         fs::absolute(kRoot / "p3").string() +
                         " --quiet --resume executor=slurm\n") != std::string::npos,
              calls);
+  // A task Slurm requeued resumes what its first attempt checkpointed: task 0 (p2, submitted
+  // fresh) with a checkpoint in its folder resumes only when SLURM_RESTART_COUNT > 0.
+  fs::create_directories(kRoot / "p2");
+  std::ofstream(kRoot / "p2" / "checkpoint") << "x";
+  const std::string p2_call = "run " + fs::absolute(kRoot / "p2.toml").string() + " --out " +
+                              fs::absolute(kRoot / "p2").string() + " --quiet";
+  BOOST_REQUIRE(std::system(("SLURM_ARRAY_TASK_ID=0 bash '" + file.string() + "'").c_str()) == 0);
+  BOOST_TEST(slurp(kDir / "calls.log").find(p2_call + " executor=slurm\n") != std::string::npos,
+             slurp(kDir / "calls.log"));
+  BOOST_REQUIRE(std::system(("SLURM_ARRAY_TASK_ID=0 SLURM_RESTART_COUNT=1 bash '" + file.string() +
+                             "' > /dev/null")
+                                .c_str()) == 0);
+  BOOST_TEST(
+      slurp(kDir / "calls.log").find(p2_call + " --resume executor=slurm\n") != std::string::npos,
+      slurp(kDir / "calls.log"));
   // A task index the array does not have is refused.
   BOOST_TEST(
       std::system(("SLURM_ARRAY_TASK_ID=2 bash '" + file.string() + "' 2>/dev/null").c_str()) != 0);
