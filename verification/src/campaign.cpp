@@ -11,7 +11,9 @@
 #include <atomic>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <toml++/toml.h>
@@ -283,8 +285,9 @@ SlurmArray slurm_array(const Campaign& campaign, Tier tier, const CampaignTier& 
 }
 
 // The Slurm executor: submits (or finds still queued) the array of the points to run, and waits.
-void run_slurm(const Campaign& campaign, Tier tier, const fs::path& root, const SlurmArray& array,
-               const ExecutorOptions& ex, const std::vector<std::string>& ids, std::size_t total) {
+// Returns the id of the job waited for.
+std::string run_slurm(const Campaign& campaign, Tier tier, const fs::path& root, const SlurmArray& array,
+                      const ExecutorOptions& ex, const std::vector<std::string>& ids, std::size_t total) {
   // A job of an earlier submission that is still queued is waited for, not submitted again.
   const fs::path job_file = root / "slurm-job";
   std::string job;
@@ -307,6 +310,7 @@ void run_slurm(const Campaign& campaign, Tier tier, const fs::path& root, const 
   if (!ex.wait) throw_incomplete(campaign, tier, ids, total, "Slurm job " + job + " submitted; --no-wait");
   slurm_wait(job, ex.slurm);
   fs::remove(job_file);
+  return job;
 }
 
 }  // namespace
@@ -371,19 +375,37 @@ std::vector<PointResult> run_campaign(const Campaign& campaign, Tier tier, const
               "campaign " + campaign.id + " (" + tier_name(tier) + ")");
   } else {
     const SlurmArray array = slurm_array(campaign, tier, ct, root, sim_exe, states, ex.slurm);
-    run_slurm(campaign, tier, root, array, ex, missing_ids(ct, states), states.size());
-    // The runs' exit codes stay with Slurm: a point is finished when its summary says so.
+    const std::string job = run_slurm(campaign, tier, root, array, ex, missing_ids(ct, states), states.size());
+    // A point is finished when its summary says so; for one that is not, what Slurm's accounting
+    // says of its task (when the cluster keeps accounting) and where its logs are. The task
+    // indices are those of the script the job ran (a job of an earlier submission ran its own).
+    std::map<std::string, std::size_t> task_of;
+    std::optional<SlurmTaskStates> accounting;
     for (std::size_t k : todo) {
       const nlohmann::json summary = read_summary(results[k].dir);
       if (summary.is_object() && is_finished(summary.value("status", ""))) {
         results[k].summary = summary;
-      } else {
-        const fs::path log = root / (ct.points[k].id + ".log");
-        failures.push_back(ct.points[k].id + " (" +
-                           (summary.is_object() ? "status " + summary.value("status", std::string("?"))
-                                                : std::string("no summary.json")) +
-                           ", see " + log.string() + " and " + (root / "slurm-<job>_<task>.out").string() + ")");
+        continue;
       }
+      if (!accounting) {
+        task_of = slurm_script_tasks(slurp(root / "slurm-array.sh"));
+        accounting = slurm_task_states(job, ex.slurm);
+      }
+      const std::string& id = ct.points[k].id;
+      std::string what = summary.is_object() ? "status " + summary.value("status", std::string("?"))
+                                             : std::string("no summary.json");
+      std::string slurm_log = (root / ("slurm-" + job + "_<task>.out")).string();
+      if (const auto t = task_of.find(id); t != task_of.end()) {
+        slurm_log = (root / ("slurm-" + job + "_" + std::to_string(t->second) + ".out")).string();
+        const auto s = accounting->state.find(t->second);
+        what += s != accounting->state.end() ? "; Slurm: " + s->second
+                                             : "; Slurm: unknown (" + (accounting->unavailable.empty()
+                                                                           ? "sacct has no record of task " +
+                                                                                 std::to_string(t->second)
+                                                                           : accounting->unavailable) +
+                                                   ")";
+      }
+      failures.push_back(id + " (" + what + ", see " + (root / (id + ".log")).string() + " and " + slurm_log + ")");
     }
   }
   if (!failures.empty()) {

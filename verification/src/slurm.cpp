@@ -150,6 +150,59 @@ bool slurm_job_queued(const std::string& job_id, const SlurmOptions& options) {
   return !trimmed(output).empty();
 }
 
+std::map<std::string, std::size_t> slurm_script_tasks(const std::string& script) {
+  std::map<std::string, std::size_t> tasks;
+  std::istringstream in(script);
+  for (std::string line; std::getline(in, line);) {
+    // "  K) point='id'; scene=..." (shell_quote never puts a quote inside the id unescaped).
+    const auto close = line.find(") point='");
+    if (close == std::string::npos || line.rfind("  ", 0) != 0) continue;
+    const std::string index = line.substr(2, close - 2);
+    if (index.empty() ||
+        !std::all_of(index.begin(), index.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      continue;
+    }
+    const auto begin = close + 9;
+    const auto end = line.find("';", begin);
+    if (end == std::string::npos) continue;
+    tasks[line.substr(begin, end - begin)] = std::stoul(index);
+  }
+  return tasks;
+}
+
+SlurmTaskStates slurm_task_states(const std::string& job_id, const SlurmOptions& options) {
+  std::string output;
+  const int rc = capture(shell_quote(options.sacct) + " -n -P -X -j " + shell_quote(job_id) +
+                             " --format=JobID,State,ExitCode",
+                         output);
+  SlurmTaskStates states;
+  if (rc != 0) {
+    const std::string text = trimmed(output);
+    states.unavailable =
+        "sacct exit " + std::to_string(rc) + ": " +
+        (text.empty() ? std::string("no output") : text.substr(0, text.find('\n')));
+    return states;
+  }
+  std::istringstream in(output);
+  for (std::string line; std::getline(in, line);) {
+    // JOB_K|STATE|CODE:SIGNAL; the array's own record before it split (JOB_[0-2]) has no K.
+    const auto bar1 = line.find('|');
+    const auto bar2 = bar1 == std::string::npos ? bar1 : line.find('|', bar1 + 1);
+    if (bar2 == std::string::npos) continue;
+    const std::string id = line.substr(0, bar1);
+    if (id.rfind(job_id + "_", 0) != 0) continue;
+    const std::string index = id.substr(job_id.size() + 1);
+    if (index.empty() ||
+        !std::all_of(index.begin(), index.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      continue;
+    }
+    states.state[std::stoul(index)] =
+        line.substr(bar1 + 1, bar2 - bar1 - 1) + ", exit " + trimmed(line.substr(bar2 + 1));
+  }
+  if (states.state.empty()) states.unavailable = "sacct knows no task of job " + job_id;
+  return states;
+}
+
 void slurm_wait(const std::string& job_id, const SlurmOptions& options) {
   int failures = 0;
   const auto pause = std::chrono::duration<double>(std::max(0.05, options.poll_s));

@@ -219,6 +219,46 @@ BOOST_AUTO_TEST_CASE(a_resubmission_carries_only_the_missing_point) {
   BOOST_TEST(!fs::exists(kDir / "submitted-2.sh"));
 }
 
+// A task that fails leaves no summary.json: the error names each point with what sacct says of its
+// task (state and exit code) and its two logs, or why sacct could not say (no accounting).
+BOOST_AUTO_TEST_CASE(a_failed_task_is_reported_with_its_slurm_state_and_logs) {
+  fs::create_directories(kDir);
+  const fs::path sim = kDir / "failing-sim.sh";
+  executable(sim, "#!/bin/sh\nexit 3\n");
+  v::ExecutorOptions ex = fake_slurm();
+  // Job 40 (the fake sbatch's first id): the array's own record, then its three tasks.
+  executable(kDir / "sacct.sh",
+             "#!/bin/sh\nprintf '40_[0-2]|FAILED|3:0\\n40_0|FAILED|3:0\\n40_1|COMPLETED|0:0\\n"
+             "40_2|TIMEOUT|0:15\\n'\n");
+  ex.slurm.sacct = (kDir / "sacct.sh").string();
+  auto failure = [&] {
+    try {
+      v::run_campaign(three_points(), v::Tier::kQuick, kDir / "runs", sim, ex);
+    } catch (const v::VerificationError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string first = failure();
+  const std::string job0 = (kRoot / "slurm-40_0.out").string();
+  BOOST_TEST(first.find("p1 (no summary.json; Slurm: FAILED, exit 3:0, see " +
+                        (kRoot / "p1.log").string() + " and " + job0 + ")") != std::string::npos,
+             first);
+  BOOST_TEST(first.find("p2 (no summary.json; Slurm: COMPLETED, exit 0:0") != std::string::npos,
+             first);
+  BOOST_TEST(first.find("p3 (no summary.json; Slurm: TIMEOUT, exit 0:15, see") != std::string::npos,
+             first);
+  BOOST_TEST(first.find((kRoot / "slurm-40_2.out").string()) != std::string::npos, first);
+  // No accounting on the cluster: sacct refuses, and the error says so (job 41, resubmitted).
+  executable(kDir / "sacct.sh",
+             "#!/bin/sh\necho 'Slurm accounting storage is disabled' >&2\nexit 1\n");
+  const std::string second = failure();
+  BOOST_TEST(second.find("p1 (no summary.json; Slurm: unknown (sacct exit 1: Slurm accounting "
+                         "storage is disabled), see") != std::string::npos,
+             second);
+  BOOST_TEST(second.find((kRoot / "slurm-41_0.out").string()) != std::string::npos, second);
+}
+
 BOOST_AUTO_TEST_CASE(collect_names_the_missing_point_runs_nothing_and_writes_nothing) {
   const fs::path sim = fake_sim();
   v::run_campaign(three_points(), v::Tier::kQuick, kDir / "runs", sim, v::ExecutorOptions{});

@@ -62,6 +62,7 @@ struct SlurmOptions {
   double poll_s = 5.0;                   ///< seconds between two squeue polls while waiting
   std::string sbatch = "sbatch";         ///< the commands (looked up on PATH)
   std::string squeue = "squeue";
+  std::string sacct = "sacct";  ///< asked for the state of failed tasks (accounting may be off)
 };
 
 enum class ExecutorKind { kLocal, kSlurm };

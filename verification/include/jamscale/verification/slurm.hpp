@@ -5,7 +5,9 @@
 /// submission with `sbatch --parsable`, and the wait on `squeue`. The results land in the run
 /// folders on the shared file system and are read from there as for the local executor.
 
+#include <cstddef>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -75,6 +77,19 @@ std::string sbatch_submit(const std::filesystem::path& script, const SlurmOption
 /// A job squeue no longer knows ("Invalid job id") is not queued. Throws VerificationError
 /// when squeue fails otherwise.
 bool slurm_job_queued(const std::string& job_id, const SlurmOptions& options);
+
+/// The point of each array task of a script written by slurm_array_script ("K) point='id'").
+std::map<std::string, std::size_t> slurm_script_tasks(const std::string& script);
+
+/// What Slurm's accounting says of the tasks of a job that has left the queue: task index →
+/// "STATE, exit CODE:SIGNAL" (`sacct -n -P -X -j JOB --format=JobID,State,ExitCode`). Without
+/// accounting (no slurmdbd: sacct exits non-zero, or is missing) `state` is empty and
+/// `unavailable` holds sacct's reason; a point is still judged by its summary.json alone.
+struct SlurmTaskStates {
+  std::map<std::size_t, std::string> state;
+  std::string unavailable;
+};
+SlurmTaskStates slurm_task_states(const std::string& job_id, const SlurmOptions& options);
 
 /// Polls slurm_job_queued every options.poll_s seconds until the job has left the queue. Three
 /// failed squeue calls in a row (the controller gone) throw.
