@@ -56,8 +56,15 @@ v::Tier report_tier(const v::ResultsSource& source) {
 
 // --results-markdown: the results page from a report (results_page.hpp). Every claim of the
 // report's tier must have a row, else nothing is written and the missing ids are named.
+// The figures a page made from `from` embeds: FROM/figures (a whole report's --out), else
+// FROM/report/figures (the ctests' verification-ctest/, where the paper-figures test draws them).
+fs::path figures_of(const fs::path& from) {
+  const fs::path dir = fs::is_directory(from) ? from : from.parent_path();
+  return fs::is_directory(dir / "figures") ? dir / "figures" : dir / "report" / "figures";
+}
+
 int write_results_page(const fs::path& page, const fs::path& from, const fs::path& claims_file,
-                       const std::string& note) {
+                       const std::string& note, bool html) {
   v::ResultsSource source = v::read_results_source(from);
   const v::Tier tier = report_tier(source);
   const auto claim_ids = v::tier_claim_ids(v::load_claims(claims_file), tier);
@@ -72,12 +79,13 @@ int write_results_page(const fs::path& page, const fs::path& from, const fs::pat
   v::order_rows_by_claims(source.report, claim_ids);
   const v::ResultsPageInfo info{
       utc_now(),
-      "jamscale-verify --results-markdown " + page.string() + " --from " + from.string() +
+      std::string("jamscale-verify ") + (html ? "--results-html " : "--results-markdown ") + page.string() +
+          " --from " + from.string() +
           (note.empty() ? "" : " --note '" + note + "'"),
       "jamscale-verify " + std::string(jamscale::version_string()) + " (" +
           std::string(jamscale::git_commit()) + ")",
       note};
-  v::write_atomic(page, v::results_markdown(source, info));
+  v::write_atomic(page, html ? v::results_html(source, info, figures_of(from)) : v::results_markdown(source, info));
   std::cout << "results page: " << page.string() << " (" << source.description << ")\n";
   return 0;
 }
@@ -262,13 +270,18 @@ int run(int argc, char** argv) {
   app.add_flag("--list", list, "print the claim ids of --tier, one a line, and exit");
   app.add_option("--results-markdown", results_page,
                  "write the results page (markdown) from the report in --from, and exit");
+  fs::path results_html;
+  app.add_option("--results-html", results_html,
+                 "write the results page as one self-contained HTML file (verdict filters, the figures of "
+                 "FROM/figures or FROM/report/figures embedded) from the report in --from, and exit")
+      ->excludes("--results-markdown");
   app.add_option("--from", results_from,
-                 "with --results-markdown, --update-envelopes or --figures-only: a report directory "
+                 "with --results-markdown, --results-html, --update-envelopes or --figures-only: a report directory "
                  "(verification.json), a report file, or a directory of per-claim reports (the ctests' "
                  "verification-ctest/)")
       ->capture_default_str();
   app.add_option("--note", results_note,
-                 "with --results-markdown: one line for the page's header (e.g. how loaded the "
+                 "with --results-markdown or --results-html: one line for the page's header (e.g. how loaded the "
                  "machine was while the runs were made)");
   app.add_option("--sim", sim_exe, "the jamscale-sim that runs the campaigns (e.g. a copy kept while rebuilding)")
       ->capture_default_str()
@@ -336,7 +349,8 @@ int run(int argc, char** argv) {
     for (const auto& id : v::tier_claim_ids(v::load_claims(claims_file), tier)) std::cout << id << '\n';
     return 0;
   }
-  if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file, results_note);
+  if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file, results_note, false);
+  if (!results_html.empty()) return write_results_page(results_html, results_from, claims_file, results_note, true);
   if (update) return update_envelopes(envelopes_file, results_from);
   if (figures_only) return redraw_figures(app.count("--from") > 0 ? results_from : out, out);
 
@@ -409,6 +423,11 @@ int run(int argc, char** argv) {
   if (only.empty()) {
     v::write_atomic(out / "verification.json", report_json.dump(2) + "\n");
     v::write_atomic(out / "verification.md", v::to_markdown(report));
+    // The same report as one HTML file with its figures (results_page.hpp).
+    const v::ResultsSource self = v::read_results_source(out / "verification.json");
+    const v::ResultsPageInfo info{utc_now(), "jamscale-verify (this run, beside verification.md)",
+                                  "jamscale-verify " + self.generators.front(), ""};
+    v::write_atomic(out / "verification.html", v::results_html(self, info, out / "figures"));
   } else {
     // One claim: its own files, so that a ctest run does not overwrite the full report.
     v::write_atomic(out / ("claim-" + only + ".json"), report_json.dump(2) + "\n");

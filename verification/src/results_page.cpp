@@ -1,6 +1,7 @@
 #include "jamscale/verification/results_page.hpp"
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <map>
 #include <set>
@@ -282,6 +283,260 @@ std::string results_markdown(const ResultsSource& source, const ResultsPageInfo&
        << "): " << row.value("reason", std::string()) << "\n";
   }
   return md.str();
+}
+
+std::string base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    for (int k = 3; k >= 0; --k) out += kAlphabet[(v >> (6 * k)) & 63];
+  }
+  if (const std::size_t rest = bytes.size() - i; rest > 0) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (rest == 2) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += rest == 2 ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+namespace {
+std::string html_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string file_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// An <img> holding the file itself (PNG or SVG) as a data URI.
+std::string embedded_image(const fs::path& file, const std::string& alt) {
+  const std::string type = file.extension() == ".svg" ? "image/svg+xml" : "image/png";
+  return "<img alt=\"" + html_escape(alt) + "\" src=\"data:" + type + ";base64," +
+         base64(file_bytes(file)) + "\">";
+}
+
+// The page's style and the filters' script (no library, no network).
+constexpr const char* kStyle = R"(
+body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; color: #222; }
+h1 { font-size: 1.4em; } h2 { font-size: 1.15em; margin-top: 1.5em; }
+table { border-collapse: collapse; font-size: 12.5px; }
+th, td { border: 1px solid #ccc; padding: 2px 5px; vertical-align: top; }
+th { background: #f0f0f0; position: sticky; top: 0; }
+td.reason { min-width: 28em; color: #444; font-size: 12px; }
+.v { font-weight: 600; white-space: nowrap; }
+.v-consistent, .v-pass { background: #d8f0d8; } .v-tension { background: #fbe9c0; }
+.v-inconsistent, .v-fail { background: #f6cccc; } .v-unresolved { background: #e4e4ee; }
+.v-undetermined { background: #eeeeee; } .v-not-run { background: #fff; color: #888; }
+#filters { margin: 1em 0; padding: .5em; border: 1px solid #ccc; }
+#filters label { margin-right: 1em; white-space: nowrap; }
+details { margin: .3em 0; } details img { max-width: 48em; display: block; }
+.figures img { max-width: 48em; margin: .5em 0; display: block; }
+)";
+
+constexpr const char* kScript = R"(
+function jamscaleApply() {
+  const on = new Set(Array.from(document.querySelectorAll('#filters input[type=checkbox]'))
+                         .filter(c => c.checked).map(c => c.value));
+  const q = document.getElementById('q').value.toLowerCase();
+  let shown = 0;
+  for (const el of document.querySelectorAll('[data-verdict]')) {
+    const show = on.has(el.dataset.verdict) && el.dataset.id.toLowerCase().includes(q);
+    el.hidden = !show;
+    if (show && el.tagName === 'TR') ++shown;
+  }
+  document.getElementById('shown').textContent = String(shown);
+}
+function jamscalePreset() {
+  const hash = new URLSearchParams(window.location.hash.slice(1));
+  if (hash.has('verdict')) {
+    const want = new Set(hash.get('verdict').split(','));
+    for (const c of document.querySelectorAll('#filters input[type=checkbox]')) c.checked = want.has(c.value);
+  }
+  if (hash.has('q')) document.getElementById('q').value = hash.get('q');
+  jamscaleApply();
+}
+document.addEventListener('DOMContentLoaded', () => {
+  for (const el of document.querySelectorAll('#filters input')) el.addEventListener('input', jamscaleApply);
+  jamscalePreset();
+});
+window.addEventListener('hashchange', jamscalePreset);
+// How many embedded figures decoded (read by the browser test): on the body when all have loaded.
+window.addEventListener('load', () => {
+  document.body.dataset.imagesDecoded =
+      String(Array.from(document.images).filter(i => i.complete && i.naturalWidth > 0).length);
+});
+)";
+}  // namespace
+
+std::string results_html(const ResultsSource& source, const ResultsPageInfo& info,
+                         const fs::path& figures_dir) {
+  json report = source.report;
+  add_measured_theta_e(report);
+  const std::string tier = report.value("tier", std::string("?"));
+  const json rows = report.value("claims", json::array());
+  std::map<std::string, int> verdicts;  // the filters, with counts, in a fixed order below
+  for (const auto& row : rows) ++verdicts[row.value("verdict", std::string("?"))];
+  const bool have_figures = fs::is_directory(figures_dir);
+
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<title>jamscale verification results (" << html_escape(tier) << " tier)</title>\n"
+    << "<style>" << kStyle << "</style>\n<script>" << kScript << "</script>\n</head>\n<body>\n"
+    << "<!-- Generated: do not edit by hand. -->\n"
+    << "<h1>jamscale verification results (" << html_escape(tier) << " tier)</h1>\n<ul>\n"
+    << "<li><b>Generated</b> " << html_escape(info.generated_on) << " by <code>"
+    << html_escape(info.command) << "</code> (" << html_escape(info.writer) << ").</li>\n"
+    << "<li><b>Source</b>: " << html_escape(source.description) << ".</li>\n"
+    << "<li><b>Tier</b>: " << html_escape(tier) << "; predictions at θe = "
+    << html_escape(fmt_number(report.value("theta_e", json(nullptr)), 6)) << ".</li>\n"
+    << "<li><b>Report written by</b>: ";
+  for (std::size_t i = 0; i < source.generators.size(); ++i) {
+    h << (i ? ", " : "") << "jamscale-verify " << html_escape(source.generators[i]);
+  }
+  h << ".</li>\n";
+  if (const json& m = report["measured_theta_e"]; m.is_object()) {
+    h << "<li><b>Our θe</b> (measured in the packings): " << html_escape(fmt_number(m["value"], 4))
+      << " ± " << html_escape(fmt_number(m["error"], 2)) << " ("
+      << html_escape(m.value("row", std::string())) << ").</li>\n";
+  }
+  if (!info.note.empty()) h << "<li><b>Note</b>: " << html_escape(info.note) << "</li>\n";
+  h << "<li><b>Figures</b>: "
+    << (have_figures ? "embedded from " + html_escape(figures_dir.string())
+                     : "none (no figures directory " + html_escape(figures_dir.string()) + ")")
+    << ".</li>\n</ul>\n"
+    << "<p>How to read it: README § Reading the report (the same table as "
+       "<code>verification.md</code>). A verdict of consistent, tension or inconsistent needs σ "
+       "small enough to tell the prediction from the rule's alternative (σ needed); unresolved "
+       "when it is not or when a point's block error did not converge.</p>\n";
+
+  // Filters: the verdicts in the order a reader triages them, then any other.
+  h << "<div id=\"filters\">Show: ";
+  std::vector<std::string> order{"inconsistent", "fail",         "tension", "consistent",
+                                 "pass",         "unresolved",   "undetermined", "not-run"};
+  for (const auto& [v, n] : verdicts) {
+    if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+  }
+  for (const auto& v : order) {
+    const auto it = verdicts.find(v);
+    if (it == verdicts.end()) continue;
+    h << "<label class=\"v v-" << html_escape(v) << "\"><input type=\"checkbox\" value=\""
+      << html_escape(v) << "\" checked> " << html_escape(v) << " (" << it->second << ")</label>";
+  }
+  h << " <label>id contains <input id=\"q\" type=\"search\" size=\"18\"></label> <span "
+       "id=\"shown\">"
+    << rows.size() << "</span> of " << rows.size() << " rows shown</div>\n";
+
+  auto verdict_cell = [](const std::string& v) {
+    return "<td class=\"v v-" + html_escape(v) + "\">" + html_escape(v) + "</td>";
+  };
+  auto row_attributes = [](const json& row) {
+    return " data-verdict=\"" + html_escape(row.value("verdict", std::string("?"))) +
+           "\" data-id=\"" + html_escape(row.value("id", std::string())) + "\"";
+  };
+
+  h << "<h2>Claims (Table 1, Appendix C and the relations of the text)</h2>\n<table>\n<thead><tr>";
+  for (const char* c : {"claim", "kind", "relation", "paper", "predicted", "prediction from our θe",
+                        "measured ± error", "verdict", "rule", "σ needed", "run time (s)",
+                        "generated by", "how the verdict was reached"}) {
+    h << "<th>" << c << "</th>";
+  }
+  h << "</tr></thead>\n<tbody>\n";
+  std::ostringstream paper;
+  for (const auto& row : rows) {
+    const std::string verdict = row.value("verdict", std::string("?"));
+    const std::string commit = commit_of(row.value("generated_by", json::object()));
+    const json rule = row.value("verdict_rule", json(nullptr));
+    if (is_paper_check(row)) {
+      paper << "<tr" << row_attributes(row) << "><td>" << html_escape(row.value("id", std::string()))
+            << "</td><td>" << html_escape(row.value("relation", std::string())) << "</td><td>"
+            << html_escape(row.value("paper_ref", std::string())) << "</td><td>"
+            << html_escape(predicted_cell(row.value("predicted", json::object()))) << "</td><td>"
+            << html_escape(measured_cell(row)) << "</td>" << verdict_cell(verdict) << "<td>"
+            << html_escape(commit) << "</td></tr>\n";
+      continue;
+    }
+    h << "<tr" << row_attributes(row) << "><td><a href=\"#fig-"
+      << html_escape(row.value("id", std::string())) << "\">"
+      << html_escape(row.value("id", std::string())) << "</a></td><td>"
+      << html_escape(row.value("kind", std::string())) << "</td><td>"
+      << html_escape(row.value("relation", std::string())) << "</td><td>"
+      << html_escape(row.value("paper_ref", std::string())) << "</td><td>"
+      << html_escape(predicted_cell(row.value("predicted", json::object()))) << "</td><td>"
+      << html_escape(ours_cell(row)) << "</td><td>" << html_escape(measured_cell(row)) << "</td>"
+      << verdict_cell(verdict) << "<td>"
+      << html_escape(rule.is_object() ? rule.value("applied", std::string("—")) : "—")
+      << "</td><td>"
+      << html_escape(rule.is_object() && rule.contains("resolution_sigma_needed")
+                         ? "≤ " + fmt_number(rule["resolution_sigma_needed"], 2)
+                         : std::string("—"))
+      << "</td><td>"
+      << html_escape(verdict == "not-run" ? std::string("—")
+                                          : fmt_number(row.value("runtime_s", json(nullptr)), 4))
+      << "</td><td>" << html_escape(commit) << "</td><td class=\"reason\">"
+      << html_escape(row.value("reason", std::string())) << "</td></tr>\n";
+  }
+  h << "</tbody>\n</table>\n";
+  if (!paper.str().empty()) {
+    h << "<h2>The paper's printed numbers against the theory module</h2>\n<table>\n<thead><tr>"
+         "<th>check</th><th>relation</th><th>paper</th><th>theory</th><th>printed ± "
+         "tolerance</th><th>verdict</th><th>generated by</th></tr></thead>\n<tbody>\n"
+      << paper.str() << "</tbody>\n</table>\n";
+  }
+
+  if (have_figures) {
+    h << "<h2>Each claim's figure</h2>\n";
+    for (const auto& row : rows) {
+      if (is_paper_check(row)) continue;
+      const std::string id = row.value("id", std::string());
+      const fs::path png = figures_dir / ("claim_" + id + ".png");
+      if (!fs::is_regular_file(png)) continue;
+      h << "<details id=\"fig-" << html_escape(id) << "\"" << row_attributes(row) << "><summary>"
+        << html_escape(id) << " (" << html_escape(row.value("verdict", std::string())) << ")</summary>"
+        << embedded_image(png, id) << "</details>\n";
+    }
+    std::vector<fs::path> paper_figures;
+    if (fs::is_directory(figures_dir / "paper")) {
+      for (const auto& e : fs::directory_iterator(figures_dir / "paper")) {
+        if (e.path().extension() == ".svg") paper_figures.push_back(e.path());
+      }
+    }
+    std::sort(paper_figures.begin(), paper_figures.end());
+    if (!paper_figures.empty()) {
+      h << "<h2>The paper's figures, redrawn from this report</h2>\n<div class=\"figures\">\n";
+      for (const auto& f : paper_figures) {
+        h << "<figure><figcaption><code>" << html_escape(f.filename().string())
+          << "</code> (data: <code>" << html_escape(f.stem().string()) << ".tsv</code>)"
+          << "</figcaption>" << embedded_image(f, f.stem().string()) << "</figure>\n";
+      }
+      h << "</div>\n";
+    }
+  }
+  h << "</body>\n</html>\n";
+  return h.str();
 }
 
 }  // namespace jamscale::verification

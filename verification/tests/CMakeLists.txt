@@ -46,5 +46,11 @@ add_test(NAME verification_slurm_integration
                  $<TARGET_FILE:jamscale-verify>)
 set_tests_properties(verification_slurm_integration PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                      TIMEOUT 180)
+# The HTML results page in a real headless Chromium (its filters and embedded figures). Exit 77
+# (skipped) without one: CI does not install a browser.
+add_test(NAME verification_html_report_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/html_report_browser.sh $<TARGET_FILE:jamscale-verify>)
+set_tests_properties(verification_html_report_browser PROPERTIES LABELS integration
+                     SKIP_RETURN_CODE 77 TIMEOUT 120)
 jamscale_add_boost_test(NAME verification_axis_test SOURCES axis_test.cpp
                         LIBS jamscale_verification jamscale::theory LABELS unit)

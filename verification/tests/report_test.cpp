@@ -252,6 +252,12 @@ BOOST_AUTO_TEST_CASE(quick_tier_writes_the_report_with_every_interface_field) {
   BOOST_TEST(slurp(d.dir / "figures/claim_tiny.lever.png").substr(1, 3) == "PNG");
   // The claim's figure plots the three state points of its data file.
   BOOST_TEST(data_rows(d.dir / "figures/data/claim_tiny.lever.tsv") == 3);
+  // The same report as one HTML file, beside it, with the claim's figure inside.
+  const std::string html = slurp(d.dir / "verification.html");
+  BOOST_TEST(html.find("data-id=\"tiny.lever\"") != std::string::npos);
+  BOOST_TEST(html.find("data-id=\"cannot.run\"") != std::string::npos);
+  BOOST_TEST(html.find("<details id=\"fig-tiny.lever\"") != std::string::npos);
+  BOOST_TEST(html.find("src=\"data:image/png;base64,iVBORw0KGgo") != std::string::npos);
   // The convergence table and its error-against-run-time figure, from the two runs' summaries.
   BOOST_TEST(md.find("### tiny_limit") != std::string::npos);
   BOOST_TEST(j["convergence"].size() == 1u);

@@ -158,3 +158,56 @@ BOOST_AUTO_TEST_CASE(rows_are_put_in_claims_file_order_with_each_claims_rows_tog
   BOOST_TEST(ids == (std::vector<std::string>{"a.one@hard", "a.one", "b.two", "b.two@hard", "paper.p1"}),
              boost::test_tools::per_element());
 }
+
+BOOST_AUTO_TEST_CASE(base64_gives_the_rfc_4648_test_vectors) {
+  BOOST_TEST(v::base64("") == "");
+  BOOST_TEST(v::base64("f") == "Zg==");
+  BOOST_TEST(v::base64("fo") == "Zm8=");
+  BOOST_TEST(v::base64("foo") == "Zm9v");
+  BOOST_TEST(v::base64("foob") == "Zm9vYg==");
+  BOOST_TEST(v::base64("fooba") == "Zm9vYmE=");
+  BOOST_TEST(v::base64("foobar") == "Zm9vYmFy");
+  BOOST_TEST(v::base64(std::string("\xff\x00\x80", 3)) == "/wCA");  // bytes above 127 and zero
+}
+
+// The HTML page: every row with its verdict for the filters, text escaped, each claim's figure
+// and the paper's figures embedded (the browser test html_report_browser.sh runs its script).
+BOOST_AUTO_TEST_CASE(the_html_page_has_every_row_escaped_with_its_verdict_and_embeds_the_figures) {
+  TempDir dir;
+  json bad = claim_row("viscous.gamma_z@hard", "inconsistent", 0.43, 0.08);
+  bad["reason"] = "a <b>reason</b> & more";
+  write(dir.path / "viscous.gamma_z" / "claim-viscous.gamma_z.json",
+        report_with("quick", 0.44, "aaaa",
+                    json::array({claim_row("viscous.gamma_z", "consistent", 0.3, 0.01), bad})));
+  const v::ResultsSource src = v::read_results_source(dir.path);
+  const v::ResultsPageInfo info{"2026-12-24 07:00 UTC", "cmd", "writer", ""};
+  const fs::path figures = dir.path / "figures";
+  const std::string without = v::results_html(src, info, figures);
+  BOOST_TEST(without.find("none (no figures directory") != std::string::npos);
+  BOOST_TEST(without.find("<img") == std::string::npos);
+
+  fs::create_directories(figures / "paper");
+  const std::string png("\x89PNG\r\n\x1a\n-not-a-real-image", 26);
+  std::ofstream(figures / "claim_viscous.gamma_z.png", std::ios::binary) << png;
+  std::ofstream(figures / "paper" / "fig5c_dz_vs_J.svg") << "<svg/>";
+  const std::string page = v::results_html(src, info, figures);
+  BOOST_TEST(page.rfind("<!DOCTYPE html>", 0) == 0u);
+  BOOST_TEST(page.find("<tr data-verdict=\"consistent\" data-id=\"viscous.gamma_z\">") !=
+             std::string::npos);
+  BOOST_TEST(page.find("<tr data-verdict=\"inconsistent\" data-id=\"viscous.gamma_z@hard\">") !=
+             std::string::npos);
+  BOOST_TEST(page.find("a &lt;b&gt;reason&lt;/b&gt; &amp; more") != std::string::npos);
+  BOOST_TEST(page.find("<b>reason</b>") == std::string::npos);
+  // Filters with the counts of the verdicts present, and only those.
+  BOOST_TEST(page.find("value=\"consistent\" checked> consistent (1)") != std::string::npos);
+  BOOST_TEST(page.find("value=\"inconsistent\" checked> inconsistent (1)") != std::string::npos);
+  BOOST_TEST(page.find("value=\"tension\"") == std::string::npos);
+  // The claim's figure under its id (the row without a figure file has none), the paper's SVG.
+  BOOST_TEST(page.find("<details id=\"fig-viscous.gamma_z\" data-verdict=\"consistent\"") !=
+             std::string::npos);
+  BOOST_TEST(page.find("id=\"fig-viscous.gamma_z@hard\"") == std::string::npos);
+  BOOST_TEST(page.find("src=\"data:image/png;base64," + v::base64(png) + "\"") != std::string::npos);
+  BOOST_TEST(page.find("src=\"data:image/svg+xml;base64," + v::base64("<svg/>") + "\"") !=
+             std::string::npos);
+  BOOST_TEST(page.find("fig5c_dz_vs_J.svg") != std::string::npos);
+}

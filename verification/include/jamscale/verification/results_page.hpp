@@ -58,4 +58,18 @@ struct ResultsPageInfo {
 /// verdict.
 std::string results_markdown(const ResultsSource& source, const ResultsPageInfo& info);
 
+/// The same report as one self-contained HTML file (`jamscale-verify --results-html OUT --from
+/// DIR`, and verification.html beside verification.md in a whole run): the header, the claims
+/// table (each row with its verdict's colour and its reason), the paper checks, and the figures
+/// of `figures_dir` embedded as data URIs (each claim's `claim_<row id>.png` under its row's
+/// entry, the paper's figures `paper/*.svg`), so the file can be mailed or opened anywhere.
+/// Verdict filters (check boxes with counts) and an id filter hide rows and their figures; the
+/// URL fragment `#verdict=a,b&q=text` presets them. A missing `figures_dir` gives a page without
+/// figures, and says so.
+std::string results_html(const ResultsSource& source, const ResultsPageInfo& info,
+                         const std::filesystem::path& figures_dir);
+
+/// Standard base64 (RFC 4648, with padding) of `bytes`.
+std::string base64(const std::string& bytes);
+
 }  // namespace jamscale::verification
