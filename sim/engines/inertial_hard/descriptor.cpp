@@ -265,6 +265,7 @@ EngineDescriptor inertial_hard_descriptor() {
   d.snapshot_fields = kPositions | kVelocities | kContacts | kMasses | kKineticStress | kCollisions;
   d.components = {"lees-edwards-box",
                   "event-driven-hard-collisions",
+                  "calendar-event-queue",
                   "binary-heap-event-queue",
                   "verlet-list",
                   "cell-list",

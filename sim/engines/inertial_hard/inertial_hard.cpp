@@ -5,6 +5,7 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "jamscale/sim/state_io.hpp"
 
@@ -115,6 +116,9 @@ InertialHard<D>::InertialHard(Particles<D> particles, LeesEdwardsBox<D> box,
   last_collision_.assign(n, -kInf);
   partner_.assign(n, kNobody);
   window_count_.assign(n, 0);
+  events_.assign(n, Event{kInf, 0, kNobody, 0, 0, EventType::kShell});
+  if (p.event_queue != EventQueue::kHeap) calendar_.reset(n);
+  if (p.event_queue != EventQueue::kCalendar) heap_.reset(n);
   // The recent collisions: 4 mean collision times (2 N collisions) unsheared, 4× margin; a
   // sheared run's ring grows to hold its window.
   recent_.resize(std::max<std::size_t>(64, 8 * n));
@@ -248,8 +252,7 @@ void InertialHard<D>::rebuild() {
     max_overlap_ = std::max(max_overlap_, interval_overlap_);
     check_overlap();
   }
-  heap_.clear();
-  slot_.assign(n, kNobody);
+  clear_queue();
   for (std::uint32_t k = 0; k < n; ++k) predict(k);
 }
 
@@ -568,68 +571,49 @@ void InertialHard<D>::predict(std::uint32_t k) {
 }
 
 template <int D>
-void InertialHard<D>::sift_up(std::size_t p) {
-  const Event e = heap_[p];
-  while (p > 0) {
-    const std::size_t up = (p - 1) / 2;
-    if (!Later{}(heap_[up], e)) break;
-    heap_[p] = heap_[up];
-    slot_[heap_[p].i] = static_cast<std::uint32_t>(p);
-    p = up;
-  }
-  heap_[p] = e;
-  slot_[e.i] = static_cast<std::uint32_t>(p);
-}
-
-template <int D>
-void InertialHard<D>::sift_down(std::size_t p) {
-  const Event e = heap_[p];
-  const std::size_t n = heap_.size();
-  for (;;) {
-    std::size_t child = 2 * p + 1;
-    if (child >= n) break;
-    if (child + 1 < n && Later{}(heap_[child], heap_[child + 1])) ++child;
-    if (!Later{}(e, heap_[child])) break;
-    heap_[p] = heap_[child];
-    slot_[heap_[p].i] = static_cast<std::uint32_t>(p);
-    p = child;
-  }
-  heap_[p] = e;
-  slot_[e.i] = static_cast<std::uint32_t>(p);
-}
-
-template <int D>
 void InertialHard<D>::schedule(const Event& e) {
-  const std::uint32_t p = slot_[e.i];
-  if (p == kNobody) {
-    heap_.push_back(e);
-    sift_up(heap_.size() - 1);
-    return;
-  }
-  const bool earlier = Later{}(heap_[p], e);
-  heap_[p] = e;
-  if (earlier) {
-    sift_up(p);
-  } else {
-    sift_down(p);
-  }
+  events_[e.i] = e;
+  if (params_.event_queue != EventQueue::kHeap) calendar_.set(e.i, e.time);
+  if (params_.event_queue != EventQueue::kCalendar) heap_.set(e.i, e.time);
 }
 
 template <int D>
 void InertialHard<D>::unschedule(std::uint32_t k) {
-  const std::uint32_t p = slot_[k];
-  if (p == kNobody) return;
-  slot_[k] = kNobody;
-  const Event last = heap_.back();
-  heap_.pop_back();
-  if (p == heap_.size()) return;
-  const bool earlier = Later{}(heap_[p], last);
-  heap_[p] = last;
-  if (earlier) {
-    sift_up(p);
-  } else {
-    sift_down(p);
+  if (params_.event_queue != EventQueue::kHeap) calendar_.erase(k);
+  if (params_.event_queue != EventQueue::kCalendar) heap_.erase(k);
+}
+
+template <int D>
+bool InertialHard<D>::queue_empty() const {
+  return params_.event_queue == EventQueue::kHeap ? heap_.empty() : calendar_.empty();
+}
+
+template <int D>
+void InertialHard<D>::clear_queue() {
+  if (params_.event_queue != EventQueue::kHeap) calendar_.clear();
+  if (params_.event_queue != EventQueue::kCalendar) heap_.clear();
+}
+
+template <int D>
+std::uint32_t InertialHard<D>::next_event() {
+  switch (params_.event_queue) {
+    case EventQueue::kCalendar:
+      return calendar_.top();
+    case EventQueue::kHeap:
+      return heap_.top();
+    case EventQueue::kChecked:
+      break;
   }
+  const std::uint32_t k = calendar_.top(), h = heap_.top();
+  if (k != h || calendar_.size() != heap_.size()) {
+    std::ostringstream m;
+    m.precision(17);
+    m << "inertial-hard: the calendar's next event (particle " << k << " at " << calendar_.time(k)
+      << ", " << calendar_.size() << " queued) is not the heap's (particle " << h << " at "
+      << heap_.time(h) << ", " << heap_.size() << ") at time " << now_;
+    throw std::logic_error(m.str());
+  }
+  return k;
 }
 
 template <int D>
@@ -767,7 +751,8 @@ void InertialHard<D>::check_collapse() {
 template <int D>
 void InertialHard<D>::run(double t_stop, std::uint64_t collision_target) {
   for (;;) {
-    const double next = heap_.empty() ? kInf : heap_.front().time;
+    const std::uint32_t top = queue_empty() ? kNobody : next_event();
+    const double next = top == kNobody ? kInf : events_[top].time;
     // (rebuild_time_ is infinite without shear: never an event, also when t_stop is.)
     if (std::isfinite(rebuild_time_) && rebuild_time_ <= next && rebuild_time_ <= t_stop) {
       set_now(rebuild_time_);
@@ -784,8 +769,8 @@ void InertialHard<D>::run(double t_stop, std::uint64_t collision_target) {
     }
     // The entry stays at the top: every branch below re-predicts e.i (a collision both
     // partners, a shell event or a re-prediction e.i, a global rebuild everyone), which replaces
-    // it in place, one sift from the top instead of a removal and an insertion.
-    const Event e = heap_.front();
+    // it in place instead of a removal and an insertion.
+    const Event e = events_[top];
     set_now(e.time);
     if (e.type == EventType::kShell) {
       ++shell_events_;
@@ -1041,7 +1026,8 @@ std::map<std::string, double> InertialHard<D>::counters() const {
 template <int D>
 std::vector<std::string> InertialHard<D>::components() const {
   std::vector<std::string> c{"lees-edwards-box", "event-driven-hard-collisions",
-                             "binary-heap-event-queue"};
+                             params_.event_queue == EventQueue::kHeap ? "binary-heap-event-queue"
+                                                                      : "calendar-event-queue"};
   if (params_.pair_search == PairSearch::kNeighborList) {
     c.push_back("verlet-list");
     c.push_back(list_.builds() == 0 || list_.uses_cells() ? "cell-list" : "all-pairs-list");
@@ -1101,8 +1087,16 @@ void InertialHard<D>::save_state(std::ostream& out) const {
   for (int a = 0; a < D; ++a) w.value(cell_count_[a]);
   w.value(static_cast<std::uint64_t>(cell_of_.size()));
   for (int c : cell_of_) w.value(c);
-  w.value(static_cast<std::uint64_t>(heap_.size()));
-  for (const auto& e : heap_) {
+  // The scheduled events, in particle order (the queue is rebuilt from them on load; its pops
+  // depend only on the events' (time, particle) order, not on how it holds them).
+  std::vector<Event> queued;
+  for (std::uint32_t k = 0; k < size(); ++k) {
+    const bool in =
+        params_.event_queue == EventQueue::kHeap ? heap_.contains(k) : calendar_.contains(k);
+    if (in) queued.push_back(events_[k]);
+  }
+  w.value(static_cast<std::uint64_t>(queued.size()));
+  for (const auto& e : queued) {
     w.value(e.time), w.value(e.i), w.value(e.j), w.value(e.id), w.value(e.partner);
     w.value(static_cast<std::uint8_t>(e.type));
   }
@@ -1214,9 +1208,9 @@ void InertialHard<D>::load_state(std::istream& in) {
           throw corrupt("a particle in cell " + std::to_string(c));
       }
     }
-    heap_.resize(
+    std::vector<Event> queued(
         r.count(sizeof(double) + 2 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t) + 1));
-    for (auto& e : heap_) {
+    for (auto& e : queued) {
       e.time = r.value<double>();
       e.i = r.value<std::uint32_t>();
       e.j = r.value<std::uint32_t>();
@@ -1232,18 +1226,15 @@ void InertialHard<D>::load_state(std::istream& in) {
       }
       e.type = static_cast<EventType>(type);
     }
-    // One entry per particle (its latest prediction) in the heap's order: drop any stale one
-    // (a state from the lazily invalidated heap), then index them.
-    const auto stale = std::remove_if(heap_.begin(), heap_.end(), [&](const Event& e) {
-      return e.i >= size() || e.id != event_id_[e.i];
-    });
-    if (stale != heap_.end()) {
-      heap_.erase(stale, heap_.end());
-      std::make_heap(heap_.begin(), heap_.end(), Later{});
+    // One entry per particle (its latest prediction): drop any stale one (a state from the
+    // lazily invalidated heap of older builds), then queue them. The queue's pops depend only
+    // on the (time, particle) order of its events, so the run continues as it would have.
+    clear_queue();
+    for (const Event& e : queued) {
+      if (e.i >= size() || e.id != event_id_[e.i] || std::isnan(e.time) || e.time == -kInf)
+        continue;
+      schedule(e);
     }
-    slot_.assign(size(), kNobody);
-    for (std::size_t p = 0; p < heap_.size(); ++p)
-      slot_[heap_[p].i] = static_cast<std::uint32_t>(p);
   } catch (const std::runtime_error& e) {
     throw EngineError(EngineError::Kind::kInvalid, e.what());
   }

@@ -31,32 +31,32 @@
 /// below v0, e above it (continuous at v0; e → 1 for grazing impacts, so a slow cluster's
 /// collisions become elastic: a physical cure of inelastic collapse beside TC).
 ///
-/// Machinery (Smallenburg, arXiv:2201.01100, with a binary heap): one scheduled event per
-/// particle (its earliest: a collision or its shell event) in a binary heap indexed by particle
-/// (a new prediction replaces the particle's entry in place: no stale entries), a collision
-/// invalidated lazily by the partner's collision count when it comes up; a
-/// Verlet list of the pairs closer than d_max + s (from the engine's cells of the centres in the
-/// sheared frame; the shared NeighborList when a box has fewer than 3 along an axis), s the
-/// shell (skin). Its validity under shear: with R_ref the positions at the build,
-/// d_i = R_i − R_i,ref − ε̇ (t − t_ref) y_i,ref x̂ (the displacement relative to the affine flow,
-/// linear in t between collisions) and γ' = ε̇ (t − t_ref), every image of a pair is at
-/// r = A(γ') r_ref + d_j − d_i, A = 1 + γ' x̂ŷᵀ (the images move with the affine flow). An
-/// unlisted pair had |r_ref| ≥ d_max + s, so |r| ≥ q(γ') (d_max + s) − 2δ with
-/// q(γ) = √(1 + γ²/4) − γ/2 the smallest singular value of A. The list stays valid while every
-/// |d_i| < δ = 0.4 s (a particle's shell event: the root of |d_i(t)| = δ) and
-/// q(γ') ≥ (d_max + 2δ)/(d_max + s) (the strain event, γ'_max = 1/q − q). Either rebuilds the
-/// list (all particles synchronised) and predicts every event anew; a shell event rebuilds only
-/// the particle's own list (Smallenburg's local update): its shell gets a new centre, and the
-/// pairs of its centre with the others' centres (convected with the affine flow to now) closer
-/// than d_max + s are listed, found in cells of the centres in the sheared frame of the last
-/// global rebuild (where a convected centre stays put); the argument above holds for every pair
-/// from the later of the two particles' rebuilds, and the strain event bounds γ' since any of
+/// Machinery (Smallenburg, arXiv:2201.01100): one scheduled event per particle (its earliest: a
+/// collision or its shell event) in a calendar queue keyed by (time, particle) (event_queue.hpp;
+/// the indexed binary heap its oracle), a new prediction replacing the particle's entry in place
+/// (no stale entries), a collision invalidated lazily by the partner's collision count when it
+/// comes up; a Verlet list of the pairs closer than d_max + s (from the engine's cells of the
+/// centres in the sheared frame; the shared NeighborList when a box has fewer than 3 along an
+/// axis), s the shell (skin). Its validity under shear: with R_ref the positions at the build, d_i
+/// = R_i − R_i,ref − ε̇ (t − t_ref) y_i,ref x̂ (the displacement relative to the affine flow, linear
+/// in t between collisions) and γ' = ε̇ (t − t_ref), every image of a pair is at r = A(γ') r_ref +
+/// d_j − d_i, A = 1 + γ' x̂ŷᵀ (the images move with the affine flow). An unlisted pair had |r_ref| ≥
+/// d_max + s, so |r| ≥ q(γ') (d_max + s) − 2δ with q(γ) = √(1 + γ²/4) − γ/2 the smallest singular
+/// value of A. The list stays valid while every |d_i| < δ = 0.4 s (a particle's shell event: the
+/// root of |d_i(t)| = δ) and q(γ') ≥ (d_max + 2δ)/(d_max + s) (the strain event, γ'_max = 1/q − q).
+/// Either rebuilds the list (all particles synchronised) and predicts every event anew; a shell
+/// event rebuilds only the particle's own list (Smallenburg's local update): its shell gets a new
+/// centre, and the pairs of its centre with the others' centres (convected with the affine flow to
+/// now) closer than d_max + s are listed, found in cells of the centres in the sheared frame of the
+/// last global rebuild (where a convected centre stays put); the argument above holds for every
+/// pair from the later of the two particles' rebuilds, and the strain event bounds γ' since any of
 /// them. With fewer than 3 cells along an axis a shell event rebuilds globally. save_state()
-/// holds the whole event machinery (lists, shells, cells, the heap) of the synchronised state
-/// at the end of an advance, so a resumed run continues bit-identically wherever it was saved.
-/// The all-pairs mode (PairSearch::kAllPairs) predicts over every pair: the oracle. Each pair is
-/// predicted through its nearest image, so that mode keeps the shell and strain events too, as
-/// re-predictions of the particle (of all), before another image can come within reach.
+/// holds the whole event machinery (lists, shells, cells, the scheduled events; the queue is
+/// rebuilt from them on load) of the synchronised state at the end of an advance, so a resumed run
+/// continues bit-identically wherever it was saved. The all-pairs mode (PairSearch::kAllPairs)
+/// predicts over every pair: the oracle. Each pair is predicted through its nearest image, so that
+/// mode keeps the shell and strain events too, as re-predictions of the particle (of all), before
+/// another image can come within reach.
 ///
 /// Measurements over the interval of each advance (duration Δt, volume Ω): the collisional
 /// stress σ_c = (1/(Ω Δt)) Σ_coll r ⊗ J n, the kinetic stress time-averaged over the interval,
@@ -80,6 +80,7 @@
 #include <vector>
 
 #include "engines/inertial_hard/defaults.hpp"
+#include "engines/inertial_hard/event_queue.hpp"
 #include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/neighbor_list.hpp"
 #include "jamscale/sim/particles.hpp"
@@ -93,6 +94,11 @@ inline constexpr int kNeighbourCells = D == 2 ? 9 : 27;
 /// How pairs are found for the prediction: the Verlet list, or every pair (the test oracle).
 enum class PairSearch { kNeighborList, kAllPairs };
 
+/// The event queue (event_queue.hpp): the calendar; the indexed heap (its oracle); or both,
+/// every top compared (a std::logic_error if they differ: the tests' check that the calendar
+/// pops what the heap pops). All three give the same trajectory bit for bit.
+enum class EventQueue { kCalendar, kHeap, kChecked };
+
 /// The engine's parameters. Defaults are the scene keys' (defaults.hpp).
 struct InertialHardParams {
   double restitution = inertial_hard_defaults::kRestitution;             ///< e ∈ [0, 1]
@@ -101,6 +107,7 @@ struct InertialHardParams {
   double shear_rate = 0.0;                                               ///< ε̇ ≥ 0
   double skin = inertial_hard_defaults::kSkin;                           ///< the shell s, d_s
   PairSearch pair_search = PairSearch::kNeighborList;
+  EventQueue event_queue = EventQueue::kCalendar;
   double contact_window = inertial_hard_defaults::kContactWindow;        ///< mean collision times
   double collapse_window = inertial_hard_defaults::kCollapseWindow;      ///< collisions/particle
   double collapse_fraction = inertial_hard_defaults::kCollapseFraction;  ///< of the last window
@@ -168,11 +175,6 @@ class InertialHard final : public Engine<D> {
     std::uint64_t partner;  ///< collisions_of_[j] when scheduled
     EventType type;
   };
-  struct Later {
-    bool operator()(const Event& a, const Event& b) const {
-      return a.time > b.time || (a.time == b.time && a.i > b.i);
-    }
-  };
   struct RecentCollision {
     std::uint32_t i, j;
     double time, impulse;
@@ -204,12 +206,14 @@ class InertialHard final : public Engine<D> {
   double shell_delay(std::uint32_t k) const;
   /// Schedules k's earliest event (invalidating its previous one).
   void predict(std::uint32_t k);
-  /// The event queue: a binary heap with one entry per particle (its earliest event), indexed
-  /// by slot_, so a new prediction replaces the particle's entry in place.
+  /// The event queue: one entry per particle (its earliest event, events_[k]), keyed by
+  /// (time, k), so a new prediction replaces the particle's entry in place.
   void schedule(const Event& e);
   void unschedule(std::uint32_t k);
-  void sift_up(std::size_t p);
-  void sift_down(std::size_t p);
+  /// The particle of the earliest event (the queue not empty).
+  std::uint32_t next_event();
+  bool queue_empty() const;
+  void clear_queue();
   void collide(std::uint32_t i, std::uint32_t j);
   void check_collapse();
   /// The contact window in time: contact_window/ε̇, or unsheared 4 mean collision times of the
@@ -254,7 +258,9 @@ class InertialHard final : public Engine<D> {
   std::vector<std::uint64_t> event_id_, collisions_of_;
   std::vector<double> last_collision_;  ///< time of its last collision (−inf: none)
   std::vector<std::uint32_t> partner_;  ///< its last collision partner
-  std::vector<Event> heap_;
+  std::vector<Event> events_;           ///< k's scheduled event (valid while it is queued)
+  EventCalendar calendar_;
+  IndexedHeap heap_;  ///< the oracle (EventQueue::kHeap, kChecked)
   /// The prediction's scratch: an approaching pair's b = r·v, r², v² and partner.
   struct Approach {
     double b, r2, v2;
@@ -262,7 +268,6 @@ class InertialHard final : public Engine<D> {
   };
   std::vector<Approach> approach_;
   std::vector<std::uint32_t> candidates_;  ///< the list builds' scratch
-  std::vector<std::uint32_t> slot_;        ///< k's entry in heap_ (kNobody: none)
   double now_ = 0.0, strain_origin_ = 0.0, rebuild_time_ = 0.0;
   // Interval accumulators.
   Mat<D> collisional_ = Mat<D>::Zero();  ///< Σ r ⊗ J n

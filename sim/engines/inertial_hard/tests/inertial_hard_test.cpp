@@ -2,16 +2,18 @@
 // sheared boundary, the neighbour list against the all-pairs oracle, energy conservation, the
 // elastic equation of state and the collision-rate identity, homogeneous cooling, exact Bagnold
 // scaling, the energy bookkeeping, inelastic collapse and the TC model, extreme and refused
-// scenes, and a bit-identical save/load.
+// scenes, a bit-identical save/load, and the calendar event queue against the indexed heap.
 #include <unistd.h>
 
 #include <algorithm>
 #include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 #include "engines/inertial_hard/descriptor.hpp"
+#include "engines/inertial_hard/event_queue.hpp"
 #include "engines/inertial_hard/inertial_hard.hpp"
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observables.hpp"
@@ -761,6 +763,161 @@ BOOST_AUTO_TEST_CASE(the_run_budget_stops_a_run_with_the_estimate) {
                std::string::npos);
     BOOST_TEST(std::string(e.what()).find("the run to strain 1 would take about") !=
                std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_calendar_pops_what_the_indexed_heap_pops) {
+  // Random sequences of set/erase/pop on 200 particles, as the engine uses a queue (the top
+  // re-predicted later) and beyond: times on a grid of 1e-3 (ties of time, broken by the
+  // index), +inf, far-future times (1e300: the overflow), times before the current top (a day
+  // before the current one), phases that drain the queue to its +inf events, and clear(). The
+  // calendar's top must be the heap's after every operation; a wrong bucket, a lost entry or a
+  // tie broken otherwise shows at once.
+  constexpr std::uint32_t kParticles = 200;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  sim::EventCalendar calendar(kParticles);
+  sim::IndexedHeap heap(kParticles);
+  double now = 0.0;  // the latest finite top popped
+  auto draw = [&]() {
+    const double u = unit(rng);
+    if (u < 0.03) return kInf;
+    if (u < 0.06) return 1e300 * (1.0 + unit(rng));
+    if (u < 0.10) return now - 0.01 * unit(rng);  // before the top
+    if (u < 0.40) return 1e-3 * (std::floor(now * 1e3) + std::floor(50.0 * unit(rng)));  // ties
+    return now - 0.2 * std::log(1.0 - unit(rng));  // exponential spacing
+  };
+  std::size_t mismatches = 0, checked = 0, ties = 0, infinite = 0;
+  for (int phase = 0; phase < 8; ++phase) {
+    // Even phases run the engine's mix; odd ones erase more than they set (down to +inf only).
+    const double sets = phase % 2 == 0 ? 0.30 : 0.05, erases = phase % 2 == 0 ? 0.05 : 0.30;
+    if (phase == 4) calendar.clear(), heap.clear();
+    for (int step = 0; step < 8000; ++step) {
+      const double u = unit(rng);
+      const auto k = static_cast<std::uint32_t>(rng() % kParticles);
+      if (u < sets) {
+        const double t = phase % 2 == 0 ? draw() : kInf;
+        calendar.set(k, t);
+        heap.set(k, t);
+      } else if (u < sets + erases) {
+        calendar.erase(k);
+        heap.erase(k);
+      } else if (!heap.empty()) {  // the engine's pop: the top re-predicted later
+        const std::uint32_t top = heap.top();
+        // (A far-future top leaves the clock: the queue keeps working at O(1) times.)
+        if (heap.time(top) < 1e299) now = std::max(now, heap.time(top));
+        const double t = u < 0.9 ? now - 0.2 * std::log(1.0 - unit(rng)) : draw();
+        if (phase % 2 == 0 || unit(rng) < 0.5) {
+          calendar.set(top, t);
+          heap.set(top, t);
+        } else {
+          calendar.erase(top);
+          heap.erase(top);
+        }
+      }
+      if (calendar.size() != heap.size()) ++mismatches;
+      if (heap.empty()) continue;
+      const std::uint32_t top = heap.top();
+      ++checked;
+      if (calendar.top() != top) ++mismatches;
+      if (heap.time(top) == kInf) {
+        ++infinite;
+        continue;
+      }
+      for (std::uint32_t j = 0; j < kParticles; ++j)  // a tie of the top with another index
+        if (j != top && heap.contains(j) && heap.time(j) == heap.time(top)) ++ties;
+    }
+  }
+  // Drain both: the whole order, element by element.
+  while (!heap.empty()) {
+    const std::uint32_t top = heap.top();
+    if (calendar.top() != top) ++mismatches;
+    calendar.erase(top);
+    heap.erase(top);
+    ++checked;
+  }
+  BOOST_TEST(mismatches == 0u);
+  BOOST_TEST(calendar.empty());
+  BOOST_TEST(checked > 30000u);
+  BOOST_TEST(ties > 100u);                       // ties of time at the top were exercised
+  BOOST_TEST(infinite > 100u);                   // and a queue of +inf only
+  BOOST_TEST(calendar.redistributions() > 20u);  // the overflow was spread again and again
+  BOOST_TEST_MESSAGE("calendar against heap: now "
+                     << now << ", " << checked << " tops, " << ties << " tied, " << infinite
+                     << " +inf, " << calendar.redistributions() << " redistributions");
+}
+
+BOOST_AUTO_TEST_CASE(the_calendar_and_the_heap_give_the_same_trajectory_bit_for_bit) {
+  // A sheared inelastic flow (2D N = 64, e = 0.5; and 3D N = 250, φ = 0.4, with local list
+  // updates) and an unsheared elastic fluid (2D N = 256): the calendar checked against the heap
+  // at every pop (EventQueue::kChecked throws if they differ), and the heap's run and the
+  // calendar's compared bit for bit (collisions, positions, velocities, every observable).
+  auto same_run = [](auto make, auto advance) {
+    auto with = [&](sim::EventQueue q) {
+      auto e = make(q);
+      e->record_collisions(true);
+      advance(*e);
+      return e;
+    };
+    auto checked = with(sim::EventQueue::kChecked);  // throws on the first differing pop
+    auto heap = with(sim::EventQueue::kHeap), calendar = with(sim::EventQueue::kCalendar);
+    BOOST_TEST(checked->collisions() == heap->collisions());
+    BOOST_TEST(calendar->collisions() == heap->collisions());
+    BOOST_TEST(heap->collisions() > 1000u);
+    bool same = calendar->collision_log().size() == heap->collision_log().size();
+    for (std::size_t k = 0; same && k < heap->collision_log().size(); ++k) {
+      const auto &a = heap->collision_log()[k], &b = calendar->collision_log()[k];
+      same = a.i == b.i && a.j == b.j && a.time == b.time &&
+             a.normal_velocity_after == b.normal_velocity_after;
+    }
+    for (std::size_t k = 0; k < heap->size(); ++k) {
+      same = same && calendar->particles().position[k] == heap->particles().position[k] &&
+             calendar->particles().velocity[k] == heap->particles().velocity[k];
+    }
+    BOOST_TEST(same);
+    const auto a = heap->snapshot(sim::kVelocities).engine_observables;
+    const auto b = calendar->snapshot(sim::kVelocities).engine_observables;
+    for (const auto& [name, value] : a) {
+      BOOST_TEST_CONTEXT(name) {
+        BOOST_TEST((value == b.at(name) || (std::isnan(value) && std::isnan(b.at(name)))));
+      }
+    }
+  };
+  auto of = [](const std::string& text, bool sheared) {
+    return [text, sheared](sim::EventQueue q) {
+      const sim::Scene scene = sim::parse_scene(text, "scene.toml");
+      sim::InertialHardParams p = sim::inertial_hard_params(scene);
+      if (!sheared) p.shear_rate = 0.0;
+      p.event_queue = q;
+      return sim::make_inertial_hard<2>(scene, p);
+    };
+  };
+  auto of3 = [](const std::string& text) {
+    return [text](sim::EventQueue q) {
+      const sim::Scene scene = sim::parse_scene(text, "scene.toml");
+      sim::InertialHardParams p = sim::inertial_hard_params(scene);
+      p.event_queue = q;
+      return sim::make_inertial_hard<3>(scene, p);
+    };
+  };
+  BOOST_TEST_CONTEXT("sheared, e = 0.5") {
+    same_run(of(kSheared, true), [](auto& e) {
+      e.advance_to_strain(0.3);
+      e.advance_to_strain(0.6);
+    });
+  }
+  BOOST_TEST_CONTEXT("3D sheared, e = 0.5, local updates") {
+    std::string t = replace(kSheared, "dimension = 2", "dimension = 3");
+    t = replace(replace(t, "packing_fraction = 0.75", "packing_fraction = 0.4"), "particles = 64",
+                "particles = 250");
+    same_run(of3(t + "skin = 0.2\n"), [](auto& e) { e.advance_to_strain(1.0); });
+  }
+  BOOST_TEST_CONTEXT("unsheared, elastic") {
+    same_run(of(kEquilibrium, false), [](auto& e) {
+      e.advance_to_collisions(10.0);
+      e.advance_to_collisions(20.0);
+    });
   }
 }
 
