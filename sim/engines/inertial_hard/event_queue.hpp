@@ -159,7 +159,8 @@ class EventCalendar {
     ring_valid_ = false;
     current_limit_ = kCurrentLimit;
     origin_ = 0.0, width_ = inverse_width_ = 1.0;
-    day_ = end_ = 0;
+    day_ = 0;
+    next_x_ = end_x_ = 0.0;
     redistributions_ = 0;
   }
   /// Empty (the width kept; the next top() redistributes what was set since).
@@ -199,6 +200,7 @@ class EventCalendar {
         do {
           ++day_;
         } while (head_[day_ & mask_] == kEnd);
+        next_x_ = static_cast<double>(day_ + 1);
         take_bucket(static_cast<std::int32_t>(day_ & mask_));
       } else if (head_[buckets_] != kEnd) {
         redistribute();
@@ -225,8 +227,6 @@ class EventCalendar {
   // The current bucket is sorted latest first (its earliest at the back, popped in O(1)).
   static bool later(const Key& a, const Key& b) { return event_before(b.t, b.k, a.t, a.k); }
 
-  double day_of(double t) const { return std::floor((t - origin_) * inverse_width_); }
-
   void push(std::int32_t bucket, std::uint32_t k) {
     const std::int32_t h = head_[bucket];
     next_[k] = h;
@@ -250,15 +250,17 @@ class EventCalendar {
     where_[k] = kCurrent;
     if (current_.size() > current_limit_) respread();
   }
-  // Places k by its day (the current bucket, a bucket of the ring, the overflow).
+  // Places k by its day ⌊x⌋, x = (t − t0)/w (the current bucket, a bucket of the ring, the
+  // overflow), compared as x: ⌊x⌋ ≥ c_end ⇔ x ≥ c_end and ⌊x⌋ ≤ c ⇔ x < c + 1 for integers
+  // c, c_end, and in between x ≥ 1, where the truncation to an integer is ⌊x⌋ (no floor call).
   void place(std::uint32_t k) {
-    const double d = day_of(time_[k]);
-    if (!(d < static_cast<double>(end_))) {
+    const double x = (time_[k] - origin_) * inverse_width_;
+    if (!(x < end_x_)) {
       push(static_cast<std::int32_t>(buckets_), k);
-    } else if (d <= static_cast<double>(day_)) {
+    } else if (x < next_x_) {
       insert_current(k);
     } else {
-      push(static_cast<std::int32_t>(static_cast<std::int64_t>(d) & mask_), k);
+      push(static_cast<std::int32_t>(static_cast<std::int64_t>(x) & mask_), k);
       ++ring_size_;
     }
   }
@@ -338,7 +340,8 @@ class EventCalendar {
     inverse_width_ = 1.0 / width_;
     origin_ = t0;
     day_ = 0;
-    end_ = static_cast<std::int64_t>(buckets_);
+    next_x_ = 1.0;
+    end_x_ = static_cast<double>(buckets_);
     ring_valid_ = true;
     std::int32_t k = head_[buckets_];
     head_[buckets_] = kEnd;
@@ -365,7 +368,8 @@ class EventCalendar {
   std::size_t current_limit_ = kCurrentLimit;  ///< a respread beyond this many in the current
   bool ring_valid_ = false;  ///< false: no redistribution since clear(), all in the overflow
   double origin_ = 0.0, width_ = 1.0, inverse_width_ = 1.0;
-  std::int64_t day_ = 0, end_ = 0;  ///< the current day c and c_end
+  std::int64_t day_ = 0;               ///< the current day c
+  double next_x_ = 0.0, end_x_ = 0.0;  ///< c + 1 and c_end
   std::uint64_t redistributions_ = 0;
 };
 

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "jamscale/sim/state_io.hpp"
 
@@ -272,12 +273,26 @@ bool InertialHard<D>::build_cells() {
   }
   cell_members_.resize(total);
   for (auto& c : cell_members_) c.clear();
+  fill_cell_neighbours();
   cell_of_.resize(size());
   for (std::uint32_t k = 0; k < size(); ++k) {
     cell_of_[k] = cell_index(particles_.position[k]);
     cell_members_[cell_of_[k]].push_back(k);
   }
   return true;
+}
+
+template <int D>
+void InertialHard<D>::fill_cell_neighbours() {
+  const std::size_t total = cell_members_.size();
+  if (cell_neighbours_.size() == total * kNeighbourCells<D> && neighbours_count_ == cell_count_)
+    return;
+  cell_neighbours_.resize(total * kNeighbourCells<D>);
+  for (std::size_t c = 0; c < total; ++c) {
+    const auto around = neighbour_cells(static_cast<int>(c));
+    std::copy(around.begin(), around.end(), cell_neighbours_.begin() + c * kNeighbourCells<D>);
+  }
+  neighbours_count_ = cell_count_;
 }
 
 template <int D>
@@ -292,7 +307,9 @@ void InertialHard<D>::list_from_cells() {
     std::size_t kept = 0;
     std::array<double, D> xk{};
     for (int a = 0; a < D; ++a) xk[a] = particles_.position[k][a];
-    for (const int index : neighbour_cells(cell_of_[k])) {
+    const int* around = &cell_neighbours_[std::size_t(cell_of_[k]) * kNeighbourCells<D>];
+    for (int q = 0; q < kNeighbourCells<D>; ++q) {
+      const int index = around[q];
       // The candidates j > k, kept without a branch (a coin flip each).
       const auto& cell = cell_members_[index];
       if (candidates_.size() < kept + cell.size()) candidates_.resize(2 * (kept + cell.size()));
@@ -384,20 +401,31 @@ void InertialHard<D>::local_rebuild(std::uint32_t k) {
   }
   const double offset = box_.offset();
   std::size_t found = 0;
-  for (const int index : neighbour_cells(cell_of_[k])) {
-    const auto& cell = cell_members_[index];
-    if (candidates_.size() < found + cell.size()) candidates_.resize(2 * (found + cell.size()));
-    for (const std::uint32_t j : cell) {
-      // j's centre now: where it was set, convected by the affine flow since (in the image it
-      // was set in; the minimum image below takes care of the others).
-      const Centre& cj = centre_[j];
-      std::array<double, D> dr{};
-      for (int a = 0; a < D; ++a) dr[a] = cj.x[a] - ck[a];
-      dr[kFlow] += rate * (now_ - cj.time) * cj.x[kGradient];
-      // Kept without a branch (in the order found).
-      candidates_[found] = j;
-      found += j != k && image_norm2<D>(dr, il, len, offset) < r2 ? 1 : 0;
+  const int* around = &cell_neighbours_[std::size_t(cell_of_[k]) * kNeighbourCells<D>];
+  // Unsheared, the convection term is ±0 (rate 0): left out, the same decisions.
+  auto scan = [&](auto sheared) {
+    for (int q = 0; q < kNeighbourCells<D>; ++q) {
+      const auto& cell = cell_members_[around[q]];
+      if (candidates_.size() < found + cell.size()) candidates_.resize(2 * (found + cell.size()));
+      for (const std::uint32_t j : cell) {
+        // j's centre now: where it was set, convected by the affine flow since (in the image it
+        // was set in; the minimum image below takes care of the others).
+        const Centre& cj = centre_[j];
+        std::array<double, D> dr{};
+        for (int a = 0; a < D; ++a) dr[a] = cj.x[a] - ck[a];
+        if constexpr (decltype(sheared)::value) {
+          dr[kFlow] += rate * (now_ - cj.time) * cj.x[kGradient];
+        }
+        // Kept without a branch (in the order found).
+        candidates_[found] = j;
+        found += j != k && image_norm2<D>(dr, il, len, offset) < r2 ? 1 : 0;
+      }
     }
+  };
+  if (rate != 0.0) {
+    scan(std::true_type{});
+  } else {
+    scan(std::false_type{});
   }
   for (std::size_t q = 0; q < found; ++q) {
     const std::uint32_t j = candidates_[q];
@@ -493,30 +521,38 @@ void InertialHard<D>::predict(std::uint32_t k) {
     const auto& list = nb_[k];
     if (approach_.size() < list.size()) approach_.resize(list.size());
     std::size_t m = 0;
-    for (const std::uint32_t j : list) {
-      const double tau = now_ - t_[j];
-      const double* pj = pos + std::size_t(D) * j;
-      const double* vj = vel + std::size_t(D) * j;
-      std::array<double, D> r{}, v{};
-      for (int a = 0; a < D; ++a) r[a] = pj[a] + tau * vj[a] - xk[a];
-      const double ny = round_nearest(r[kGradient] * ily);
-      r[kGradient] -= ny * ly;
-      r[kFlow] -= ny * offset;
-      for (int a = 0; a < D; ++a) {
-        if (a == kGradient) continue;
-        r[a] -= round_nearest(r[a] * il[a]) * len[a];
+    // Without shear and a box offset the image terms ny·offset and image·ε̇·L_y are ±0, which
+    // change no sum (b, r², v² keep their values, a zero b its test): left out.
+    auto approaching = [&](auto sheared) {
+      for (const std::uint32_t j : list) {
+        const double tau = now_ - t_[j];
+        const double* pj = pos + std::size_t(D) * j;
+        const double* vj = vel + std::size_t(D) * j;
+        std::array<double, D> r{}, v{};
+        for (int a = 0; a < D; ++a) r[a] = pj[a] + tau * vj[a] - xk[a];
+        const double ny = round_nearest(r[kGradient] * ily);
+        r[kGradient] -= ny * ly;
+        if constexpr (decltype(sheared)::value) r[kFlow] -= ny * offset;
+        for (int a = 0; a < D; ++a) {
+          if (a == kGradient) continue;
+          r[a] -= round_nearest(r[a] * il[a]) * len[a];
+        }
+        for (int a = 0; a < D; ++a) v[a] = vj[a] - vk[a];
+        if constexpr (decltype(sheared)::value) v[kFlow] -= static_cast<int>(ny) * rate * ly;
+        double b = r[0] * v[0];
+        for (int a = 1; a < D; ++a) b += r[a] * v[a];
+        double r2 = r[0] * r[0];
+        for (int a = 1; a < D; ++a) r2 += r[a] * r[a];
+        double v2 = v[0] * v[0];
+        for (int a = 1; a < D; ++a) v2 += v[a] * v[a];
+        approach_[m] = {b, r2, v2, j};
+        m += b < 0.0 ? 1 : 0;  // receding (b ≥ 0): never
       }
-      const int image = static_cast<int>(ny);
-      for (int a = 0; a < D; ++a) v[a] = vj[a] - vk[a];
-      v[kFlow] -= image * rate * ly;
-      double b = r[0] * v[0];
-      for (int a = 1; a < D; ++a) b += r[a] * v[a];
-      double r2 = r[0] * r[0];
-      for (int a = 1; a < D; ++a) r2 += r[a] * r[a];
-      double v2 = v[0] * v[0];
-      for (int a = 1; a < D; ++a) v2 += v[a] * v[a];
-      approach_[m] = {b, r2, v2, j};
-      m += b < 0.0 ? 1 : 0;  // receding (b ≥ 0): never
+    };
+    if (rate != 0.0 || offset != 0.0) {
+      approaching(std::true_type{});
+    } else {
+      approaching(std::false_type{});
     }
     for (std::size_t q = 0; q < m; ++q) {
       const auto [b, r2, v2, j] = approach_[q];
@@ -1207,6 +1243,7 @@ void InertialHard<D>::load_state(std::istream& in) {
         if (c < 0 || static_cast<std::uint64_t>(c) >= total)
           throw corrupt("a particle in cell " + std::to_string(c));
       }
+      fill_cell_neighbours();
     }
     std::vector<Event> queued(
         r.count(sizeof(double) + 2 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t) + 1));

@@ -194,6 +194,8 @@ class InertialHard final : public Engine<D> {
   int cell_index(const Vec<D>& centre) const;
   /// The 3^D cells around `cell`, itself included (periodic), in a fixed order.
   std::array<int, kNeighbourCells<D>> neighbour_cells(int cell) const;
+  /// cell_neighbours_ for the cells' layout (kept while cell_count_ is the same).
+  void fill_cell_neighbours();
   /// The global list from those cells (instead of NeighborList's own cells).
   void list_from_cells();
   /// Separation of j's nearest image from i at now_ (particles extrapolated), its image index.
@@ -244,6 +246,9 @@ class InertialHard final : public Engine<D> {
   double cell_tilt_ = 0.0, global_time_ = 0.0;
   std::vector<std::vector<std::uint32_t>> cell_members_;
   std::vector<int> cell_of_;
+  /// neighbour_cells() of every cell, kNeighbourCells<D> each (for neighbours_count_).
+  std::vector<int> cell_neighbours_;
+  std::array<int, D> neighbours_count_{};
   // Per particle.
   std::vector<double> t_;      ///< its time stamp
   VecArray<D> disp_;           ///< d_i at t_i (relative to the affine flow since the build)
