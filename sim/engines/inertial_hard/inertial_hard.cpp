@@ -31,6 +31,10 @@ constexpr double kUnshearedContactWindow = 4.0;
 // in their shells; 0.4 leaves the strain event at γ' = 0.11 (d_max = 1.4, s = 0.5), a global
 // rebuild every 0.11 of strain, and halves the shell events of δ = s/4 (measured).
 constexpr double kShellFraction = 0.4;
+// Unsheared there is no strain event to pay for a wider shell, and an unlisted pair stays apart
+// while δ < s/2: 0.48 leaves 0.04 s of margin and has fewer shell events than 0.4 (measured:
+// docs/engines/inertial-hard.md § Costs).
+constexpr double kUnshearedShellFraction = 0.48;
 
 // The 3^D cell shifts (−1, 0, +1 per axis) of a cell's neighbourhood, itself included.
 template <int D>
@@ -101,7 +105,7 @@ InertialHard<D>::InertialHard(Particles<D> particles, LeesEdwardsBox<D> box,
     throw EngineError(EngineError::Kind::kInvalid, m.str());
   }
   d_max_ = *std::max_element(particles_.diameter.begin(), particles_.diameter.end());
-  shell_ = kShellFraction * p.skin;
+  shell_ = (p.shear_rate > 0.0 ? kShellFraction : kUnshearedShellFraction) * p.skin;
   // The strain event: q(γ) = √(1 + γ²/4) − γ/2 ≥ q_min = (d_max + 2δ)/(d_max + s) at γ ≤ 1/q − q.
   const double q = (d_max_ + 2.0 * shell_) / (d_max_ + p.skin);
   strain_limit_ = 1.0 / q - q;
