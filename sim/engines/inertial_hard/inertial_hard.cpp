@@ -7,6 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "jamscale/sim/state_io.hpp"
 
@@ -528,7 +531,62 @@ void InertialHard<D>::predict(std::uint32_t k) {
     // Without shear and a box offset the image terms ny·offset and image·ε̇·L_y are ±0, which
     // change no sum (b, r², v² keep their values, a zero b its test): left out.
     auto approaching = [&](auto sheared) {
-      for (const std::uint32_t j : list) {
+      std::size_t first = 0;
+#if defined(__SSE2__)
+      // Two partners at a time in the two lanes of SSE2, each lane the scalar loop's operations
+      // in its order (IEEE arithmetic per lane, copysign by the sign bit, the truncation to a
+      // 32-bit integer: |r/L| is O(1)), so the same numbers; the rest in the scalar loop.
+      const __m128d now2 = _mm_set1_pd(now_), half = _mm_set1_pd(0.5), sign = _mm_set1_pd(-0.0);
+      auto nearest = [&](__m128d x) {
+        const __m128d h = _mm_or_pd(half, _mm_and_pd(x, sign));
+        return _mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(x, h)));
+      };
+      for (; first + 2 <= list.size(); first += 2) {
+        const std::uint32_t j0 = list[first], j1 = list[first + 1];
+        const double* p0 = pos + std::size_t(D) * j0;
+        const double* p1 = pos + std::size_t(D) * j1;
+        const double* v0 = vel + std::size_t(D) * j0;
+        const double* v1 = vel + std::size_t(D) * j1;
+        const __m128d tau = _mm_sub_pd(now2, _mm_setr_pd(t_[j0], t_[j1]));
+        __m128d r[D], v[D];
+        for (int a = 0; a < D; ++a) {
+          const __m128d w = _mm_setr_pd(v0[a], v1[a]);
+          r[a] = _mm_sub_pd(_mm_add_pd(_mm_setr_pd(p0[a], p1[a]), _mm_mul_pd(tau, w)),
+                            _mm_set1_pd(xk[a]));
+          v[a] = _mm_sub_pd(w, _mm_set1_pd(vk[a]));
+        }
+        const __m128d ny = nearest(_mm_mul_pd(r[kGradient], _mm_set1_pd(ily)));
+        r[kGradient] = _mm_sub_pd(r[kGradient], _mm_mul_pd(ny, _mm_set1_pd(ly)));
+        if constexpr (decltype(sheared)::value)
+          r[kFlow] = _mm_sub_pd(r[kFlow], _mm_mul_pd(ny, _mm_set1_pd(offset)));
+        for (int a = 0; a < D; ++a) {
+          if (a == kGradient) continue;
+          const __m128d n = nearest(_mm_mul_pd(r[a], _mm_set1_pd(il[a])));
+          r[a] = _mm_sub_pd(r[a], _mm_mul_pd(n, _mm_set1_pd(len[a])));
+        }
+        if constexpr (decltype(sheared)::value) {
+          v[kFlow] =
+              _mm_sub_pd(v[kFlow], _mm_mul_pd(_mm_mul_pd(ny, _mm_set1_pd(rate)), _mm_set1_pd(ly)));
+        }
+        __m128d b = _mm_mul_pd(r[0], v[0]), r2 = _mm_mul_pd(r[0], r[0]),
+                v2 = _mm_mul_pd(v[0], v[0]);
+        for (int a = 1; a < D; ++a) {
+          b = _mm_add_pd(b, _mm_mul_pd(r[a], v[a]));
+          r2 = _mm_add_pd(r2, _mm_mul_pd(r[a], r[a]));
+          v2 = _mm_add_pd(v2, _mm_mul_pd(v[a], v[a]));
+        }
+        alignas(16) double bs[2], r2s[2], v2s[2];
+        _mm_store_pd(bs, b);
+        _mm_store_pd(r2s, r2);
+        _mm_store_pd(v2s, v2);
+        approach_[m] = {bs[0], r2s[0], v2s[0], j0};
+        m += bs[0] < 0.0 ? 1 : 0;
+        approach_[m] = {bs[1], r2s[1], v2s[1], j1};
+        m += bs[1] < 0.0 ? 1 : 0;
+      }
+#endif
+      for (std::size_t q = first; q < list.size(); ++q) {
+        const std::uint32_t j = list[q];
         const double tau = now_ - t_[j];
         const double* pj = pos + std::size_t(D) * j;
         const double* vj = vel + std::size_t(D) * j;
