@@ -409,24 +409,67 @@ void InertialHard<D>::local_rebuild(std::uint32_t k) {
   const double offset = box_.offset();
   std::size_t found = 0;
   const int* around = &cell_neighbours_[std::size_t(cell_of_[k]) * kNeighbourCells<D>];
+  // The members of the 3^D cells in their order, then those closer than d_max + s kept in place
+  // without a branch (in the same order).
+  std::size_t total = 0;
+  for (int q = 0; q < kNeighbourCells<D>; ++q) {
+    const auto& cell = cell_members_[around[q]];
+    if (candidates_.size() < total + cell.size()) candidates_.resize(2 * (total + cell.size()));
+    std::copy(cell.begin(), cell.end(), candidates_.begin() + std::ptrdiff_t(total));
+    total += cell.size();
+  }
   // Unsheared, the convection term is ±0 (rate 0): left out, the same decisions.
   auto scan = [&](auto sheared) {
-    for (int q = 0; q < kNeighbourCells<D>; ++q) {
-      const auto& cell = cell_members_[around[q]];
-      if (candidates_.size() < found + cell.size()) candidates_.resize(2 * (found + cell.size()));
-      for (const std::uint32_t j : cell) {
-        // j's centre now: where it was set, convected by the affine flow since (in the image it
-        // was set in; the minimum image below takes care of the others).
-        const Centre& cj = centre_[j];
-        std::array<double, D> dr{};
-        for (int a = 0; a < D; ++a) dr[a] = cj.x[a] - ck[a];
-        if constexpr (decltype(sheared)::value) {
-          dr[kFlow] += rate * (now_ - cj.time) * cj.x[kGradient];
-        }
-        // Kept without a branch (in the order found).
-        candidates_[found] = j;
-        found += j != k && image_norm2<D>(dr, il, len, offset) < r2 ? 1 : 0;
+    std::size_t q = 0;
+#if defined(__SSE2__)
+    // Two centres at a time in SSE2 lanes, each lane image_norm2's operations in their order (as
+    // in predict()); a candidate is read before any is written at or after `found`.
+    const __m128d half = _mm_set1_pd(0.5), sign = _mm_set1_pd(-0.0);
+    auto nearest = [&](__m128d x) {
+      const __m128d h = _mm_or_pd(half, _mm_and_pd(x, sign));
+      return _mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(x, h)));
+    };
+    for (; q + 2 <= total; q += 2) {
+      const std::uint32_t j0 = candidates_[q], j1 = candidates_[q + 1];
+      const Centre &c0 = centre_[j0], &c1 = centre_[j1];
+      __m128d dr[D];
+      for (int a = 0; a < D; ++a)
+        dr[a] = _mm_sub_pd(_mm_setr_pd(c0.x[a], c1.x[a]), _mm_set1_pd(ck[a]));
+      if constexpr (decltype(sheared)::value) {
+        const __m128d age = _mm_sub_pd(_mm_set1_pd(now_), _mm_setr_pd(c0.time, c1.time));
+        dr[kFlow] =
+            _mm_add_pd(dr[kFlow], _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(rate), age),
+                                             _mm_setr_pd(c0.x[kGradient], c1.x[kGradient])));
       }
+      const __m128d ny = nearest(_mm_mul_pd(dr[kGradient], _mm_set1_pd(il[kGradient])));
+      dr[kGradient] = _mm_sub_pd(dr[kGradient], _mm_mul_pd(ny, _mm_set1_pd(len[kGradient])));
+      dr[kFlow] = _mm_sub_pd(dr[kFlow], _mm_mul_pd(ny, _mm_set1_pd(offset)));
+      for (int a = 0; a < D; ++a) {
+        if (a == kGradient) continue;
+        const __m128d n = nearest(_mm_mul_pd(dr[a], _mm_set1_pd(il[a])));
+        dr[a] = _mm_sub_pd(dr[a], _mm_mul_pd(n, _mm_set1_pd(len[a])));
+      }
+      __m128d d2 = _mm_mul_pd(dr[0], dr[0]);
+      for (int a = 1; a < D; ++a) d2 = _mm_add_pd(d2, _mm_mul_pd(dr[a], dr[a]));
+      const int close = _mm_movemask_pd(_mm_cmplt_pd(d2, _mm_set1_pd(r2)));
+      candidates_[found] = j0;
+      found += j0 != k && (close & 1) ? 1 : 0;
+      candidates_[found] = j1;
+      found += j1 != k && (close & 2) ? 1 : 0;
+    }
+#endif
+    for (; q < total; ++q) {
+      const std::uint32_t j = candidates_[q];
+      // j's centre now: where it was set, convected by the affine flow since (in the image it
+      // was set in; the minimum image below takes care of the others).
+      const Centre& cj = centre_[j];
+      std::array<double, D> dr{};
+      for (int a = 0; a < D; ++a) dr[a] = cj.x[a] - ck[a];
+      if constexpr (decltype(sheared)::value) {
+        dr[kFlow] += rate * (now_ - cj.time) * cj.x[kGradient];
+      }
+      candidates_[found] = j;
+      found += j != k && image_norm2<D>(dr, il, len, offset) < r2 ? 1 : 0;
     }
   };
   if (rate != 0.0) {
