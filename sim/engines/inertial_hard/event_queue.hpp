@@ -139,9 +139,11 @@ class IndexedHeap {
 /// The calendar queue of (t_k, k) (the file's comment: its invariant, width rule and costs).
 class EventCalendar {
  public:
-  /// Events per bucket at the front of the queue (the width rule's factor). Measured on the
-  /// elastic 3D benchmark (N = 4000, φ = 0.45): docs/engines/inertial-hard.md § Costs.
-  static constexpr double kBucketEvents = 2.0;
+  /// Events per bucket at the front of the queue (the width rule's factor): on the elastic 3D
+  /// benchmark (N = 4000, φ = 0.45) 1, 2, 4, 8 cost 3.26, 3.22, 3.20, 3.20e8 instructions over
+  /// 30 collisions per particle (docs/engines/inertial-hard.md § Costs); 4 keeps the current
+  /// bucket's sorted insertion short.
+  static constexpr double kBucketEvents = 4.0;
 
   explicit EventCalendar(std::size_t capacity = 0) { reset(capacity); }
   /// Empty, for particles 0 … capacity − 1 (the width back to 1).
