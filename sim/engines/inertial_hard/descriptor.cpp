@@ -56,8 +56,8 @@ std::vector<KeySpec> keys() {
       collisions,
       number_key("numerics", "skin", defaults::kSkin, closed(0.01, 2.0), "d_s",
                  "neighbour shell s: pairs closer than d_max + s are listed; a particle's own list "
-                 "is rebuilt when it has moved 0.4 s relative to the affine flow, every list when "
-                 "the strain since the build could close the rest"),
+                 "is rebuilt when it has moved 0.4 s relative to the affine flow (0.48 s "
+                 "unsheared), every list when the strain since the build could close the rest"),
       string_key("numerics", "pair_search", "neighbor-list",
                  {{"neighbor-list", "the Verlet list with its shell events"},
                   {"all-pairs", "every pair (the O(N²) test oracle)"}},

@@ -43,7 +43,8 @@
 /// d_j − d_i, A = 1 + γ' x̂ŷᵀ (the images move with the affine flow). An unlisted pair had |r_ref| ≥
 /// d_max + s, so |r| ≥ q(γ') (d_max + s) − 2δ with q(γ) = √(1 + γ²/4) − γ/2 the smallest singular
 /// value of A. The list stays valid while every |d_i| < δ = 0.4 s (a particle's shell event: the
-/// root of |d_i(t)| = δ) and q(γ') ≥ (d_max + 2δ)/(d_max + s) (the strain event, γ'_max = 1/q − q).
+/// root of |d_i(t)| = δ; 0.48 s unsheared, where δ < s/2 is all it needs) and
+/// q(γ') ≥ (d_max + 2δ)/(d_max + s) (the strain event, γ'_max = 1/q − q).
 /// Either rebuilds the list (all particles synchronised) and predicts every event anew; a shell
 /// event rebuilds only the particle's own list (Smallenburg's local update): its shell gets a new
 /// centre, and the pairs of its centre with the others' centres (convected with the affine flow to
