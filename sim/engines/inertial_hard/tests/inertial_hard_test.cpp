@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include "engines/inertial_hard/descriptor.hpp"
 #include "engines/inertial_hard/event_queue.hpp"
@@ -136,6 +137,25 @@ sim::InertialHard<D>::CollisionRecord head_on(double e, double restitution_speed
   // The gap 0.3 closes at relative speed 1: at t = 0.3.
   BOOST_TEST(c.time == 0.3, tt::tolerance(1e-14));  // round-off of the root
   return c;
+}
+
+// Whether two engines hold the same state bit for bit: positions, velocities and every
+// observable of a snapshot (NaN equal to NaN).
+template <int D>
+void check_same_state(const sim::InertialHard<D>& a, const sim::InertialHard<D>& b) {
+  bool same = a.size() == b.size();
+  for (std::size_t k = 0; same && k < a.size(); ++k) {
+    same = a.particles().position[k] == b.particles().position[k] &&
+           a.particles().velocity[k] == b.particles().velocity[k];
+  }
+  BOOST_TEST(same);
+  const auto oa = a.snapshot(sim::kVelocities).engine_observables;
+  const auto ob = b.snapshot(sim::kVelocities).engine_observables;
+  for (const auto& [name, value] : oa) {
+    BOOST_TEST_CONTEXT(name) {
+      BOOST_TEST((value == ob.at(name) || (std::isnan(value) && std::isnan(ob.at(name)))));
+    }
+  }
 }
 
 }  // namespace
@@ -692,19 +712,7 @@ BOOST_AUTO_TEST_CASE(a_resumed_engine_continues_bit_identically) {
   resumed->advance_to_strain(0.4);
   BOOST_TEST(resumed->collisions() == whole->collisions());
   BOOST_TEST(resumed->time() == whole->time());
-  bool same = true;
-  for (std::size_t k = 0; k < whole->size(); ++k) {
-    same = same && resumed->particles().position[k] == whole->particles().position[k] &&
-           resumed->particles().velocity[k] == whole->particles().velocity[k];
-  }
-  BOOST_TEST(same);
-  const auto a = whole->snapshot(sim::kVelocities).engine_observables;
-  const auto b = resumed->snapshot(sim::kVelocities).engine_observables;
-  for (const auto& [name, value] : a) {
-    BOOST_TEST_CONTEXT(name) {
-      BOOST_TEST((value == b.at(name) || (std::isnan(value) && std::isnan(b.at(name)))));
-    }
-  }
+  check_same_state(*resumed, *whole);
 }
 
 BOOST_AUTO_TEST_CASE(the_contacts_are_the_pairs_that_collided_within_the_window) {
@@ -871,38 +879,23 @@ BOOST_AUTO_TEST_CASE(the_calendar_and_the_heap_give_the_same_trajectory_bit_for_
       same = a.i == b.i && a.j == b.j && a.time == b.time &&
              a.normal_velocity_after == b.normal_velocity_after;
     }
-    for (std::size_t k = 0; k < heap->size(); ++k) {
-      same = same && calendar->particles().position[k] == heap->particles().position[k] &&
-             calendar->particles().velocity[k] == heap->particles().velocity[k];
-    }
     BOOST_TEST(same);
-    const auto a = heap->snapshot(sim::kVelocities).engine_observables;
-    const auto b = calendar->snapshot(sim::kVelocities).engine_observables;
-    for (const auto& [name, value] : a) {
-      BOOST_TEST_CONTEXT(name) {
-        BOOST_TEST((value == b.at(name) || (std::isnan(value) && std::isnan(b.at(name)))));
-      }
-    }
+    check_same_state(*calendar, *heap);
   };
-  auto of = [](const std::string& text, bool sheared) {
+  // The engine of a scene in dimension D with the given queue (sheared or not).
+  auto of = [](const std::string& text, auto dim, bool sheared) {
     return [text, sheared](sim::EventQueue q) {
       const sim::Scene scene = sim::parse_scene(text, "scene.toml");
       sim::InertialHardParams p = sim::inertial_hard_params(scene);
       if (!sheared) p.shear_rate = 0.0;
       p.event_queue = q;
-      return sim::make_inertial_hard<2>(scene, p);
+      return sim::make_inertial_hard<decltype(dim)::value>(scene, p);
     };
   };
-  auto of3 = [](const std::string& text) {
-    return [text](sim::EventQueue q) {
-      const sim::Scene scene = sim::parse_scene(text, "scene.toml");
-      sim::InertialHardParams p = sim::inertial_hard_params(scene);
-      p.event_queue = q;
-      return sim::make_inertial_hard<3>(scene, p);
-    };
-  };
+  using Two = std::integral_constant<int, 2>;
+  using Three = std::integral_constant<int, 3>;
   BOOST_TEST_CONTEXT("sheared, e = 0.5") {
-    same_run(of(kSheared, true), [](auto& e) {
+    same_run(of(kSheared, Two{}, true), [](auto& e) {
       e.advance_to_strain(0.3);
       e.advance_to_strain(0.6);
     });
@@ -911,10 +904,10 @@ BOOST_AUTO_TEST_CASE(the_calendar_and_the_heap_give_the_same_trajectory_bit_for_
     std::string t = replace(kSheared, "dimension = 2", "dimension = 3");
     t = replace(replace(t, "packing_fraction = 0.75", "packing_fraction = 0.4"), "particles = 64",
                 "particles = 250");
-    same_run(of3(t + "skin = 0.2\n"), [](auto& e) { e.advance_to_strain(1.0); });
+    same_run(of(t + "skin = 0.2\n", Three{}, true), [](auto& e) { e.advance_to_strain(1.0); });
   }
   BOOST_TEST_CONTEXT("unsheared, elastic") {
-    same_run(of(kEquilibrium, false), [](auto& e) {
+    same_run(of(kEquilibrium, Two{}, false), [](auto& e) {
       e.advance_to_collisions(10.0);
       e.advance_to_collisions(20.0);
     });
