@@ -72,6 +72,33 @@ inline double image_norm2(std::array<double, D> r, const std::array<double, D>& 
   return r2;
 }
 
+#if defined(__SSE2__)
+// round_nearest in both lanes, the same numbers: x ± 0.5 by the sign bit, truncated (to a 32-bit
+// integer: the arguments here are separations over box lengths, O(1)).
+inline __m128d nearest(__m128d x) {
+  const __m128d h = _mm_or_pd(_mm_set1_pd(0.5), _mm_and_pd(x, _mm_set1_pd(-0.0)));
+  return _mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(x, h)));
+}
+
+// image_norm2 of two separations (lane 0: a0, lane 1: a1; dr holds them per axis), the same
+// operations per lane.
+template <int D>
+inline __m128d image_norm2_lanes(__m128d (&dr)[D], const std::array<double, D>& inverse_length,
+                                 const std::array<double, D>& length, double offset) {
+  const __m128d ny = nearest(_mm_mul_pd(dr[kGradient], _mm_set1_pd(inverse_length[kGradient])));
+  dr[kGradient] = _mm_sub_pd(dr[kGradient], _mm_mul_pd(ny, _mm_set1_pd(length[kGradient])));
+  dr[kFlow] = _mm_sub_pd(dr[kFlow], _mm_mul_pd(ny, _mm_set1_pd(offset)));
+  for (int a = 0; a < D; ++a) {
+    if (a == kGradient) continue;
+    const __m128d n = nearest(_mm_mul_pd(dr[a], _mm_set1_pd(inverse_length[a])));
+    dr[a] = _mm_sub_pd(dr[a], _mm_mul_pd(n, _mm_set1_pd(length[a])));
+  }
+  __m128d d2 = _mm_mul_pd(dr[0], dr[0]);
+  for (int a = 1; a < D; ++a) d2 = _mm_add_pd(d2, _mm_mul_pd(dr[a], dr[a]));
+  return d2;
+}
+#endif
+
 std::string fmt(double x) {
   std::ostringstream s;
   s.precision(6);
@@ -424,11 +451,6 @@ void InertialHard<D>::local_rebuild(std::uint32_t k) {
 #if defined(__SSE2__)
     // Two centres at a time in SSE2 lanes, each lane image_norm2's operations in their order (as
     // in predict()); a candidate is read before any is written at or after `found`.
-    const __m128d half = _mm_set1_pd(0.5), sign = _mm_set1_pd(-0.0);
-    auto nearest = [&](__m128d x) {
-      const __m128d h = _mm_or_pd(half, _mm_and_pd(x, sign));
-      return _mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(x, h)));
-    };
     for (; q + 2 <= total; q += 2) {
       const std::uint32_t j0 = candidates_[q], j1 = candidates_[q + 1];
       const Centre &c0 = centre_[j0], &c1 = centre_[j1];
@@ -441,16 +463,7 @@ void InertialHard<D>::local_rebuild(std::uint32_t k) {
             _mm_add_pd(dr[kFlow], _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(rate), age),
                                              _mm_setr_pd(c0.x[kGradient], c1.x[kGradient])));
       }
-      const __m128d ny = nearest(_mm_mul_pd(dr[kGradient], _mm_set1_pd(il[kGradient])));
-      dr[kGradient] = _mm_sub_pd(dr[kGradient], _mm_mul_pd(ny, _mm_set1_pd(len[kGradient])));
-      dr[kFlow] = _mm_sub_pd(dr[kFlow], _mm_mul_pd(ny, _mm_set1_pd(offset)));
-      for (int a = 0; a < D; ++a) {
-        if (a == kGradient) continue;
-        const __m128d n = nearest(_mm_mul_pd(dr[a], _mm_set1_pd(il[a])));
-        dr[a] = _mm_sub_pd(dr[a], _mm_mul_pd(n, _mm_set1_pd(len[a])));
-      }
-      __m128d d2 = _mm_mul_pd(dr[0], dr[0]);
-      for (int a = 1; a < D; ++a) d2 = _mm_add_pd(d2, _mm_mul_pd(dr[a], dr[a]));
+      const __m128d d2 = image_norm2_lanes<D>(dr, il, len, offset);
       const int close = _mm_movemask_pd(_mm_cmplt_pd(d2, _mm_set1_pd(r2)));
       candidates_[found] = j0;
       found += j0 != k && (close & 1) ? 1 : 0;
@@ -579,11 +592,7 @@ void InertialHard<D>::predict(std::uint32_t k) {
       // Two partners at a time in the two lanes of SSE2, each lane the scalar loop's operations
       // in its order (IEEE arithmetic per lane, copysign by the sign bit, the truncation to a
       // 32-bit integer: |r/L| is O(1)), so the same numbers; the rest in the scalar loop.
-      const __m128d now2 = _mm_set1_pd(now_), half = _mm_set1_pd(0.5), sign = _mm_set1_pd(-0.0);
-      auto nearest = [&](__m128d x) {
-        const __m128d h = _mm_or_pd(half, _mm_and_pd(x, sign));
-        return _mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(x, h)));
-      };
+      const __m128d now2 = _mm_set1_pd(now_);
       for (; first + 2 <= list.size(); first += 2) {
         const std::uint32_t j0 = list[first], j1 = list[first + 1];
         const double* p0 = pos + std::size_t(D) * j0;
@@ -1014,7 +1023,31 @@ double InertialHard<D>::max_overlap_now() const {
     for (int a = 0; a < D; ++a) il[a] = inverse_length_[a], len[a] = box_.length(a);
     const double offset = box_.offset();
     for (std::uint32_t i = 0; i < size(); ++i) {
-      for (const std::uint32_t j : nb_[i]) {
+      const auto& list = nb_[i];
+      std::size_t q = 0;
+#if defined(__SSE2__)
+      // Two listed pairs at a time (image_norm2 in SSE2 lanes, the same numbers), those of j > i.
+      const double* xi = particles_.position[i].data();
+      const double di = particles_.diameter[i];
+      for (; q + 2 <= list.size(); q += 2) {
+        const std::uint32_t j0 = list[q], j1 = list[q + 1];
+        const double* x0 = particles_.position[j0].data();
+        const double* x1 = particles_.position[j1].data();
+        __m128d dr[D];
+        for (int a = 0; a < D; ++a)
+          dr[a] = _mm_sub_pd(_mm_setr_pd(x0[a], x1[a]), _mm_set1_pd(xi[a]));
+        const __m128d sigma = _mm_mul_pd(
+            _mm_set1_pd(0.5), _mm_add_pd(_mm_set1_pd(di), _mm_setr_pd(particles_.diameter[j0],
+                                                                      particles_.diameter[j1])));
+        const __m128d bound = _mm_mul_pd(_mm_mul_pd(sigma, sigma), _mm_set1_pd(1.0 + 1e-6));
+        const int near =
+            _mm_movemask_pd(_mm_cmplt_pd(image_norm2_lanes<D>(dr, il, len, offset), bound));
+        if ((near & 1) && j0 > i) check(i, j0);
+        if ((near & 2) && j1 > i) check(i, j1);
+      }
+#endif
+      for (; q < list.size(); ++q) {
+        const std::uint32_t j = list[q];
         if (j <= i) continue;
         const double sigma = 0.5 * (particles_.diameter[i] + particles_.diameter[j]);
         std::array<double, D> dr{};
