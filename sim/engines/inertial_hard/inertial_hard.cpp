@@ -5,6 +5,11 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "jamscale/sim/state_io.hpp"
 
@@ -29,6 +34,10 @@ constexpr double kUnshearedContactWindow = 4.0;
 // in their shells; 0.4 leaves the strain event at γ' = 0.11 (d_max = 1.4, s = 0.5), a global
 // rebuild every 0.11 of strain, and halves the shell events of δ = s/4 (measured).
 constexpr double kShellFraction = 0.4;
+// Unsheared there is no strain event to pay for a wider shell, and an unlisted pair stays apart
+// while δ < s/2: 0.48 leaves 0.04 s of margin and has fewer shell events than 0.4 (measured:
+// docs/engines/inertial-hard.md § Costs).
+constexpr double kUnshearedShellFraction = 0.48;
 
 // The 3^D cell shifts (−1, 0, +1 per axis) of a cell's neighbourhood, itself included.
 template <int D>
@@ -62,6 +71,33 @@ inline double image_norm2(std::array<double, D> r, const std::array<double, D>& 
   for (int a = 1; a < D; ++a) r2 += r[a] * r[a];
   return r2;
 }
+
+#if defined(__SSE2__)
+// round_nearest in both lanes, the same numbers: x ± 0.5 by the sign bit, truncated (to a 32-bit
+// integer: the arguments here are separations over box lengths, O(1)).
+inline __m128d nearest(__m128d x) {
+  const __m128d h = _mm_or_pd(_mm_set1_pd(0.5), _mm_and_pd(x, _mm_set1_pd(-0.0)));
+  return _mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(x, h)));
+}
+
+// image_norm2 of two separations (lane 0: a0, lane 1: a1; dr holds them per axis), the same
+// operations per lane.
+template <int D>
+inline __m128d image_norm2_lanes(__m128d (&dr)[D], const std::array<double, D>& inverse_length,
+                                 const std::array<double, D>& length, double offset) {
+  const __m128d ny = nearest(_mm_mul_pd(dr[kGradient], _mm_set1_pd(inverse_length[kGradient])));
+  dr[kGradient] = _mm_sub_pd(dr[kGradient], _mm_mul_pd(ny, _mm_set1_pd(length[kGradient])));
+  dr[kFlow] = _mm_sub_pd(dr[kFlow], _mm_mul_pd(ny, _mm_set1_pd(offset)));
+  for (int a = 0; a < D; ++a) {
+    if (a == kGradient) continue;
+    const __m128d n = nearest(_mm_mul_pd(dr[a], _mm_set1_pd(inverse_length[a])));
+    dr[a] = _mm_sub_pd(dr[a], _mm_mul_pd(n, _mm_set1_pd(length[a])));
+  }
+  __m128d d2 = _mm_mul_pd(dr[0], dr[0]);
+  for (int a = 1; a < D; ++a) d2 = _mm_add_pd(d2, _mm_mul_pd(dr[a], dr[a]));
+  return d2;
+}
+#endif
 
 std::string fmt(double x) {
   std::ostringstream s;
@@ -99,7 +135,7 @@ InertialHard<D>::InertialHard(Particles<D> particles, LeesEdwardsBox<D> box,
     throw EngineError(EngineError::Kind::kInvalid, m.str());
   }
   d_max_ = *std::max_element(particles_.diameter.begin(), particles_.diameter.end());
-  shell_ = kShellFraction * p.skin;
+  shell_ = (p.shear_rate > 0.0 ? kShellFraction : kUnshearedShellFraction) * p.skin;
   // The strain event: q(γ) = √(1 + γ²/4) − γ/2 ≥ q_min = (d_max + 2δ)/(d_max + s) at γ ≤ 1/q − q.
   const double q = (d_max_ + 2.0 * shell_) / (d_max_ + p.skin);
   strain_limit_ = 1.0 / q - q;
@@ -115,6 +151,9 @@ InertialHard<D>::InertialHard(Particles<D> particles, LeesEdwardsBox<D> box,
   last_collision_.assign(n, -kInf);
   partner_.assign(n, kNobody);
   window_count_.assign(n, 0);
+  events_.assign(n, Event{kInf, 0, kNobody, 0, 0, EventType::kShell});
+  if (p.event_queue != EventQueue::kHeap) calendar_.reset(n);
+  if (p.event_queue != EventQueue::kCalendar) heap_.reset(n);
   // The recent collisions: 4 mean collision times (2 N collisions) unsheared, 4× margin; a
   // sheared run's ring grows to hold its window.
   recent_.resize(std::max<std::size_t>(64, 8 * n));
@@ -248,8 +287,7 @@ void InertialHard<D>::rebuild() {
     max_overlap_ = std::max(max_overlap_, interval_overlap_);
     check_overlap();
   }
-  heap_.clear();
-  slot_.assign(n, kNobody);
+  clear_queue();
   for (std::uint32_t k = 0; k < n; ++k) predict(k);
 }
 
@@ -269,12 +307,26 @@ bool InertialHard<D>::build_cells() {
   }
   cell_members_.resize(total);
   for (auto& c : cell_members_) c.clear();
+  fill_cell_neighbours();
   cell_of_.resize(size());
   for (std::uint32_t k = 0; k < size(); ++k) {
     cell_of_[k] = cell_index(particles_.position[k]);
     cell_members_[cell_of_[k]].push_back(k);
   }
   return true;
+}
+
+template <int D>
+void InertialHard<D>::fill_cell_neighbours() {
+  const std::size_t total = cell_members_.size();
+  if (cell_neighbours_.size() == total * kNeighbourCells<D> && neighbours_count_ == cell_count_)
+    return;
+  cell_neighbours_.resize(total * kNeighbourCells<D>);
+  for (std::size_t c = 0; c < total; ++c) {
+    const auto around = neighbour_cells(static_cast<int>(c));
+    std::copy(around.begin(), around.end(), cell_neighbours_.begin() + c * kNeighbourCells<D>);
+  }
+  neighbours_count_ = cell_count_;
 }
 
 template <int D>
@@ -289,7 +341,9 @@ void InertialHard<D>::list_from_cells() {
     std::size_t kept = 0;
     std::array<double, D> xk{};
     for (int a = 0; a < D; ++a) xk[a] = particles_.position[k][a];
-    for (const int index : neighbour_cells(cell_of_[k])) {
+    const int* around = &cell_neighbours_[std::size_t(cell_of_[k]) * kNeighbourCells<D>];
+    for (int q = 0; q < kNeighbourCells<D>; ++q) {
+      const int index = around[q];
       // The candidates j > k, kept without a branch (a coin flip each).
       const auto& cell = cell_members_[index];
       if (candidates_.size() < kept + cell.size()) candidates_.resize(2 * (kept + cell.size()));
@@ -381,20 +435,60 @@ void InertialHard<D>::local_rebuild(std::uint32_t k) {
   }
   const double offset = box_.offset();
   std::size_t found = 0;
-  for (const int index : neighbour_cells(cell_of_[k])) {
-    const auto& cell = cell_members_[index];
-    if (candidates_.size() < found + cell.size()) candidates_.resize(2 * (found + cell.size()));
-    for (const std::uint32_t j : cell) {
+  const int* around = &cell_neighbours_[std::size_t(cell_of_[k]) * kNeighbourCells<D>];
+  // The members of the 3^D cells in their order, then those closer than d_max + s kept in place
+  // without a branch (in the same order).
+  std::size_t total = 0;
+  for (int q = 0; q < kNeighbourCells<D>; ++q) {
+    const auto& cell = cell_members_[around[q]];
+    if (candidates_.size() < total + cell.size()) candidates_.resize(2 * (total + cell.size()));
+    std::copy(cell.begin(), cell.end(), candidates_.begin() + std::ptrdiff_t(total));
+    total += cell.size();
+  }
+  // Unsheared, the convection term is ±0 (rate 0): left out, the same decisions.
+  auto scan = [&](auto sheared) {
+    std::size_t q = 0;
+#if defined(__SSE2__)
+    // Two centres at a time in SSE2 lanes, each lane image_norm2's operations in their order (as
+    // in predict()); a candidate is read before any is written at or after `found`.
+    for (; q + 2 <= total; q += 2) {
+      const std::uint32_t j0 = candidates_[q], j1 = candidates_[q + 1];
+      const Centre &c0 = centre_[j0], &c1 = centre_[j1];
+      __m128d dr[D];
+      for (int a = 0; a < D; ++a)
+        dr[a] = _mm_sub_pd(_mm_setr_pd(c0.x[a], c1.x[a]), _mm_set1_pd(ck[a]));
+      if constexpr (decltype(sheared)::value) {
+        const __m128d age = _mm_sub_pd(_mm_set1_pd(now_), _mm_setr_pd(c0.time, c1.time));
+        dr[kFlow] =
+            _mm_add_pd(dr[kFlow], _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(rate), age),
+                                             _mm_setr_pd(c0.x[kGradient], c1.x[kGradient])));
+      }
+      const __m128d d2 = image_norm2_lanes<D>(dr, il, len, offset);
+      const int close = _mm_movemask_pd(_mm_cmplt_pd(d2, _mm_set1_pd(r2)));
+      candidates_[found] = j0;
+      found += j0 != k && (close & 1) ? 1 : 0;
+      candidates_[found] = j1;
+      found += j1 != k && (close & 2) ? 1 : 0;
+    }
+#endif
+    for (; q < total; ++q) {
+      const std::uint32_t j = candidates_[q];
       // j's centre now: where it was set, convected by the affine flow since (in the image it
       // was set in; the minimum image below takes care of the others).
       const Centre& cj = centre_[j];
       std::array<double, D> dr{};
       for (int a = 0; a < D; ++a) dr[a] = cj.x[a] - ck[a];
-      dr[kFlow] += rate * (now_ - cj.time) * cj.x[kGradient];
-      // Kept without a branch (in the order found).
+      if constexpr (decltype(sheared)::value) {
+        dr[kFlow] += rate * (now_ - cj.time) * cj.x[kGradient];
+      }
       candidates_[found] = j;
       found += j != k && image_norm2<D>(dr, il, len, offset) < r2 ? 1 : 0;
     }
+  };
+  if (rate != 0.0) {
+    scan(std::true_type{});
+  } else {
+    scan(std::false_type{});
   }
   for (std::size_t q = 0; q < found; ++q) {
     const std::uint32_t j = candidates_[q];
@@ -490,30 +584,89 @@ void InertialHard<D>::predict(std::uint32_t k) {
     const auto& list = nb_[k];
     if (approach_.size() < list.size()) approach_.resize(list.size());
     std::size_t m = 0;
-    for (const std::uint32_t j : list) {
-      const double tau = now_ - t_[j];
-      const double* pj = pos + std::size_t(D) * j;
-      const double* vj = vel + std::size_t(D) * j;
-      std::array<double, D> r{}, v{};
-      for (int a = 0; a < D; ++a) r[a] = pj[a] + tau * vj[a] - xk[a];
-      const double ny = round_nearest(r[kGradient] * ily);
-      r[kGradient] -= ny * ly;
-      r[kFlow] -= ny * offset;
-      for (int a = 0; a < D; ++a) {
-        if (a == kGradient) continue;
-        r[a] -= round_nearest(r[a] * il[a]) * len[a];
+    // Without shear and a box offset the image terms ny·offset and image·ε̇·L_y are ±0, which
+    // change no sum (b, r², v² keep their values, a zero b its test): left out.
+    auto approaching = [&](auto sheared) {
+      std::size_t first = 0;
+#if defined(__SSE2__)
+      // Two partners at a time in the two lanes of SSE2, each lane the scalar loop's operations
+      // in its order (IEEE arithmetic per lane, copysign by the sign bit, the truncation to a
+      // 32-bit integer: |r/L| is O(1)), so the same numbers; the rest in the scalar loop.
+      const __m128d now2 = _mm_set1_pd(now_);
+      for (; first + 2 <= list.size(); first += 2) {
+        const std::uint32_t j0 = list[first], j1 = list[first + 1];
+        const double* p0 = pos + std::size_t(D) * j0;
+        const double* p1 = pos + std::size_t(D) * j1;
+        const double* v0 = vel + std::size_t(D) * j0;
+        const double* v1 = vel + std::size_t(D) * j1;
+        const __m128d tau = _mm_sub_pd(now2, _mm_setr_pd(t_[j0], t_[j1]));
+        __m128d r[D], v[D];
+        for (int a = 0; a < D; ++a) {
+          const __m128d w = _mm_setr_pd(v0[a], v1[a]);
+          r[a] = _mm_sub_pd(_mm_add_pd(_mm_setr_pd(p0[a], p1[a]), _mm_mul_pd(tau, w)),
+                            _mm_set1_pd(xk[a]));
+          v[a] = _mm_sub_pd(w, _mm_set1_pd(vk[a]));
+        }
+        const __m128d ny = nearest(_mm_mul_pd(r[kGradient], _mm_set1_pd(ily)));
+        r[kGradient] = _mm_sub_pd(r[kGradient], _mm_mul_pd(ny, _mm_set1_pd(ly)));
+        if constexpr (decltype(sheared)::value)
+          r[kFlow] = _mm_sub_pd(r[kFlow], _mm_mul_pd(ny, _mm_set1_pd(offset)));
+        for (int a = 0; a < D; ++a) {
+          if (a == kGradient) continue;
+          const __m128d n = nearest(_mm_mul_pd(r[a], _mm_set1_pd(il[a])));
+          r[a] = _mm_sub_pd(r[a], _mm_mul_pd(n, _mm_set1_pd(len[a])));
+        }
+        if constexpr (decltype(sheared)::value) {
+          v[kFlow] =
+              _mm_sub_pd(v[kFlow], _mm_mul_pd(_mm_mul_pd(ny, _mm_set1_pd(rate)), _mm_set1_pd(ly)));
+        }
+        __m128d b = _mm_mul_pd(r[0], v[0]), r2 = _mm_mul_pd(r[0], r[0]),
+                v2 = _mm_mul_pd(v[0], v[0]);
+        for (int a = 1; a < D; ++a) {
+          b = _mm_add_pd(b, _mm_mul_pd(r[a], v[a]));
+          r2 = _mm_add_pd(r2, _mm_mul_pd(r[a], r[a]));
+          v2 = _mm_add_pd(v2, _mm_mul_pd(v[a], v[a]));
+        }
+        alignas(16) double bs[2], r2s[2], v2s[2];
+        _mm_store_pd(bs, b);
+        _mm_store_pd(r2s, r2);
+        _mm_store_pd(v2s, v2);
+        approach_[m] = {bs[0], r2s[0], v2s[0], j0};
+        m += bs[0] < 0.0 ? 1 : 0;
+        approach_[m] = {bs[1], r2s[1], v2s[1], j1};
+        m += bs[1] < 0.0 ? 1 : 0;
       }
-      const int image = static_cast<int>(ny);
-      for (int a = 0; a < D; ++a) v[a] = vj[a] - vk[a];
-      v[kFlow] -= image * rate * ly;
-      double b = r[0] * v[0];
-      for (int a = 1; a < D; ++a) b += r[a] * v[a];
-      double r2 = r[0] * r[0];
-      for (int a = 1; a < D; ++a) r2 += r[a] * r[a];
-      double v2 = v[0] * v[0];
-      for (int a = 1; a < D; ++a) v2 += v[a] * v[a];
-      approach_[m] = {b, r2, v2, j};
-      m += b < 0.0 ? 1 : 0;  // receding (b ≥ 0): never
+#endif
+      for (std::size_t q = first; q < list.size(); ++q) {
+        const std::uint32_t j = list[q];
+        const double tau = now_ - t_[j];
+        const double* pj = pos + std::size_t(D) * j;
+        const double* vj = vel + std::size_t(D) * j;
+        std::array<double, D> r{}, v{};
+        for (int a = 0; a < D; ++a) r[a] = pj[a] + tau * vj[a] - xk[a];
+        const double ny = round_nearest(r[kGradient] * ily);
+        r[kGradient] -= ny * ly;
+        if constexpr (decltype(sheared)::value) r[kFlow] -= ny * offset;
+        for (int a = 0; a < D; ++a) {
+          if (a == kGradient) continue;
+          r[a] -= round_nearest(r[a] * il[a]) * len[a];
+        }
+        for (int a = 0; a < D; ++a) v[a] = vj[a] - vk[a];
+        if constexpr (decltype(sheared)::value) v[kFlow] -= static_cast<int>(ny) * rate * ly;
+        double b = r[0] * v[0];
+        for (int a = 1; a < D; ++a) b += r[a] * v[a];
+        double r2 = r[0] * r[0];
+        for (int a = 1; a < D; ++a) r2 += r[a] * r[a];
+        double v2 = v[0] * v[0];
+        for (int a = 1; a < D; ++a) v2 += v[a] * v[a];
+        approach_[m] = {b, r2, v2, j};
+        m += b < 0.0 ? 1 : 0;  // receding (b ≥ 0): never
+      }
+    };
+    if (rate != 0.0 || offset != 0.0) {
+      approaching(std::true_type{});
+    } else {
+      approaching(std::false_type{});
     }
     for (std::size_t q = 0; q < m; ++q) {
       const auto [b, r2, v2, j] = approach_[q];
@@ -568,68 +721,49 @@ void InertialHard<D>::predict(std::uint32_t k) {
 }
 
 template <int D>
-void InertialHard<D>::sift_up(std::size_t p) {
-  const Event e = heap_[p];
-  while (p > 0) {
-    const std::size_t up = (p - 1) / 2;
-    if (!Later{}(heap_[up], e)) break;
-    heap_[p] = heap_[up];
-    slot_[heap_[p].i] = static_cast<std::uint32_t>(p);
-    p = up;
-  }
-  heap_[p] = e;
-  slot_[e.i] = static_cast<std::uint32_t>(p);
-}
-
-template <int D>
-void InertialHard<D>::sift_down(std::size_t p) {
-  const Event e = heap_[p];
-  const std::size_t n = heap_.size();
-  for (;;) {
-    std::size_t child = 2 * p + 1;
-    if (child >= n) break;
-    if (child + 1 < n && Later{}(heap_[child], heap_[child + 1])) ++child;
-    if (!Later{}(e, heap_[child])) break;
-    heap_[p] = heap_[child];
-    slot_[heap_[p].i] = static_cast<std::uint32_t>(p);
-    p = child;
-  }
-  heap_[p] = e;
-  slot_[e.i] = static_cast<std::uint32_t>(p);
-}
-
-template <int D>
 void InertialHard<D>::schedule(const Event& e) {
-  const std::uint32_t p = slot_[e.i];
-  if (p == kNobody) {
-    heap_.push_back(e);
-    sift_up(heap_.size() - 1);
-    return;
-  }
-  const bool earlier = Later{}(heap_[p], e);
-  heap_[p] = e;
-  if (earlier) {
-    sift_up(p);
-  } else {
-    sift_down(p);
-  }
+  events_[e.i] = e;
+  if (params_.event_queue != EventQueue::kHeap) calendar_.set(e.i, e.time);
+  if (params_.event_queue != EventQueue::kCalendar) heap_.set(e.i, e.time);
 }
 
 template <int D>
 void InertialHard<D>::unschedule(std::uint32_t k) {
-  const std::uint32_t p = slot_[k];
-  if (p == kNobody) return;
-  slot_[k] = kNobody;
-  const Event last = heap_.back();
-  heap_.pop_back();
-  if (p == heap_.size()) return;
-  const bool earlier = Later{}(heap_[p], last);
-  heap_[p] = last;
-  if (earlier) {
-    sift_up(p);
-  } else {
-    sift_down(p);
+  if (params_.event_queue != EventQueue::kHeap) calendar_.erase(k);
+  if (params_.event_queue != EventQueue::kCalendar) heap_.erase(k);
+}
+
+template <int D>
+bool InertialHard<D>::queue_empty() const {
+  return params_.event_queue == EventQueue::kHeap ? heap_.empty() : calendar_.empty();
+}
+
+template <int D>
+void InertialHard<D>::clear_queue() {
+  if (params_.event_queue != EventQueue::kHeap) calendar_.clear();
+  if (params_.event_queue != EventQueue::kCalendar) heap_.clear();
+}
+
+template <int D>
+std::uint32_t InertialHard<D>::next_event() {
+  switch (params_.event_queue) {
+    case EventQueue::kCalendar:
+      return calendar_.top();
+    case EventQueue::kHeap:
+      return heap_.top();
+    case EventQueue::kChecked:
+      break;
   }
+  const std::uint32_t k = calendar_.top(), h = heap_.top();
+  if (k != h || calendar_.size() != heap_.size()) {
+    std::ostringstream m;
+    m.precision(17);
+    m << "inertial-hard: the calendar's next event (particle " << k << " at " << calendar_.time(k)
+      << ", " << calendar_.size() << " queued) is not the heap's (particle " << h << " at "
+      << heap_.time(h) << ", " << heap_.size() << ") at time " << now_;
+    throw std::logic_error(m.str());
+  }
+  return k;
 }
 
 template <int D>
@@ -767,7 +901,8 @@ void InertialHard<D>::check_collapse() {
 template <int D>
 void InertialHard<D>::run(double t_stop, std::uint64_t collision_target) {
   for (;;) {
-    const double next = heap_.empty() ? kInf : heap_.front().time;
+    const std::uint32_t top = queue_empty() ? kNobody : next_event();
+    const double next = top == kNobody ? kInf : events_[top].time;
     // (rebuild_time_ is infinite without shear: never an event, also when t_stop is.)
     if (std::isfinite(rebuild_time_) && rebuild_time_ <= next && rebuild_time_ <= t_stop) {
       set_now(rebuild_time_);
@@ -784,8 +919,8 @@ void InertialHard<D>::run(double t_stop, std::uint64_t collision_target) {
     }
     // The entry stays at the top: every branch below re-predicts e.i (a collision both
     // partners, a shell event or a re-prediction e.i, a global rebuild everyone), which replaces
-    // it in place, one sift from the top instead of a removal and an insertion.
-    const Event e = heap_.front();
+    // it in place instead of a removal and an insertion.
+    const Event e = events_[top];
     set_now(e.time);
     if (e.type == EventType::kShell) {
       ++shell_events_;
@@ -888,7 +1023,31 @@ double InertialHard<D>::max_overlap_now() const {
     for (int a = 0; a < D; ++a) il[a] = inverse_length_[a], len[a] = box_.length(a);
     const double offset = box_.offset();
     for (std::uint32_t i = 0; i < size(); ++i) {
-      for (const std::uint32_t j : nb_[i]) {
+      const auto& list = nb_[i];
+      std::size_t q = 0;
+#if defined(__SSE2__)
+      // Two listed pairs at a time (image_norm2 in SSE2 lanes, the same numbers), those of j > i.
+      const double* xi = particles_.position[i].data();
+      const double di = particles_.diameter[i];
+      for (; q + 2 <= list.size(); q += 2) {
+        const std::uint32_t j0 = list[q], j1 = list[q + 1];
+        const double* x0 = particles_.position[j0].data();
+        const double* x1 = particles_.position[j1].data();
+        __m128d dr[D];
+        for (int a = 0; a < D; ++a)
+          dr[a] = _mm_sub_pd(_mm_setr_pd(x0[a], x1[a]), _mm_set1_pd(xi[a]));
+        const __m128d sigma = _mm_mul_pd(
+            _mm_set1_pd(0.5), _mm_add_pd(_mm_set1_pd(di), _mm_setr_pd(particles_.diameter[j0],
+                                                                      particles_.diameter[j1])));
+        const __m128d bound = _mm_mul_pd(_mm_mul_pd(sigma, sigma), _mm_set1_pd(1.0 + 1e-6));
+        const int near =
+            _mm_movemask_pd(_mm_cmplt_pd(image_norm2_lanes<D>(dr, il, len, offset), bound));
+        if ((near & 1) && j0 > i) check(i, j0);
+        if ((near & 2) && j1 > i) check(i, j1);
+      }
+#endif
+      for (; q < list.size(); ++q) {
+        const std::uint32_t j = list[q];
         if (j <= i) continue;
         const double sigma = 0.5 * (particles_.diameter[i] + particles_.diameter[j]);
         std::array<double, D> dr{};
@@ -1041,7 +1200,8 @@ std::map<std::string, double> InertialHard<D>::counters() const {
 template <int D>
 std::vector<std::string> InertialHard<D>::components() const {
   std::vector<std::string> c{"lees-edwards-box", "event-driven-hard-collisions",
-                             "binary-heap-event-queue"};
+                             params_.event_queue == EventQueue::kHeap ? "binary-heap-event-queue"
+                                                                      : "calendar-event-queue"};
   if (params_.pair_search == PairSearch::kNeighborList) {
     c.push_back("verlet-list");
     c.push_back(list_.builds() == 0 || list_.uses_cells() ? "cell-list" : "all-pairs-list");
@@ -1101,8 +1261,16 @@ void InertialHard<D>::save_state(std::ostream& out) const {
   for (int a = 0; a < D; ++a) w.value(cell_count_[a]);
   w.value(static_cast<std::uint64_t>(cell_of_.size()));
   for (int c : cell_of_) w.value(c);
-  w.value(static_cast<std::uint64_t>(heap_.size()));
-  for (const auto& e : heap_) {
+  // The scheduled events, in particle order (the queue is rebuilt from them on load; its pops
+  // depend only on the events' (time, particle) order, not on how it holds them).
+  std::vector<Event> queued;
+  for (std::uint32_t k = 0; k < size(); ++k) {
+    const bool in =
+        params_.event_queue == EventQueue::kHeap ? heap_.contains(k) : calendar_.contains(k);
+    if (in) queued.push_back(events_[k]);
+  }
+  w.value(static_cast<std::uint64_t>(queued.size()));
+  for (const auto& e : queued) {
     w.value(e.time), w.value(e.i), w.value(e.j), w.value(e.id), w.value(e.partner);
     w.value(static_cast<std::uint8_t>(e.type));
   }
@@ -1213,10 +1381,11 @@ void InertialHard<D>::load_state(std::istream& in) {
         if (c < 0 || static_cast<std::uint64_t>(c) >= total)
           throw corrupt("a particle in cell " + std::to_string(c));
       }
+      fill_cell_neighbours();
     }
-    heap_.resize(
+    std::vector<Event> queued(
         r.count(sizeof(double) + 2 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t) + 1));
-    for (auto& e : heap_) {
+    for (auto& e : queued) {
       e.time = r.value<double>();
       e.i = r.value<std::uint32_t>();
       e.j = r.value<std::uint32_t>();
@@ -1232,18 +1401,15 @@ void InertialHard<D>::load_state(std::istream& in) {
       }
       e.type = static_cast<EventType>(type);
     }
-    // One entry per particle (its latest prediction) in the heap's order: drop any stale one
-    // (a state from the lazily invalidated heap), then index them.
-    const auto stale = std::remove_if(heap_.begin(), heap_.end(), [&](const Event& e) {
-      return e.i >= size() || e.id != event_id_[e.i];
-    });
-    if (stale != heap_.end()) {
-      heap_.erase(stale, heap_.end());
-      std::make_heap(heap_.begin(), heap_.end(), Later{});
+    // One entry per particle (its latest prediction): drop any stale one (a state from the
+    // lazily invalidated heap of older builds), then queue them. The queue's pops depend only
+    // on the (time, particle) order of its events, so the run continues as it would have.
+    clear_queue();
+    for (const Event& e : queued) {
+      if (e.i >= size() || e.id != event_id_[e.i] || std::isnan(e.time) || e.time == -kInf)
+        continue;
+      schedule(e);
     }
-    slot_.assign(size(), kNobody);
-    for (std::size_t p = 0; p < heap_.size(); ++p)
-      slot_[heap_[p].i] = static_cast<std::uint32_t>(p);
   } catch (const std::runtime_error& e) {
     throw EngineError(EngineError::Kind::kInvalid, e.what());
   }
