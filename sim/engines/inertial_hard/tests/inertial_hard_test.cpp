@@ -783,77 +783,162 @@ BOOST_AUTO_TEST_CASE(the_calendar_pops_what_the_indexed_heap_pops) {
   // tie broken otherwise shows at once.
   constexpr std::uint32_t kParticles = 200;
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  sim::EventCalendar calendar(kParticles);
-  sim::IndexedHeap heap(kParticles);
+  std::size_t mismatches = 0, checked = 0, ties = 0, infinite = 0, redistributions = 0;
   double now = 0.0;  // the latest finite top popped
-  auto draw = [&]() {
-    const double u = unit(rng);
-    if (u < 0.03) return kInf;
-    if (u < 0.06) return 1e300 * (1.0 + unit(rng));
-    if (u < 0.10) return now - 0.01 * unit(rng);  // before the top
-    if (u < 0.40) return 1e-3 * (std::floor(now * 1e3) + std::floor(50.0 * unit(rng)));  // ties
-    return now - 0.2 * std::log(1.0 - unit(rng));  // exponential spacing
-  };
-  std::size_t mismatches = 0, checked = 0, ties = 0, infinite = 0;
-  for (int phase = 0; phase < 8; ++phase) {
-    // Even phases run the engine's mix; odd ones erase more than they set (down to +inf only).
-    const double sets = phase % 2 == 0 ? 0.30 : 0.05, erases = phase % 2 == 0 ? 0.05 : 0.30;
-    if (phase == 4) calendar.clear(), heap.clear();
-    for (int step = 0; step < 8000; ++step) {
+  // Twelve seeds (a wrong bucket shows in some sequences only), 8 phases of 2500 operations each.
+  for (std::uint64_t seed = 17; seed < 29; ++seed) {
+    std::mt19937_64 rng(seed);
+    sim::EventCalendar calendar(kParticles);
+    sim::IndexedHeap heap(kParticles);
+    now = 0.0;
+    auto draw = [&]() {
       const double u = unit(rng);
-      const auto k = static_cast<std::uint32_t>(rng() % kParticles);
-      if (u < sets) {
-        const double t = phase % 2 == 0 ? draw() : kInf;
-        calendar.set(k, t);
-        heap.set(k, t);
-      } else if (u < sets + erases) {
-        calendar.erase(k);
-        heap.erase(k);
-      } else if (!heap.empty()) {  // the engine's pop: the top re-predicted later
-        const std::uint32_t top = heap.top();
-        // (A far-future top leaves the clock: the queue keeps working at O(1) times.)
-        if (heap.time(top) < 1e299) now = std::max(now, heap.time(top));
-        const double t = u < 0.9 ? now - 0.2 * std::log(1.0 - unit(rng)) : draw();
-        if (phase % 2 == 0 || unit(rng) < 0.5) {
-          calendar.set(top, t);
-          heap.set(top, t);
-        } else {
-          calendar.erase(top);
-          heap.erase(top);
+      if (u < 0.03) return kInf;
+      if (u < 0.06) return 1e300 * (1.0 + unit(rng));
+      if (u < 0.10) return now - 0.01 * unit(rng);  // before the top
+      if (u < 0.40) return 1e-3 * (std::floor(now * 1e3) + std::floor(50.0 * unit(rng)));  // ties
+      // Spread-out times that fill the far end of the calendar's span and beyond it (a wrong span
+      // end puts them into buckets already passed: review r8 found that mutation unseen without).
+      if (u < 0.48) return now + (unit(rng) < 0.5 ? 1.0 : 1e6) * unit(rng);
+      if (u < 0.56) return now + std::pow(10.0, -6.0 + 12.0 * unit(rng));  // log-uniform
+      return now - 0.2 * std::log(1.0 - unit(rng));                        // exponential spacing
+    };
+    for (int phase = 0; phase < 8; ++phase) {
+      // Even phases run the engine's mix; odd ones erase more than they set (down to +inf only).
+      const double sets = phase % 2 == 0 ? 0.30 : 0.05, erases = phase % 2 == 0 ? 0.05 : 0.30;
+      if (phase == 4) calendar.clear(), heap.clear();
+      for (int step = 0; step < 2500; ++step) {
+        const double u = unit(rng);
+        const auto k = static_cast<std::uint32_t>(rng() % kParticles);
+        if (u < sets) {
+          const double t = phase % 2 == 0 ? draw() : kInf;
+          calendar.set(k, t);
+          heap.set(k, t);
+        } else if (u < sets + erases) {
+          calendar.erase(k);
+          heap.erase(k);
+        } else if (!heap.empty()) {  // the engine's pop: the top re-predicted later
+          const std::uint32_t top = heap.top();
+          // (A far-future top leaves the clock: the queue keeps working at O(1) times.)
+          if (heap.time(top) < 1e299) now = std::max(now, heap.time(top));
+          const double t = u < 0.9 ? now - 0.2 * std::log(1.0 - unit(rng)) : draw();
+          if (phase % 2 == 0 || unit(rng) < 0.5) {
+            calendar.set(top, t);
+            heap.set(top, t);
+          } else {
+            calendar.erase(top);
+            heap.erase(top);
+          }
         }
+        if (calendar.size() != heap.size()) ++mismatches;
+        if (heap.empty()) continue;
+        const std::uint32_t top = heap.top();
+        ++checked;
+        if (calendar.top() != top) ++mismatches;
+        if (heap.time(top) == kInf) {
+          ++infinite;
+          continue;
+        }
+        for (std::uint32_t j = 0; j < kParticles; ++j)  // a tie of the top with another index
+          if (j != top && heap.contains(j) && heap.time(j) == heap.time(top)) ++ties;
       }
-      if (calendar.size() != heap.size()) ++mismatches;
-      if (heap.empty()) continue;
-      const std::uint32_t top = heap.top();
-      ++checked;
-      if (calendar.top() != top) ++mismatches;
-      if (heap.time(top) == kInf) {
-        ++infinite;
-        continue;
-      }
-      for (std::uint32_t j = 0; j < kParticles; ++j)  // a tie of the top with another index
-        if (j != top && heap.contains(j) && heap.time(j) == heap.time(top)) ++ties;
     }
-  }
-  // Drain both: the whole order, element by element.
-  while (!heap.empty()) {
-    const std::uint32_t top = heap.top();
-    if (calendar.top() != top) ++mismatches;
-    calendar.erase(top);
-    heap.erase(top);
-    ++checked;
+    // Drain both: the whole order, element by element.
+    while (!heap.empty()) {
+      const std::uint32_t top = heap.top();
+      if (calendar.top() != top) ++mismatches;
+      calendar.erase(top);
+      heap.erase(top);
+      ++checked;
+    }
+    BOOST_TEST(calendar.empty());
+    redistributions += calendar.redistributions();
   }
   BOOST_TEST(mismatches == 0u);
-  BOOST_TEST(calendar.empty());
-  BOOST_TEST(checked > 30000u);
-  BOOST_TEST(ties > 100u);                       // ties of time at the top were exercised
-  BOOST_TEST(infinite > 100u);                   // and a queue of +inf only
-  BOOST_TEST(calendar.redistributions() > 20u);  // the overflow was spread again and again
-  BOOST_TEST_MESSAGE("calendar against heap: now "
-                     << now << ", " << checked << " tops, " << ties << " tied, " << infinite
-                     << " +inf, " << calendar.redistributions() << " redistributions");
+  BOOST_TEST(checked > 100000u);
+  BOOST_TEST(ties > 100u);             // ties of time at the top were exercised
+  BOOST_TEST(infinite > 100u);         // and a queue of +inf only
+  BOOST_TEST(redistributions > 100u);  // the overflow was spread again and again
+  BOOST_TEST_MESSAGE("calendar against heap: now " << now << ", " << checked << " tops, " << ties
+                                                   << " tied, " << infinite << " +inf, "
+                                                   << redistributions << " redistributions");
+}
+
+BOOST_AUTO_TEST_CASE(the_calendar_pops_what_the_heap_pops_under_every_distribution_of_times) {
+  // Review r8's fuzzer: 400 sequences, each of one distribution of event times (ties at 1e-12,
+  // bimodal 1 and 1e6 ahead, all earlier than the clock, log-uniform over 17 decades, adjacent
+  // doubles, ±1e300, a grid of quarters, products of uniforms with +inf), with clear() among the
+  // operations, 1 to 300 particles and clocks at −1e6, 0 and 1e9. A calendar span that ends
+  // four buckets late was caught by 30 mismatching tops here and by none in the test above.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::size_t mismatches = 0, checks = 0;
+  for (int seed = 0; seed < 400; ++seed) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const auto n = static_cast<std::uint32_t>(1 + rng() % 300);
+    sim::EventCalendar calendar(n);
+    sim::IndexedHeap heap(n);
+    double now = seed % 3 == 0 ? -1e6 : (seed % 3 == 1 ? 1e9 : 0.0);
+    const int mode = seed % 8;
+    auto draw = [&]() -> double {
+      const double u = unit(rng);
+      switch (mode) {
+        case 0:
+          return now + 1e-12 * std::floor(10.0 * unit(rng));
+        case 1:
+          return u < 0.5 ? now + unit(rng) : now + 1e6 * unit(rng);
+        case 2:
+          return now - 100.0 * unit(rng);
+        case 3:
+          return u < 0.1 ? kInf : now + std::exp(40.0 * (unit(rng) - 0.5));
+        case 4:
+          return std::nextafter(now, kInf);
+        case 5:
+          return u < 0.3 ? -1e300 * unit(rng) : (u < 0.6 ? 1e300 * unit(rng) : now + unit(rng));
+        case 6:
+          return now + static_cast<double>(rng() % 4) * 0.25;
+        default:
+          return u < 0.02 ? kInf : now + unit(rng) * unit(rng);
+      }
+    };
+    for (int step = 0; step < 8000; ++step) {
+      const double u = unit(rng);
+      const auto k = static_cast<std::uint32_t>(rng() % n);
+      if (u < 0.4) {
+        const double t = draw();
+        calendar.set(k, t);
+        heap.set(k, t);
+      } else if (u < 0.5) {
+        calendar.erase(k);
+        heap.erase(k);
+      } else if (u < 0.52) {
+        calendar.clear();
+        heap.clear();
+      } else if (!heap.empty()) {
+        const std::uint32_t top = heap.top();
+        if (std::isfinite(heap.time(top)) && std::abs(heap.time(top)) < 1e299) now = heap.time(top);
+        const double t = draw();
+        calendar.set(top, t);
+        heap.set(top, t);
+      }
+      if (calendar.size() != heap.size()) ++mismatches;
+      if (!heap.empty()) {
+        ++checks;
+        if (calendar.top() != heap.top()) ++mismatches;
+      }
+    }
+    while (!heap.empty()) {
+      const std::uint32_t top = heap.top();
+      ++checks;
+      if (calendar.top() != top) ++mismatches;
+      calendar.erase(top);
+      heap.erase(top);
+    }
+    if (!calendar.empty()) ++mismatches;
+  }
+  BOOST_TEST(mismatches == 0u);
+  BOOST_TEST(checks > 2000000u);
 }
 
 BOOST_AUTO_TEST_CASE(the_calendar_and_the_heap_give_the_same_trajectory_bit_for_bit) {
@@ -904,7 +989,10 @@ BOOST_AUTO_TEST_CASE(the_calendar_and_the_heap_give_the_same_trajectory_bit_for_
     std::string t = replace(kSheared, "dimension = 2", "dimension = 3");
     t = replace(replace(t, "packing_fraction = 0.75", "packing_fraction = 0.4"), "particles = 64",
                 "particles = 250");
-    same_run(of(t + "skin = 0.2\n", Three{}, true), [](auto& e) { e.advance_to_strain(1.0); });
+    same_run(of(t + "skin = 0.2\n", Three{}, true), [](auto& e) {
+      e.advance_to_strain(1.0);
+      BOOST_TEST(e.counters().at("shell_events") > 0.0);  // the local updates did happen
+    });
   }
   BOOST_TEST_CONTEXT("unsheared, elastic") {
     same_run(of(kEquilibrium, Two{}, false), [](auto& e) {
