@@ -30,6 +30,17 @@ NeighborList<D>::NeighborList(double cutoff, double skin) : cutoff_(cutoff), ski
 }
 
 template <int D>
+void NeighborList<D>::set_pair_ranges(const std::vector<double>& diameter) {
+  const double largest = diameter.empty() ? 0.0 : *std::max_element(diameter.begin(), diameter.end());
+  if (!(largest <= cutoff_)) {
+    throw std::invalid_argument("NeighborList: a diameter " + std::to_string(largest) +
+                                " above the cutoff " + std::to_string(cutoff_));
+  }
+  half_diameter_.resize(diameter.size());
+  for (std::size_t i = 0; i < diameter.size(); ++i) half_diameter_[i] = 0.5 * diameter[i];
+}
+
+template <int D>
 bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D>& box) {
   if (builds_ == 0 || reference_.size() != position.size()) {
     build(position, box);
@@ -69,8 +80,20 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
   }
   uses_cells_ = cells;
   pairs_.clear();
+  const bool per_pair = !half_diameter_.empty();
+  if (per_pair && half_diameter_.size() != position.size()) {
+    throw std::invalid_argument("NeighborList: pair ranges for " +
+                                std::to_string(half_diameter_.size()) + " particles, positions of " +
+                                std::to_string(position.size()));
+  }
   if (!cells) {
     pairs_ = brute_force_pairs<D>(position, box, r);
+    if (per_pair) {
+      std::erase_if(pairs_, [&](const Pair& p) {
+        const double rp = half_diameter_[p.i] + half_diameter_[p.j] + skin_;
+        return !(box.minimum_image(position[p.j] - position[p.i]).squaredNorm() < rp * rp);
+      });
+    }
   } else {
     const std::size_t np = position.size();
     int ncell = 1;
@@ -106,6 +129,7 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
     constexpr int kNeighbours = D == 2 ? 9 : 27;
     for (std::uint32_t i = 0; i < np; ++i) {
       const auto ci = cell_coords(position[i]);
+      const double ri = per_pair ? half_diameter_[i] + skin_ : 0.0;
       for (int k = 0; k < kNeighbours; ++k) {
         std::array<int, D> cj = ci;
         int code = k;
@@ -117,7 +141,9 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
         for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
           const std::uint32_t j = cell_particles_[q];
           if (j <= i) continue;
-          if (box.minimum_image(position[j] - position[i]).squaredNorm() < r2) {
+          double range2 = r2;
+          if (per_pair) range2 = (ri + half_diameter_[j]) * (ri + half_diameter_[j]);
+          if (box.minimum_image(position[j] - position[i]).squaredNorm() < range2) {
             pairs_.push_back({i, j});
           }
         }

@@ -200,6 +200,87 @@ BOOST_AUTO_TEST_CASE(box_for_packing_fraction_reproduces_phi) {
   BOOST_TEST(sim::packing_fraction<3>(d, box3) == 0.6, tt::tolerance(kRoundOff));
 }
 
+BOOST_AUTO_TEST_CASE(branch_free_minimum_image_is_std_round_of_the_quotient_except_at_ties) {
+  // minimum_image() takes n = round(dr · (1/L)) by the 1.5·2^52 addition: the same numbers as
+  // the textbook dr − std::round(dr/L) L for every separation that is not half a box apart.
+  sim::LeesEdwardsBox<3> box(sim::Vec<3>(7.3, 11.1, 5.9), 0.37);
+  sim::CounterRng rng(11, sim::RngStream::kNoise, 0);
+  int differ = 0;
+  for (int k = 0; k < 20000; ++k) {
+    sim::Vec<3> dr;
+    for (int a = 0; a < 3; ++a) dr[a] = 3.0 * box.length(a) * (rng.uniform() - 0.5);
+    sim::Vec<3> ref = dr;
+    const double ny = std::round(ref[1] / box.length(1));
+    ref[1] -= ny * box.length(1);
+    ref[0] -= ny * box.offset();
+    for (int a : {0, 2}) ref[a] -= std::round(ref[a] / box.length(a)) * box.length(a);
+    differ += box.minimum_image(dr) != ref;
+  }
+  BOOST_TEST(differ == 0);
+  // A tie (exactly half a box along z) may take either image: both are equally near.
+  const sim::Vec<3> tie = box.minimum_image(sim::Vec<3>(0.0, 0.0, 0.5 * 5.9));
+  BOOST_TEST(std::abs(tie[2]) == 0.5 * 5.9);
+  BOOST_TEST(sim::box_detail::round_nearest_even(2.5) == 2.0);  // ties to even
+  BOOST_TEST(sim::box_detail::round_nearest_even(-1.4999999) == -1.0);
+  BOOST_TEST(sim::box_detail::round_nearest_even(-2.7) == -3.0);
+}
+
+template <int D>
+void check_per_pair_ranges(int n, double phi, std::uint64_t seed) {
+  // With set_pair_ranges() a pair is listed within its own d_ij + skin: after every build the
+  // list is exactly the brute-force pairs within that range, and at every step it holds every
+  // pair closer than d_ij (every contact), while listing fewer pairs than the uniform range.
+  const double skin = 0.3;
+  const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);
+  auto box = sim::box_for_packing_fraction<D>(d, phi);
+  auto p = sim::random_particles<D>(d, box, 1.0, seed);
+  sim::NeighborList<D> list(1.4, skin), uniform(1.4, skin);
+  list.set_pair_ranges(d);
+  sim::CounterRng rng(seed, sim::RngStream::kNoise, 0);
+  auto within = [&](double extra) {
+    std::vector<sim::Pair> out;
+    for (const auto& pr : sim::brute_force_pairs<D>(p.position, box, 1.4 + skin)) {
+      const double r = 0.5 * (d[pr.i] + d[pr.j]) + extra;
+      if (box.minimum_image(p.position[pr.j] - p.position[pr.i]).squaredNorm() < r * r) {
+        out.push_back(pr);
+      }
+    }
+    return out;
+  };
+  std::size_t fewer = 0, builds = 0;
+  for (int step = 0; step < 200; ++step) {
+    box.set_strain(box.strain() + 0.0031);
+    for (auto& r : p.position) {
+      for (int a = 0; a < D; ++a) r[a] += 0.01 * (rng.uniform() - 0.5);
+      box.wrap(r);
+    }
+    if (list.update(p.position, box)) {
+      ++builds;
+      BOOST_TEST(list.pairs() == within(skin), "D=" << D << " step " << step);
+      uniform.build(p.position, box);
+      fewer += list.pairs().size() < uniform.pairs().size();
+    }
+    const std::set<sim::Pair> listed(list.pairs().begin(), list.pairs().end());
+    for (const auto& pr : within(0.0)) {
+      BOOST_TEST(listed.count(pr) == 1u, "D=" << D << " step " << step << ": contact (" << pr.i
+                                              << "," << pr.j << ") not listed");
+    }
+  }
+  BOOST_TEST(builds > 1u);
+  BOOST_TEST(fewer == builds);
+  std::vector<double> too_large = d;
+  too_large[0] = 1.5;  // above the cutoff 1.4: its pairs could be missed by the cells
+  BOOST_CHECK_THROW(list.set_pair_ranges(too_large), std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_CASE(per_pair_ranges_list_every_contact_and_fewer_pairs_2d) {
+  check_per_pair_ranges<2>(250, 0.8, 3);
+}
+
+BOOST_AUTO_TEST_CASE(per_pair_ranges_list_every_contact_and_fewer_pairs_3d) {
+  check_per_pair_ranges<3>(350, 0.6, 5);
+}
+
 template <int D>
 void check_verlet_list_against_brute_force(int n, double phi, std::uint64_t seed) {
   const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);

@@ -160,6 +160,8 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
     const int crossed = box_.wrap(particles_.position[i]);
     particles_.velocity[i][kFlow] -= crossed * jump;
   }
+  // Each pair listed within its own d_ij + skin (neighbor_list.hpp): fewer pairs, the same contacts.
+  neighbors_.set_pair_ranges(particles_.diameter);
   compute_forces(particles_.velocity);
   settle_dilation(particles_.velocity);
   if (params_.friction > 0.0) start_friction();
@@ -659,6 +661,11 @@ void InertialSoft<D>::load_state(std::istream& in) {
     if (frictional_) load_friction(r);
   } catch (const std::runtime_error& e) {
     throw EngineError(EngineError::Kind::kInvalid, e.what());
+  }
+  try {
+    neighbors_.set_pair_ranges(particles_.diameter);
+  } catch (const std::invalid_argument& e) {
+    throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: checkpoint: ") + e.what());
   }
   neighbors_.build(particles_.position, box_);
 }

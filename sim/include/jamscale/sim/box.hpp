@@ -24,6 +24,16 @@ namespace box_detail {
 inline double round_nearest(double x) {
   return static_cast<double>(static_cast<long long>(x >= 0.0 ? x + 0.5 : x - 0.5));
 }
+// Round to nearest (ties to even) for |x| < 2^51, branch-free and without a conversion to an
+// integer: adding 1.5·2^52 leaves no fraction bits, so the sum is rounded by the FPU's default
+// round-to-nearest mode, and the subtraction is exact. It equals round_nearest(x) except at ties
+// (x within an ulp of k + 1/2, where round_nearest rounds away from zero); the minimum image uses
+// it, where a tie is a separation of exactly half a box length, whose two images are equally near.
+// (The compiler may not fold (x + c) − c without -ffast-math, which the project does not use.)
+inline double round_nearest_even(double x) {
+  constexpr double kMagic = 6755399441055744.0;  // 1.5 · 2^52
+  return (x + kMagic) - kMagic;
+}
 inline double round_down(double x) {
   const double t = static_cast<double>(static_cast<long long>(x));
   return t > x ? t - 1.0 : t;
@@ -37,7 +47,7 @@ class LeesEdwardsBox {
   /// `offset_origin`: the image offset at strain 0, for a run that starts from a snapshot taken
   /// in a sheared cell (offset = γ L_y + origin, modulo L_x).
   explicit LeesEdwardsBox(const Vec<D>& lengths, double strain = 0.0, double offset_origin = 0.0)
-      : lengths_(lengths), offset_origin_(offset_origin) {
+      : lengths_(lengths), inverse_lengths_(lengths.cwiseInverse()), offset_origin_(offset_origin) {
     if (!std::isfinite(offset_origin)) throw std::invalid_argument("LeesEdwardsBox: offset origin must be finite");
     for (int a = 0; a < D; ++a) {
       if (!(lengths[a] > 0.0) || !std::isfinite(lengths[a])) {
@@ -72,20 +82,26 @@ class LeesEdwardsBox {
   void scale(double factor) {
     assert(std::isfinite(factor) && factor > 0.0);
     lengths_ *= factor;
+    inverse_lengths_ = lengths_.cwiseInverse();
     offset_origin_ *= factor;
     set_strain(strain_);
   }
 
   /// Minimum-image separation r_j − r_i given dr = r_j − r_i (unwrapped difference of positions in
-  /// the box): first across the sheared y boundary, then x and z.
+  /// the box): first across the sheared y boundary, then x and z. The image number n_a =
+  /// round(dr_a/L_a) is taken as round_nearest_even(dr_a · (1/L_a)) (stored inverse lengths, no
+  /// division, no branch: it sits in every pair loop); the result dr_a − n_a L_a is then the same
+  /// number as with round(dr_a/L_a) except where dr_a/L_a is within an ulp or two of k + 1/2,
+  /// i.e. a pair half a box apart along an axis, farther than any list range (neighbor_list.hpp
+  /// refuses a box below twice the range), whose two images are equally near.
   Vec<D> minimum_image(Vec<D> dr) const {
     const double ly = lengths_[kGradient];
-    const double ny = box_detail::round_nearest(dr[kGradient] / ly);
+    const double ny = box_detail::round_nearest_even(dr[kGradient] * inverse_lengths_[kGradient]);
     dr[kGradient] -= ny * ly;
     dr[kFlow] -= ny * offset_;
     for (int a = 0; a < D; ++a) {
       if (a == kGradient) continue;
-      dr[a] -= box_detail::round_nearest(dr[a] / lengths_[a]) * lengths_[a];
+      dr[a] -= box_detail::round_nearest_even(dr[a] * inverse_lengths_[a]) * lengths_[a];
     }
     return dr;
   }
@@ -120,6 +136,7 @@ class LeesEdwardsBox {
 
  private:
   Vec<D> lengths_ = Vec<D>::Ones();
+  Vec<D> inverse_lengths_ = Vec<D>::Ones();  ///< 1/L_a (minimum_image())
   double strain_ = 0.0;
   double offset_origin_ = 0.0;
   double offset_ = 0.0;

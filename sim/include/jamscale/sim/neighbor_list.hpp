@@ -15,6 +15,12 @@
 /// also bounds the error of u for a particle that crossed the y boundary) and ΔL the change of the
 /// box lengths; the list is rebuilt before that bound exceeds the skin.
 ///
+/// Per-pair ranges (set_pair_ranges()): a pair is listed when closer than d_ij + skin, d_ij =
+/// (d_i + d_j)/2 its own contact distance, instead of cutoff + skin for every pair. The rule above
+/// stays valid: a pair not listed was farther than d_ij + skin, so it cannot have come closer than
+/// d_ij (overlap) before its separation changed by more than the skin. The overlapping pairs, and
+/// their order, are those of the uniform range (fewer non-overlapping pairs are listed).
+///
 /// Pairs are stored sorted, (i, j) with i < j in lexicographic order, so that sums over pairs do
 /// not depend on when the list was built (bit-identical restarts).
 
@@ -42,6 +48,9 @@ class NeighborList {
  public:
   /// cutoff: the largest interaction distance (largest contact distance); skin > 0.
   NeighborList(double cutoff, double skin);
+  /// From the next build on, lists a pair within (d_i + d_j)/2 + skin (see the file comment).
+  /// Throws std::invalid_argument if a contact distance exceeds the cutoff.
+  void set_pair_ranges(const std::vector<double>& diameter);
 
   /// Rebuilds the list if the rebuild rule requires it; returns true if it did.
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
@@ -64,6 +73,7 @@ class NeighborList {
   Vec<D> reference_lengths_ = Vec<D>::Zero();
   std::uint64_t builds_ = 0;
   bool uses_cells_ = false;
+  std::vector<double> half_diameter_;  ///< d_i/2 (set_pair_ranges(); empty: uniform range)
   // Cell storage (reused between builds).
   std::vector<std::uint32_t> cell_start_, cell_particles_;
 };
