@@ -128,6 +128,7 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
     const double r2 = r * r;
     constexpr int kNeighbours = D == 2 ? 9 : 27;
     for (std::uint32_t i = 0; i < np; ++i) {
+      const std::size_t first = pairs_.size();
       const auto ci = cell_coords(position[i]);
       const double ri = per_pair ? half_diameter_[i] + skin_ : 0.0;
       for (int k = 0; k < kNeighbours; ++k) {
@@ -148,8 +149,9 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
           }
         }
       }
+      // The pairs of i are contiguous (i ascending): sorting each run by j sorts the list.
+      std::sort(pairs_.begin() + std::ptrdiff_t(first), pairs_.end());
     }
-    std::sort(pairs_.begin(), pairs_.end());
   }
   // The engines merge on this order (sorted, i < j, no pair twice).
   assert(std::adjacent_find(pairs_.begin(), pairs_.end(),

@@ -199,30 +199,43 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
   contacts_.clear();
   const PairVelocities<D> vel{peculiar_, params_.shear_rate};
   const auto& mass = particles_.mass;
+  const auto& pairs = neighbors_.pairs();
+  // Each listed pair's m_ij and linear η_ij = 2 ζ √(k m_ij), computed once per list build (the
+  // same expressions as per contact before: the same numbers, without a division and a square
+  // root per contact and step).
+  if (pair_law_builds_ != neighbors_.builds()) {
+    pair_mass_.resize(pairs.size());
+    pair_damping_.resize(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const std::uint32_t i = pairs[k].i, j = pairs[k].j;
+      pair_mass_[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
+      pair_damping_[k] = params_.hertz ? 0.0 : law_.pair(pair_mass_[k]).damping;
+    }
+    pair_law_builds_ = neighbors_.builds();
+  }
   double energy = 0.0;
-  for_each_overlap<D>(
-      neighbors_.pairs(), particles_.position, particles_.diameter, box_,
-      [&](const PairOverlap<D>& c) {
-        const double m = mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j]);
-        const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
-        double damping = 0.0, spring = 0.0;
-        if (params_.hertz) {
-          damping = hertz_law_.dashpot(c.overlap, m);
-          spring = hertz_law_.spring(c.overlap);
-          energy += hertz_law_.energy(c.overlap);
-        } else {
-          const LinearSpringDashpot pair = law_.pair(m);
-          damping = pair.damping;
-          spring = pair.stiffness * c.overlap;
-          energy += pair.energy(c.overlap);
-        }
-        const double dashpot = -damping * vn;
-        const double f = spring + dashpot;
-        const Vec<D> fn = (f / c.distance) * c.branch;
-        force_[c.i] -= fn;
-        force_[c.j] += fn;
-        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
-      });
+  PairOverlap<D> c;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!find_overlap<D>(pairs[k], particles_.position, particles_.diameter, box_, c)) continue;
+    const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
+    double damping = 0.0, spring = 0.0;
+    if (params_.hertz) {
+      damping = hertz_law_.dashpot(c.overlap, pair_mass_[k]);
+      spring = hertz_law_.spring(c.overlap);
+      energy += hertz_law_.energy(c.overlap);
+    } else {
+      const LinearSpringDashpot pair{law_.stiffness, pair_damping_[k]};
+      damping = pair.damping;
+      spring = pair.stiffness * c.overlap;
+      energy += pair.energy(c.overlap);
+    }
+    const double dashpot = -damping * vn;
+    const double f = spring + dashpot;
+    const Vec<D> fn = (f / c.distance) * c.branch;
+    force_[c.i] -= fn;
+    force_[c.j] += fn;
+    contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
+  }
   elastic_energy_ = energy;
   if (params_.drag > 0.0) {
     for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * peculiar_[i];

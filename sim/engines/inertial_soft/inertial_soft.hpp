@@ -257,6 +257,10 @@ class InertialSoft final : public Engine<D> {
   double interval_max_overlap_ = 0.0;  ///< the largest overlap since the interval began
   double total_dissipated_ = 0.0;  ///< D_dashpot + D_drag since the start (kCollisions)
   // Scratch.
+  /// m_ij and the linear law's η_ij of each listed pair (by index in neighbors_.pairs()), for the
+  /// list of build number pair_law_builds_.
+  std::vector<double> pair_mass_, pair_damping_;
+  std::uint64_t pair_law_builds_ = 0;
   VecArray<D> predicted_, peculiar_;
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
   std::vector<AppliedContact> previous_contacts_;

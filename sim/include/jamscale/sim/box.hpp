@@ -109,6 +109,11 @@ class LeesEdwardsBox {
   /// Puts r back into [0, L): crossing the y boundary shifts x by ∓offset (and returns the number
   /// of crossings, +1 for leaving through the top) so the caller can shift velocities by ∓ε̇ L_y.
   int wrap(Vec<D>& r) const {
+    // Already inside (most calls, every step): the general path below would subtract 0 · L and
+    // 0 · offset, leaving r as it is (up to the sign of a zero coordinate).
+    bool inside = true;
+    for (int a = 0; a < D; ++a) inside = inside && r[a] >= 0.0 && r[a] < lengths_[a];
+    if (inside) return 0;
     const double ly = lengths_[kGradient];
     const double ny = box_detail::round_down(r[kGradient] / ly);
     r[kGradient] -= ny * ly;
