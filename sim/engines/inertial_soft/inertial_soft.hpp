@@ -204,6 +204,8 @@ class InertialSoft final : public Engine<D> {
   /// The powers of the applied forces with the current velocities (`predicted` as fed).
   Powers powers(const VecArray<D>& predicted) const;
   Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;
+  /// u[i] = peculiar(i, v[i]) for every particle.
+  void peculiar_into(VecArray<D>& u, const VecArray<D>& v) const;
   void start_interval();
   void check_overlap();
   // Friction (friction.hpp): called only at μ_p > 0.
