@@ -207,6 +207,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
   peculiar_into(peculiar_, predicted);
   force_.assign(n, Vec<D>::Zero());
   contacts_.clear();
+  const PairVelocities<D> vel{peculiar_, params_.shear_rate};
   const auto& mass = particles_.mass;
   const auto& pairs = neighbors_.pairs();
   // Each listed pair's m_ij and linear η_ij = 2 ζ √(k m_ij), computed once per list build (the
@@ -222,49 +223,28 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
     }
     pair_law_builds_ = neighbors_.builds();
   }
-  // The loop reads the arrays through local pointers and constants: with the members it reloaded
-  // them after every store to the forces, which the compiler cannot prove do not alias them.
-  const Vec<D>* const position = particles_.position.data();
-  const double* const diameter = particles_.diameter.data();
-  const Vec<D>* const u = peculiar_.data();
-  const double* const pair_mass = pair_mass_.data();
-  const double* const pair_damping = pair_damping_.data();
-  Vec<D>* const force = force_.data();
-  const double shear_rate = params_.shear_rate, dilation = dilation_;
-  const double stiffness = law_.stiffness;
-  const bool hertz = params_.hertz;
-  const LeesEdwardsBox<D> box = box_;
-  const std::size_t npairs = pairs.size();
   double energy = 0.0;
-  for (std::size_t k = 0; k < npairs; ++k) {
-    // find_overlap() and normal_velocity() (pair_loop.hpp), in their operations.
-    const std::uint32_t i = pairs[k].i, j = pairs[k].j;
-    const Vec<D> branch = box.minimum_image(position[j] - position[i]);
-    const double contact = 0.5 * (diameter[i] + diameter[j]);
-    const double r2 = branch.squaredNorm();
-    if (r2 >= contact * contact) continue;
-    const double distance = std::sqrt(r2);
-    const double overlap = contact - distance;
-    Vec<D> rel = u[j] - u[i];
-    rel[kFlow] += shear_rate * branch[kGradient];
-    const double vn = rel.dot(branch) / distance + dilation * distance;
+  PairOverlap<D> c;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!find_overlap<D>(pairs[k], particles_.position, particles_.diameter, box_, c)) continue;
+    const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
     double damping = 0.0, spring = 0.0;
-    if (hertz) {
-      damping = hertz_law_.dashpot(overlap, pair_mass[k]);
-      spring = hertz_law_.spring(overlap);
-      energy += hertz_law_.energy(overlap);
+    if (params_.hertz) {
+      damping = hertz_law_.dashpot(c.overlap, pair_mass_[k]);
+      spring = hertz_law_.spring(c.overlap);
+      energy += hertz_law_.energy(c.overlap);
     } else {
-      const LinearSpringDashpot pair{stiffness, pair_damping[k]};
+      const LinearSpringDashpot pair{law_.stiffness, pair_damping_[k]};
       damping = pair.damping;
-      spring = pair.stiffness * overlap;
-      energy += pair.energy(overlap);
+      spring = pair.stiffness * c.overlap;
+      energy += pair.energy(c.overlap);
     }
     const double dashpot = -damping * vn;
     const double f = spring + dashpot;
-    const Vec<D> fn = (f / distance) * branch;
-    force[i] -= fn;
-    force[j] += fn;
-    contacts_.push_back({i, j, branch, distance, overlap, f, dashpot, damping});
+    const Vec<D> fn = (f / c.distance) * c.branch;
+    force_[c.i] -= fn;
+    force_[c.j] += fn;
+    contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
   }
   elastic_energy_ = energy;
   if (params_.drag > 0.0) {
