@@ -160,6 +160,8 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
     const int crossed = box_.wrap(particles_.position[i]);
     particles_.velocity[i][kFlow] -= crossed * jump;
   }
+  // Each pair listed within its own d_ij + skin (neighbor_list.hpp): fewer pairs, the same contacts.
+  neighbors_.set_pair_ranges(particles_.diameter);
   compute_forces(particles_.velocity);
   settle_dilation(particles_.velocity);
   if (params_.friction > 0.0) start_friction();
@@ -183,6 +185,16 @@ Vec<D> InertialSoft<D>::peculiar(std::size_t i, const Vec<D>& v) const {
 }
 
 template <int D>
+void InertialSoft<D>::peculiar_into(VecArray<D>& u, const VecArray<D>& v) const {
+  // peculiar() over all particles, in place: the same subtraction, without building each vector
+  // on the stack (a partial store there stalled the wide load that copies it out).
+  u.resize(v.size());
+  std::copy(v.begin(), v.end(), u.begin());
+  const double rate = params_.shear_rate;
+  for (std::size_t i = 0; i < u.size(); ++i) u[i][kFlow] -= rate * particles_.position[i][kGradient];
+}
+
+template <int D>
 void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
   const std::size_t n = particles_.size();
   try {
@@ -192,35 +204,48 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
                                                        ": too few particles for this box");
   }
   peculiar_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) peculiar_[i] = peculiar(i, predicted[i]);
+  peculiar_into(peculiar_, predicted);
   force_.assign(n, Vec<D>::Zero());
   contacts_.clear();
   const PairVelocities<D> vel{peculiar_, params_.shear_rate};
   const auto& mass = particles_.mass;
+  const auto& pairs = neighbors_.pairs();
+  // Each listed pair's m_ij and linear η_ij = 2 ζ √(k m_ij), computed once per list build (the
+  // same expressions as per contact before: the same numbers, without a division and a square
+  // root per contact and step).
+  if (pair_law_builds_ != neighbors_.builds()) {
+    pair_mass_.resize(pairs.size());
+    pair_damping_.resize(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const std::uint32_t i = pairs[k].i, j = pairs[k].j;
+      pair_mass_[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
+      pair_damping_[k] = params_.hertz ? 0.0 : law_.pair(pair_mass_[k]).damping;
+    }
+    pair_law_builds_ = neighbors_.builds();
+  }
   double energy = 0.0;
-  for_each_overlap<D>(
-      neighbors_.pairs(), particles_.position, particles_.diameter, box_,
-      [&](const PairOverlap<D>& c) {
-        const double m = mass[c.i] * mass[c.j] / (mass[c.i] + mass[c.j]);
-        const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
-        double damping = 0.0, spring = 0.0;
-        if (params_.hertz) {
-          damping = hertz_law_.dashpot(c.overlap, m);
-          spring = hertz_law_.spring(c.overlap);
-          energy += hertz_law_.energy(c.overlap);
-        } else {
-          const LinearSpringDashpot pair = law_.pair(m);
-          damping = pair.damping;
-          spring = pair.stiffness * c.overlap;
-          energy += pair.energy(c.overlap);
-        }
-        const double dashpot = -damping * vn;
-        const double f = spring + dashpot;
-        const Vec<D> fn = (f / c.distance) * c.branch;
-        force_[c.i] -= fn;
-        force_[c.j] += fn;
-        contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
-      });
+  PairOverlap<D> c;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!find_overlap<D>(pairs[k], particles_.position, particles_.diameter, box_, c)) continue;
+    const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
+    double damping = 0.0, spring = 0.0;
+    if (params_.hertz) {
+      damping = hertz_law_.dashpot(c.overlap, pair_mass_[k]);
+      spring = hertz_law_.spring(c.overlap);
+      energy += hertz_law_.energy(c.overlap);
+    } else {
+      const LinearSpringDashpot pair{law_.stiffness, pair_damping_[k]};
+      damping = pair.damping;
+      spring = pair.stiffness * c.overlap;
+      energy += pair.energy(c.overlap);
+    }
+    const double dashpot = -damping * vn;
+    const double f = spring + dashpot;
+    const Vec<D> fn = (f / c.distance) * c.branch;
+    force_[c.i] -= fn;
+    force_[c.j] += fn;
+    contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
+  }
   elastic_energy_ = energy;
   if (params_.drag > 0.0) {
     for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * peculiar_[i];
@@ -232,7 +257,7 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
   const std::size_t n = particles_.size();
   VecArray<D>& u = powers_scratch_;  // every step: no allocation after the first
   u.resize(n);
-  for (std::size_t i = 0; i < n; ++i) u[i] = peculiar(i, particles_.velocity[i]);
+  peculiar_into(u, particles_.velocity);
   Powers p;
   // Ω σ = −Ω σ_xy: contact part −Σ f r_x r_y/r, kinetic part −Σ m u_x u_y.
   // d Ω p = Σ_c f r + Σ_i m |u|²; the dashpot's power −Σ f_d v_n with v_n = (shear part) + a r.
@@ -659,6 +684,11 @@ void InertialSoft<D>::load_state(std::istream& in) {
     if (frictional_) load_friction(r);
   } catch (const std::runtime_error& e) {
     throw EngineError(EngineError::Kind::kInvalid, e.what());
+  }
+  try {
+    neighbors_.set_pair_ranges(particles_.diameter);
+  } catch (const std::invalid_argument& e) {
+    throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: checkpoint: ") + e.what());
   }
   neighbors_.build(particles_.position, box_);
 }
