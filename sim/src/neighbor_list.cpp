@@ -90,7 +90,7 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
     pairs_ = brute_force_pairs<D>(position, box, r);
     if (per_pair) {
       std::erase_if(pairs_, [&](const Pair& p) {
-        const double rp = half_diameter_[p.i] + half_diameter_[p.j] + skin_;
+        const double rp = (half_diameter_[p.i] + skin_) + half_diameter_[p.j];  // as the cells
         return !(box.minimum_image(position[p.j] - position[p.i]).squaredNorm() < rp * rp);
       });
     }

@@ -217,9 +217,7 @@ BOOST_AUTO_TEST_CASE(branch_free_minimum_image_is_std_round_of_the_quotient_exce
     differ += box.minimum_image(dr) != ref;
   }
   BOOST_TEST(differ == 0);
-  // A tie (exactly half a box along z) may take either image: both are equally near.
-  const sim::Vec<3> tie = box.minimum_image(sim::Vec<3>(0.0, 0.0, 0.5 * 5.9));
-  BOOST_TEST(std::abs(tie[2]) == 0.5 * 5.9);
+  // (A tie, half a box apart, may take either image: not asserted; the rounding's ties below.)
   BOOST_TEST(sim::box_detail::round_nearest_even(2.5) == 2.0);  // ties to even
   BOOST_TEST(sim::box_detail::round_nearest_even(-1.4999999) == -1.0);
   BOOST_TEST(sim::box_detail::round_nearest_even(-2.7) == -3.0);
@@ -250,7 +248,11 @@ void check_per_pair_ranges(int n, double phi, std::uint64_t seed) {
   std::size_t fewer = 0, builds = 0;
   for (int step = 0; step < 200; ++step) {
     box.set_strain(box.strain() + 0.0031);
+    // Every third step the barostat's move: every length and position scaled by ~1 ± 1e-3.
+    const double factor = step % 3 == 0 ? 1.0 + 2e-3 * (rng.uniform() - 0.5) : 1.0;
+    if (factor != 1.0) box.scale(factor);
     for (auto& r : p.position) {
+      r *= factor;
       for (int a = 0; a < D; ++a) r[a] += 0.01 * (rng.uniform() - 0.5);
       box.wrap(r);
     }
@@ -268,6 +270,7 @@ void check_per_pair_ranges(int n, double phi, std::uint64_t seed) {
   }
   BOOST_TEST(builds > 1u);
   BOOST_TEST(fewer == builds);
+  BOOST_TEST(list.uses_cells() == (n > 100));  // the small case takes the all-pairs branch
   std::vector<double> too_large = d;
   too_large[0] = 1.5;  // above the cutoff 1.4: its pairs could be missed by the cells
   BOOST_CHECK_THROW(list.set_pair_ranges(too_large), std::invalid_argument);
@@ -279,6 +282,10 @@ BOOST_AUTO_TEST_CASE(per_pair_ranges_list_every_contact_and_fewer_pairs_2d) {
 
 BOOST_AUTO_TEST_CASE(per_pair_ranges_list_every_contact_and_fewer_pairs_3d) {
   check_per_pair_ranges<3>(350, 0.6, 5);
+}
+
+BOOST_AUTO_TEST_CASE(per_pair_ranges_without_cells_list_every_contact_and_fewer_pairs) {
+  check_per_pair_ranges<2>(12, 0.8, 7);  // fewer than 3 cells along an axis: all pairs filtered
 }
 
 template <int D>

@@ -28,8 +28,14 @@ inline double round_nearest(double x) {
 // integer: adding 1.5·2^52 leaves no fraction bits, so the sum is rounded by the FPU's default
 // round-to-nearest mode, and the subtraction is exact. It equals round_nearest(x) except at ties
 // (x within an ulp of k + 1/2, where round_nearest rounds away from zero); the minimum image uses
-// it, where a tie is a separation of exactly half a box length, whose two images are equally near.
-// (The compiler may not fold (x + c) − c without -ffast-math, which the project does not use.)
+// it, where a tie is a separation of exactly half a box length: along x or z its two images are
+// equally near; along y (sheared) they differ in x by the offset and the choice is arbitrary, but
+// such a pair is beyond every list range. The compiler may not fold (x + c) − c unless told that
+// floating point is associative (-ffast-math, -Ofast), which would silently break every minimum
+// image: such a build is refused below.
+#if defined(__FAST_MATH__)
+#error "box.hpp: the minimum image needs IEEE arithmetic (round_nearest_even); build without -ffast-math / -Ofast"
+#endif
 inline double round_nearest_even(double x) {
   constexpr double kMagic = 6755399441055744.0;  // 1.5 · 2^52
   return (x + kMagic) - kMagic;
@@ -93,7 +99,7 @@ class LeesEdwardsBox {
   /// division, no branch: it sits in every pair loop); the result dr_a − n_a L_a is then the same
   /// number as with round(dr_a/L_a) except where dr_a/L_a is within an ulp or two of k + 1/2,
   /// i.e. a pair half a box apart along an axis, farther than any list range (neighbor_list.hpp
-  /// refuses a box below twice the range), whose two images are equally near.
+  /// refuses a box below twice the range): either image is taken (round_nearest_even's comment).
   Vec<D> minimum_image(Vec<D> dr) const {
     const double ly = lengths_[kGradient];
     const double ny = box_detail::round_nearest_even(dr[kGradient] * inverse_lengths_[kGradient]);
