@@ -525,9 +525,12 @@ BOOST_AUTO_TEST_CASE(a_corrupt_or_truncated_checkpoint_is_refused_and_nothing_is
 BOOST_AUTO_TEST_CASE(a_run_interrupted_in_its_transient_writes_an_interrupted_summary) {
   // No sample averaged yet: every mean is null, and the summary must still be written (the
   // soft engine's p/k used to be read from the null mean: an internal error, exit 1).
+  // A transient far longer than the 0.5 s before the signal at any speed of the engine (a
+  // transient of 2.9 strain of 3 once finished within 0.5 s, when the minimum image got faster).
   const fs::path scene = write_scene("early");
   std::string text = slurp(scene);
-  text.replace(text.find("transient = 0.5"), 15, "transient = 2.9");
+  text.replace(text.find("strain = 3.0"), 12, "strain = 3000");
+  text.replace(text.find("transient = 0.5"), 15, "transient = 2900");
   std::ofstream(scene) << text;
   const fs::path out = kDir / "early";
   const int rc = sh(exe() + " run " + scene.string() + " --out " + out.string() +
@@ -535,7 +538,7 @@ BOOST_AUTO_TEST_CASE(a_run_interrupted_in_its_transient_writes_an_interrupted_su
   BOOST_TEST(rc == 130);
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
   BOOST_TEST(summary["status"] == "interrupted");
-  BOOST_TEST(summary["strain_done"].get<double>() < 2.9);
+  BOOST_TEST(summary["strain_done"].get<double>() < 2900.0);
   BOOST_TEST(summary["observables"]["pressure"]["mean"].is_null());
 }
 
