@@ -327,60 +327,62 @@ BOOST_AUTO_TEST_CASE(a_pair_that_collided_meets_again_through_a_periodic_image) 
 }
 
 BOOST_AUTO_TEST_CASE(the_neighbour_list_finds_the_collisions_of_the_all_pairs_oracle) {
-  for (int dim : {2, 3}) {
-    BOOST_TEST_CONTEXT("D = " << dim) {
-      // Moderately dense (2D φ = 0.6, 3D φ = 0.4), so that particles leave their thin shells
-      // within the first collisions; 3D N = 250 for at least 3 cells per axis (local updates).
-      std::string text =
-          replace(replace(kSheared, "packing_fraction = 0.75", "packing_fraction = 0.6"),
-                  "particles = 64", "particles = 100");
-      if (dim == 3) {
-        text = replace(text, "dimension = 2", "dimension = 3");
-        text = replace(text, "packing_fraction = 0.6", "packing_fraction = 0.4");
-        text = replace(text, "particles = 100", "particles = 250");
-      }
-      double shell_events = 0.0;
-      auto run = [&](const std::string& search) {
-        std::vector<sim::InertialHard<2>::CollisionRecord> log2;
-        std::vector<sim::InertialHard<3>::CollisionRecord> log3;
-        // A thin shell (δ = 0.08): particles leave it within the first collisions.
-        const std::string t = text + "pair_search = \"" + search + "\"\nskin = 0.2\n";
-        std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> out;
-        auto take = [&](auto& engine) {
-          engine->record_collisions(true);
-          // The first ~1000 collisions: 2 × 1000/N collisions per particle.
-          engine->advance_to_collisions(2000.0 / double(engine->size()));
-          for (const auto& c : engine->collision_log()) out.emplace_back(c.i, c.j, c.time);
-          if (search == "neighbor-list") shell_events = engine->counters().at("shell_events");
-        };
-        if (dim == 2) {
-          auto e = engine_of<2>(t);
-          take(e);
-        } else {
-          auto e = engine_of<3>(t);
-          take(e);
+  // Sheared, and unsheared (its own shell, 0.48 s, and the code paths without shear terms).
+  for (const bool sheared : {true, false})
+    for (int dim : {2, 3}) {
+      BOOST_TEST_CONTEXT("D = " << dim << (sheared ? ", sheared" : ", unsheared")) {
+        // Moderately dense (2D φ = 0.6, 3D φ = 0.4), so that particles leave their thin shells
+        // within the first collisions; 3D N = 250 for at least 3 cells per axis (local updates).
+        std::string text =
+            replace(replace(kSheared, "packing_fraction = 0.75", "packing_fraction = 0.6"),
+                    "particles = 64", "particles = 100");
+        if (dim == 3) {
+          text = replace(text, "dimension = 2", "dimension = 3");
+          text = replace(text, "packing_fraction = 0.6", "packing_fraction = 0.4");
+          text = replace(text, "particles = 100", "particles = 250");
         }
-        return out;
-      };
-      const auto listed = run("neighbor-list"), oracle = run("all-pairs");
-      BOOST_REQUIRE_EQUAL(listed.size(), oracle.size());
-      BOOST_TEST(listed.size() >= 1000u);
-      // The list's rebuilds re-predict from moved positions: the times differ by round-off,
-      // which the chaos of a dense flow amplifies by ~e^{λ t} (λ ~ the collision rate); over 1000
-      // collisions (≈ 15–20 per particle) from 1e-16 it stays below 1e-9.
-      constexpr double kChaoticRoundOff = 1e-9;
-      std::size_t same = 0;
-      for (std::size_t k = 0; k < listed.size(); ++k) {
-        const bool pair = std::get<0>(listed[k]) == std::get<0>(oracle[k]) &&
-                          std::get<1>(listed[k]) == std::get<1>(oracle[k]);
-        const double t = std::get<2>(oracle[k]);
-        if (pair && std::abs(std::get<2>(listed[k]) - t) <= kChaoticRoundOff * std::max(1.0, t))
-          ++same;
+        double shell_events = 0.0;
+        auto run = [&](const std::string& search) {
+          std::vector<sim::InertialHard<2>::CollisionRecord> log2;
+          std::vector<sim::InertialHard<3>::CollisionRecord> log3;
+          // A thin shell (δ = 0.08): particles leave it within the first collisions.
+          const std::string t = text + "pair_search = \"" + search + "\"\nskin = 0.2\n";
+          std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> out;
+          auto take = [&](auto& engine) {
+            engine->record_collisions(true);
+            // The first ~1000 collisions: 2 × 1000/N collisions per particle.
+            engine->advance_to_collisions(2000.0 / double(engine->size()));
+            for (const auto& c : engine->collision_log()) out.emplace_back(c.i, c.j, c.time);
+            if (search == "neighbor-list") shell_events = engine->counters().at("shell_events");
+          };
+          if (dim == 2) {
+            auto e = sheared ? engine_of<2>(t) : unsheared_engine<2>(t);
+            take(e);
+          } else {
+            auto e = sheared ? engine_of<3>(t) : unsheared_engine<3>(t);
+            take(e);
+          }
+          return out;
+        };
+        const auto listed = run("neighbor-list"), oracle = run("all-pairs");
+        BOOST_REQUIRE_EQUAL(listed.size(), oracle.size());
+        BOOST_TEST(listed.size() >= 1000u);
+        // The list's rebuilds re-predict from moved positions: the times differ by round-off,
+        // which the chaos of a dense flow amplifies by ~e^{λ t} (λ ~ the collision rate); over 1000
+        // collisions (≈ 15–20 per particle) from 1e-16 it stays below 1e-9.
+        constexpr double kChaoticRoundOff = 1e-9;
+        std::size_t same = 0;
+        for (std::size_t k = 0; k < listed.size(); ++k) {
+          const bool pair = std::get<0>(listed[k]) == std::get<0>(oracle[k]) &&
+                            std::get<1>(listed[k]) == std::get<1>(oracle[k]);
+          const double t = std::get<2>(oracle[k]);
+          if (pair && std::abs(std::get<2>(listed[k]) - t) <= kChaoticRoundOff * std::max(1.0, t))
+            ++same;
+        }
+        BOOST_TEST(same == listed.size());
+        BOOST_TEST(shell_events > 0.0);  // the local list updates were exercised
       }
-      BOOST_TEST(same == listed.size());
-      BOOST_TEST(shell_events > 0.0);  // the local list updates were exercised
     }
-  }
 }
 
 BOOST_AUTO_TEST_CASE(elastic_collisions_conserve_kinetic_energy_to_round_off) {
