@@ -28,6 +28,10 @@ int capture(const std::string& command, std::string& output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+bool all_digits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\r')) s.pop_back();
   return s;
@@ -130,8 +134,7 @@ std::string sbatch_submit(const fs::path& script, const SlurmOptions& options) {
   const std::string text = trimmed(output);
   // --parsable prints "jobid" or "jobid;cluster".
   const std::string id = text.substr(0, text.find(';'));
-  if (rc != 0 || id.empty() ||
-      !std::all_of(id.begin(), id.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+  if (rc != 0 || !all_digits(id)) {
     throw VerificationError("sbatch " + script.string() + " failed (exit " + std::to_string(rc) +
                             "): " + text);
   }
@@ -158,10 +161,7 @@ std::map<std::string, std::size_t> slurm_script_tasks(const std::string& script)
     const auto close = line.find(") point='");
     if (close == std::string::npos || line.rfind("  ", 0) != 0) continue;
     const std::string index = line.substr(2, close - 2);
-    if (index.empty() ||
-        !std::all_of(index.begin(), index.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      continue;
-    }
+    if (!all_digits(index)) continue;
     const auto begin = close + 9;
     const auto end = line.find("';", begin);
     if (end == std::string::npos) continue;
@@ -192,10 +192,7 @@ SlurmTaskStates slurm_task_states(const std::string& job_id, const SlurmOptions&
     const std::string id = line.substr(0, bar1);
     if (id.rfind(job_id + "_", 0) != 0) continue;
     const std::string index = id.substr(job_id.size() + 1);
-    if (index.empty() ||
-        !std::all_of(index.begin(), index.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      continue;
-    }
+    if (!all_digits(index)) continue;
     states.state[std::stoul(index)] =
         line.substr(bar1 + 1, bar2 - bar1 - 1) + ", exit " + trimmed(line.substr(bar2 + 1));
   }
