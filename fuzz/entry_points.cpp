@@ -8,6 +8,7 @@
 
 #include "jamscale/analysis/error.hpp"
 #include "jamscale/analysis/tsv_table.hpp"
+#include "jamscale/sim/engine.hpp"
 #include "jamscale/sim/scene.hpp"
 #include "jamscale/sim/snapshot_io.hpp"
 #include "jamscale/sim/state_io.hpp"
@@ -112,6 +113,14 @@ std::string with_recomputed_checksums(const std::string& bytes) {
   return out;
 }
 
+void advance_accepted(simapp::CheckpointLoader& loader) {
+  try {
+    loader.advance(kAdvanceFraction);
+  } catch (const sim::EngineError&) {
+    // The engine refused the state it was given loudly (a jammed, overlapping or unstable state).
+  }
+}
+
 namespace {
 
 // The bytes, as they are and with their sections' checksums recomputed, through the loader of a
@@ -129,7 +138,9 @@ Outcome checkpoint_for(simapp::CheckpointLoader& loader, std::string_view bytes)
       loader.load(b);
     } catch (const simapp::RunError&) {
       outcome = Outcome::kRefused;
+      continue;
     }
+    advance_accepted(loader);
   }
   return outcome;
 }

@@ -14,6 +14,10 @@
 #include <string_view>
 #include <vector>
 
+namespace jamscale::simapp {
+class CheckpointLoader;
+}
+
 namespace jamscale::fuzz {
 
 /// What an entry point did with an input: accepted, or refused with the reader's error.
@@ -29,12 +33,23 @@ Outcome tsv(std::string_view bytes);
 /// target, set up at the first input) for the scene
 /// tests/fuzz/checkpoint-scene.toml (overdamped-soft), twice: as they are, and with every
 /// section's checksum recomputed, so that mutations reach the sections' own readers (the engine's
-/// state, the series, the accumulators) instead of stopping at the checksum. Refused: kRefused
-/// even if the second reading accepted.
+/// state, the series, the accumulators) instead of stopping at the checksum. Each reading that
+/// was accepted is then advanced (advance_accepted), as --resume would go on from it. Refused:
+/// kRefused even if the second reading accepted.
 Outcome checkpoint(std::string_view bytes);
 /// The same for the other engines' states: entry_point("checkpoint-<engine>"), each with its
 /// scene tests/fuzz/checkpoint-scene-<engine>.toml (the held contacts of overdamped-hard, the
 /// contact list of inertial-soft, the lists, cells and event heap of inertial-hard).
+
+/// How far a checkpoint target advances a state its loader accepted: a hundredth of the scene's
+/// sample interval (a strain of 1e-4 in the scenes of tests/fuzz): a few steps of the stepping
+/// engines' 16 particles; for inertial-hard the events in it and the sample's pass over every
+/// particle and listed pair.
+inline constexpr double kAdvanceFraction = 0.01;
+/// The state the loader last accepted, advanced by kAdvanceFraction of a sample interval
+/// (CheckpointLoader::advance); an engine's loud refusal (sim::EngineError) is an outcome, any
+/// other exception escapes (a bug of the loader, which accepted a state the engine cannot run).
+void advance_accepted(simapp::CheckpointLoader& loader);
 
 /// The entry point of a target name ("scene", "xyz", "tsv", "checkpoint",
 /// "checkpoint-overdamped-hard", "checkpoint-inertial-soft", "checkpoint-inertial-hard");

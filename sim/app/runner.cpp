@@ -580,6 +580,10 @@ class Runner {
     }
   }
 
+  // The loaded state advanced by `fraction` of a sample interval on the run's clock, as the run
+  // after --resume would go on (CheckpointLoader::advance).
+  void advance_loaded(double fraction) { advance_clock(clock() + fraction * scene_.every); }
+
  private:
 
   static std::string slurp_binary(const fs::path& p) {
@@ -1051,6 +1055,14 @@ void CheckpointLoader::load(const std::string& bytes) {
     impl_->r2->load_checkpoint_bytes(bytes);
   } else {
     impl_->r3->load_checkpoint_bytes(bytes);
+  }
+}
+
+void CheckpointLoader::advance(double fraction) {
+  if (impl_->r2) {
+    impl_->r2->advance_loaded(fraction);
+  } else {
+    impl_->r3->advance_loaded(fraction);
   }
 }
 

@@ -61,6 +61,11 @@ class CheckpointLoader {
   CheckpointLoader& operator=(const CheckpointLoader&) = delete;
   /// Throws RunError with the reason when the bytes are refused.
   void load(const std::string& bytes);
+  /// Advances the state the last load() accepted by `fraction` of the scene's sample interval
+  /// (`every`) on the run's clock, as the run would go on after --resume: what a load accepted
+  /// must be a state the engine can step from (an index in range, arrays of one size), or one it
+  /// refuses loudly (sim::EngineError). Not after a refused load (its state is half read).
+  void advance(double fraction);
 
  private:
   struct Impl;

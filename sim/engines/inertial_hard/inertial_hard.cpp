@@ -1222,7 +1222,7 @@ void InertialHard<D>::load_state(std::istream& in) {
   StateReader r(in);
   try {
     read_configuration<D>(r, kName, particles_.position, particles_.diameter, box_);
-    r.vec_array<D>(particles_.velocity);
+    r.finite_vec_array<D>(particles_.velocity, "velocities");
     r.vector(last_collision_);
     if (r.value<std::uint64_t>() != size() || last_collision_.size() != size() ||
         particles_.velocity.size() != size()) {
@@ -1233,12 +1233,12 @@ void InertialHard<D>::load_state(std::istream& in) {
     for (double* x :
          {&now_, &strain_origin_, &kinetic0_, &time0_, &strain0_, &collision_work_, &dissipated_,
           &window_start_, &window_duration_, &total_dissipated_, &max_overlap_}) {
-      *x = r.value<double>();
+      *x = r.finite("a time, strain or energy of the engine");
     }
     for (int a = 0; a < D; ++a) {
       for (int b = 0; b < D; ++b) {
-        collisional_(a, b) = r.value<double>();
-        kinetic_(a, b) = r.value<double>();
+        collisional_(a, b) = r.finite("the collisional stress");
+        kinetic_(a, b) = r.finite("the kinetic stress");
       }
     }
     for (std::uint64_t* x : {&interval_collisions_, &window_collisions_, &recent_next_,
@@ -1268,16 +1268,33 @@ void InertialHard<D>::load_state(std::istream& in) {
   try {
     needs_rebuild_ = r.value<bool>();
     cells_ = r.value<bool>();
-    for (double* x : {&rebuild_time_, &global_time_, &cell_tilt_}) *x = r.value<double>();
+    rebuild_time_ = r.not_nan("the list's rebuild time");  // +inf: never (unsheared)
+    global_time_ = r.finite("the time of the last global update");
+    cell_tilt_ = r.finite("the cells' tilt");
+    // The box's strain is the strain at the state's time (a sample's target, to round-off): a
+    // time far from it would put the box at a strain no run reaches.
+    if (params_.shear_rate > 0.0 &&
+        !(std::abs(box_.strain() - strain_at(now_)) <= 1e-9 * (1.0 + std::abs(box_.strain())))) {
+      throw std::runtime_error("checkpoint: the time " + fmt(now_) + " is not the box's strain " +
+                               fmt(box_.strain()) + " (corrupt)");
+    }
+    // What every saved state holds (a sample ends at now_ after every event and rebuild up to
+    // it): a clock that stepped back would drift every particle backwards, and a rebuild time in
+    // the past would be taken again and again without the clock moving.
+    if (!(rebuild_time_ > now_) || !(global_time_ <= now_)) {
+      throw std::runtime_error("checkpoint: a list rebuild time " + fmt(rebuild_time_) +
+                               " or last global update " + fmt(global_time_) +
+                               " not after and before the time " + fmt(now_) + " (corrupt)");
+    }
     rebuilds_without_collision_ = r.value<std::uint64_t>();
-    r.vec_array<D>(disp_);
+    r.finite_vec_array<D>(disp_, "displacements since the list was built");
     r.vector(y_ref_);
     if (disp_.size() != size() || y_ref_.size() != size()) {
       throw std::runtime_error("checkpoint: particle count differs from the scene");
     }
     for (auto& c : centre_) {
-      for (int a = 0; a < D; ++a) c.x[a] = r.value<double>();
-      c.time = r.value<double>();
+      for (int a = 0; a < D; ++a) c.x[a] = r.finite("a shell centre");
+      c.time = r.finite("a shell centre's time");
     }
     for (std::size_t k = 0; k < size(); ++k) {
       event_id_[k] = r.value<std::uint64_t>();
@@ -1350,8 +1367,13 @@ void InertialHard<D>::load_state(std::istream& in) {
     // by it), as in the run that saved this.
     for (auto& e : events_) e.time = kInf;
     for (const Event& e : queued) {
-      if (e.i >= size() || e.id != event_id_[e.i] || std::isnan(e.time) || e.time == -kInf)
-        continue;
+      if (e.i >= size() || e.id != event_id_[e.i]) continue;
+      // The latest prediction of a particle comes after the time of the state (the sample took
+      // every event up to it); one before it would set the clock back.
+      if (!(e.time > now_)) {
+        throw corrupt("particle " + std::to_string(e.i) + "'s event at time " + fmt(e.time) +
+                      ", not after the state's time " + fmt(now_));
+      }
       schedule(e);
     }
   } catch (const std::runtime_error& e) {

@@ -74,6 +74,31 @@ class StateReader {
       return x;
     }
   }
+  /// A double every state holds finite (a time, a strain origin, an energy, a velocity): a NaN or
+  /// an infinity there is a corrupt checkpoint, and the run resumed from it would not fail but
+  /// stall (a NaN strain origin: the clock never reaches its target; found by the advance of
+  /// fuzz_checkpoint_mutation_test). `what` names it in the message.
+  double finite(const char* what) {
+    const double x = value<double>();
+    if (!std::isfinite(x)) throw std::runtime_error(std::string("checkpoint: ") + what + " is not finite (corrupt)");
+    return x;
+  }
+  /// A double that may be infinite (a time that never comes) but not NaN.
+  double not_nan(const char* what) {
+    const double x = value<double>();
+    if (std::isnan(x)) throw std::runtime_error(std::string("checkpoint: ") + what + " is NaN (corrupt)");
+    return x;
+  }
+  /// An array of vectors every component of which is finite (velocities, forces).
+  template <int D>
+  void finite_vec_array(VecArray<D>& v, const char* what) {
+    vec_array<D>(v);
+    for (const auto& x : v) {
+      for (int a = 0; a < D; ++a) {
+        if (!std::isfinite(x[a])) throw std::runtime_error(std::string("checkpoint: ") + what + " not finite (corrupt)");
+      }
+    }
+  }
   void expect_tag(const std::string& s) {
     const auto n = value<std::uint64_t>();
     if (n > 256) throw std::runtime_error("checkpoint: corrupt tag");
@@ -287,14 +312,20 @@ void write_configuration(StateWriter& w, const std::string& engine, const VecArr
   w.value(box.offset_origin());
 }
 
-/// Reads what write_configuration wrote; throws std::runtime_error when the tag, the dimension
-/// or the diameters (those of the scene, `diameter`) do not match.
+/// Reads what write_configuration wrote; throws std::runtime_error when the tag, the dimension,
+/// the number of positions or the diameters (those of the scene, `diameter`) do not match. Every
+/// per-particle array an engine keeps has the scene's N = diameter.size(): positions of another
+/// count would be indexed past their end (review r9; fuzz_checkpoint_mutation_test).
 template <int D>
 void read_configuration(StateReader& r, const std::string& engine, VecArray<D>& position,
                         const std::vector<double>& diameter, LeesEdwardsBox<D>& box) {
   r.expect_tag(engine);
   if (r.value<int>() != D) throw std::runtime_error("checkpoint: dimension differs from the scene");
   r.vec_array<D>(position);
+  if (position.size() != diameter.size()) {
+    throw std::runtime_error("checkpoint: positions of " + std::to_string(position.size()) +
+                             " particles, the scene has " + std::to_string(diameter.size()));
+  }
   std::vector<double> diam;
   r.vector(diam);
   if (diam != diameter) throw std::runtime_error("checkpoint: particle diameters differ from the scene");
