@@ -164,6 +164,29 @@ BOOST_AUTO_TEST_CASE(wrapping_through_the_top_shifts_x_back_by_the_offset) {
   BOOST_TEST(r[2] == 3.0);
 }
 
+// A position no double in the box can hold (beyond 2^52 box lengths, where round_down's cast
+// also becomes undefined from 2^63) or a NaN is a blown-up state, refused as one; the largest
+// position that can still be wrapped is.
+BOOST_AUTO_TEST_CASE(wrapping_a_position_beyond_2_to_the_52_box_lengths_is_refused) {
+  sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10), 0.25);
+  for (const double x : {1e300, -4.6e156, 10 * 0x1p52, std::nan("")}) {
+    for (int axis = 0; axis < 2; ++axis) {
+      sim::Vec<2> r(1, 1);
+      r[axis] = x;
+      try {
+        box.wrap(r);
+        BOOST_ERROR("wrapped " << x << " along axis " << axis);
+      } catch (const sim::EngineError& e) {
+        BOOST_TEST((e.kind() == sim::EngineError::Kind::kUnstable));
+        BOOST_TEST(std::string(e.what()).find("blown up") != std::string::npos, e.what());
+      }
+    }
+  }
+  sim::Vec<2> r(1, 10 * 0x1p51);  // 2^51 box lengths: representable, wrapped into the box
+  box.wrap(r);
+  BOOST_TEST((r[0] >= 0 && r[0] < 10 && r[1] >= 0 && r[1] < 10));
+}
+
 BOOST_AUTO_TEST_CASE(counter_rng_depends_only_on_its_keys) {
   sim::CounterRng a(7, sim::RngStream::kNoise, 3), b(7, sim::RngStream::kNoise, 3);
   sim::CounterRng other_particle(7, sim::RngStream::kNoise, 4), other_stream(7, sim::RngStream::kDiameters, 3);

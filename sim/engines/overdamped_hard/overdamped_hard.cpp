@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 #include "jamscale/sim/state_io.hpp"
 
@@ -526,10 +528,18 @@ struct FieldReader {
   void operator()(const char* name, std::vector<Pair>& list) {
     present(name);
     list.resize(r.count(2 * sizeof(std::uint32_t)));  // checked against the bytes left
-    for (Pair& p : list) {
+    // The solver's pattern is a sorted set of pairs (FactorCache::cover asserts it; an unsorted
+    // one loaded, then aborted the next step: found by the checkpoint-overdamped-hard fuzz target).
+    const bool sorted_set = std::string_view(name) == "pattern";
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      Pair& p = list[k];
       p.i = r.value<std::uint32_t>();
       p.j = r.value<std::uint32_t>();
       check_pair(p);
+      if (sorted_set && k > 0 && !(list[k - 1] < p)) {
+        throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: checkpoint's pattern has pair " +
+                                                           pair_text(p.i, p.j) + " out of order (corrupt)");
+      }
     }
   }
   void operator()(const char* name, HeldGaps& held) {

@@ -10,7 +10,9 @@
 #include <cassert>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
+#include "jamscale/sim/engine_error.hpp"
 #include "jamscale/sim/vec.hpp"
 
 namespace jamscale::sim {
@@ -120,6 +122,16 @@ class LeesEdwardsBox {
     bool inside = true;
     for (int a = 0; a < D; ++a) inside = inside && r[a] >= 0.0 && r[a] < lengths_[a];
     if (inside) return 0;
+    // Beyond 2^52 box lengths a double holds no position inside the box, and round_down's cast is
+    // undefined from 2^63: such a position (or a NaN) is a state that has blown up (found by the
+    // checkpoint fuzz targets, advancing a state of huge velocities), refused as one.
+    for (int a = 0; a < D; ++a) {
+      if (!(std::abs(r[a]) * inverse_lengths_[a] < 0x1p52)) {
+        throw EngineError(EngineError::Kind::kUnstable,
+                          "a particle at " + std::to_string(r[a]) + " along axis " + std::to_string(a) +
+                              ", beyond 2^52 box lengths (the state has blown up)");
+      }
+    }
     const double ly = lengths_[kGradient];
     const double ny = box_detail::round_down(r[kGradient] / ly);
     r[kGradient] -= ny * ly;

@@ -14,22 +14,10 @@
 #include <vector>
 
 #include "jamscale/sim/box.hpp"
+#include "jamscale/sim/engine_error.hpp"
 #include "jamscale/sim/vec.hpp"
 
 namespace jamscale::sim {
-
-/// Why an engine stopped: it never drifts past its limits, it throws this.
-class EngineError : public std::runtime_error {
- public:
-  /// kCollapse: inelastic collapse, collisions per unit time diverging (event-driven engines
-  /// without the TC model); the message names the particles and the strain.
-  enum class Kind { kUnstable, kOverlap, kJammed, kInvalid, kCollapse };
-  EngineError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
-  Kind kind() const { return kind_; }
-
- private:
-  Kind kind_;
-};
 
 /// Snapshot fields (bit mask): what a caller asks snapshot() for, what an engine's descriptor
 /// says it can fill (EngineDescriptor::snapshot_fields) and what an observable needs
