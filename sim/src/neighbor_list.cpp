@@ -74,8 +74,23 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
   }
   std::array<int, D> n{};
   bool cells = true;
+  // Cells at least r wide; fewer, wider cells are as exact, so the grid is capped at 2^24 cells
+  // (64 MiB of counts), far beyond any scene's: a box of 10^9 ranges (a corrupt checkpoint, found
+  // by the checkpoint-inertial-soft fuzz target) asked for 7 GB, and its count overflowed an int.
+  constexpr double kMaxCells = 0x1p24;
+  std::array<double, D> wide{};
   for (int a = 0; a < D; ++a) {
-    n[a] = static_cast<int>(std::floor(box.length(a) / (r * (a == kFlow ? shear_factor : 1.0))));
+    wide[a] = std::min(std::floor(box.length(a) / (r * (a == kFlow ? shear_factor : 1.0))), kMaxCells);
+  }
+  for (;;) {
+    double total = 1.0;
+    for (int a = 0; a < D; ++a) total *= wide[a];
+    if (total <= kMaxCells) break;
+    double& widest = *std::max_element(wide.begin(), wide.end());
+    widest = std::floor(widest / 2.0);
+  }
+  for (int a = 0; a < D; ++a) {
+    n[a] = static_cast<int>(wide[a]);
     cells = cells && n[a] >= 3;
   }
   uses_cells_ = cells;

@@ -164,12 +164,12 @@ BOOST_AUTO_TEST_CASE(wrapping_through_the_top_shifts_x_back_by_the_offset) {
   BOOST_TEST(r[2] == 3.0);
 }
 
-// A position no double in the box can hold (beyond 2^52 box lengths, where round_down's cast
-// also becomes undefined from 2^63) or a NaN is a blown-up state, refused as one; the largest
-// position that can still be wrapped is.
-BOOST_AUTO_TEST_CASE(wrapping_a_position_beyond_2_to_the_52_box_lengths_is_refused) {
+// A position 2^31 box lengths away (the crossings wrap() returns are an int; round_down's cast is
+// undefined from 2^63) or a NaN is a blown-up state, refused as one; a position just inside that
+// bound is wrapped.
+BOOST_AUTO_TEST_CASE(wrapping_a_position_beyond_2_to_the_31_box_lengths_is_refused) {
   sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10), 0.25);
-  for (const double x : {1e300, -4.6e156, 10 * 0x1p52, std::nan("")}) {
+  for (const double x : {1e300, -4.6e156, 5.44894e+10, 10 * 0x1p31, -10 * 0x1p31, std::nan("")}) {
     for (int axis = 0; axis < 2; ++axis) {
       sim::Vec<2> r(1, 1);
       r[axis] = x;
@@ -182,9 +182,22 @@ BOOST_AUTO_TEST_CASE(wrapping_a_position_beyond_2_to_the_52_box_lengths_is_refus
       }
     }
   }
-  sim::Vec<2> r(1, 10 * 0x1p51);  // 2^51 box lengths: representable, wrapped into the box
-  box.wrap(r);
+  sim::Vec<2> r(1, 10 * 0x1p30);  // 2^30 box lengths: wrapped into the box
+  BOOST_TEST(box.wrap(r) == 1 << 30);
   BOOST_TEST((r[0] >= 0 && r[0] < 10 && r[1] >= 0 && r[1] < 10));
+}
+
+// A scale factor that is not finite and positive, or lengths it would make infinite, is a
+// barostat that has blown up.
+BOOST_AUTO_TEST_CASE(scaling_the_box_by_a_factor_that_is_not_finite_and_positive_is_refused) {
+  for (const double factor : {0.0, -1.0, std::nan(""), HUGE_VAL, 1e308}) {
+    sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10), 0.25);
+    BOOST_CHECK_THROW(box.scale(factor), sim::EngineError);
+    BOOST_TEST(box.length(0) == 10.0);  // refused before anything changed
+  }
+  sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10), 0.25);
+  box.scale(1.5);
+  BOOST_TEST(box.length(1) == 15.0);
 }
 
 BOOST_AUTO_TEST_CASE(counter_rng_depends_only_on_its_keys) {
@@ -359,6 +372,21 @@ BOOST_AUTO_TEST_CASE(small_boxes_use_all_pairs_and_too_small_boxes_are_refused) 
   sim::NeighborList<2> wide(1.0, 0.6);
   BOOST_CHECK_THROW(wide.build(sim::random_particles<2>(d, tiny, 1.0, 1).position, tiny),
                     std::invalid_argument);
+}
+
+// A box of 10^6 ranges along each axis would take 10^12 cells: the grid is capped at 2^24 wider
+// cells, which list the same pairs as all pairs do (a particle pair placed within range, the rest
+// spread out).
+BOOST_AUTO_TEST_CASE(a_huge_box_gets_a_capped_grid_of_wider_cells_with_the_same_pairs) {
+  const sim::LeesEdwardsBox<2> box(sim::Vec<2>(1.3e6, 1.3e6));
+  sim::VecArray<2> position;
+  for (int k = 0; k < 16; ++k) position.push_back(sim::Vec<2>(8.1e4 * k + 0.5, 7.7e4 * k + 0.25));
+  position.push_back(position[3] + sim::Vec<2>(0.9, 0.4));  // within 1.3 of particle 3
+  sim::NeighborList<2> list(1.0, 0.3);
+  list.build(position, box);
+  BOOST_TEST(list.uses_cells());
+  BOOST_TEST(list.pairs() == sim::brute_force_pairs<2>(position, box, 1.3));
+  BOOST_TEST(list.pairs().size() == 1u);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -648,8 +648,8 @@ void InertialSoft<D>::load_state(std::istream& in) {
   try {
     read_configuration<D>(r, kName, particles_.position, particles_.diameter, box_);
     const std::size_t n = particles_.position.size();
-    r.vec_array<D>(particles_.velocity);
-    r.vec_array<D>(force_);
+    r.finite_vec_array<D>(particles_.velocity, "velocities");
+    r.finite_vec_array<D>(force_, "forces");
     if (particles_.velocity.size() != n || force_.size() != n) {
       throw std::runtime_error("checkpoint: velocities or forces for another number of particles (corrupt)");
     }
@@ -675,7 +675,9 @@ void InertialSoft<D>::load_state(std::istream& in) {
                       &kinetic0_, &elastic0_, &time0_, &strain0_, &shear_work_, &dashpot_work_,
                       &drag_work_, &barostat_work_, &total_dissipated_, &max_overlap_,
                       &interval_max_overlap_}) {
-      *x = r.value<double>();
+      // A NaN or infinite dilation rate or time loaded, then blew the box up (the
+      // checkpoint-inertial-soft fuzz target): every one of these is finite in a run.
+      *x = r.finite("a time, rate or energy of the engine");
     }
     interval_collisions_ = r.value<std::uint64_t>();
     steps_ = r.value<std::uint64_t>();

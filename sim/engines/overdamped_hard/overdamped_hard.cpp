@@ -6,7 +6,6 @@
 #include <limits>
 #include <sstream>
 #include <string>
-#include <string_view>
 
 #include "jamscale/sim/state_io.hpp"
 
@@ -528,17 +527,17 @@ struct FieldReader {
   void operator()(const char* name, std::vector<Pair>& list) {
     present(name);
     list.resize(r.count(2 * sizeof(std::uint32_t)));  // checked against the bytes left
-    // The solver's pattern is a sorted set of pairs (FactorCache::cover asserts it; an unsorted
-    // one loaded, then aborted the next step: found by the checkpoint-overdamped-hard fuzz target).
-    const bool sorted_set = std::string_view(name) == "pattern";
+    // Both lists (the solver's pattern, the warm start's active set) are sorted sets of pairs, as
+    // FactorCache::cover and ActiveSetLcp::warm_start assert: an unsorted one loaded, then aborted
+    // the next step (found by the checkpoint-overdamped-hard fuzz target).
     for (std::size_t k = 0; k < list.size(); ++k) {
       Pair& p = list[k];
       p.i = r.value<std::uint32_t>();
       p.j = r.value<std::uint32_t>();
       check_pair(p);
-      if (sorted_set && k > 0 && !(list[k - 1] < p)) {
-        throw EngineError(EngineError::Kind::kInvalid, "overdamped-hard: checkpoint's pattern has pair " +
-                                                           pair_text(p.i, p.j) + " out of order (corrupt)");
+      if (k > 0 && !(list[k - 1] < p)) {
+        throw EngineError(EngineError::Kind::kInvalid, std::string("overdamped-hard: checkpoint's ") + name +
+                                                           " has pair " + pair_text(p.i, p.j) + " out of order (corrupt)");
       }
     }
   }
@@ -595,6 +594,19 @@ void OverdampedHard<D>::load_state(std::istream& in) {
     std::vector<Pair> pattern;
     checkpoint_fields(*this, pattern, FieldReader{r, named, particles_.size()});
     neighbors_.build(particles_.position, box_);
+    // Hard particles overlap by at most numerics.max_overlap in any state a run saved (a step
+    // beyond it fails). Coinciding particles loaded, then gave the contact solver normals of 0/0
+    // and no valid factor (the checkpoint-overdamped-hard fuzz target): refused here.
+    ContactGeometry<D> g;
+    std::vector<Pair> near;
+    scan_contacts<D>(neighbors_.pairs(), particles_.position, particles_.diameter, box_, pattern_window(),
+                     params_.contact_gap, g, near);
+    if (!(-g.min_gap <= params_.max_overlap)) {
+      throw EngineError(EngineError::Kind::kInvalid,
+                        "overdamped-hard: checkpoint holds " + pair_text(g.worst_i, g.worst_j) + " overlapping by " +
+                            std::to_string(-g.min_gap) + " d_s, beyond numerics.max_overlap = " +
+                            std::to_string(params_.max_overlap) + " (corrupt)");
+    }
     solution_valid_ = false;
     cache_.restart(std::move(pattern), particles_.size());
   } catch (const EngineError&) {

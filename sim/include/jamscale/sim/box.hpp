@@ -86,10 +86,17 @@ class LeesEdwardsBox {
     offset_ = d;
   }
 
-  /// Rescales every length by `factor` (> 0), keeping the strain. Positions are the caller's.
+  /// Rescales every length by `factor` (> 0), keeping the strain. Positions are the caller's. A
+  /// factor that is not finite and positive, or lengths it would make 0 or infinite, is a
+  /// barostat that has blown up (EngineError kUnstable; found by the checkpoint fuzz target of
+  /// inertial-soft), not a box.
   void scale(double factor) {
-    assert(std::isfinite(factor) && factor > 0.0);
-    lengths_ *= factor;
+    const Vec<D> scaled = lengths_ * factor;
+    if (!(std::isfinite(factor) && factor > 0.0) || !(scaled.minCoeff() > 0.0) || !std::isfinite(scaled.maxCoeff())) {
+      throw EngineError(EngineError::Kind::kUnstable, "the box scaled by a factor " + std::to_string(factor) +
+                                                          " (the barostat has blown up)");
+    }
+    lengths_ = scaled;
     inverse_lengths_ = lengths_.cwiseInverse();
     offset_origin_ *= factor;
     set_strain(strain_);
@@ -122,14 +129,15 @@ class LeesEdwardsBox {
     bool inside = true;
     for (int a = 0; a < D; ++a) inside = inside && r[a] >= 0.0 && r[a] < lengths_[a];
     if (inside) return 0;
-    // Beyond 2^52 box lengths a double holds no position inside the box, and round_down's cast is
-    // undefined from 2^63: such a position (or a NaN) is a state that has blown up (found by the
-    // checkpoint fuzz targets, advancing a state of huge velocities), refused as one.
+    // A particle 2^31 box lengths away has not crossed the boundary but blown up (the crossings
+    // returned are an int, round_down's cast is undefined from 2^63, and from 2^52 box lengths a
+    // double holds no position inside the box); so has a NaN. Refused as such (found by the
+    // checkpoint fuzz targets, advancing a state of huge velocities).
     for (int a = 0; a < D; ++a) {
-      if (!(std::abs(r[a]) * inverse_lengths_[a] < 0x1p52)) {
+      if (!(std::abs(r[a]) * inverse_lengths_[a] < 0x1p31)) {
         throw EngineError(EngineError::Kind::kUnstable,
                           "a particle at " + std::to_string(r[a]) + " along axis " + std::to_string(a) +
-                              ", beyond 2^52 box lengths (the state has blown up)");
+                              ", beyond 2^31 box lengths (the state has blown up)");
       }
     }
     const double ly = lengths_[kGradient];
