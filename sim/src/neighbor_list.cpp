@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +43,30 @@ void NeighborList<D>::set_pair_ranges(const std::vector<double>& diameter) {
 
 template <int D>
 bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D>& box) {
+  travel_ = std::numeric_limits<double>::infinity();  // positions moved by an unknown amount
+  return check_displacements(position, box);
+}
+
+template <int D>
+bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
+                             double travel) {
+  // Round-off: each step rounds every coordinate of a position to within ε L_max (a
+  // displacement's norm to within √3 ε L_max), which the bound gains per call (4 ε L_max); the
+  // comparison itself keeps a relative 1e-12 of the skin.
+  constexpr double kRoundOffPerCall = 4.0 * std::numeric_limits<double>::epsilon();
+  constexpr double kCompareMargin = 1e-12;
+  travel_ += travel + kRoundOffPerCall * box.lengths().maxCoeff();
+  if (builds_ != 0 && reference_.size() == position.size()) {
+    const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
+    const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
+    if (2.0 * (travel_ + s) + s + dl < skin_ * (1.0 - kCompareMargin)) return false;
+  }
+  return check_displacements(position, box);
+}
+
+template <int D>
+bool NeighborList<D>::check_displacements(const VecArray<D>& position,
+                                          const LeesEdwardsBox<D>& box) {
   if (builds_ == 0 || reference_.size() != position.size()) {
     build(position, box);
     return true;
@@ -159,6 +184,7 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
   reference_ = position;
   reference_strain_ = box.strain();
   reference_lengths_ = box.lengths();
+  travel_ = 0.0;
   ++builds_;
 }
 

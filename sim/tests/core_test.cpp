@@ -2,6 +2,7 @@
 // numbers, particle generation, and the cell/Verlet list against the O(N²) pair finder.
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "jamscale/sim/box.hpp"
@@ -322,6 +323,49 @@ BOOST_AUTO_TEST_CASE(verlet_list_contains_every_pair_within_the_cutoff_2d) {
 
 BOOST_AUTO_TEST_CASE(verlet_list_contains_every_pair_within_the_cutoff_3d) {
   check_verlet_list_against_brute_force<3>(350, 0.6, 5);
+}
+
+// update(position, box, travel) against update(position, box): the same pairs and the same
+// rebuilds at every step, the travel bound being each step's largest displacement (+inf after a
+// crossing of the sheared boundary).
+template <int D>
+void check_travel_bound_skips_only_checks(int n, double phi, std::uint64_t seed) {
+  const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);
+  auto box = sim::box_for_packing_fraction<D>(d, phi);
+  auto p = sim::random_particles<D>(d, box, 1.0, seed);
+  sim::NeighborList<D> checked(1.4, 0.5), bounded(1.4, 0.5);
+  checked.set_pair_ranges(d);
+  bounded.set_pair_ranges(d);
+  sim::CounterRng rng(seed, sim::RngStream::kNoise, 0);
+  int crossings = 0;
+  for (int step = 0; step < 600; ++step) {
+    box.set_strain(box.strain() + 0.0007);
+    double travel = 0.0;
+    bool crossed = false;
+    for (auto& r : p.position) {
+      sim::Vec<D> dr;
+      for (int a = 0; a < D; ++a) dr[a] = 0.01 * (rng.uniform() - 0.5);
+      r += dr;
+      travel = std::max(travel, dr.norm());
+      crossed = box.wrap(r) != 0 || crossed;
+    }
+    crossings += crossed;
+    checked.update(p.position, box);
+    bounded.update(p.position, box,
+                   crossed ? std::numeric_limits<double>::infinity() : travel);
+    BOOST_TEST(checked.builds() == bounded.builds(), "D=" << D << " step " << step);
+    BOOST_TEST((checked.pairs() == bounded.pairs()), "D=" << D << " step " << step);
+  }
+  BOOST_TEST(checked.builds() > 3u);
+  BOOST_TEST(crossings > 0);  // the +inf path ran too
+}
+
+BOOST_AUTO_TEST_CASE(a_travel_bound_gives_the_same_list_and_rebuilds_2d) {
+  check_travel_bound_skips_only_checks<2>(250, 0.8, 3);
+}
+
+BOOST_AUTO_TEST_CASE(a_travel_bound_gives_the_same_list_and_rebuilds_3d) {
+  check_travel_bound_skips_only_checks<3>(350, 0.6, 5);
 }
 
 BOOST_AUTO_TEST_CASE(small_boxes_use_all_pairs_and_too_small_boxes_are_refused) {

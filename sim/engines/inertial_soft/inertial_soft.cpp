@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -195,10 +196,10 @@ void InertialSoft<D>::peculiar_into(VecArray<D>& u, const VecArray<D>& v) const 
 }
 
 template <int D>
-void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
+void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel) {
   const std::size_t n = particles_.size();
   try {
-    neighbors_.update(particles_.position, box_);
+    neighbors_.update(particles_.position, box_, travel);
   } catch (const std::invalid_argument& e) {
     throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: ") + e.what() +
                                                        ": too few particles for this box");
@@ -385,18 +386,27 @@ void InertialSoft<D>::one_step(double dt) {
   dilate(rate, 0.5 * dt);
   box_.set_strain(box_.strain() + params_.shear_rate * dt);
   const double jump = params_.shear_rate * box_.length(kGradient);
+  double speed2 = 0.0;  // max |V|² of the drift: dt |V|max bounds every displacement
+  int crossings = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    speed2 = std::max(speed2, v[i].squaredNorm());
     x[i] += dt * v[i];
     const int crossed = box_.wrap(x[i]);
+    crossings |= crossed;
     v[i][kFlow] -= crossed * jump;  // the total velocity jumps by ∓ε̇ L_y across the boundary
   }
   dilate(rate, 0.5 * dt);
+  // The neighbour list skips its displacement check while the drifts' bounds allow it; a crossing
+  // of the sheared boundary or a dilation moves positions otherwise (no bound).
+  const double travel = crossings != 0 || params_.pressure_control
+                            ? std::numeric_limits<double>::infinity()
+                            : dt * std::sqrt(speed2);
   predicted_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     predicted_[i] = v[i] + (0.5 * dt * inverse_mass_[i]) * force_[i];
   }
   previous_contacts_.swap(contacts_);
-  compute_forces(predicted_);
+  compute_forces(predicted_, travel);
   settle_dilation(predicted_);  // a of the next step; the dashpots follow it
   // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
   const double slip = frictional_ ? apply_friction(dt) : 0.0;

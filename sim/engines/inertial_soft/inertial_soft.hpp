@@ -72,6 +72,7 @@
 /// shear power with the full contact force (−ε̇ Σ F_x r_y). At μ_p = 0 none of it runs.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "engines/inertial_soft/defaults.hpp"
@@ -199,8 +200,10 @@ class InertialSoft final : public Engine<D> {
   void dilate(double a, double tau);
   void one_step(double dt);
   /// Forces at the current positions with the dashpot and drag fed `predicted` velocities;
-  /// fills force_, contacts_ and elastic_energy_.
-  void compute_forces(const VecArray<D>& predicted);
+  /// fills force_, contacts_ and elastic_energy_. `travel` bounds every particle's displacement
+  /// since the last call (NeighborList::update; +inf: unknown).
+  void compute_forces(const VecArray<D>& predicted,
+                      double travel = std::numeric_limits<double>::infinity());
   /// The powers of the applied forces with the current velocities (`predicted` as fed).
   Powers powers(const VecArray<D>& predicted) const;
   Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;

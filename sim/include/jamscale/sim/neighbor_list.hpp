@@ -54,6 +54,13 @@ class NeighborList {
 
   /// Rebuilds the list if the rebuild rule requires it; returns true if it did.
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
+  /// The same rule, given `travel`: a bound on how far any particle has moved since the previous
+  /// update (or build), no particle having crossed the sheared y boundary in that time (+inf if
+  /// one did, or if the bound is unknown). While the sum T of these bounds since the last build
+  /// satisfies the rule with u = T (and a margin for round-off), the check over the particles is
+  /// skipped: it bounds their minimum-image displacement u ≤ T, so the check would not rebuild.
+  /// The list, and when it is rebuilt, are those of update().
+  bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel);
   /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
   /// list range (minimum image would be ambiguous).
   void build(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
@@ -72,10 +79,14 @@ class NeighborList {
   double reference_strain_ = 0.0;
   Vec<D> reference_lengths_ = Vec<D>::Zero();
   std::uint64_t builds_ = 0;
+  double travel_ = 0.0;  ///< Σ travel since the last build (update(…, travel); +inf if unknown)
   bool uses_cells_ = false;
   std::vector<double> half_diameter_;  ///< d_i/2 (set_pair_ranges(); empty: uniform range)
   // Cell storage (reused between builds).
   std::vector<std::uint32_t> cell_start_, cell_particles_;
+
+  /// The rebuild rule's check over the particles (update()).
+  bool check_displacements(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
 };
 
 }  // namespace jamscale::sim
