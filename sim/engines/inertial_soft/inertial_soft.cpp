@@ -2,7 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <limits>
 #include <ostream>
@@ -16,6 +18,26 @@ namespace jamscale::sim {
 namespace {
 
 constexpr const char* kName = "inertial-soft";
+
+// v − s x̂ built from its components (v[kFlow] -= s on a vector in registers went through the
+// stack: a partial store, then a wide load that waited on it).
+template <int D>
+Vec<D> minus_flow(const Vec<D>& v, double s) {
+  static_assert(kFlow == 0);
+  if constexpr (D == 2) {
+    return Vec<2>(v[0] - s, v[1]);
+  } else {
+    return Vec<3>(v[0] - s, v[1], v[2]);
+  }
+}
+
+// Bit-for-bit equality of two power records (NaNs included): kick_and_powers() against powers().
+template <class Powers>
+[[maybe_unused]] bool same_powers(const Powers& a, const Powers& b) {
+  auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  return same(a.shear, b.shear) && same(a.dashpot, b.dashpot) && same(a.drag, b.drag) &&
+         same(a.dashpot_dilation, b.dashpot_dilation) && same(a.virial, b.virial);
+}
 
 // Spectral radius of the scheme's step map on one pair (m ẍ = −k x − η ẋ), state (x, v, F).
 double step_map_radius(double k, double eta, double m, double dt) {
@@ -225,6 +247,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
     pair_law_builds_ = neighbors_.builds();
   }
   double energy = 0.0;
+  double omega_sigma = 0.0, virial = 0.0, dashpot_dilation = 0.0;  // contact_sums_, as powers()
   PairOverlap<D> c;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!find_overlap<D>(pairs[k], particles_.position, particles_.diameter, box_, c)) continue;
@@ -245,9 +268,13 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
     const Vec<D> fn = (f / c.distance) * c.branch;
     force_[c.i] -= fn;
     force_[c.j] += fn;
+    omega_sigma -= f * c.branch[kFlow] * c.branch[kGradient] / c.distance;
+    virial += f * c.distance;
+    dashpot_dilation -= dashpot * c.distance;
     contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
   }
   elastic_energy_ = energy;
+  contact_sums_ = {omega_sigma, virial, dashpot_dilation};
   if (params_.drag > 0.0) {
     for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * peculiar_[i];
   }
@@ -281,6 +308,54 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
   p.shear = params_.shear_rate * omega_sigma;
   p.dashpot = dashpot;
   p.dashpot_dilation = dashpot_dilation;
+  p.drag = drag;
+  p.virial = virial;
+  return p;
+}
+
+template <int D>
+typename InertialSoft<D>::Powers InertialSoft<D>::kick_and_powers(double dt,
+                                                                   const VecArray<D>& predicted) {
+  const std::size_t n = particles_.size();
+  auto& v = particles_.velocity;
+  const auto& x = particles_.position;
+  const auto& mass = particles_.mass;
+  const double rate = params_.shear_rate;
+  VecArray<D>& u = powers_scratch_;
+  u.resize(n);
+  // powers()' sums in its order: the contacts' (contact_sums_), then the particles' in index order.
+  // u is built in a register and stored whole (a partial store of u[i] followed by its load
+  // stalls the load); local pointers, as the stores could otherwise alias the engine's members.
+  double omega_sigma = contact_sums_.omega_sigma, virial = contact_sums_.virial;
+  Vec<D>* const vp = v.data();
+  Vec<D>* const up = u.data();
+  const Vec<D>* const xp = x.data();
+  const Vec<D>* const fp = force_.data();
+  const double* const mp = mass.data();
+  const double* const im = inverse_mass_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<D> vi = vp[i] + (0.5 * dt * im[i]) * fp[i];
+    vp[i] = vi;
+    const Vec<D> ui = minus_flow<D>(vi, rate * xp[i][kGradient]);
+    up[i] = ui;
+    omega_sigma -= mp[i] * ui[kFlow] * ui[kGradient];
+    virial += mp[i] * ui.squaredNorm();
+  }
+  double drag = 0.0;
+  if (params_.drag > 0.0) {
+    for (std::size_t i = 0; i < n; ++i) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
+  }
+  double dashpot = 0.0;
+  const PairVelocities<D> vel{u, rate};
+  for (const auto& c : contacts_) {
+    const PairOverlap<D> g{c.i, c.j, c.branch, c.distance, c.overlap};
+    dashpot -= c.dashpot_force * normal_velocity(g, vel);
+  }
+  if (frictional_) omega_sigma -= tangential_shear_virial();
+  Powers p;
+  p.shear = rate * omega_sigma;
+  p.dashpot = dashpot;
+  p.dashpot_dilation = contact_sums_.dashpot_dilation;
   p.drag = drag;
   p.virial = virial;
   return p;
@@ -320,6 +395,7 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
   const double change = a - dilation_;
   dilation_ = a;
   if (change == 0.0) return;
+  ContactSums sums;  // of the changed forces, as compute_forces() sums them
   for (auto& c : contacts_) {
     const double df = -c.damping * change * c.distance;  // the dashpot's −η (Δa) r
     c.force += df;
@@ -327,7 +403,11 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
     const Vec<D> fn = (df / c.distance) * c.branch;
     force_[c.i] -= fn;
     force_[c.j] += fn;
+    sums.omega_sigma -= c.force * c.branch[kFlow] * c.branch[kGradient] / c.distance;
+    sums.virial += c.force * c.distance;
+    sums.dashpot_dilation -= c.dashpot_force * c.distance;
   }
+  contact_sums_ = sums;
 }
 
 template <int D>
@@ -410,9 +490,9 @@ void InertialSoft<D>::one_step(double dt) {
   settle_dilation(predicted_);  // a of the next step; the dashpots follow it
   // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
   const double slip = frictional_ ? apply_friction(dt) : 0.0;
-  for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  const Powers p = kick_and_powers(dt, predicted_);
   if (frictional_) kick_spins(0.5 * dt);
-  const Powers p = powers(predicted_);
+  assert(same_powers(p, powers(predicted_)));  // the slow twin, bit for bit
   // The trapezoids, with the step's own a at both ends (a changes between steps).
   const double dashpot = 0.5 * dt * (dashpot_power(powers_, rate) + dashpot_power(p, rate));
   shear_work_ += 0.5 * dt * (powers_.shear + p.shear);

@@ -206,6 +206,10 @@ class InertialSoft final : public Engine<D> {
                       double travel = std::numeric_limits<double>::infinity());
   /// The powers of the applied forces with the current velocities (`predicted` as fed).
   Powers powers(const VecArray<D>& predicted) const;
+  /// The second half-kick, v += dt F/(2m), and then powers(predicted) of the new velocities: the
+  /// same numbers (powers() is its slow twin, compared in debug builds), with the particles' terms
+  /// summed in the kick's pass and the contacts' static ones taken from contact_sums_.
+  Powers kick_and_powers(double dt, const VecArray<D>& predicted);
   Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;
   /// u[i] = peculiar(i, v[i]) for every particle.
   void peculiar_into(VecArray<D>& u, const VecArray<D>& v) const;
@@ -245,6 +249,14 @@ class InertialSoft final : public Engine<D> {
   double elastic_energy_ = 0.0;
   double time_ = 0.0;
   Powers powers_;          ///< at the current state
+  /// The contacts' terms of powers() that need no velocity, over contacts_ as applied, summed in
+  /// contact order as powers() sums them (compute_forces(), settle_dilation()).
+  struct ContactSums {
+    double omega_sigma = 0.0;       ///< −Σ_c f r_x r_y/r
+    double virial = 0.0;            ///< Σ_c f r
+    double dashpot_dilation = 0.0;  ///< −Σ_c f_dashpot r
+  };
+  ContactSums contact_sums_;
   double dilation_ = 0.0;  ///< a = ė/d of the next step (settle_dilation; 0 at constant volume)
   /// 1 + G (B + dt C)/p_t of the last settle_dilation(): the factor by which the implicit
   /// solution divides the explicit law's ė (counter barostat_implicit_factor). Its dt C part ≫ 1
