@@ -461,19 +461,32 @@ void InertialSoft<D>::one_step(double dt) {
   auto& x = particles_.position;
   auto& v = particles_.velocity;
   const double rate = dilation_;  // a, held over the step (pressure control; 0 at constant volume)
-  for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  // The loops read and write through local pointers and a local box: through the members, every
+  // store could alias the arrays' own pointers, which were then reloaded each iteration.
+  const double* const im = inverse_mass_.data();
+  const Vec<D>* const f = force_.data();
+  {
+    Vec<D>* const vp = v.data();
+    for (std::size_t i = 0; i < n; ++i) vp[i] += (0.5 * dt * im[i]) * f[i];
+  }
   if (frictional_) kick_spins(0.5 * dt);
   dilate(rate, 0.5 * dt);
   box_.set_strain(box_.strain() + params_.shear_rate * dt);
   const double jump = params_.shear_rate * box_.length(kGradient);
   double speed2 = 0.0;  // max |V|² of the drift: dt |V|max bounds every displacement
   int crossings = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    speed2 = std::max(speed2, v[i].squaredNorm());
-    x[i] += dt * v[i];
-    const int crossed = box_.wrap(x[i]);
-    crossings |= crossed;
-    v[i][kFlow] -= crossed * jump;  // the total velocity jumps by ∓ε̇ L_y across the boundary
+  {
+    const LeesEdwardsBox<D> box = box_;
+    Vec<D>* const xp = x.data();
+    Vec<D>* const vp = v.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      speed2 = std::max(speed2, vp[i].squaredNorm());
+      xp[i] += dt * vp[i];
+      const int crossed = box.wrap(xp[i]);
+      crossings |= crossed;
+      // The total velocity jumps by ∓ε̇ L_y across the boundary (nothing to subtract otherwise).
+      if (crossed != 0) vp[i][kFlow] -= crossed * jump;
+    }
   }
   dilate(rate, 0.5 * dt);
   // The neighbour list skips its displacement check while the drifts' bounds allow it; a crossing
@@ -482,8 +495,10 @@ void InertialSoft<D>::one_step(double dt) {
                             ? std::numeric_limits<double>::infinity()
                             : dt * std::sqrt(speed2);
   predicted_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    predicted_[i] = v[i] + (0.5 * dt * inverse_mass_[i]) * force_[i];
+  {
+    const Vec<D>* const vp = v.data();
+    Vec<D>* const pp = predicted_.data();
+    for (std::size_t i = 0; i < n; ++i) pp[i] = vp[i] + (0.5 * dt * im[i]) * f[i];
   }
   previous_contacts_.swap(contacts_);
   compute_forces(predicted_, travel);
