@@ -239,8 +239,12 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
   if (pair_law_builds_ != neighbors_.builds()) {
     pair_mass_.resize(pairs.size());
     pair_damping_.resize(pairs.size());
+    pair_contact2_.resize(pairs.size());
+    const auto& dia = particles_.diameter;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const std::uint32_t i = pairs[k].i, j = pairs[k].j;
+      const double contact = 0.5 * (dia[i] + dia[j]);  // find_overlap()'s d_ij
+      pair_contact2_[k] = contact * contact;
       pair_mass_[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
       pair_damping_[k] = params_.hertz ? 0.0 : law_.pair(pair_mass_[k]).damping;
     }
@@ -248,9 +252,19 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
   }
   double energy = 0.0;
   double omega_sigma = 0.0, virial = 0.0, dashpot_dilation = 0.0;  // contact_sums_, as powers()
+  // find_overlap() with the pair's d_ij² read from an array per listed pair (one load instead of
+  // two diameters, an addition and two products per listed pair); the same numbers. (Reading the
+  // positions and the box through locals as well was 4 % slower in 2D.)
+  const double* const contact2 = pair_contact2_.data();
+  const auto& dia = particles_.diameter;
   PairOverlap<D> c;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!find_overlap<D>(pairs[k], particles_.position, particles_.diameter, box_, c)) continue;
+    const Pair q = pairs[k];
+    const Vec<D> r = box_.minimum_image(particles_.position[q.j] - particles_.position[q.i]);
+    const double r2 = r.squaredNorm();
+    if (r2 >= contact2[k]) continue;
+    const double dist = std::sqrt(r2);
+    c = PairOverlap<D>{q.i, q.j, r, dist, 0.5 * (dia[q.i] + dia[q.j]) - dist};
     const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
     double damping = 0.0, spring = 0.0;
     if (params_.hertz) {

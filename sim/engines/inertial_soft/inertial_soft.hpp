@@ -277,6 +277,7 @@ class InertialSoft final : public Engine<D> {
   /// m_ij and the linear law's η_ij of each listed pair (by index in neighbors_.pairs()), for the
   /// list of build number pair_law_builds_.
   std::vector<double> pair_mass_, pair_damping_;
+  std::vector<double> pair_contact2_;  ///< d_ij² of each listed pair (the overlap test)
   std::uint64_t pair_law_builds_ = 0;
   VecArray<D> predicted_, peculiar_;
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
