@@ -49,19 +49,28 @@ bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D
 
 template <int D>
 bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
-                             double travel) {
+                             double travel, BoundaryCrossings crossings) {
   // Round-off: each step rounds every coordinate of a position to within ε L_max (a
   // displacement's norm to within √3 ε L_max), which the bound gains per call (4 ε L_max); the
   // comparison itself keeps a relative 1e-12 of the skin.
   constexpr double kRoundOffPerCall = 4.0 * std::numeric_limits<double>::epsilon();
   constexpr double kCompareMargin = 1e-12;
   travel_ += travel + kRoundOffPerCall * box.lengths().maxCoeff();
+  crossed_ = crossed_ || crossings == BoundaryCrossings::kSome;
   if (builds_ != 0 && reference_.size() == position.size()) {
-    const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
-    const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
-    if (2.0 * (travel_ + s) + s + dl < skin_ * (1.0 - kCompareMargin)) return false;
+    if (separation_change_bound(box) < skin_ * (1.0 - kCompareMargin)) return false;
   }
   return check_displacements(position, box);
+}
+
+template <int D>
+double NeighborList<D>::separation_change_bound(const LeesEdwardsBox<D>& box) const {
+  const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
+  const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
+  // u ≤ travel_, plus s for the sheared images' shift of a particle that crossed the y boundary
+  // (the error the rule's s bounds, file comment).
+  const double u = travel_ + (crossed_ ? s : 0.0);
+  return 2.0 * (u + s) + s + dl;
 }
 
 template <int D>
@@ -81,6 +90,9 @@ bool NeighborList<D>::check_displacements(const VecArray<D>& position,
     build(position, box);
     return true;
   }
+  // The measured u bounds the displacements from here on (with the travel to come, and s for the
+  // crossings' image shift, which u already holds for those that crossed so far).
+  travel_ = std::sqrt(u2);
   return false;
 }
 
@@ -185,6 +197,7 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
   reference_strain_ = box.strain();
   reference_lengths_ = box.lengths();
   travel_ = 0.0;
+  crossed_ = false;
   ++builds_;
 }
 

@@ -325,9 +325,9 @@ BOOST_AUTO_TEST_CASE(verlet_list_contains_every_pair_within_the_cutoff_3d) {
   check_verlet_list_against_brute_force<3>(350, 0.6, 5);
 }
 
-// update(position, box, travel) against update(position, box): the same pairs and the same
-// rebuilds at every step, the travel bound being each step's largest displacement (+inf after a
-// crossing of the sheared boundary).
+// update(position, box, travel, crossings) against update(position, box): the same pairs and the
+// same rebuilds at every step, the travel bound being each step's largest displacement; and the
+// separation change bound holds for every listed pair.
 template <int D>
 void check_travel_bound_skips_only_checks(int n, double phi, std::uint64_t seed) {
   const auto d = sim::make_diameters(n, sim::Dispersity::kBidisperse, 1.4, seed);
@@ -337,7 +337,10 @@ void check_travel_bound_skips_only_checks(int n, double phi, std::uint64_t seed)
   checked.set_pair_ranges(d);
   bounded.set_pair_ranges(d);
   sim::CounterRng rng(seed, sim::RngStream::kNoise, 0);
-  int crossings = 0;
+  int crossings = 0, below_skin = 0;
+  std::uint64_t builds = 0;
+  sim::VecArray<D> at_build;
+  auto box_at_build = box;
   for (int step = 0; step < 600; ++step) {
     box.set_strain(box.strain() + 0.0007);
     double travel = 0.0;
@@ -351,11 +354,24 @@ void check_travel_bound_skips_only_checks(int n, double phi, std::uint64_t seed)
     }
     crossings += crossed;
     checked.update(p.position, box);
-    bounded.update(p.position, box,
-                   crossed ? std::numeric_limits<double>::infinity() : travel);
+    bounded.update(p.position, box, travel,
+                   crossed ? sim::BoundaryCrossings::kSome : sim::BoundaryCrossings::kNone);
     BOOST_TEST(checked.builds() == bounded.builds(), "D=" << D << " step " << step);
     BOOST_TEST((checked.pairs() == bounded.pairs()), "D=" << D << " step " << step);
+    if (bounded.builds() != builds) {
+      builds = bounded.builds();
+      at_build = p.position;
+      box_at_build = box;
+    }
+    const double bound = bounded.separation_change_bound(box);
+    for (const auto& q : bounded.pairs()) {
+      const double now = box.minimum_image(p.position[q.j] - p.position[q.i]).norm();
+      const double then = box_at_build.minimum_image(at_build[q.j] - at_build[q.i]).norm();
+      BOOST_TEST(then - now <= bound, "D=" << D << " step " << step);
+    }
+    below_skin += bound < 0.5;  // the skin: the check over the particles is skipped
   }
+  BOOST_TEST(below_skin > 100);
   BOOST_TEST(checked.builds() > 3u);
   BOOST_TEST(crossings > 0);  // the +inf path ran too
 }

@@ -218,10 +218,11 @@ void InertialSoft<D>::peculiar_into(VecArray<D>& u, const VecArray<D>& v) const 
 }
 
 template <int D>
-void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel) {
+void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel,
+                                     BoundaryCrossings crossings) {
   const std::size_t n = particles_.size();
   try {
-    neighbors_.update(particles_.position, box_, travel);
+    neighbors_.update(particles_.position, box_, travel, crossings);
   } catch (const std::invalid_argument& e) {
     throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: ") + e.what() +
                                                        ": too few particles for this box");
@@ -503,11 +504,10 @@ void InertialSoft<D>::one_step(double dt) {
     }
   }
   dilate(rate, 0.5 * dt);
-  // The neighbour list skips its displacement check while the drifts' bounds allow it; a crossing
-  // of the sheared boundary or a dilation moves positions otherwise (no bound).
-  const double travel = crossings != 0 || params_.pressure_control
-                            ? std::numeric_limits<double>::infinity()
-                            : dt * std::sqrt(speed2);
+  // The neighbour list skips its displacement check while the drifts' bounds allow it; a dilation
+  // moves positions otherwise (no bound).
+  const double travel =
+      params_.pressure_control ? std::numeric_limits<double>::infinity() : dt * std::sqrt(speed2);
   predicted_.resize(n);
   {
     const Vec<D>* const vp = v.data();
@@ -515,7 +515,8 @@ void InertialSoft<D>::one_step(double dt) {
     for (std::size_t i = 0; i < n; ++i) pp[i] = vp[i] + (0.5 * dt * im[i]) * f[i];
   }
   previous_contacts_.swap(contacts_);
-  compute_forces(predicted_, travel);
+  compute_forces(predicted_, travel,
+                 crossings != 0 ? BoundaryCrossings::kSome : BoundaryCrossings::kNone);
   settle_dilation(predicted_);  // a of the next step; the dashpots follow it
   // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
   const double slip = frictional_ ? apply_friction(dt) : 0.0;

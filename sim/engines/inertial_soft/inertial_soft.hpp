@@ -201,9 +201,11 @@ class InertialSoft final : public Engine<D> {
   void one_step(double dt);
   /// Forces at the current positions with the dashpot and drag fed `predicted` velocities;
   /// fills force_, contacts_ and elastic_energy_. `travel` bounds every particle's displacement
-  /// since the last call (NeighborList::update; +inf: unknown).
+  /// since the last call, `crossings` says whether one crossed the sheared boundary
+  /// (NeighborList::update; +inf: unknown).
   void compute_forces(const VecArray<D>& predicted,
-                      double travel = std::numeric_limits<double>::infinity());
+                      double travel = std::numeric_limits<double>::infinity(),
+                      BoundaryCrossings crossings = BoundaryCrossings::kSome);
   /// The powers of the applied forces with the current velocities (`predicted` as fed).
   Powers powers(const VecArray<D>& predicted) const;
   /// The second half-kick, v += dt F/(2m), and then powers(predicted) of the new velocities: the

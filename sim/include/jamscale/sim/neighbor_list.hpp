@@ -43,6 +43,9 @@ template <int D>
 std::vector<Pair> brute_force_pairs(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
                                     double range);
 
+/// Whether a particle crossed the sheared y boundary (NeighborList::update with a travel bound).
+enum class BoundaryCrossings { kNone, kSome };
+
 template <int D>
 class NeighborList {
  public:
@@ -55,12 +58,17 @@ class NeighborList {
   /// Rebuilds the list if the rebuild rule requires it; returns true if it did.
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
   /// The same rule, given `travel`: a bound on how far any particle has moved since the previous
-  /// update (or build), no particle having crossed the sheared y boundary in that time (+inf if
-  /// one did, or if the bound is unknown). While the sum T of these bounds since the last build
-  /// satisfies the rule with u = T (and a margin for round-off), the check over the particles is
-  /// skipped: it bounds their minimum-image displacement u ≤ T, so the check would not rebuild.
-  /// The list, and when it is rebuilt, are those of update().
-  bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel);
+  /// update (+inf if unknown), and whether a particle crossed the sheared y boundary in that time.
+  /// While the bound T on u that these give (the sum of the travels since the last build or the
+  /// last displacement check, + s after a crossing) satisfies the rule (with a margin for
+  /// round-off), the check over the particles is skipped: it would not rebuild. The list, and when
+  /// it is rebuilt, are those of update().
+  bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel,
+              BoundaryCrossings crossings);
+  /// After update(…, travel, crossings): a bound on how much the separation of every pair has
+  /// changed since the last build, the rule's 2 (T + s) + s + Σ|ΔL| (+inf if unknown). A listed
+  /// pair whose gap |r_ij| − d_ij at the build exceeds it cannot overlap.
+  double separation_change_bound(const LeesEdwardsBox<D>& box) const;
   /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
   /// list range (minimum image would be ambiguous).
   void build(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
@@ -79,7 +87,9 @@ class NeighborList {
   double reference_strain_ = 0.0;
   Vec<D> reference_lengths_ = Vec<D>::Zero();
   std::uint64_t builds_ = 0;
-  double travel_ = 0.0;  ///< Σ travel since the last build (update(…, travel); +inf if unknown)
+  /// Σ travel since the last build or displacement check (update(…, travel, …); +inf if unknown).
+  double travel_ = 0.0;
+  bool crossed_ = false;  ///< a particle crossed the sheared boundary since the last build
   bool uses_cells_ = false;
   std::vector<double> half_diameter_;  ///< d_i/2 (set_pair_ranges(); empty: uniform range)
   // Cell storage (reused between builds).
