@@ -249,7 +249,27 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
       pair_mass_[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
       pair_damping_[k] = params_.hertz ? 0.0 : law_.pair(pair_mass_[k]).damping;
     }
+    // The gaps |r_ij| − d_ij at the build (the positions are the build's: update() just built).
+    pair_gap_.resize(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Vec<D> r = box_.minimum_image(particles_.position[pairs[k].j] -
+                                          particles_.position[pairs[k].i]);
+      pair_gap_[k] = r.norm() - std::sqrt(pair_contact2_[k]);
+    }
     pair_law_builds_ = neighbors_.builds();
+    candidate_level_ = -std::numeric_limits<double>::infinity();
+  }
+  // The candidates: the listed pairs whose gap at the build is within the bound on how much any
+  // pair's separation has changed since (NeighborList::separation_change_bound()), in list order;
+  // no other listed pair can overlap. Refreshed when the bound passes the level they were chosen
+  // for, which leads the bound by an eighth of the skin (a few refreshes per list).
+  if (const double change = neighbors_.separation_change_bound(box_);
+      !(change <= candidate_level_)) {
+    candidate_level_ = change + 0.125 * params_.skin;
+    candidates_.clear();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (!(pair_gap_[k] > candidate_level_)) candidates_.push_back(std::uint32_t(k));
+    }
   }
   double energy = 0.0;
   double omega_sigma = 0.0, virial = 0.0, dashpot_dilation = 0.0;  // contact_sums_, as powers()
@@ -259,7 +279,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
   const double* const contact2 = pair_contact2_.data();
   const auto& dia = particles_.diameter;
   PairOverlap<D> c;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  for (const std::uint32_t k : candidates_) {
     const Pair q = pairs[k];
     const Vec<D> r = box_.minimum_image(particles_.position[q.j] - particles_.position[q.i]);
     const double r2 = r.squaredNorm();

@@ -280,6 +280,11 @@ class InertialSoft final : public Engine<D> {
   /// list of build number pair_law_builds_.
   std::vector<double> pair_mass_, pair_damping_;
   std::vector<double> pair_contact2_;  ///< d_ij² of each listed pair (the overlap test)
+  std::vector<double> pair_gap_;       ///< |r_ij| − d_ij of each listed pair at the list build
+  /// The listed pairs (indices, ascending) with pair_gap_ ≤ candidate_level_: every pair that can
+  /// overlap while the list's separation change bound stays below that level.
+  std::vector<std::uint32_t> candidates_;
+  double candidate_level_ = 0.0;
   std::uint64_t pair_law_builds_ = 0;
   VecArray<D> predicted_, peculiar_;
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
