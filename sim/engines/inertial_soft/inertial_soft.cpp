@@ -19,6 +19,10 @@ namespace {
 
 constexpr const char* kName = "inertial-soft";
 
+// Round-off per step in the pairs' relative-motion bound (compute_forces()): positions and their
+// differences rounded to within a few ε L_max.
+constexpr double kPairRoundOff = 8.0 * std::numeric_limits<double>::epsilon();
+
 // v − s x̂ built from its components (v[kFlow] -= s on a vector in registers went through the
 // stack: a partial store, then a wide load that waited on it).
 template <int D>
@@ -219,10 +223,11 @@ void InertialSoft<D>::peculiar_into(VecArray<D>& u, const VecArray<D>& v) const 
 
 template <int D>
 void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel,
-                                     BoundaryCrossings crossings) {
+                                     BoundaryCrossings crossings, double peculiar_travel) {
   const std::size_t n = particles_.size();
+  bool rebuilt = false;
   try {
-    neighbors_.update(particles_.position, box_, travel, crossings);
+    rebuilt = neighbors_.update(particles_.position, box_, travel, crossings);
   } catch (const std::invalid_argument& e) {
     throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: ") + e.what() +
                                                        ": too few particles for this box");
@@ -258,14 +263,29 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
     }
     pair_law_builds_ = neighbors_.builds();
     candidate_level_ = -std::numeric_limits<double>::infinity();
+    peculiar_travel_ = 0.0;
+    strain_at_build_ = box_.strain();
+    // The gaps are the build's only if update() built the list now (not after load_state()'s
+    // build and a drift): only then does the list's own bound apply to them.
+    gaps_at_build_ = rebuilt;
+  } else {
+    peculiar_travel_ += peculiar_travel + kPairRoundOff * box_.lengths().maxCoeff();
   }
-  // The candidates: the listed pairs whose gap at the build is within the bound on how much any
-  // pair's separation has changed since (NeighborList::separation_change_bound()), in list order;
-  // no other listed pair can overlap. Refreshed when the bound passes the level they were chosen
-  // for, which leads the bound by an eighth of the skin (a few refreshes per list).
-  if (const double change = neighbors_.separation_change_bound(box_);
+  // The candidates: the listed pairs whose gap at the build is within a bound on how much their
+  // separation can have shrunk since, in list order; no other listed pair can overlap. Two
+  // bounds, the smaller taken: the list's own for any pair (NeighborList::separation_change_bound(),
+  // which holds the particles' whole displacements), and one for a pair's relative motion. Over a
+  // drift r_ij changes by dt (u_j − u_i + ε̇ r_y x̂) (pair_loop.hpp), whichever image and whether or
+  // not one of them wraps, so |r_ij| has shrunk by at most 2 Σ dt |u|max + Δγ R, with R = d_max + 2
+  // skin ≥ |r_ij| of a listed pair while the list lives (listed within d_ij + skin, the list rebuilt
+  // before any separation changes by more than the skin). Refreshed when the bound passes the
+  // level they were chosen for, twice the bound then and a 64th of the skin (a few per list).
+  const double relative = 2.0 * peculiar_travel_ + std::abs(box_.strain() - strain_at_build_) *
+                                                       (cutoff_ + 2.0 * params_.skin);
+  if (const double change =
+          gaps_at_build_ ? std::min(neighbors_.separation_change_bound(box_), relative) : relative;
       !(change <= candidate_level_)) {
-    candidate_level_ = change + 0.125 * params_.skin;
+    candidate_level_ = 2.0 * change + params_.skin / 64.0;
     candidates_.clear();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       if (!(pair_gap_[k] > candidate_level_)) candidates_.push_back(std::uint32_t(k));
@@ -509,13 +529,16 @@ void InertialSoft<D>::one_step(double dt) {
   box_.set_strain(box_.strain() + params_.shear_rate * dt);
   const double jump = params_.shear_rate * box_.length(kGradient);
   double speed2 = 0.0;  // max |V|² of the drift: dt |V|max bounds every displacement
+  double peculiar2 = 0.0;  // max |u|² (compute_forces(): the pairs' relative motion)
   int crossings = 0;
   {
     const LeesEdwardsBox<D> box = box_;
+    const double shear = params_.shear_rate;
     Vec<D>* const xp = x.data();
     Vec<D>* const vp = v.data();
     for (std::size_t i = 0; i < n; ++i) {
       speed2 = std::max(speed2, vp[i].squaredNorm());
+      peculiar2 = std::max(peculiar2, minus_flow<D>(vp[i], shear * xp[i][kGradient]).squaredNorm());
       xp[i] += dt * vp[i];
       const int crossed = box.wrap(xp[i]);
       crossings |= crossed;
@@ -536,7 +559,9 @@ void InertialSoft<D>::one_step(double dt) {
   }
   previous_contacts_.swap(contacts_);
   compute_forces(predicted_, travel,
-                 crossings != 0 ? BoundaryCrossings::kSome : BoundaryCrossings::kNone);
+                 crossings != 0 ? BoundaryCrossings::kSome : BoundaryCrossings::kNone,
+                 params_.pressure_control ? std::numeric_limits<double>::infinity()
+                                          : dt * std::sqrt(peculiar2));
   settle_dilation(predicted_);  // a of the next step; the dashpots follow it
   // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
   const double slip = frictional_ ? apply_friction(dt) : 0.0;

@@ -203,9 +203,11 @@ class InertialSoft final : public Engine<D> {
   /// fills force_, contacts_ and elastic_energy_. `travel` bounds every particle's displacement
   /// since the last call, `crossings` says whether one crossed the sheared boundary
   /// (NeighborList::update; +inf: unknown).
+  /// `peculiar_travel` bounds every particle's peculiar displacement, dt |u|max (+inf: unknown).
   void compute_forces(const VecArray<D>& predicted,
                       double travel = std::numeric_limits<double>::infinity(),
-                      BoundaryCrossings crossings = BoundaryCrossings::kSome);
+                      BoundaryCrossings crossings = BoundaryCrossings::kSome,
+                      double peculiar_travel = std::numeric_limits<double>::infinity());
   /// The powers of the applied forces with the current velocities (`predicted` as fed).
   Powers powers(const VecArray<D>& predicted) const;
   /// The second half-kick, v += dt F/(2m), and then powers(predicted) of the new velocities: the
@@ -285,6 +287,9 @@ class InertialSoft final : public Engine<D> {
   /// overlap while the list's separation change bound stays below that level.
   std::vector<std::uint32_t> candidates_;
   double candidate_level_ = 0.0;
+  double peculiar_travel_ = 0.0;  ///< Σ dt |u|max since the list build (+inf if unknown)
+  double strain_at_build_ = 0.0;  ///< when pair_gap_ was measured
+  bool gaps_at_build_ = false;    ///< pair_gap_ measured at the list's build itself
   std::uint64_t pair_law_builds_ = 0;
   VecArray<D> predicted_, peculiar_;
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
