@@ -189,10 +189,11 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
   }
   // Each pair listed within its own d_ij + skin (neighbor_list.hpp): fewer pairs, the same contacts.
   neighbors_.set_pair_ranges(particles_.diameter);
-  compute_forces(particles_.velocity);
-  settle_dilation(particles_.velocity);
+  peculiar_into(peculiar_, particles_.velocity);
+  compute_forces(peculiar_);
+  settle_dilation(peculiar_);
   if (params_.friction > 0.0) start_friction();
-  powers_ = powers(particles_.velocity);
+  powers_ = powers(peculiar_);
   max_overlap_ = 0.0;
   for (const auto& c : contacts_) max_overlap_ = std::max(max_overlap_, c.overlap);
   overlap_limit_armed_ = max_overlap_ <= params_.max_overlap;
@@ -222,7 +223,7 @@ void InertialSoft<D>::peculiar_into(VecArray<D>& u, const VecArray<D>& v) const 
 }
 
 template <int D>
-void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel,
+void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, double travel,
                                      BoundaryCrossings crossings, double peculiar_travel) {
   const std::size_t n = particles_.size();
   bool rebuilt = false;
@@ -232,11 +233,9 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
     throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: ") + e.what() +
                                                        ": too few particles for this box");
   }
-  peculiar_.resize(n);
-  peculiar_into(peculiar_, predicted);
   force_.assign(n, Vec<D>::Zero());
   contacts_.clear();
-  const PairVelocities<D> vel{peculiar_, params_.shear_rate};
+  const PairVelocities<D> vel{predicted_peculiar, params_.shear_rate};
   const auto& mass = particles_.mass;
   const auto& pairs = neighbors_.pairs();
   // Each listed pair's m_ij and linear η_ij = 2 ζ √(k m_ij), computed once per list build (the
@@ -272,14 +271,14 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
     peculiar_travel_ += peculiar_travel + kPairRoundOff * box_.lengths().maxCoeff();
   }
   // The candidates: the listed pairs whose gap at the build is within a bound on how much their
-  // separation can have shrunk since, in list order; no other listed pair can overlap. Two
-  // bounds, the smaller taken: the list's own for any pair (NeighborList::separation_change_bound(),
-  // which holds the particles' whole displacements), and one for a pair's relative motion. Over a
-  // drift r_ij changes by dt (u_j − u_i + ε̇ r_y x̂) (pair_loop.hpp), whichever image and whether or
-  // not one of them wraps, so |r_ij| has shrunk by at most 2 Σ dt |u|max + Δγ R, with R = d_max + 2
-  // skin ≥ |r_ij| of a listed pair while the list lives (listed within d_ij + skin, the list rebuilt
-  // before any separation changes by more than the skin). Refreshed when the bound passes the
-  // level they were chosen for, twice the bound then and a 64th of the skin (a few per list).
+  // separation can have shrunk since, in list order; no other listed pair can overlap. Two bounds,
+  // the smaller taken: the list's own for any pair (NeighborList::separation_change_bound(), which
+  // holds the particles' whole displacements), and one for a pair's relative motion. Over a drift
+  // r_ij changes by dt (u_j − u_i + ε̇ r_y x̂) (pair_loop.hpp), whichever image and whether or not
+  // one of them wraps, so |r_ij| has shrunk by at most 2 Σ dt |u|max + Δγ R, with R = d_max +
+  // 2 skin ≥ |r_ij| of a listed pair while the list lives (listed within d_ij + skin, the list
+  // rebuilt before any separation changes by more than the skin). Refreshed when the bound passes
+  // the level they were chosen for, twice the bound then and a 64th of the skin (a few per list).
   const double relative = 2.0 * peculiar_travel_ + std::abs(box_.strain() - strain_at_build_) *
                                                        (cutoff_ + 2.0 * params_.skin);
   if (const double change =
@@ -336,7 +335,8 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted, double travel
 }
 
 template <int D>
-typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& predicted) const {
+typename InertialSoft<D>::Powers InertialSoft<D>::powers(
+    const VecArray<D>& predicted_peculiar) const {
   const std::size_t n = particles_.size();
   VecArray<D>& u = powers_scratch_;  // every step: no allocation after the first
   u.resize(n);
@@ -357,7 +357,7 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
   for (std::size_t i = 0; i < n; ++i) {
     omega_sigma -= particles_.mass[i] * u[i][kFlow] * u[i][kGradient];
     virial += particles_.mass[i] * u[i].squaredNorm();
-    if (params_.drag > 0.0) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
+    if (params_.drag > 0.0) drag += params_.drag * predicted_peculiar[i].dot(u[i]);
   }
   if (frictional_) omega_sigma -= tangential_shear_virial();
   p.shear = params_.shear_rate * omega_sigma;
@@ -369,8 +369,8 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
 }
 
 template <int D>
-typename InertialSoft<D>::Powers InertialSoft<D>::kick_and_powers(double dt,
-                                                                   const VecArray<D>& predicted) {
+typename InertialSoft<D>::Powers InertialSoft<D>::kick_and_powers(
+    double dt, const VecArray<D>& predicted_peculiar) {
   const std::size_t n = particles_.size();
   auto& v = particles_.velocity;
   const auto& x = particles_.position;
@@ -398,7 +398,7 @@ typename InertialSoft<D>::Powers InertialSoft<D>::kick_and_powers(double dt,
   }
   double drag = 0.0;
   if (params_.drag > 0.0) {
-    for (std::size_t i = 0; i < n; ++i) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
+    for (std::size_t i = 0; i < n; ++i) drag += params_.drag * predicted_peculiar[i].dot(u[i]);
   }
   double dashpot = 0.0;
   const PairVelocities<D> vel{u, rate};
@@ -427,7 +427,7 @@ typename InertialSoft<D>::Powers InertialSoft<D>::kick_and_powers(double dt,
 // an overdamped barostat relaxes faster than a collision (rate ~ ε̇ κ/Δγ_p). As dt → 0 this is the
 // barostat law itself (the dt C term vanishes, and the B term is the law with p as applied).
 template <int D>
-void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
+void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted_peculiar) {
   if (!params_.pressure_control) return;
   const double d = double(D), volume = box_.volume();
   const auto& mass = particles_.mass;
@@ -439,7 +439,7 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
     stiffness += k * c.distance * c.distance;
   }
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    kinetic += mass[i] * peculiar(i, predicted[i]).squaredNorm();
+    kinetic += mass[i] * predicted_peculiar[i].squaredNorm();
   }
   const double b = damping / (d * volume);
   const double p_hat = (virial + kinetic) / (d * volume) + dilation_ * b;
@@ -551,23 +551,29 @@ void InertialSoft<D>::one_step(double dt) {
   // moves positions otherwise (no bound).
   const double travel =
       params_.pressure_control ? std::numeric_limits<double>::infinity() : dt * std::sqrt(speed2);
-  predicted_.resize(n);
+  // The predicted velocities Ṽ = V + dt F/(2m), kept only relative to the flow (as every use takes
+  // them): ũ = Ṽ − ε̇ y x̂.
+  peculiar_.resize(n);
   {
+    const double shear = params_.shear_rate;
+    const Vec<D>* const xp = x.data();
     const Vec<D>* const vp = v.data();
-    Vec<D>* const pp = predicted_.data();
-    for (std::size_t i = 0; i < n; ++i) pp[i] = vp[i] + (0.5 * dt * im[i]) * f[i];
+    Vec<D>* const pp = peculiar_.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      pp[i] = minus_flow<D>(vp[i] + (0.5 * dt * im[i]) * f[i], shear * xp[i][kGradient]);
+    }
   }
   previous_contacts_.swap(contacts_);
-  compute_forces(predicted_, travel,
+  compute_forces(peculiar_, travel,
                  crossings != 0 ? BoundaryCrossings::kSome : BoundaryCrossings::kNone,
                  params_.pressure_control ? std::numeric_limits<double>::infinity()
                                           : dt * std::sqrt(peculiar2));
-  settle_dilation(predicted_);  // a of the next step; the dashpots follow it
+  settle_dilation(peculiar_);  // a of the next step; the dashpots follow it
   // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
   const double slip = frictional_ ? apply_friction(dt) : 0.0;
-  const Powers p = kick_and_powers(dt, predicted_);
+  const Powers p = kick_and_powers(dt, peculiar_);
   if (frictional_) kick_spins(0.5 * dt);
-  assert(same_powers(p, powers(predicted_)));  // the slow twin, bit for bit
+  assert(same_powers(p, powers(peculiar_)));  // the slow twin, bit for bit
   // The trapezoids, with the step's own a at both ends (a changes between steps).
   const double dashpot = 0.5 * dt * (dashpot_power(powers_, rate) + dashpot_power(p, rate));
   shear_work_ += 0.5 * dt * (powers_.shear + p.shear);

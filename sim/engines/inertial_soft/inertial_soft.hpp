@@ -193,27 +193,30 @@ class InertialSoft final : public Engine<D> {
     return p.dashpot + a * p.dashpot_dilation;
   }
   /// Pressure control: sets a = ė/d for the next step from the state just computed (forces with
-  /// the dashpots fed `predicted` velocities and the previous a), solving the barostat law
-  /// linearly implicitly (see the .cpp), and changes the dashpot forces to the new a.
-  void settle_dilation(const VecArray<D>& predicted);
+  /// the dashpots fed the predicted velocities, `predicted_peculiar` relative to the flow, and the
+  /// previous a), solving the barostat law linearly implicitly (see the .cpp), and changes the
+  /// dashpot forces to the new a.
+  void settle_dilation(const VecArray<D>& predicted_peculiar);
   /// r and L × e^{a τ}, u × e^{−a τ} (the dilation's exact flow at frozen a).
   void dilate(double a, double tau);
   void one_step(double dt);
-  /// Forces at the current positions with the dashpot and drag fed `predicted` velocities;
+  /// Forces at the current positions with the dashpot and drag fed the predicted velocities,
+  /// given relative to the flow (`predicted_peculiar`, ũ = Ṽ − ε̇ y x̂, as every use takes them);
   /// fills force_, contacts_ and elastic_energy_. `travel` bounds every particle's displacement
   /// since the last call, `crossings` says whether one crossed the sheared boundary
-  /// (NeighborList::update; +inf: unknown).
-  /// `peculiar_travel` bounds every particle's peculiar displacement, dt |u|max (+inf: unknown).
-  void compute_forces(const VecArray<D>& predicted,
+  /// (NeighborList::update; +inf: unknown), `peculiar_travel` every particle's displacement
+  /// relative to the flow, dt |u|max (+inf: unknown).
+  void compute_forces(const VecArray<D>& predicted_peculiar,
                       double travel = std::numeric_limits<double>::infinity(),
                       BoundaryCrossings crossings = BoundaryCrossings::kSome,
                       double peculiar_travel = std::numeric_limits<double>::infinity());
-  /// The powers of the applied forces with the current velocities (`predicted` as fed).
-  Powers powers(const VecArray<D>& predicted) const;
-  /// The second half-kick, v += dt F/(2m), and then powers(predicted) of the new velocities: the
-  /// same numbers (powers() is its slow twin, compared in debug builds), with the particles' terms
-  /// summed in the kick's pass and the contacts' static ones taken from contact_sums_.
-  Powers kick_and_powers(double dt, const VecArray<D>& predicted);
+  /// The powers of the applied forces with the current velocities (the predicted ones, relative
+  /// to the flow, as fed).
+  Powers powers(const VecArray<D>& predicted_peculiar) const;
+  /// The second half-kick, v += dt F/(2m), and then powers(predicted_peculiar) of the new
+  /// velocities: the same numbers (powers() is its slow twin, compared in debug builds), with the
+  /// particles' terms summed in the kick's pass and the contacts' static ones from contact_sums_.
+  Powers kick_and_powers(double dt, const VecArray<D>& predicted_peculiar);
   Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;
   /// u[i] = peculiar(i, v[i]) for every particle.
   void peculiar_into(VecArray<D>& u, const VecArray<D>& v) const;
@@ -291,7 +294,7 @@ class InertialSoft final : public Engine<D> {
   double strain_at_build_ = 0.0;  ///< when pair_gap_ was measured
   bool gaps_at_build_ = false;    ///< pair_gap_ measured at the list's build itself
   std::uint64_t pair_law_builds_ = 0;
-  VecArray<D> predicted_, peculiar_;
+  VecArray<D> peculiar_;  ///< the predicted velocities relative to the flow, ũ
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
   std::vector<AppliedContact> previous_contacts_;
   // Friction (μ_p > 0 only; empty otherwise).
