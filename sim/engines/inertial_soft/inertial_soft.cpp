@@ -287,7 +287,9 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
     candidate_level_ = 2.0 * change + params_.skin / 64.0;
     candidates_.clear();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      if (!(pair_gap_[k] > candidate_level_)) candidates_.push_back(std::uint32_t(k));
+      if (!(pair_gap_[k] > candidate_level_)) {
+        candidates_.push_back({pairs[k].i, pairs[k].j, std::uint32_t(k), pair_contact2_[k]});
+      }
     }
   }
   double energy = 0.0;
@@ -295,14 +297,13 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   // find_overlap() with the pair's d_ij² read from an array per listed pair (one load instead of
   // two diameters, an addition and two products per listed pair); the same numbers. (Reading the
   // positions and the box through locals as well was 4 % slower in 2D.)
-  const double* const contact2 = pair_contact2_.data();
   const auto& dia = particles_.diameter;
   PairOverlap<D> c;
-  for (const std::uint32_t k : candidates_) {
-    const Pair q = pairs[k];
+  for (const Candidate& q : candidates_) {
+    const std::uint32_t k = q.k;
     const Vec<D> r = box_.minimum_image(particles_.position[q.j] - particles_.position[q.i]);
     const double r2 = r.squaredNorm();
-    if (r2 >= contact2[k]) continue;
+    if (r2 >= q.contact2) continue;
     const double dist = std::sqrt(r2);
     c = PairOverlap<D>{q.i, q.j, r, dist, 0.5 * (dia[q.i] + dia[q.j]) - dist};
     const double vn = normal_velocity(c, vel) + dilation_ * c.distance;

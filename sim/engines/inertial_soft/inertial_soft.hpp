@@ -288,7 +288,13 @@ class InertialSoft final : public Engine<D> {
   std::vector<double> pair_gap_;       ///< |r_ij| − d_ij of each listed pair at the list build
   /// The listed pairs (indices, ascending) with pair_gap_ ≤ candidate_level_: every pair that can
   /// overlap while the list's separation change bound stays below that level.
-  std::vector<std::uint32_t> candidates_;
+  /// A candidate pair as the force loop reads it, in one record: (i, j), its index k in the list
+  /// and its d_ij².
+  struct Candidate {
+    std::uint32_t i, j, k;
+    double contact2;
+  };
+  std::vector<Candidate> candidates_;
   double candidate_level_ = 0.0;
   double peculiar_travel_ = 0.0;  ///< Σ dt |u|max since the list build (+inf if unknown)
   double strain_at_build_ = 0.0;  ///< when pair_gap_ was measured
