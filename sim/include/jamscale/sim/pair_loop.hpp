@@ -94,8 +94,17 @@ struct PairVelocities {
 /// Normal relative velocity v_n = (u_j − u_i + ε̇ r_y x̂)·n_ij of an overlapping pair.
 template <int D>
 double normal_velocity(const PairOverlap<D>& c, const PairVelocities<D>& v) {
-  Vec<D> rel = v.peculiar[c.j] - v.peculiar[c.i];
-  rel[kFlow] += v.shear_rate * c.branch[kGradient];
+  const Vec<D> du = v.peculiar[c.j] - v.peculiar[c.i];
+  // rel = du + ε̇ r_y x̂ built from its components: `rel[kFlow] += …` on the vector went through the
+  // stack (a partial store, then the dot product's wide load waiting on it). The same numbers.
+  static_assert(kFlow == 0);
+  const double shift = v.shear_rate * c.branch[kGradient];
+  Vec<D> rel;
+  if constexpr (D == 2) {
+    rel = Vec<2>(du[0] + shift, du[1]);
+  } else {
+    rel = Vec<3>(du[0] + shift, du[1], du[2]);
+  }
   return rel.dot(c.branch) / c.distance;
 }
 
