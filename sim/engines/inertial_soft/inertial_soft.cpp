@@ -2,8 +2,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <cstring>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -15,6 +18,30 @@ namespace jamscale::sim {
 namespace {
 
 constexpr const char* kName = "inertial-soft";
+
+// Round-off per step in the pairs' relative-motion bound (compute_forces()): positions and their
+// differences rounded to within a few ε L_max.
+constexpr double kPairRoundOff = 8.0 * std::numeric_limits<double>::epsilon();
+
+// v − s x̂ built from its components (v[kFlow] -= s on a vector in registers went through the
+// stack: a partial store, then a wide load that waited on it).
+template <int D>
+Vec<D> minus_flow(const Vec<D>& v, double s) {
+  static_assert(kFlow == 0);
+  if constexpr (D == 2) {
+    return Vec<2>(v[0] - s, v[1]);
+  } else {
+    return Vec<3>(v[0] - s, v[1], v[2]);
+  }
+}
+
+// Bit-for-bit equality of two power records (NaNs included): kick_and_powers() against powers().
+template <class Powers>
+[[maybe_unused]] bool same_powers(const Powers& a, const Powers& b) {
+  auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  return same(a.shear, b.shear) && same(a.dashpot, b.dashpot) && same(a.drag, b.drag) &&
+         same(a.dashpot_dilation, b.dashpot_dilation) && same(a.virial, b.virial);
+}
 
 // Spectral radius of the scheme's step map on one pair (m ẍ = −k x − η ẋ), state (x, v, F).
 double step_map_radius(double k, double eta, double m, double dt) {
@@ -162,10 +189,11 @@ InertialSoft<D>::InertialSoft(Particles<D> particles, LeesEdwardsBox<D> box,
   }
   // Each pair listed within its own d_ij + skin (neighbor_list.hpp): fewer pairs, the same contacts.
   neighbors_.set_pair_ranges(particles_.diameter);
-  compute_forces(particles_.velocity);
-  settle_dilation(particles_.velocity);
+  peculiar_into(peculiar_, particles_.velocity);
+  compute_forces(peculiar_);
+  settle_dilation(peculiar_);
   if (params_.friction > 0.0) start_friction();
-  powers_ = powers(particles_.velocity);
+  powers_ = powers(peculiar_);
   max_overlap_ = 0.0;
   for (const auto& c : contacts_) max_overlap_ = std::max(max_overlap_, c.overlap);
   overlap_limit_armed_ = max_overlap_ <= params_.max_overlap;
@@ -195,19 +223,19 @@ void InertialSoft<D>::peculiar_into(VecArray<D>& u, const VecArray<D>& v) const 
 }
 
 template <int D>
-void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
+void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, double travel,
+                                     BoundaryCrossings crossings, double peculiar_travel) {
   const std::size_t n = particles_.size();
+  bool rebuilt = false;
   try {
-    neighbors_.update(particles_.position, box_);
+    rebuilt = neighbors_.update(particles_.position, box_, travel, crossings);
   } catch (const std::invalid_argument& e) {
     throw EngineError(EngineError::Kind::kInvalid, std::string("inertial-soft: ") + e.what() +
                                                        ": too few particles for this box");
   }
-  peculiar_.resize(n);
-  peculiar_into(peculiar_, predicted);
   force_.assign(n, Vec<D>::Zero());
   contacts_.clear();
-  const PairVelocities<D> vel{peculiar_, params_.shear_rate};
+  const PairVelocities<D> vel{predicted_peculiar, params_.shear_rate};
   const auto& mass = particles_.mass;
   const auto& pairs = neighbors_.pairs();
   // Each listed pair's m_ij and linear η_ij = 2 ζ √(k m_ij), computed once per list build (the
@@ -216,17 +244,68 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
   if (pair_law_builds_ != neighbors_.builds()) {
     pair_mass_.resize(pairs.size());
     pair_damping_.resize(pairs.size());
+    pair_contact2_.resize(pairs.size());
+    const auto& dia = particles_.diameter;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const std::uint32_t i = pairs[k].i, j = pairs[k].j;
+      const double contact = 0.5 * (dia[i] + dia[j]);  // find_overlap()'s d_ij
+      pair_contact2_[k] = contact * contact;
       pair_mass_[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
       pair_damping_[k] = params_.hertz ? 0.0 : law_.pair(pair_mass_[k]).damping;
     }
+    // The gaps |r_ij| − d_ij at the build (the positions are the build's: update() just built).
+    pair_gap_.resize(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Vec<D> r = box_.minimum_image(particles_.position[pairs[k].j] -
+                                          particles_.position[pairs[k].i]);
+      pair_gap_[k] = r.norm() - std::sqrt(pair_contact2_[k]);
+    }
     pair_law_builds_ = neighbors_.builds();
+    candidate_level_ = -std::numeric_limits<double>::infinity();
+    peculiar_travel_ = 0.0;
+    strain_at_build_ = box_.strain();
+    // The gaps are the build's only if update() built the list now (not after load_state()'s
+    // build and a drift): only then does the list's own bound apply to them.
+    gaps_at_build_ = rebuilt;
+  } else {
+    peculiar_travel_ += peculiar_travel + kPairRoundOff * box_.lengths().maxCoeff();
+  }
+  // The candidates: the listed pairs whose gap at the build is within a bound on how much their
+  // separation can have shrunk since, in list order; no other listed pair can overlap. Two bounds,
+  // the smaller taken: the list's own for any pair (NeighborList::separation_change_bound(), which
+  // holds the particles' whole displacements), and one for a pair's relative motion. Over a drift
+  // r_ij changes by dt (u_j − u_i + ε̇ r_y x̂) (pair_loop.hpp), whichever image and whether or not
+  // one of them wraps, so |r_ij| has shrunk by at most 2 Σ dt |u|max + Δγ R, with R = d_max +
+  // 2 skin ≥ |r_ij| of a listed pair while the list lives (listed within d_ij + skin, the list
+  // rebuilt before any separation changes by more than the skin). Refreshed when the bound passes
+  // the level they were chosen for, twice the bound then and a 64th of the skin (a few per list).
+  const double relative = 2.0 * peculiar_travel_ + std::abs(box_.strain() - strain_at_build_) *
+                                                       (cutoff_ + 2.0 * params_.skin);
+  if (const double change =
+          gaps_at_build_ ? std::min(neighbors_.separation_change_bound(box_), relative) : relative;
+      !(change <= candidate_level_)) {
+    candidate_level_ = 2.0 * change + params_.skin / 64.0;
+    candidates_.clear();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (!(pair_gap_[k] > candidate_level_)) {
+        candidates_.push_back({pairs[k].i, pairs[k].j, std::uint32_t(k), pair_contact2_[k]});
+      }
+    }
   }
   double energy = 0.0;
+  double omega_sigma = 0.0, virial = 0.0, dashpot_dilation = 0.0;  // contact_sums_, as powers()
+  // find_overlap() with the pair's d_ij² read from an array per listed pair (one load instead of
+  // two diameters, an addition and two products per listed pair); the same numbers. (Reading the
+  // positions and the box through locals as well was 4 % slower in 2D.)
+  const auto& dia = particles_.diameter;
   PairOverlap<D> c;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!find_overlap<D>(pairs[k], particles_.position, particles_.diameter, box_, c)) continue;
+  for (const Candidate& q : candidates_) {
+    const std::uint32_t k = q.k;
+    const Vec<D> r = box_.minimum_image(particles_.position[q.j] - particles_.position[q.i]);
+    const double r2 = r.squaredNorm();
+    if (r2 >= q.contact2) continue;
+    const double dist = std::sqrt(r2);
+    c = PairOverlap<D>{q.i, q.j, r, dist, 0.5 * (dia[q.i] + dia[q.j]) - dist};
     const double vn = normal_velocity(c, vel) + dilation_ * c.distance;
     double damping = 0.0, spring = 0.0;
     if (params_.hertz) {
@@ -244,16 +323,21 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted) {
     const Vec<D> fn = (f / c.distance) * c.branch;
     force_[c.i] -= fn;
     force_[c.j] += fn;
+    omega_sigma -= f * c.branch[kFlow] * c.branch[kGradient] / c.distance;
+    virial += f * c.distance;
+    dashpot_dilation -= dashpot * c.distance;
     contacts_.push_back({c.i, c.j, c.branch, c.distance, c.overlap, f, dashpot, damping});
   }
   elastic_energy_ = energy;
+  contact_sums_ = {omega_sigma, virial, dashpot_dilation};
   if (params_.drag > 0.0) {
     for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * peculiar_[i];
   }
 }
 
 template <int D>
-typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& predicted) const {
+typename InertialSoft<D>::Powers InertialSoft<D>::powers(
+    const VecArray<D>& predicted_peculiar) const {
   const std::size_t n = particles_.size();
   VecArray<D>& u = powers_scratch_;  // every step: no allocation after the first
   u.resize(n);
@@ -274,12 +358,60 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
   for (std::size_t i = 0; i < n; ++i) {
     omega_sigma -= particles_.mass[i] * u[i][kFlow] * u[i][kGradient];
     virial += particles_.mass[i] * u[i].squaredNorm();
-    if (params_.drag > 0.0) drag += params_.drag * peculiar(i, predicted[i]).dot(u[i]);
+    if (params_.drag > 0.0) drag += params_.drag * predicted_peculiar[i].dot(u[i]);
   }
   if (frictional_) omega_sigma -= tangential_shear_virial();
   p.shear = params_.shear_rate * omega_sigma;
   p.dashpot = dashpot;
   p.dashpot_dilation = dashpot_dilation;
+  p.drag = drag;
+  p.virial = virial;
+  return p;
+}
+
+template <int D>
+typename InertialSoft<D>::Powers InertialSoft<D>::kick_and_powers(
+    double dt, const VecArray<D>& predicted_peculiar) {
+  const std::size_t n = particles_.size();
+  auto& v = particles_.velocity;
+  const auto& x = particles_.position;
+  const auto& mass = particles_.mass;
+  const double rate = params_.shear_rate;
+  VecArray<D>& u = powers_scratch_;
+  u.resize(n);
+  // powers()' sums in its order: the contacts' (contact_sums_), then the particles' in index order.
+  // u is built in a register and stored whole (a partial store of u[i] followed by its load
+  // stalls the load); local pointers, as the stores could otherwise alias the engine's members.
+  double omega_sigma = contact_sums_.omega_sigma, virial = contact_sums_.virial;
+  Vec<D>* const vp = v.data();
+  Vec<D>* const up = u.data();
+  const Vec<D>* const xp = x.data();
+  const Vec<D>* const fp = force_.data();
+  const double* const mp = mass.data();
+  const double* const im = inverse_mass_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<D> vi = vp[i] + (0.5 * dt * im[i]) * fp[i];
+    vp[i] = vi;
+    const Vec<D> ui = minus_flow<D>(vi, rate * xp[i][kGradient]);
+    up[i] = ui;
+    omega_sigma -= mp[i] * ui[kFlow] * ui[kGradient];
+    virial += mp[i] * ui.squaredNorm();
+  }
+  double drag = 0.0;
+  if (params_.drag > 0.0) {
+    for (std::size_t i = 0; i < n; ++i) drag += params_.drag * predicted_peculiar[i].dot(u[i]);
+  }
+  double dashpot = 0.0;
+  const PairVelocities<D> vel{u, rate};
+  for (const auto& c : contacts_) {
+    const PairOverlap<D> g{c.i, c.j, c.branch, c.distance, c.overlap};
+    dashpot -= c.dashpot_force * normal_velocity(g, vel);
+  }
+  if (frictional_) omega_sigma -= tangential_shear_virial();
+  Powers p;
+  p.shear = rate * omega_sigma;
+  p.dashpot = dashpot;
+  p.dashpot_dilation = contact_sums_.dashpot_dilation;
   p.drag = drag;
   p.virial = virial;
   return p;
@@ -296,7 +428,7 @@ typename InertialSoft<D>::Powers InertialSoft<D>::powers(const VecArray<D>& pred
 // an overdamped barostat relaxes faster than a collision (rate ~ ε̇ κ/Δγ_p). As dt → 0 this is the
 // barostat law itself (the dt C term vanishes, and the B term is the law with p as applied).
 template <int D>
-void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
+void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted_peculiar) {
   if (!params_.pressure_control) return;
   const double d = double(D), volume = box_.volume();
   const auto& mass = particles_.mass;
@@ -308,7 +440,7 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
     stiffness += k * c.distance * c.distance;
   }
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    kinetic += mass[i] * peculiar(i, predicted[i]).squaredNorm();
+    kinetic += mass[i] * predicted_peculiar[i].squaredNorm();
   }
   const double b = damping / (d * volume);
   const double p_hat = (virial + kinetic) / (d * volume) + dilation_ * b;
@@ -319,6 +451,7 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
   const double change = a - dilation_;
   dilation_ = a;
   if (change == 0.0) return;
+  ContactSums sums;  // of the changed forces, as compute_forces() sums them
   for (auto& c : contacts_) {
     const double df = -c.damping * change * c.distance;  // the dashpot's −η (Δa) r
     c.force += df;
@@ -326,7 +459,11 @@ void InertialSoft<D>::settle_dilation(const VecArray<D>& predicted) {
     const Vec<D> fn = (df / c.distance) * c.branch;
     force_[c.i] -= fn;
     force_[c.j] += fn;
+    sums.omega_sigma -= c.force * c.branch[kFlow] * c.branch[kGradient] / c.distance;
+    sums.virial += c.force * c.distance;
+    sums.dashpot_dilation -= c.dashpot_force * c.distance;
   }
+  contact_sums_ = sums;
 }
 
 template <int D>
@@ -380,29 +517,64 @@ void InertialSoft<D>::one_step(double dt) {
   auto& x = particles_.position;
   auto& v = particles_.velocity;
   const double rate = dilation_;  // a, held over the step (pressure control; 0 at constant volume)
-  for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  // The loops read and write through local pointers and a local box: through the members, every
+  // store could alias the arrays' own pointers, which were then reloaded each iteration.
+  const double* const im = inverse_mass_.data();
+  const Vec<D>* const f = force_.data();
+  {
+    Vec<D>* const vp = v.data();
+    for (std::size_t i = 0; i < n; ++i) vp[i] += (0.5 * dt * im[i]) * f[i];
+  }
   if (frictional_) kick_spins(0.5 * dt);
   dilate(rate, 0.5 * dt);
   box_.set_strain(box_.strain() + params_.shear_rate * dt);
   const double jump = params_.shear_rate * box_.length(kGradient);
-  for (std::size_t i = 0; i < n; ++i) {
-    x[i] += dt * v[i];
-    const int crossed = box_.wrap(x[i]);
-    v[i][kFlow] -= crossed * jump;  // the total velocity jumps by ∓ε̇ L_y across the boundary
+  double speed2 = 0.0;  // max |V|² of the drift: dt |V|max bounds every displacement
+  double peculiar2 = 0.0;  // max |u|² (compute_forces(): the pairs' relative motion)
+  int crossings = 0;
+  {
+    const LeesEdwardsBox<D> box = box_;
+    const double shear = params_.shear_rate;
+    Vec<D>* const xp = x.data();
+    Vec<D>* const vp = v.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      speed2 = std::max(speed2, vp[i].squaredNorm());
+      peculiar2 = std::max(peculiar2, minus_flow<D>(vp[i], shear * xp[i][kGradient]).squaredNorm());
+      xp[i] += dt * vp[i];
+      const int crossed = box.wrap(xp[i]);
+      crossings |= crossed;
+      // The total velocity jumps by ∓ε̇ L_y across the boundary (nothing to subtract otherwise).
+      if (crossed != 0) vp[i][kFlow] -= crossed * jump;
+    }
   }
   dilate(rate, 0.5 * dt);
-  predicted_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    predicted_[i] = v[i] + (0.5 * dt * inverse_mass_[i]) * force_[i];
+  // The neighbour list skips its displacement check while the drifts' bounds allow it; a dilation
+  // moves positions otherwise (no bound).
+  const double travel =
+      params_.pressure_control ? std::numeric_limits<double>::infinity() : dt * std::sqrt(speed2);
+  // The predicted velocities Ṽ = V + dt F/(2m), kept only relative to the flow (as every use takes
+  // them): ũ = Ṽ − ε̇ y x̂.
+  peculiar_.resize(n);
+  {
+    const double shear = params_.shear_rate;
+    const Vec<D>* const xp = x.data();
+    const Vec<D>* const vp = v.data();
+    Vec<D>* const pp = peculiar_.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      pp[i] = minus_flow<D>(vp[i] + (0.5 * dt * im[i]) * f[i], shear * xp[i][kGradient]);
+    }
   }
   previous_contacts_.swap(contacts_);
-  compute_forces(predicted_);
-  settle_dilation(predicted_);  // a of the next step; the dashpots follow it
+  compute_forces(peculiar_, travel,
+                 crossings != 0 ? BoundaryCrossings::kSome : BoundaryCrossings::kNone,
+                 params_.pressure_control ? std::numeric_limits<double>::infinity()
+                                          : dt * std::sqrt(peculiar2));
+  settle_dilation(peculiar_);  // a of the next step; the dashpots follow it
   // The Coulomb limit takes f_n as applied, after the dilation's change of the dashpots.
   const double slip = frictional_ ? apply_friction(dt) : 0.0;
-  for (std::size_t i = 0; i < n; ++i) v[i] += (0.5 * dt * inverse_mass_[i]) * force_[i];
+  const Powers p = kick_and_powers(dt, peculiar_);
   if (frictional_) kick_spins(0.5 * dt);
-  const Powers p = powers(predicted_);
+  assert(same_powers(p, powers(peculiar_)));  // the slow twin, bit for bit
   // The trapezoids, with the step's own a at both ends (a changes between steps).
   const double dashpot = 0.5 * dt * (dashpot_power(powers_, rate) + dashpot_power(p, rate));
   shear_work_ += 0.5 * dt * (powers_.shear + p.shear);

@@ -72,6 +72,7 @@
 /// shear power with the full contact force (−ε̇ Σ F_x r_y). At μ_p = 0 none of it runs.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "engines/inertial_soft/defaults.hpp"
@@ -192,17 +193,30 @@ class InertialSoft final : public Engine<D> {
     return p.dashpot + a * p.dashpot_dilation;
   }
   /// Pressure control: sets a = ė/d for the next step from the state just computed (forces with
-  /// the dashpots fed `predicted` velocities and the previous a), solving the barostat law
-  /// linearly implicitly (see the .cpp), and changes the dashpot forces to the new a.
-  void settle_dilation(const VecArray<D>& predicted);
+  /// the dashpots fed the predicted velocities, `predicted_peculiar` relative to the flow, and the
+  /// previous a), solving the barostat law linearly implicitly (see the .cpp), and changes the
+  /// dashpot forces to the new a.
+  void settle_dilation(const VecArray<D>& predicted_peculiar);
   /// r and L × e^{a τ}, u × e^{−a τ} (the dilation's exact flow at frozen a).
   void dilate(double a, double tau);
   void one_step(double dt);
-  /// Forces at the current positions with the dashpot and drag fed `predicted` velocities;
-  /// fills force_, contacts_ and elastic_energy_.
-  void compute_forces(const VecArray<D>& predicted);
-  /// The powers of the applied forces with the current velocities (`predicted` as fed).
-  Powers powers(const VecArray<D>& predicted) const;
+  /// Forces at the current positions with the dashpot and drag fed the predicted velocities,
+  /// given relative to the flow (`predicted_peculiar`, ũ = Ṽ − ε̇ y x̂, as every use takes them);
+  /// fills force_, contacts_ and elastic_energy_. `travel` bounds every particle's displacement
+  /// since the last call, `crossings` says whether one crossed the sheared boundary
+  /// (NeighborList::update; +inf: unknown), `peculiar_travel` every particle's displacement
+  /// relative to the flow, dt |u|max (+inf: unknown).
+  void compute_forces(const VecArray<D>& predicted_peculiar,
+                      double travel = std::numeric_limits<double>::infinity(),
+                      BoundaryCrossings crossings = BoundaryCrossings::kSome,
+                      double peculiar_travel = std::numeric_limits<double>::infinity());
+  /// The powers of the applied forces with the current velocities (the predicted ones, relative
+  /// to the flow, as fed).
+  Powers powers(const VecArray<D>& predicted_peculiar) const;
+  /// The second half-kick, v += dt F/(2m), and then powers(predicted_peculiar) of the new
+  /// velocities: the same numbers (powers() is its slow twin, compared in debug builds), with the
+  /// particles' terms summed in the kick's pass and the contacts' static ones from contact_sums_.
+  Powers kick_and_powers(double dt, const VecArray<D>& predicted_peculiar);
   Vec<D> peculiar(std::size_t i, const Vec<D>& v) const;
   /// u[i] = peculiar(i, v[i]) for every particle.
   void peculiar_into(VecArray<D>& u, const VecArray<D>& v) const;
@@ -242,6 +256,14 @@ class InertialSoft final : public Engine<D> {
   double elastic_energy_ = 0.0;
   double time_ = 0.0;
   Powers powers_;          ///< at the current state
+  /// The contacts' terms of powers() that need no velocity, over contacts_ as applied, summed in
+  /// contact order as powers() sums them (compute_forces(), settle_dilation()).
+  struct ContactSums {
+    double omega_sigma = 0.0;       ///< −Σ_c f r_x r_y/r
+    double virial = 0.0;            ///< Σ_c f r
+    double dashpot_dilation = 0.0;  ///< −Σ_c f_dashpot r
+  };
+  ContactSums contact_sums_;
   double dilation_ = 0.0;  ///< a = ė/d of the next step (settle_dilation; 0 at constant volume)
   /// 1 + G (B + dt C)/p_t of the last settle_dilation(): the factor by which the implicit
   /// solution divides the explicit law's ė (counter barostat_implicit_factor). Its dt C part ≫ 1
@@ -262,8 +284,23 @@ class InertialSoft final : public Engine<D> {
   /// m_ij and the linear law's η_ij of each listed pair (by index in neighbors_.pairs()), for the
   /// list of build number pair_law_builds_.
   std::vector<double> pair_mass_, pair_damping_;
+  std::vector<double> pair_contact2_;  ///< d_ij² of each listed pair (the overlap test)
+  std::vector<double> pair_gap_;       ///< |r_ij| − d_ij of each listed pair at the list build
+  /// The listed pairs (indices, ascending) with pair_gap_ ≤ candidate_level_: every pair that can
+  /// overlap while the list's separation change bound stays below that level.
+  /// A candidate pair as the force loop reads it, in one record: (i, j), its index k in the list
+  /// and its d_ij².
+  struct Candidate {
+    std::uint32_t i, j, k;
+    double contact2;
+  };
+  std::vector<Candidate> candidates_;
+  double candidate_level_ = 0.0;
+  double peculiar_travel_ = 0.0;  ///< Σ dt |u|max since the list build (+inf if unknown)
+  double strain_at_build_ = 0.0;  ///< when pair_gap_ was measured
+  bool gaps_at_build_ = false;    ///< pair_gap_ measured at the list's build itself
   std::uint64_t pair_law_builds_ = 0;
-  VecArray<D> predicted_, peculiar_;
+  VecArray<D> peculiar_;  ///< the predicted velocities relative to the flow, ũ
   mutable VecArray<D> powers_scratch_;  ///< powers(): the velocities relative to the flow, reused each step
   std::vector<AppliedContact> previous_contacts_;
   // Friction (μ_p > 0 only; empty otherwise).

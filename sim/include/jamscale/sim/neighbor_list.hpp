@@ -43,6 +43,9 @@ template <int D>
 std::vector<Pair> brute_force_pairs(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
                                     double range);
 
+/// Whether a particle crossed the sheared y boundary (NeighborList::update with a travel bound).
+enum class BoundaryCrossings { kNone, kSome };
+
 template <int D>
 class NeighborList {
  public:
@@ -54,6 +57,18 @@ class NeighborList {
 
   /// Rebuilds the list if the rebuild rule requires it; returns true if it did.
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
+  /// The same rule, given `travel`: a bound on how far any particle has moved since the previous
+  /// update (+inf if unknown), and whether a particle crossed the sheared y boundary in that time.
+  /// While the bound T on u that these give (the sum of the travels since the last build or the
+  /// last displacement check, + s after a crossing) satisfies the rule (with a margin for
+  /// round-off), the check over the particles is skipped: it would not rebuild. The list, and when
+  /// it is rebuilt, are those of update().
+  bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel,
+              BoundaryCrossings crossings);
+  /// After update(…, travel, crossings): a bound on how much the separation of every pair has
+  /// changed since the last build, the rule's 2 (T + s) + s + Σ|ΔL| (+inf if unknown). A listed
+  /// pair whose gap |r_ij| − d_ij at the build exceeds it cannot overlap.
+  double separation_change_bound(const LeesEdwardsBox<D>& box) const;
   /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
   /// list range (minimum image would be ambiguous).
   void build(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
@@ -72,10 +87,16 @@ class NeighborList {
   double reference_strain_ = 0.0;
   Vec<D> reference_lengths_ = Vec<D>::Zero();
   std::uint64_t builds_ = 0;
+  /// Σ travel since the last build or displacement check (update(…, travel, …); +inf if unknown).
+  double travel_ = 0.0;
+  bool crossed_ = false;  ///< a particle crossed the sheared boundary since the last build
   bool uses_cells_ = false;
   std::vector<double> half_diameter_;  ///< d_i/2 (set_pair_ranges(); empty: uniform range)
   // Cell storage (reused between builds).
   std::vector<std::uint32_t> cell_start_, cell_particles_;
+
+  /// The rebuild rule's check over the particles (update()).
+  bool check_displacements(const VecArray<D>& position, const LeesEdwardsBox<D>& box);
 };
 
 }  // namespace jamscale::sim
