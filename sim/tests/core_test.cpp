@@ -201,6 +201,22 @@ BOOST_AUTO_TEST_CASE(scaling_the_box_by_a_factor_that_is_not_finite_and_positive
   BOOST_TEST(box.length(1) == 15.0);
 }
 
+// A particle just below y = 0 (by less than half an ulp of L_y) is wrapped to y = 0 without a
+// crossing: y + L_y rounds to L_y, i.e. y = 0 of the image one up. Before, the x shift of the
+// crossing stayed and the crossing was reported (a jump by the offset in one step; review r10).
+BOOST_AUTO_TEST_CASE(wrapping_a_round_off_below_the_bottom_is_no_crossing) {
+  sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10), 0.3);  // offset 3
+  sim::Vec<2> r(1, -1e-17);
+  BOOST_TEST(box.wrap(r) == 0);
+  BOOST_TEST(r[0] == 1.0);
+  BOOST_TEST(r[1] == 0.0);
+  sim::Vec<2> real(1, -1e-3);  // a true crossing through the bottom: x shifted by the offset
+  BOOST_TEST(real.y() < 0);
+  BOOST_TEST(box.wrap(real) == -1);
+  BOOST_TEST(real[0] == 4.0, tt::tolerance(kRoundOff));
+  BOOST_TEST(real[1] == 10 - 1e-3, tt::tolerance(kRoundOff));
+}
+
 BOOST_AUTO_TEST_CASE(counter_rng_depends_only_on_its_keys) {
   sim::CounterRng a(7, sim::RngStream::kNoise, 3), b(7, sim::RngStream::kNoise, 3);
   sim::CounterRng other_particle(7, sim::RngStream::kNoise, 4), other_stream(7, sim::RngStream::kDiameters, 3);
@@ -409,7 +425,7 @@ void check_travel_bound_skips_only_checks(int n, double phi, std::uint64_t seed)
   }
   BOOST_TEST(below_skin > 100);
   BOOST_TEST(checked.builds() > 3u);
-  BOOST_TEST(crossings > 0);  // the +inf path ran too
+  BOOST_TEST(crossings > 0);  // the crossings' path (the bound gains s) ran too
 }
 
 BOOST_AUTO_TEST_CASE(a_travel_bound_gives_the_same_list_and_rebuilds_2d) {

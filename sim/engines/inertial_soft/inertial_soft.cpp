@@ -331,7 +331,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   elastic_energy_ = energy;
   contact_sums_ = {omega_sigma, virial, dashpot_dilation};
   if (params_.drag > 0.0) {
-    for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * peculiar_[i];
+    for (std::size_t i = 0; i < n; ++i) force_[i] -= params_.drag * predicted_peculiar[i];
   }
 }
 

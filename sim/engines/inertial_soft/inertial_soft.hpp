@@ -286,14 +286,14 @@ class InertialSoft final : public Engine<D> {
   std::vector<double> pair_mass_, pair_damping_;
   std::vector<double> pair_contact2_;  ///< d_ij² of each listed pair (the overlap test)
   std::vector<double> pair_gap_;       ///< |r_ij| − d_ij of each listed pair at the list build
-  /// The listed pairs (indices, ascending) with pair_gap_ ≤ candidate_level_: every pair that can
-  /// overlap while the list's separation change bound stays below that level.
   /// A candidate pair as the force loop reads it, in one record: (i, j), its index k in the list
   /// and its d_ij².
   struct Candidate {
     std::uint32_t i, j, k;
     double contact2;
   };
+  /// The listed pairs (in list order) with pair_gap_ ≤ candidate_level_: every pair that can
+  /// overlap while the list's separation change bound stays below that level.
   std::vector<Candidate> candidates_;
   double candidate_level_ = 0.0;
   double peculiar_travel_ = 0.0;  ///< Σ dt |u|max since the list build (+inf if unknown)

@@ -141,15 +141,22 @@ class LeesEdwardsBox {
       }
     }
     const double ly = lengths_[kGradient];
-    const double ny = box_detail::round_down(r[kGradient] / ly);
+    double ny = box_detail::round_down(r[kGradient] / ly);
     r[kGradient] -= ny * ly;
+    // Round-off at the upper edge (y just below 0, so that y + L_y rounds to L_y): the particle
+    // is at y = 0 of the image one up, i.e. it crossed once fewer. Counted before x is shifted:
+    // shifting x by the offset of a crossing that did not happen (and the caller's velocity
+    // jump) moved a particle by up to L_x/2 in one step (review r10).
+    if (r[kGradient] >= ly) {
+      r[kGradient] -= ly;
+      ny += 1.0;
+    }
     r[kFlow] -= ny * offset_;
     for (int a = 0; a < D; ++a) {
       if (a == kGradient) continue;
       r[a] -= box_detail::round_down(r[a] / lengths_[a]) * lengths_[a];
       if (r[a] >= lengths_[a]) r[a] -= lengths_[a];  // round-off at the upper edge
     }
-    if (r[kGradient] >= ly) r[kGradient] -= ly;
 #ifndef NDEBUG
     // In [0, L) up to the round-off of r − floor(r/L) L (which can leave −ε for r just below a
     // multiple of L); a NaN fails it.
