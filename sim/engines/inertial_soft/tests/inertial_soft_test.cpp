@@ -409,6 +409,50 @@ BOOST_AUTO_TEST_CASE(under_pressure_two_free_particles_dilate_with_the_box_by_ha
   BOOST_TEST(b.residual == residual, tt::tolerance(1e-4));
 }
 
+// The force loop visits only the candidate pairs (the listed pairs a bound on their separation
+// change lets come into contact; the list skips its displacement check while the drifts' travel
+// bound holds): after every step or two, its contacts are every overlapping pair of all N²/2,
+// found by brute force from the snapshot, at constant volume (the bounds in use) and pressure
+// (the dilation: every pair a candidate, every step checked). Review r10 suggested this check;
+// byte-identical timeseries showed it only on the scenes that were compared. With the candidate
+// level halved (a mutant of compute_forces) it fails after 252 advances.
+template <int D>
+void check_contacts_against_all_pairs(bool pressure) {
+  std::string text = pressure ? pressure_scene("", 50, D) : sheared_scene("", 50, D);
+  text.replace(text.find("particles = 64"), 14, "particles = 150");
+  auto engine = sim::make_engine<D>(sim::parse_scene(text, "candidates.toml"));
+  const double rate = 0.1 * (pressure ? 0.0 : 1.0);
+  std::size_t checked = 0, contacts = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const double dt = dynamic_cast<const sim::InertialSoft<D>&>(*engine).step();
+    engine->advance_to_strain(engine->strain() + (pressure ? 2e-4 : 2.0 * rate * dt));
+    const auto s = engine->snapshot(sim::kPositions | sim::kContacts);
+    std::size_t overlapping = 0;
+    for (std::size_t i = 0; i < s.position.size(); ++i) {
+      for (std::size_t j = i + 1; j < s.position.size(); ++j) {
+        const double reach = 0.5 * (s.diameter[i] + s.diameter[j]);
+        overlapping += s.box.minimum_image(s.position[j] - s.position[i]).squaredNorm() < reach * reach;
+      }
+    }
+    if (overlapping != s.contacts.size()) {
+      BOOST_ERROR("after advance " << k << " (strain " << engine->strain() << "): " << s.contacts.size()
+                                   << " contacts, " << overlapping << " overlapping pairs");
+      return;
+    }
+    ++checked;
+    contacts += overlapping;
+  }
+  BOOST_TEST(checked == 1500u);
+  // A dense flow: the check compared ~40 contacts per snapshot (65,339 in 1500 at 2D pressure).
+  BOOST_TEST(contacts > 1500u * 20u, "D = " << D << (pressure ? " pressure" : " volume"));
+}
+
+BOOST_AUTO_TEST_CASE(the_candidate_pairs_give_every_overlapping_pair_at_every_step) {
+  check_contacts_against_all_pairs<2>(false);
+  check_contacts_against_all_pairs<3>(false);
+  check_contacts_against_all_pairs<2>(true);
+}
+
 BOOST_AUTO_TEST_CASE(an_approaching_overlapping_pair_feels_spring_and_its_own_dashpot) {
   // Disks d = 1 and 1.4 at distance 1.1 (δ = 0.1) on the x axis, approaching at 0.5, no shear:
   // f = k δ + η v with η = 2 ζ √(k m_ij), ζ = −ln e/√(π² + ln² e), m_ij = m0 m1/(m0 + m1).
