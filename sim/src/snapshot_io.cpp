@@ -203,7 +203,11 @@ SnapshotState<D> read_xyz(const std::filesystem::path& file) {
     }
     s.diameter[i] = radius >= 0 ? 2.0 * num(radius) : num(diameter);
     if (!(s.diameter[i] > 0)) throw fail(ln, "particle " + std::to_string(i) + " has a size <= 0");
-    s.box.wrap(s.position[i]);
+    try {
+      s.box.wrap(s.position[i]);
+    } catch (const EngineError& e) {  // a position 2^31 box lengths away (box.hpp)
+      throw fail(ln, std::string("particle ") + std::to_string(i) + ": " + e.what());
+    }
   }
   return s;
 }

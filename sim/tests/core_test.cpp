@@ -141,6 +141,7 @@ BOOST_AUTO_TEST_CASE(malformed_snapshots_are_refused_with_file_and_line) {
       {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n2 2 1 0.5\n", ":4: z = 1 in a 2D state"},
       {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n2 2 0 -1\n", ":4: particle 1 has a size <= 0"},
       {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 x 0 0.5\n2 2 0 1\n", ":3: column 2 'x' is not a number"},
+      {"2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n1e300 2 0 1\n", ":4: particle 1: a particle at"},
   };
   for (const auto& c : cases) {
     std::ofstream(file) << c.text;
