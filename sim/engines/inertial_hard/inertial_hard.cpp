@@ -1271,8 +1271,9 @@ void InertialHard<D>::load_state(std::istream& in) {
     rebuild_time_ = r.not_nan("the list's rebuild time");  // +inf: never (unsheared)
     global_time_ = r.finite("the time of the last global update");
     cell_tilt_ = r.finite("the cells' tilt");
-    // The box's strain is the strain at the state's time (a sample's target, to round-off): a
-    // time far from it would put the box at a strain no run reaches.
+    // The box's strain is the strain at the state's time (a sample's target, to the round-off of
+    // (target − origin)/ε̇ · ε̇, a few 1e-16 relative; 1e-9 leaves seven orders of margin): a time
+    // far from it would put the box at a strain no run reaches.
     if (params_.shear_rate > 0.0 &&
         !(std::abs(box_.strain() - strain_at(now_)) <= 1e-9 * (1.0 + std::abs(box_.strain())))) {
       throw std::runtime_error("checkpoint: the time " + fmt(now_) + " is not the box's strain " +

@@ -421,11 +421,13 @@ void check_contacts_against_all_pairs(bool pressure) {
   std::string text = pressure ? pressure_scene("", 50, D) : sheared_scene("", 50, D);
   text.replace(text.find("particles = 64"), 14, "particles = 150");
   auto engine = sim::make_engine<D>(sim::parse_scene(text, "candidates.toml"));
-  const double rate = 0.1 * (pressure ? 0.0 : 1.0);
+  // Two steps of strain per advance: ε̇ dt with the scenes' ε̇ = 0.1 at constant volume; under
+  // pressure ε̇ ≈ 0.083 (𝓘 = 0.1) and dt ≈ 1.3e-3, so 2e-4 is about two steps too.
+  const double dt = dynamic_cast<const sim::InertialSoft<D>&>(*engine).step();
+  const double per_advance = pressure ? 2e-4 : 2.0 * 0.1 * dt;
   std::size_t checked = 0, contacts = 0;
   for (int k = 0; k < 1500; ++k) {
-    const double dt = dynamic_cast<const sim::InertialSoft<D>&>(*engine).step();
-    engine->advance_to_strain(engine->strain() + (pressure ? 2e-4 : 2.0 * rate * dt));
+    engine->advance_to_strain(engine->strain() + per_advance);
     const auto s = engine->snapshot(sim::kPositions | sim::kContacts);
     std::size_t overlapping = 0;
     for (std::size_t i = 0; i < s.position.size(); ++i) {
