@@ -96,6 +96,10 @@ BOOST_AUTO_TEST_CASE(hard_engine_numerics_have_defaults_ranges_and_a_solver_choi
                                "[numerics]\nsolver = \"dense\"\n"),
                       "exceeds its 2000"));
   BOOST_TEST(mentions(scene_problems(hard + "[numerics]\nstep_displacement = 0.5\n"), "step_displacement = 0.5 is out of range"));
+  // A skin thinner than the gap within which the contact solver needs every pair listed.
+  BOOST_TEST(mentions(scene_problems(hard + "[numerics]\nskin = 0.012\n"),
+                      "skin = 0.012 is out of range for overdamped-hard at step_displacement = 0.003: accepted skin > 0.015"));
+  BOOST_TEST(scene_problems(hard + "[numerics]\nskin = 0.05\n").empty());
   // A soft-particle key names the engines it belongs to.
   BOOST_TEST(mentions(scene_problems(replace(hard, "[model]", "[model]\nstiffness = 1.0")),
                       "stiffness does not apply to engine 'overdamped-hard' (it applies to: "

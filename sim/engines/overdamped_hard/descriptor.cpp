@@ -1,5 +1,6 @@
 #include "engines/overdamped_hard/descriptor.hpp"
 
+#include <sstream>
 #include <string>
 
 #include "engines/overdamped_hard/defaults.hpp"
@@ -56,6 +57,19 @@ void check(const Scene& s, std::vector<std::string>& problems) {
                        std::to_string(kDenseSolverMaxParticles) + " (use \"cholmod\")");
   }
   check_box_holds_neighbour_range(s, s.number("numerics", "skin"), problems);
+  OverdampedHardParams p;
+  p.step_displacement = s.number("numerics", "step_displacement");
+  p.contact_gap = s.number("numerics", "contact_gap");
+  p.skin = s.number("numerics", "skin");
+  const double guard = listed_gap_guard(p, 1.0, s.size_ratio);
+  if (!(guard < p.skin)) {
+    std::ostringstream m;
+    m << "[numerics] skin = " << p.skin << " is out of range for overdamped-hard at step_displacement = "
+      << p.step_displacement << ": accepted skin > " << guard
+      << " (the pairs within that gap of contact, the contact pattern's window and a step's landing reach, "
+         "must stay listed; or a smaller step_displacement)";
+    problems.push_back(m.str());
+  }
 }
 
 template <int D>

@@ -64,6 +64,11 @@ const typename OverdampedHard<D>::CounterRow OverdampedHard<D>::kCounterTable[] 
      [](Counters& c) -> std::uint64_t& { return c.contact.exact_factor_cg_failures; }},
 };
 
+double listed_gap_guard(const OverdampedHardParams& params, double d_small, double d_max) {
+  const double window = std::max(kPatternWindow * d_small, 2.0 * params.contact_gap);
+  return std::max(window, landing_reach(params.step_displacement, d_small, d_max, params.skin) + 0.5 * params.contact_gap);
+}
+
 template <int D>
 OverdampedHard<D>::OverdampedHard(Particles<D> particles, LeesEdwardsBox<D> box, const OverdampedHardParams& params)
     : particles_(std::move(particles)),
@@ -92,6 +97,20 @@ OverdampedHard<D>::OverdampedHard(Particles<D> particles, LeesEdwardsBox<D> box,
   restoration_settings_.contact_gap = params.contact_gap;
   restoration_settings_.d_small = d_small_;
   restoration_settings_.engine = kName;
+  // The contact solver's pattern, the touching pairs and the landing search read only listed
+  // pairs: every pair within `guard` of contact must be listed at every step, not only the
+  // overlapping ones the list's rule guarantees. A list of cutoff d_max + guard and skin
+  // skin − guard has the same range and is rebuilt before any pair not listed can come within
+  // d_max + guard.
+  const double guard = listed_gap_guard(params, d_small_, cutoff_);
+  if (!(guard < params.skin)) {
+    std::ostringstream m;
+    m << "overdamped-hard: [numerics] skin = " << params.skin << " is too thin: the pairs within " << guard
+      << " d_s of contact (the contact pattern's window, a step's landing reach) must stay listed; accepted: skin > "
+      << guard << " (or a smaller step_displacement)";
+    throw EngineError(EngineError::Kind::kInvalid, m.str());
+  }
+  neighbors_ = NeighborList<D>(cutoff_ + guard, params.skin - guard);
   for (auto& r : particles_.position) box_.wrap(r);
   try {
     neighbors_.build(particles_.position, box_);
@@ -226,7 +245,7 @@ Landing OverdampedHard<D>::plan_step(const Solution& s, double max_dt) const {
   // Where the pattern window holds the landing reach (the default: 0.010 against 0.015 d_s), the
   // pairs within it at the last geometry (this configuration's) are the only candidates, and the
   // same landing is found as over the whole list, for a fraction of the pairs.
-  const double reach = landing_reach(params_.step_displacement, d_small_, cutoff_, neighbors_.skin());
+  const double reach = landing_reach(params_.step_displacement, d_small_, cutoff_, params_.skin);
   const std::vector<Pair>& candidates =
       reach + 0.5 * params_.contact_gap < pattern_window() ? near_ : neighbors_.pairs();
   Landing landing = first_closing<D>(candidates, particles_.position, particles_.diameter, box_, s.nonaffine, rate,

@@ -84,6 +84,12 @@ struct OverdampedHardParams {
   Factor factor = factor_policy_named(overdamped_hard_defaults::kFactor);
 };
 
+/// The gap (units of d_s) within which every pair must stay listed at every step: the contact
+/// pattern's window and a step's landing reach (the solver, the touching pairs and the landing
+/// search read only listed pairs). The engine needs skin > this; its list is rebuilt before a
+/// pair not listed can come within d_max + this.
+double listed_gap_guard(const OverdampedHardParams& params, double d_small, double d_max);
+
 template <int D>
 class OverdampedHard final : public Engine<D> {
  public:

@@ -412,4 +412,28 @@ BOOST_AUTO_TEST_CASE(an_overlap_beyond_the_budget_stops_with_the_pair_named) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(a_skin_thinner_than_the_pairs_it_must_keep_listed_is_refused) {
+  // The solver's pattern window (0.015 d_s at the default contact gap) and a step's landing reach
+  // (3e-3 (2 + (1 + 2 skin)/1) d_s here) must stay listed: a skin of 0.012 cannot keep them,
+  // 0.05 can.
+  sim::Particles<2> p;
+  p.resize(2);
+  p.position[0] = sim::Vec<2>(2, 2);
+  p.position[1] = sim::Vec<2>(5, 4);
+  auto prm = params(1.0);
+  prm.skin = 0.012;
+  try {
+    sim::OverdampedHard<2> e(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), prm);
+    BOOST_FAIL("accepted a skin of 0.012");
+  } catch (const sim::EngineError& err) {
+    BOOST_TEST((err.kind() == sim::EngineError::Kind::kInvalid));
+    BOOST_TEST(std::string(err.what()).find("skin = 0.012") != std::string::npos, err.what());
+    BOOST_TEST(std::string(err.what()).find("too thin") != std::string::npos, err.what());
+  }
+  prm.skin = 0.05;
+  sim::OverdampedHard<2> e(p, sim::LeesEdwardsBox<2>(sim::Vec<2>(8, 8)), prm);
+  e.advance_to_strain(0.01);
+  BOOST_TEST(e.strain() >= 0.01 - 1e-12);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
