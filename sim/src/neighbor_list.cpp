@@ -67,10 +67,10 @@ template <int D>
 double NeighborList<D>::separation_change_bound(const LeesEdwardsBox<D>& box) const {
   const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
   const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
-  // u ≤ travel_, plus s for the sheared images' shift of a particle that crossed the y boundary
-  // (the error the rule's s bounds, file comment).
+  // u ≤ travel_, plus s for a particle that crossed the y boundary: its image next to where it
+  // was at the build moves with the sheared images, by up to s more than its own travel.
   const double u = travel_ + (crossed_ ? s : 0.0);
-  return 2.0 * (u + s) + s + dl;
+  return 2.0 * u + s + dl;
 }
 
 template <int D>
@@ -86,7 +86,7 @@ bool NeighborList<D>::check_displacements(const VecArray<D>& position,
   }
   const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
   const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
-  if (2.0 * (std::sqrt(u2) + s) + s + dl > skin_) {
+  if (2.0 * std::sqrt(u2) + s + dl > skin_) {
     build(position, box);
     return true;
   }

@@ -416,6 +416,15 @@ void check_travel_bound_skips_only_checks(int n, double phi, std::uint64_t seed)
       at_build = p.position;
       box_at_build = box;
     }
+    // Every overlapping pair (closer than its own d_ij) is listed.
+    const std::set<sim::Pair> listed(bounded.pairs().begin(), bounded.pairs().end());
+    for (const auto& q : sim::brute_force_pairs<D>(p.position, box, 1.4)) {
+      const double contact = 0.5 * (d[q.i] + d[q.j]);
+      if (box.minimum_image(p.position[q.j] - p.position[q.i]).norm() < contact) {
+        BOOST_TEST(listed.count(q) == 1u, "D=" << D << " step " << step << ": (" << q.i << ","
+                                                << q.j << ") overlaps, not listed");
+      }
+    }
     const double bound = bounded.separation_change_bound(box);
     for (const auto& q : bounded.pairs()) {
       const double now = box.minimum_image(p.position[q.j] - p.position[q.i]).norm();

@@ -10,10 +10,15 @@
 /// axis the list is built from all pairs (reported by uses_cells()).
 ///
 /// Rebuild rule: the list holds all pairs closer than cutoff + skin at the last build. A pair's
-/// separation has since changed by at most 2 (u + s) + s + Σ|ΔL_a|, where u is the largest particle
-/// displacement (minimum image of r − r_ref), s = |Δγ| L_y the shift of the sheared images (which
-/// also bounds the error of u for a particle that crossed the y boundary) and ΔL the change of the
-/// box lengths; the list is rebuilt before that bound exceeds the skin.
+/// separation has since changed by at most 2 u + s + Σ|ΔL_a|, where u is the largest particle
+/// displacement (minimum image of r − r_ref), s = |Δγ| L_y the shift of the sheared images and ΔL
+/// the change of the box lengths; the list is rebuilt before that bound exceeds the skin. Why:
+/// with y_i = r_i + n_i (offset, L_y) (n_i the particle's net crossings of the y boundary since the
+/// build, the image vector at the current strain), the minimum image of r_j − r_i is that of
+/// y_j − y_i, and u measures |y_i − y_i(build)| exactly (a wrap moves r_i by an image vector of the
+/// current strain, which the minimum image removes); y_j − y_i changes by at most 2 u and the image
+/// vector between the pair's images by at most s (+ ΔL). A crossing adds no error to u: the s in
+/// the bound is the pair's image shift, as LAMMPS adds the corner displacement of a deforming box.
 ///
 /// Per-pair ranges (set_pair_ranges()): a pair is listed when closer than d_ij + skin, d_ij =
 /// (d_i + d_j)/2 its own contact distance, instead of cutoff + skin for every pair. The rule above
@@ -66,7 +71,7 @@ class NeighborList {
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel,
               BoundaryCrossings crossings);
   /// After update(…, travel, crossings): a bound on how much the separation of every pair has
-  /// changed since the last build, the rule's 2 (T + s) + s + Σ|ΔL| (+inf if unknown). A listed
+  /// changed since the last build, the rule's 2 T + s + Σ|ΔL| (+inf if unknown). A listed
   /// pair whose gap |r_ij| − d_ij at the build exceeds it cannot overlap.
   double separation_change_bound(const LeesEdwardsBox<D>& box) const;
   /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
