@@ -124,11 +124,18 @@ class LeesEdwardsBox {
   /// Puts r back into [0, L): crossing the y boundary shifts x by ∓offset (and returns the number
   /// of crossings, +1 for leaving through the top) so the caller can shift velocities by ∓ε̇ L_y.
   int wrap(Vec<D>& r) const {
-    // Already inside (most calls, every step): the general path below would subtract 0 · L and
-    // 0 · offset, leaving r as it is (up to the sign of a zero coordinate).
+    // Already inside (most calls, every step): the general path would subtract 0 · L and
+    // 0 · offset, leaving r as it is (up to the sign of a zero coordinate). This test is inlined
+    // into the engines' drift loops, the rest is not (the call was 7 % of a 3D step).
     bool inside = true;
-    for (int a = 0; a < D; ++a) inside = inside && r[a] >= 0.0 && r[a] < lengths_[a];
+    for (int a = 0; a < D; ++a) inside = inside & (r[a] >= 0.0) & (r[a] < lengths_[a]);
     if (inside) return 0;
+    return wrap_outside(r);
+  }
+
+ private:
+  /// wrap() of a position outside [0, L) (or not a number).
+  [[gnu::noinline]] int wrap_outside(Vec<D>& r) const {
     // A particle 2^31 box lengths away has not crossed the boundary but blown up (the crossings
     // returned are an int, round_down's cast is undefined from 2^63, and from 2^52 box lengths a
     // double holds no position inside the box); so has a NaN. Refused as such (found by the
@@ -165,6 +172,7 @@ class LeesEdwardsBox {
     return static_cast<int>(ny);
   }
 
+ public:
   /// Affine velocity V_aff(r) = ε̇ y x̂ (y measured from the bottom of the box).
   Vec<D> affine_velocity(const Vec<D>& r, double shear_rate) const {
     Vec<D> v = Vec<D>::Zero();
