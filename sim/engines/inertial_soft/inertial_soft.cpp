@@ -297,13 +297,31 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   // find_overlap() with the pair's d_ij² read from an array per listed pair (one load instead of
   // two diameters, an addition and two products per listed pair); the same numbers. (Reading the
   // positions and the box through locals as well was 4 % slower in 2D.)
+  // Two passes: the overlap test of every candidate, without a branch (an overlapping candidate's
+  // index is kept: about one candidate in ten, at random, so the branch of a single pass was
+  // mispredicted and held the loads of the next pairs), then the forces of the overlapping ones,
+  // their r_ij computed again by the same operations (the same numbers). !(r2 >= d_ij²) keeps a
+  // NaN distance as a contact, as the single pass did (check_overlap() then stops the run).
+  overlapping_.resize(candidates_.size());
+  std::size_t overlaps = 0;
+  {
+    const LeesEdwardsBox<D> box = box_;
+    const Vec<D>* const xp = particles_.position.data();
+    const Candidate* const cp = candidates_.data();
+    std::uint32_t* const out = overlapping_.data();
+    for (std::size_t q = 0; q < candidates_.size(); ++q) {
+      const Vec<D> r = box.minimum_image(xp[cp[q].j] - xp[cp[q].i]);
+      out[overlaps] = std::uint32_t(q);
+      overlaps += !(r.squaredNorm() >= cp[q].contact2);
+    }
+  }
   const auto& dia = particles_.diameter;
   PairOverlap<D> c;
-  for (const Candidate& q : candidates_) {
+  for (std::size_t o = 0; o < overlaps; ++o) {
+    const Candidate& q = candidates_[overlapping_[o]];
     const std::uint32_t k = q.k;
     const Vec<D> r = box_.minimum_image(particles_.position[q.j] - particles_.position[q.i]);
     const double r2 = r.squaredNorm();
-    if (r2 >= q.contact2) continue;
     const double dist = std::sqrt(r2);
     c = PairOverlap<D>{q.i, q.j, r, dist, 0.5 * (dia[q.i] + dia[q.j]) - dist};
     const double vn = normal_velocity(c, vel) + dilation_ * c.distance;

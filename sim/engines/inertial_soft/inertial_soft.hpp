@@ -295,6 +295,9 @@ class InertialSoft final : public Engine<D> {
   /// The listed pairs (in list order) with pair_gap_ ≤ candidate_level_: every pair that can
   /// overlap while the list's separation change bound stays below that level.
   std::vector<Candidate> candidates_;
+  /// The candidates (by index in candidates_) that overlap this step, found by compute_forces()'s
+  /// first pass.
+  std::vector<std::uint32_t> overlapping_;
   double candidate_level_ = 0.0;
   double peculiar_travel_ = 0.0;  ///< Σ dt |u|max since the list build (+inf if unknown)
   double strain_at_build_ = 0.0;  ///< when pair_gap_ was measured
