@@ -183,14 +183,32 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
       const std::size_t first = pairs_.size();
       const auto ci = cell_coords(position[i]);
       const double ri = per_pair ? half_diameter_[i] + skin_ : 0.0;
+      // The neighbouring cells' coordinates along each axis, ci − 1, ci, ci + 1 wrapped into
+      // [0, n): cell_index()'s modulo by comparisons (two integer divisions per axis and cell were
+      // most of a build's time).
+      std::array<std::array<int, 3>, D> wrapped{};
+      for (int a = 0; a < D; ++a) {
+        for (int o = 0; o < 3; ++o) {
+          int v = ci[a] + o - 1;
+          if (v < 0) v += n[a];
+          if (v >= n[a]) v -= n[a];
+          wrapped[a][o] = v;
+        }
+      }
       for (int k = 0; k < kNeighbours; ++k) {
-        std::array<int, D> cj = ci;
+        std::array<int, D> offset{};
         int code = k;
         for (int a = 0; a < D; ++a) {
-          cj[a] += code % 3 - 1;
+          offset[a] = code % 3;
           code /= 3;
         }
-        const int c = cell_index(cj);
+        int c = 0;
+        for (int a = D - 1; a >= 0; --a) c = c * n[a] + wrapped[a][offset[a]];
+        assert((c == [&] {
+          std::array<int, D> cj = ci;
+          for (int a = 0; a < D; ++a) cj[a] += offset[a] - 1;
+          return cell_index(cj);
+        }()));
         for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
           const std::uint32_t j = cell_particles_[q];
           if (j <= i) continue;
