@@ -298,7 +298,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   // two diameters, an addition and two products per listed pair); the same numbers. (Reading the
   // positions and the box through locals as well was 4 % slower in 2D.)
   // Two passes: the overlap test of every candidate, without a branch (an overlapping candidate's
-  // index is kept: about one candidate in ten, at random, so the branch of a single pass was
+  // index is kept: under a tenth of the candidates, at random, so the branch of a single pass was
   // mispredicted and held the loads of the next pairs), then the forces of the overlapping ones,
   // their r_ij computed again by the same operations (the same numbers). !(r2 >= d_ij²) keeps a
   // NaN distance as a contact, as the single pass did (check_overlap() then stops the run).
