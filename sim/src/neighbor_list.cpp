@@ -10,6 +10,12 @@
 
 namespace jamscale::sim {
 
+namespace {
+// Both rebuild tests keep a relative 1e-12 of the skin: the bound can be met exactly (a pair
+// moving head-on at the largest displacement), and it is computed with round-off.
+constexpr double kCompareMargin = 1e-12;
+}  // namespace
+
 template <int D>
 std::vector<Pair> brute_force_pairs(const VecArray<D>& position, const LeesEdwardsBox<D>& box,
                                     double range) {
@@ -54,9 +60,10 @@ bool NeighborList<D>::update(const VecArray<D>& position, const LeesEdwardsBox<D
   // displacement's norm to within √3 ε L_max), which the bound gains per call (4 ε L_max); the
   // comparison itself keeps a relative 1e-12 of the skin.
   constexpr double kRoundOffPerCall = 4.0 * std::numeric_limits<double>::epsilon();
-  constexpr double kCompareMargin = 1e-12;
   travel_ += travel + kRoundOffPerCall * box.lengths().maxCoeff();
   crossed_ = crossed_ || crossings == BoundaryCrossings::kSome;
+  strain_path_ += std::abs(box.strain() - last_strain_);
+  last_strain_ = box.strain();
   if (builds_ != 0 && reference_.size() == position.size()) {
     if (separation_change_bound(box) < skin_ * (1.0 - kCompareMargin)) return false;
   }
@@ -67,9 +74,11 @@ template <int D>
 double NeighborList<D>::separation_change_bound(const LeesEdwardsBox<D>& box) const {
   const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
   const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
-  // u ≤ travel_, plus s for a particle that crossed the y boundary: its image next to where it
-  // was at the build moves with the sheared images, by up to s more than its own travel.
-  const double u = travel_ + (crossed_ ? s : 0.0);
+  // u ≤ travel_, plus, for a particle that crossed the y boundary, how far its image next to
+  // where it was at the build has moved with the sheared images since the crossing: at most the
+  // strain's path since the build times L_y (s itself while the strain only grows, as in every
+  // engine that passes a travel; a strain that went back and forth would leave s short of it).
+  const double u = travel_ + (crossed_ ? strain_path_ * box.length(kGradient) : 0.0);
   return 2.0 * u + s + dl;
 }
 
@@ -86,12 +95,13 @@ bool NeighborList<D>::check_displacements(const VecArray<D>& position,
   }
   const double s = std::abs(box.strain() - reference_strain_) * box.length(kGradient);
   const double dl = (box.lengths() - reference_lengths_).cwiseAbs().sum();
-  if (2.0 * std::sqrt(u2) + s + dl > skin_) {
+  if (2.0 * std::sqrt(u2) + s + dl >= skin_ * (1.0 - kCompareMargin)) {
     build(position, box);
     return true;
   }
-  // The measured u bounds the displacements from here on (with the travel to come, and s for the
-  // crossings' image shift, which u already holds for those that crossed so far).
+  // The measured u bounds the displacements from here on with the travel to come; a particle
+  // that crossed keeps gaining an image shift as the strain moves on, which crossed_ and the
+  // strain's path cover (separation_change_bound).
   travel_ = std::sqrt(u2);
   return false;
 }
@@ -231,6 +241,8 @@ void NeighborList<D>::build(const VecArray<D>& position, const LeesEdwardsBox<D>
   reference_lengths_ = box.lengths();
   travel_ = 0.0;
   crossed_ = false;
+  strain_path_ = 0.0;
+  last_strain_ = box.strain();
   ++builds_;
 }
 

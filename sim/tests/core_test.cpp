@@ -446,6 +446,40 @@ BOOST_AUTO_TEST_CASE(a_travel_bound_gives_the_same_list_and_rebuilds_3d) {
   check_travel_bound_skips_only_checks<3>(350, 0.6, 5);
 }
 
+// A strain that turns back: particle A crosses the sheared boundary at strain 0.04 (its x shifted
+// by the offset, 0.4), then the strain returns to that of the build (s = 0). A keeps the shift
+// and has come 0.38 closer to B, a pair not listed at the build: the travel path must check
+// (the strain's path, 0.08, times L_y) and rebuild as the measured path does.
+BOOST_AUTO_TEST_CASE(a_travel_bound_holds_when_the_strain_turns_back) {
+  sim::LeesEdwardsBox<2> box(sim::Vec<2>(10, 10));
+  sim::VecArray<2> p{sim::Vec<2>(5, 9.99), sim::Vec<2>(0, 0)};
+  sim::LeesEdwardsBox<2> ahead = box;
+  ahead.set_strain(0.04);
+  sim::Vec<2> crossed = p[0] + sim::Vec<2>(0, 0.02);
+  BOOST_TEST(ahead.wrap(crossed) != 0);
+  const double shift = crossed[0] - 5.0;  // ∓ 0.4, the offset at strain 0.04
+  BOOST_TEST(std::abs(shift) == 0.4, tt::tolerance(1e-12));
+  p[1] = sim::Vec<2>(5.0 + 4.0 * shift, 0.49);  // 1.68 from A's image at the build
+  sim::NeighborList<2> checked(1.0, 0.5), bounded(1.0, 0.5);
+  checked.build(p, box);
+  bounded.build(p, box);
+  BOOST_TEST(bounded.pairs().empty());
+  const double then = box.minimum_image(p[1] - p[0]).norm();
+  p[0] = crossed;  // strain 0.04: A crossed (it moved by 0.02)
+  checked.update(p, ahead);
+  bounded.update(p, ahead, 0.02, sim::BoundaryCrossings::kSome);
+  BOOST_TEST(checked.builds() == 1u);  // 2 u + s = 0.44 < skin: no rebuild yet
+  BOOST_TEST(bounded.builds() == 1u);
+  checked.update(p, box);  // back at strain 0, A not moved
+  bounded.update(p, box, 0.0, sim::BoundaryCrossings::kNone);
+  const double now = box.minimum_image(p[1] - p[0]).norm();
+  BOOST_TEST(then - now > 0.38);  // beyond 2 × travel + s = 0.04, the bound without the path
+  BOOST_TEST(checked.builds() == 2u);  // measured u = 0.4: 2 u > skin
+  BOOST_TEST(bounded.builds() == checked.builds());
+  BOOST_TEST((bounded.pairs() == checked.pairs()));
+  BOOST_TEST(bounded.pairs().size() == 1u);
+}
+
 BOOST_AUTO_TEST_CASE(small_boxes_use_all_pairs_and_too_small_boxes_are_refused) {
   const auto d = sim::make_diameters(10, sim::Dispersity::kMonodisperse, 1.0, 1);
   const auto box = sim::box_for_packing_fraction<2>(d, 0.55);  // L ≈ 3.78 < 3 cells of 1.3

@@ -65,13 +65,15 @@ class NeighborList {
   /// The same rule, given `travel`: a bound on how far any particle has moved since the previous
   /// update (+inf if unknown), and whether a particle crossed the sheared y boundary in that time.
   /// While the bound T on u that these give (the sum of the travels since the last build or the
-  /// last displacement check, + s after a crossing) satisfies the rule (with a margin for
+  /// last displacement check, + the strain's path since the build times L_y after a crossing:
+  /// s while the strain only grows) satisfies the rule (with a margin for
   /// round-off), the check over the particles is skipped: it would not rebuild. The list, and when
   /// it is rebuilt, are those of update().
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel,
               BoundaryCrossings crossings);
   /// After update(…, travel, crossings): a bound on how much the separation of every pair has
-  /// changed since the last build, the rule's 2 T + s + Σ|ΔL| (+inf if unknown). A listed
+  /// changed since the last build, the rule's 2 u + s + Σ|ΔL| with u bounded by T (+inf if
+  /// unknown). A listed
   /// pair whose gap |r_ij| − d_ij at the build exceeds it cannot overlap.
   double separation_change_bound(const LeesEdwardsBox<D>& box) const;
   /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
@@ -94,7 +96,9 @@ class NeighborList {
   std::uint64_t builds_ = 0;
   /// Σ travel since the last build or displacement check (update(…, travel, …); +inf if unknown).
   double travel_ = 0.0;
-  bool crossed_ = false;  ///< a particle crossed the sheared boundary since the last build
+  bool crossed_ = false;      ///< a particle crossed the sheared boundary since the last build
+  double strain_path_ = 0.0;  ///< Σ |Δγ| over update(…, travel, …) calls since the last build
+  double last_strain_ = 0.0;  ///< the strain at the last build or update(…, travel, …)
   bool uses_cells_ = false;
   std::vector<double> half_diameter_;  ///< d_i/2 (set_pair_ranges(); empty: uniform range)
   // Cell storage (reused between builds).
