@@ -66,15 +66,14 @@ class NeighborList {
   /// update (+inf if unknown), and whether a particle crossed the sheared y boundary in that time.
   /// While the bound T on u that these give (the sum of the travels since the last build or the
   /// last displacement check, + the strain's path since the build times L_y after a crossing:
-  /// s while the strain only grows) satisfies the rule (with a margin for
-  /// round-off), the check over the particles is skipped: it would not rebuild. The list, and when
-  /// it is rebuilt, are those of update().
+  /// s while the strain only grows) satisfies the rule (with a margin for round-off), the check
+  /// over the particles is skipped: it would not rebuild. The list, and when it is rebuilt, are
+  /// those of update().
   bool update(const VecArray<D>& position, const LeesEdwardsBox<D>& box, double travel,
               BoundaryCrossings crossings);
   /// After update(…, travel, crossings): a bound on how much the separation of every pair has
   /// changed since the last build, the rule's 2 u + s + Σ|ΔL| with u bounded by T (+inf if
-  /// unknown). A listed
-  /// pair whose gap |r_ij| − d_ij at the build exceeds it cannot overlap.
+  /// unknown). A listed pair whose gap |r_ij| − d_ij at the build exceeds it cannot overlap.
   double separation_change_bound(const LeesEdwardsBox<D>& box) const;
   /// Rebuilds unconditionally. Throws std::invalid_argument if the box is smaller than twice the
   /// list range (minimum image would be ambiguous).
