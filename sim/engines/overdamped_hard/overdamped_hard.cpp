@@ -20,6 +20,10 @@ constexpr const char* kName = "overdamped-hard";
 // the pattern adds little fill beyond the contacts, whose candidates not in contact are explicit
 // zeros in every factor and solve (docs/benchmarks.md has the measurements that chose it).
 constexpr double kPatternWindow = 0.015;
+// The window at this smallest diameter and contact gap (at least twice the gap).
+double pattern_window_of(double d_small, double contact_gap) {
+  return std::max(kPatternWindow * d_small, 2.0 * contact_gap);
+}
 // Shorter retries of a step whose restoration failed (a quarter each: second-order gap errors
 // shrink sixteenfold), before the engine gives up.
 constexpr int kMaxStepRetries = 6;
@@ -65,8 +69,8 @@ const typename OverdampedHard<D>::CounterRow OverdampedHard<D>::kCounterTable[] 
 };
 
 double listed_gap_guard(const OverdampedHardParams& params, double d_small, double d_max) {
-  const double window = std::max(kPatternWindow * d_small, 2.0 * params.contact_gap);
-  return std::max(window, landing_reach(params.step_displacement, d_small, d_max, params.skin) + 0.5 * params.contact_gap);
+  const double reach = landing_reach(params.step_displacement, d_small, d_max, params.skin);
+  return std::max(pattern_window_of(d_small, params.contact_gap), reach + 0.5 * params.contact_gap);
 }
 
 template <int D>
@@ -122,7 +126,7 @@ OverdampedHard<D>::OverdampedHard(Particles<D> particles, LeesEdwardsBox<D> box,
 
 template <int D>
 double OverdampedHard<D>::pattern_window() const {
-  return std::max(kPatternWindow * d_small_, 2.0 * params_.contact_gap);
+  return pattern_window_of(d_small_, params_.contact_gap);
 }
 
 template <int D>
