@@ -32,8 +32,11 @@ if(JAMSCALE_WERROR)
   add_compile_options(-Werror)
 endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  # GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329).
-  add_compile_options(-Wno-restrict)
+  # GCC 12 false positives inside libstdc++'s char_traits on std::string concatenation and
+  # assignment at -O2 (GCC bugs 105329, 105651, 105762), seen or not as inlining goes: the last
+  # three showed in 11 objects, all at char_traits.h:407 and :431, once they were built with
+  # precompiled headers (cmake/JamscalePch.cmake). ASan checks the bounds at run time.
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds)
 endif()
 
 include(JamscaleVersion)   # build-time git commit -> jamscale::version target
@@ -74,3 +77,7 @@ if(JAMSCALE_COMPONENTS STREQUAL "all")
   add_subdirectory(verification)
   add_subdirectory(fuzz)
 endif()
+
+# After every target: which of them reuse a precompiled header (cmake/JamscalePch.cmake).
+include(JamscalePch)
+jamscale_use_precompiled_headers()
