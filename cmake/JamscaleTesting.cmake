@@ -15,6 +15,12 @@ function(jamscale_boost_test_setup)
   target_compile_definitions(jamscale_test_main PUBLIC BOOST_TEST_DYN_LINK)
 endfunction()
 
+# The tests' own code is compiled at -O1 in the optimized builds (Release, RelWithDebInfo): it
+# calls the libraries it tests, which keep the build's -O3 or -O2, and -O1 compiles a test object
+# in 0.6-0.7 of the time -O3 takes (5 test objects, 2026-12-24). The test donor of the
+# precompiled header takes the same option (cmake/JamscalePch.cmake).
+set(JAMSCALE_TEST_CODE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O1>")
+
 # Tests a build leaves out entirely (neither built nor registered): the sanitizer preset asan-fast
 # names the integration tests (CMakePresets.json), which its CI run does not execute, so that
 # their compilation under ASan does not count against the CI budget either.
@@ -32,6 +38,7 @@ function(jamscale_add_boost_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE jamscale_test_main ${T_LIBS})
+  target_compile_options(${T_NAME} PRIVATE ${JAMSCALE_TEST_CODE_OPTIONS})
   set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
   set(_filter)
   if(T_APART)
