@@ -1,18 +1,22 @@
 // jamscale-verify: runs the verification claims (Table 1, Appendix C) and the paper checks, and
 // writes DIR/verification.md, DIR/verification.json and DIR/figures/ (default DIR build/report).
-// --list prints the claim ids of a tier (the verification ctests are made from it);
+// --list prints the claim ids of a tier (the verification ctests are made from it), --list-campaigns
+// each with the campaigns it runs (each campaign is a ctest fixture of its claims);
 // --results-markdown OUT --from DIR writes the results page (docs/results.md) from a report.
 // Exit 0 on success; 1 when a claim's or a convergence table's evaluation failed (a run failed, an observable is missing:
 // the report is still written and says which); 2 on bad usage; 77 when --only names a claim that
 // cannot be run yet (ctest reports it as skipped, never as passed).
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <regex>
+#include <set>
+#include <utility>
 
 #include "cli_support.hpp"
 #include "jamscale/theory/exponents.hpp"
@@ -268,6 +272,10 @@ int run(int argc, char** argv) {
   app.add_option("--runs", runs, "where the campaign runs live (finished runs are reused)")
       ->capture_default_str();
   app.add_flag("--list", list, "print the claim ids of --tier, one a line, and exit");
+  bool list_campaigns = false;
+  app.add_flag("--list-campaigns", list_campaigns,
+               "print each claim id of --tier, a tab and the campaigns it runs at --tier (space-separated, "
+               "none for a claim the tier does not measure), one claim a line, and exit");
   app.add_option("--results-markdown", results_page,
                  "write the results page (markdown) from the report in --from, and exit");
   fs::path results_html;
@@ -347,6 +355,23 @@ int run(int argc, char** argv) {
 
   if (list) {
     for (const auto& id : v::tier_claim_ids(v::load_claims(claims_file), tier)) std::cout << id << '\n';
+    return 0;
+  }
+  if (list_campaigns) {
+    const auto claims = v::load_claims(claims_file);
+    for (const auto& id : v::tier_claim_ids(claims, tier)) {
+      const auto c = std::find_if(claims.begin(), claims.end(), [&](const v::Claim& x) { return x.id == id; });
+      std::set<std::string> campaigns;
+      if (const auto t = c->tiers.find(tier); t != c->tiers.end()) {
+        for (const auto& spec : t->second) {
+          if (!spec.campaign.empty()) campaigns.insert(spec.campaign);
+        }
+      }
+      std::cout << id << '\t';
+      const char* sep = "";
+      for (const auto& k : campaigns) std::cout << std::exchange(sep, " ") << k;
+      std::cout << '\n';
+    }
     return 0;
   }
   if (!results_page.empty()) return write_results_page(results_page, results_from, claims_file, results_note, false);

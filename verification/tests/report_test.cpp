@@ -459,6 +459,21 @@ BOOST_AUTO_TEST_CASE(a_campaign_runs_alone_as_a_sweep_and_collect_names_what_is_
   BOOST_TEST(unknown.err.find("did you mean 'tiny'") != std::string::npos, unknown.err);
 }
 
+BOOST_AUTO_TEST_CASE(list_campaigns_names_each_claims_campaigns_at_the_tier) {
+  // The verification ctests' campaign fixtures come from these lines
+  // (verification/cmake/add_claim_ctests.cmake): a claim without a measurement at the tier has none.
+  ReportDir d;
+  const fs::path claims = write_test_claims(d.dir / "in");
+  const auto quick = jamscale::testing::run_captured(
+      std::string(JAMSCALE_VERIFY_EXE) + " --claims " + claims.string() + " --tier quick --list-campaigns", d.dir);
+  BOOST_REQUIRE_MESSAGE(quick.exit_code == 0, quick.err);
+  BOOST_TEST(quick.out == "cannot.run\t\ntiny.lever\ttiny\ntiny.lever_rate\ttinyhard\n");
+  const auto full = jamscale::testing::run_captured(
+      std::string(JAMSCALE_VERIFY_EXE) + " --claims " + claims.string() + " --tier full --list-campaigns", d.dir);
+  BOOST_REQUIRE_MESSAGE(full.exit_code == 0, full.err);
+  BOOST_TEST(full.out == "cannot.run\t\ntiny.lever\t\ntiny.lever_rate\t\n");
+}
+
 BOOST_AUTO_TEST_CASE(exit_codes_say_what_happened) {
   ReportDir d;
   const std::string claims = " --claims " + write_test_claims(d.dir / "in").string();
