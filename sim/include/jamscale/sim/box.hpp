@@ -128,7 +128,16 @@ class LeesEdwardsBox {
     // 0 · offset, leaving r as it is (up to the sign of a zero coordinate). This test is inlined
     // into the engines' drift loops, the rest is not (the call was 7 % of a 3D step).
     bool inside = true;
+    // Bitwise on purpose (no branch per coordinate); clang would ask for && (its asan-fast and
+    // fuzz builds printed that in every object instantiating wrap).
+#if defined(__clang__)
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wbitwise-instead-of-logical"
+#endif
     for (int a = 0; a < D; ++a) inside = inside & (r[a] >= 0.0) & (r[a] < lengths_[a]);
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
     if (inside) return 0;
     return wrap_outside(r);
   }
