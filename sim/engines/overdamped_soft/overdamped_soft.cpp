@@ -56,9 +56,21 @@ void OverdampedSoft<D>::rates(const VecArray<D>& position, const LeesEdwardsBox<
   out.volume_rate = params_.pressure_control ? barostat_.volume_rate(out.pressure) : 0.0;
   const double dilation = out.volume_rate / D;  // d ln L / dt
   const double inv_drag = 1.0 / params_.drag;
+  // V_i = F_i/ξ + (ε̇ y_i x̂ + (d ln L/dt) R_i), the drift built from its components in registers,
+  // the same operations as box.affine_velocity() + dilation R_i (0 + … kept: it turns −0 into +0).
+  // Through affine_velocity()'s vector, stored in halves and loaded whole, every particle waited
+  // on a failed store forwarding: 23 % of rates() in a 2D N = 256 run (perf annotate).
+  static_assert(kFlow == 0 && kGradient == 1);
+  const double rate = params_.shear_rate;
   for (std::size_t i = 0; i < n; ++i) {
-    out.velocity[i] *= inv_drag;
-    out.velocity[i] += box.affine_velocity(position[i], params_.shear_rate) + dilation * position[i];
+    const Vec<D>& r = position[i];
+    Vec<D> drift;
+    if constexpr (D == 2) {
+      drift = Vec<2>(rate * r[1] + dilation * r[0], 0.0 + dilation * r[1]);
+    } else {
+      drift = Vec<3>(rate * r[1] + dilation * r[0], 0.0 + dilation * r[1], 0.0 + dilation * r[2]);
+    }
+    out.velocity[i] = out.velocity[i] * inv_drag + drift;
   }
 }
 
