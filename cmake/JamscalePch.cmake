@@ -22,6 +22,7 @@ function(_jamscale_pch_donor name)
   add_library(${name} OBJECT "${_src}")
   target_link_libraries(${name} PRIVATE ${D_LIBS})
   target_precompile_headers(${name} PRIVATE ${D_HEADERS})
+  target_compile_options(${name} PRIVATE -Winvalid-pch)
 endfunction()
 
 # Every target defined in DIR and below.
@@ -44,9 +45,6 @@ function(jamscale_use_precompiled_headers)
                       HEADERS ${_jamscale_pch_headers})
   _jamscale_pch_donor(jamscale_pch_test LIBS jamscale_test_main Eigen3::Eigen nlohmann_json::nlohmann_json
                       HEADERS ${_jamscale_pch_headers} <boost/test/unit_test.hpp>)
-  foreach(_d IN ITEMS jamscale_pch_library jamscale_pch_test)
-    target_compile_options(${_d} PRIVATE -Winvalid-pch)
-  endforeach()
   target_compile_options(jamscale_pch_test PRIVATE ${JAMSCALE_TEST_CODE_OPTIONS})
 
   _jamscale_targets_below("${PROJECT_SOURCE_DIR}" _all)

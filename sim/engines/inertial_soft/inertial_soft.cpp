@@ -23,29 +23,6 @@ constexpr const char* kName = "inertial-soft";
 // differences rounded to within a few ε L_max.
 constexpr double kPairRoundOff = 8.0 * std::numeric_limits<double>::epsilon();
 
-// v − s x̂ built from its components (v[kFlow] -= s on a vector in registers went through the
-// stack: a partial store, then a wide load that waited on it).
-template <int D>
-Vec<D> minus_flow(const Vec<D>& v, double s) {
-  static_assert(kFlow == 0);
-  if constexpr (D == 2) {
-    return Vec<2>(v[0] - s, v[1]);
-  } else {
-    return Vec<3>(v[0] - s, v[1], v[2]);
-  }
-}
-
-// v with its flow component replaced by `flow`, built in registers (minus_flow()'s reason).
-template <int D>
-Vec<D> with_flow(const Vec<D>& v, double flow) {
-  static_assert(kFlow == 0);
-  if constexpr (D == 2) {
-    return Vec<2>(flow, v[1]);
-  } else {
-    return Vec<3>(flow, v[1], v[2]);
-  }
-}
-
 // Bit-for-bit equality of two power records (NaNs included): kick_and_powers() against powers().
 template <class Powers>
 [[maybe_unused]] bool same_powers(const Powers& a, const Powers& b) {

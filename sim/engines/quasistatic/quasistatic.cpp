@@ -115,20 +115,13 @@ class EnthalpyProblem {
       const Vec<D> du = y[p.j] - y[p.i];
       const Vec<D> s = c + du;
       const Vec<D> w = reference_box_.minimum_image(s);  // = s unless the image changed
-      // A w, and e = A w − c (w − c, plus the shear's part), built from their components: the same
-      // operations as sheared(w) and `e[kFlow] += …`, whose partial stores the next packed load
-      // waited on (a failed store forwarding).
-      static_assert(kFlow == 0 && kGradient == 1);
-      const Vec<D> t = du + (w - s);
+      // A w, and e = A w − c (w − c, plus the shear's part): the operations of sheared(w) and
+      // `e[kFlow] += …`, built from components (vec.hpp's with_flow(): 14 % of this loop waited
+      // on those partial stores).
       const double sw = shear * w[kGradient];
-      Vec<D> aw, e;
-      if constexpr (D == 2) {
-        aw = Vec<2>(w[0] + sw, w[1]);
-        e = Vec<2>(t[0] + sw, t[1]);
-      } else {
-        aw = Vec<3>(w[0] + sw, w[1], w[2]);
-        e = Vec<3>(t[0] + sw, t[1], t[2]);
-      }
+      const Vec<D> aw = with_flow<D>(w, w[kFlow] + sw);
+      const Vec<D> t = du + (w - s);
+      const Vec<D> e = with_flow<D>(t, t[kFlow] + sw);
       const double awn = aw.norm();
       const double contact = 0.5 * (diameter_[p.i] + diameter_[p.j]);
       const double gap = (cn - contact) + (2.0 * c.dot(e) + e.squaredNorm()) / (awn + cn) + eta * awn;
@@ -138,14 +131,8 @@ class EnthalpyProblem {
       }
       const double f = -gap;  // f/k = δ
       // −∂(U/k)/∂u_j = (1 + η) f Aᵀ n, n = A w/|A w|.
-      const double g = scale * f / awn;
-      const double fx = g * aw[0];
-      Vec<D> fu;
-      if constexpr (D == 2) {
-        fu = Vec<2>(fx, g * aw[1] + shear * fx);
-      } else {
-        fu = Vec<3>(fx, g * aw[1] + shear * fx, g * aw[2]);
-      }
+      const Vec<D> gaw = (scale * f / awn) * aw;
+      const Vec<D> fu = with_component<kGradient, D>(gaw, gaw[kGradient] + shear * gaw[kFlow]);
       force[p.i] -= fu;
       force[p.j] += fu;
       virial += f * scale * awn;
