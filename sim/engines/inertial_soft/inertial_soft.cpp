@@ -229,7 +229,8 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   // Each listed pair's m_ij and linear η_ij = 2 ζ √(k m_ij), computed once per list build (the
   // same expressions as per contact before: the same numbers, without a division and a square
   // root per contact and step).
-  if (pair_law_builds_ != neighbors_.builds()) {
+  const bool fresh_build = pair_law_builds_ != neighbors_.builds();
+  if (fresh_build) {
     pair_mass_.resize(pairs.size());
     pair_damping_.resize(pairs.size());
     pair_contact2_.resize(pairs.size());
@@ -269,14 +270,38 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   // the level they were chosen for, twice the bound then and a 64th of the skin (a few per list).
   const double relative = 2.0 * peculiar_travel_ + std::abs(box_.strain() - strain_at_build_) *
                                                        (cutoff_ + 2.0 * params_.skin);
+  // The round-off of a candidate's reach (below): r² from coordinates rounded within a few ε L_max,
+  // the clock's sum and the lower bound's own operations (a few ε R).
+  const double reach_round_off =
+      2.0 * kPairRoundOff * (box_.lengths().maxCoeff() + cutoff_ + 2.0 * params_.skin);
   if (const double change =
           gaps_at_build_ ? std::min(neighbors_.separation_change_bound(box_), relative) : relative;
       !(change <= candidate_level_)) {
     candidate_level_ = 2.0 * change + params_.skin / 64.0;
+    // A candidate kept from the list's previous choice keeps its reach (both in list order);
+    // a new one starts from its gap at the build (the bound's zero).
+    previous_candidates_.swap(candidates_);
+    previous_reach_.swap(candidate_reach_);
     candidates_.clear();
+    candidate_reach_.clear();
+    const bool same_list = !previous_candidates_.empty() && !fresh_build;
+    std::size_t old = 0;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       if (!(pair_gap_[k] > candidate_level_)) {
-        candidates_.push_back({pairs[k].i, pairs[k].j, std::uint32_t(k), pair_contact2_[k]});
+        // 1/(2 (d_ij + skin)), rounded down (relative 1e-6 ≫ a float's 6e-8): |r_ij| stays
+        // below d_ij + 2 skin while the list lives (listed within d_ij + skin, rebuilt before
+        // any separation changes by more than the skin), so |r_ij| + d_ij ≤ 2 (d_ij + skin).
+        const float scale =
+            float((1.0 - 1e-6) * 0.5 / (std::sqrt(pair_contact2_[k]) + params_.skin));
+        candidates_.push_back(
+            {pairs[k].i, pairs[k].j, std::uint32_t(k), scale, pair_contact2_[k]});
+        while (same_list && old < previous_candidates_.size() && previous_candidates_[old].k < k) {
+          ++old;
+        }
+        candidate_reach_.push_back(same_list && old < previous_candidates_.size() &&
+                                           previous_candidates_[old].k == k
+                                       ? previous_reach_[old]
+                                       : pair_gap_[k] - reach_round_off);
       }
     }
   }
@@ -290,19 +315,55 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
   // mispredicted and held the loads of the next pairs), then the forces of the overlapping ones,
   // their r_ij computed again by the same operations (the same numbers). !(r2 >= d_ij²) keeps a
   // NaN distance as a contact, as the single pass did (check_overlap() then stops the run).
+  // Before the overlap test, a pass that skips every candidate its own reach says cannot overlap
+  // yet. The reach is the value of the relative-motion bound above (the clock: it only grows
+  // while the list lives, by a bound on each step's shrinking of any listed pair's separation) at
+  // which the pair's separation could first have shrunk to d_ij: the gap at the build for a new
+  // candidate, and after each test now + (r² − d²)/(2 (d_ij + skin)), a lower bound on the gap
+  // |r_ij| − d_ij = (r² − d²)/(|r_ij| + d_ij) without a root (Candidate::reach_scale), each less
+  // the round-off of r² and of the clock. An overlapping candidate's reach is below now: it is
+  // tested at the next step again. The same candidates overlap as when every one was tested
+  // (the same numbers; the debug build checks it below); a NaN reach is tested.
   overlapping_.resize(candidates_.size());
+  tested_.resize(candidates_.size());
   std::size_t overlaps = 0;
   {
+    const double now = relative;
+    double* const reach = candidate_reach_.data();
+    std::uint32_t* const tested = tested_.data();
+    std::size_t due = 0;
+    for (std::size_t q = 0; q < candidates_.size(); ++q) {
+      tested[due] = std::uint32_t(q);
+      due += !(reach[q] > now);
+    }
     const LeesEdwardsBox<D> box = box_;
     const Vec<D>* const xp = particles_.position.data();
     const Candidate* const cp = candidates_.data();
     std::uint32_t* const out = overlapping_.data();
-    for (std::size_t q = 0; q < candidates_.size(); ++q) {
+    for (std::size_t t = 0; t < due; ++t) {
+      const std::uint32_t q = tested[t];
       const Vec<D> r = box.minimum_image(xp[cp[q].j] - xp[cp[q].i]);
-      out[overlaps] = std::uint32_t(q);
-      overlaps += !(r.squaredNorm() >= cp[q].contact2);
+      const double r2 = r.squaredNorm();
+      out[overlaps] = q;
+      overlaps += !(r2 >= cp[q].contact2);
+      reach[q] = now + (r2 - cp[q].contact2) * double(cp[q].reach_scale) - reach_round_off;
     }
   }
+#ifndef NDEBUG
+  // The skip against the test of every candidate: the same overlapping set.
+  {
+    std::size_t all = 0, o = 0;
+    for (std::size_t q = 0; q < candidates_.size(); ++q) {
+      const auto& c = candidates_[q];
+      const Vec<D> r = box_.minimum_image(particles_.position[c.j] - particles_.position[c.i]);
+      if (!(r.squaredNorm() >= c.contact2)) {
+        assert(o < overlaps && overlapping_[o] == q);
+        ++all, ++o;
+      }
+    }
+    assert(all == overlaps);
+  }
+#endif
   const auto& dia = particles_.diameter;
   PairOverlap<D> c;
   for (std::size_t o = 0; o < overlaps; ++o) {

@@ -286,10 +286,11 @@ class InertialSoft final : public Engine<D> {
   std::vector<double> pair_mass_, pair_damping_;
   std::vector<double> pair_contact2_;  ///< d_ij² of each listed pair (the overlap test)
   std::vector<double> pair_gap_;       ///< |r_ij| − d_ij of each listed pair at the list build
-  /// A candidate pair as the force loop reads it, in one record: (i, j), its index k in the list
-  /// and its d_ij².
+  /// A candidate pair as the force loop reads it, in one record: (i, j), its index k in the list,
+  /// the factor of its reach (compute_forces()) and its d_ij².
   struct Candidate {
     std::uint32_t i, j, k;
+    float reach_scale;  ///< ≤ 1/(2 (d_ij + skin))
     double contact2;
   };
   /// The listed pairs (in list order) with pair_gap_ ≤ candidate_level_: every pair that can
@@ -298,6 +299,12 @@ class InertialSoft final : public Engine<D> {
   /// The candidates (by index in candidates_) that overlap this step, found by compute_forces()'s
   /// first pass.
   std::vector<std::uint32_t> overlapping_;
+  /// Each candidate's reach: the relative-motion bound's value at which it could first overlap
+  /// (compute_forces()); the candidates due for the overlap test this step (by index).
+  std::vector<double> candidate_reach_;
+  std::vector<std::uint32_t> tested_;
+  std::vector<Candidate> previous_candidates_;  ///< scratch of the candidates' refresh
+  std::vector<double> previous_reach_;
   double candidate_level_ = 0.0;
   double peculiar_travel_ = 0.0;  ///< Σ dt |u|max since the list build (+inf if unknown)
   double strain_at_build_ = 0.0;  ///< when pair_gap_ was measured
