@@ -284,7 +284,7 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
     previous_reach_.swap(candidate_reach_);
     candidates_.clear();
     candidate_reach_.clear();
-    const bool same_list = !previous_candidates_.empty() && !fresh_build;
+    const std::size_t kept = fresh_build ? 0 : previous_candidates_.size();  // the same clock
     std::size_t old = 0;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       if (!(pair_gap_[k] > candidate_level_)) {
@@ -295,11 +295,8 @@ void InertialSoft<D>::compute_forces(const VecArray<D>& predicted_peculiar, doub
             float((1.0 - 1e-6) * 0.5 / (std::sqrt(pair_contact2_[k]) + params_.skin));
         candidates_.push_back(
             {pairs[k].i, pairs[k].j, std::uint32_t(k), scale, pair_contact2_[k]});
-        while (same_list && old < previous_candidates_.size() && previous_candidates_[old].k < k) {
-          ++old;
-        }
-        candidate_reach_.push_back(same_list && old < previous_candidates_.size() &&
-                                           previous_candidates_[old].k == k
+        while (old < kept && previous_candidates_[old].k < k) ++old;
+        candidate_reach_.push_back(old < kept && previous_candidates_[old].k == k
                                        ? previous_reach_[old]
                                        : pair_gap_[k] - reach_round_off);
       }

@@ -77,9 +77,9 @@ class EnthalpyProblem {
     const double scale = 1.0 + eta;
     const double shear = y[n][1] / length_scale_;  // Δγ since the reference (0 unless free)
     // A = I + Δγ x̂ ŷᵀ: the shear of the cell since the reference.
-    auto sheared = [shear](Vec<D> v) {
-      v[kFlow] += shear * v[kGradient];
-      return v;
+    // A v, built from components (vec.hpp's with_flow()).
+    auto sheared = [shear](const Vec<D>& v) {
+      return with_flow<D>(v, v[kFlow] + shear * v[kGradient]);
     };
     box_ = reference_box_;
     box_.scale(scale);
@@ -115,13 +115,11 @@ class EnthalpyProblem {
       const Vec<D> du = y[p.j] - y[p.i];
       const Vec<D> s = c + du;
       const Vec<D> w = reference_box_.minimum_image(s);  // = s unless the image changed
-      // A w, and e = A w − c (w − c, plus the shear's part): the operations of sheared(w) and
-      // `e[kFlow] += …`, built from components (vec.hpp's with_flow(): 14 % of this loop waited
-      // on those partial stores).
-      const double sw = shear * w[kGradient];
-      const Vec<D> aw = with_flow<D>(w, w[kFlow] + sw);
+      // A w, and e = A w − c (w − c, plus the shear's part), built from components (vec.hpp's
+      // with_flow(): 14 % of this loop waited on the partial stores of `e[kFlow] += …`).
+      const Vec<D> aw = sheared(w);
       const Vec<D> t = du + (w - s);
-      const Vec<D> e = with_flow<D>(t, t[kFlow] + sw);
+      const Vec<D> e = with_flow<D>(t, t[kFlow] + shear * w[kGradient]);
       const double awn = aw.norm();
       const double contact = 0.5 * (diameter_[p.i] + diameter_[p.j]);
       const double gap = (cn - contact) + (2.0 * c.dot(e) + e.squaredNorm()) / (awn + cn) + eta * awn;
