@@ -6,7 +6,7 @@ add_library(jamscale_verification STATIC src/claims.cpp src/verdict.cpp src/enve
 target_include_directories(jamscale_verification PUBLIC include)
 target_link_libraries(jamscale_verification
   PUBLIC jamscale::theory jamscale::cli nlohmann_json::nlohmann_json
-  PRIVATE jamscale::analysis jamscale::version tomlplusplus::tomlplusplus)
+  PRIVATE jamscale::analysis jamscale_sim_core jamscale::version tomlplusplus::tomlplusplus)
 target_compile_definitions(jamscale_verification PRIVATE
   JAMSCALE_FIGURES_DIR="${PROJECT_SOURCE_DIR}/figures"
   JAMSCALE_GNUPLOT="${GNUPLOT_EXECUTABLE}")

@@ -18,6 +18,7 @@
 #include <thread>
 #include <toml++/toml.h>
 
+#include "jamscale/sim/state_io.hpp"
 #include "jamscale/verification/slurm.hpp"
 #include "toml_file.hpp"
 
@@ -148,8 +149,24 @@ nlohmann::json read_summary(const fs::path& dir) {
   return j.is_discarded() ? nlohmann::json(nullptr) : j;
 }
 
+// The build that wrote a checkpoint (its "build" section's build_id), or "" when the file is not
+// a checkpoint of this format or records no build. An interrupted run has a checkpoint and no
+// summary (a kill, a stop of the machine): the checkpoint says which jamscale-sim may resume it.
+std::string checkpoint_build(const fs::path& file) {
+  try {
+    const sim::CheckpointReader c(slurp(file));
+    if (!c.has("build")) return "";
+    // Only the section's JSON text is read here, whatever its version.
+    const auto b = nlohmann::json::parse(c.bytes("build", c.version("build")), nullptr, false);
+    return b.is_object() ? b.value("build_id", std::string()) : std::string();
+  } catch (const sim::CheckpointError&) {
+    return "";
+  }
+}
+
 // Classifies every point (reads only). Reuse rule: the scene file is unchanged and the summary's
-// generated_by.build_id is `build`; a finished such run is reused.
+// generated_by.build_id is `build`; a finished such run is reused, an unfinished one resumed (its
+// build read from the summary, or from the checkpoint when the run left no summary).
 std::vector<PointState> classify(const Campaign& campaign, const CampaignTier& ct, const fs::path& root,
                                  const std::string& build, const fs::path& sim_exe, bool quiet,
                                  std::vector<PointResult>& results) {
@@ -182,6 +199,16 @@ std::vector<PointState> classify(const Campaign& campaign, const CampaignTier& c
         std::cerr << "jamscale-verify: " << campaign.id << "/" << p.id << ": the run was made by build "
                   << (made_by.empty() ? std::string("(none recorded)") : made_by) << ", not by " << build
                   << " (" << sim_exe.string() << "): running it again\n";
+      }
+    } else if (same_scene && fs::exists(dir / "checkpoint")) {
+      // Interrupted without a summary: resumed if this build wrote the checkpoint.
+      const std::string made_by = checkpoint_build(dir / "checkpoint");
+      same_build = made_by == build;
+      if (!same_build && !quiet) {
+        std::cerr << "jamscale-verify: " << campaign.id << "/" << p.id
+                  << ": the interrupted run's checkpoint was written by build "
+                  << (made_by.empty() ? std::string("(none recorded, or unreadable)") : made_by) << ", not by "
+                  << build << " (" << sim_exe.string() << "): running it again\n";
       }
     }
     // A changed scene, or a run (or checkpoint) of another build: start again from nothing.

@@ -28,7 +28,7 @@ jamscale_add_boost_test(NAME verification_crossover_test SOURCES crossover_test.
 jamscale_add_boost_test(NAME verification_references_test SOURCES references_test.cpp
                         LIBS jamscale_verification jamscale::theory LABELS unit)
 jamscale_add_boost_test(NAME verification_campaign_test SOURCES campaign_test.cpp
-                        LIBS jamscale_verification LABELS unit)
+                        LIBS jamscale_verification jamscale_sim_core LABELS unit)
 jamscale_add_boost_test(NAME verification_paper_figures_test SOURCES paper_figures_test.cpp
                         LIBS jamscale_verification jamscale::theory LABELS unit)
 # The Slurm executor with stand-ins for sbatch, squeue and jamscale-sim (slurm.hpp): the array
