@@ -31,6 +31,18 @@ option(JAMSCALE_FUZZ "Build the libFuzzer targets fuzz_scene, fuzz_xyz, fuzz_tsv
 if(JAMSCALE_WERROR)
   add_compile_options(-Werror)
 endif()
+# CMake's unity build: each target's sources compiled in batches of up to eight, the headers
+# parsed once per batch (docs/benchmarks.md § Build and CI time). Needs file-local names to be
+# unique within a target; a target whose files cannot be merged sets UNITY_BUILD OFF.
+option(JAMSCALE_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" ON)
+set(CMAKE_UNITY_BUILD ${JAMSCALE_UNITY_BUILD})
+if(JAMSCALE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # Every source is then #included, and GCC takes each file-local type used by a named one (a
+  # test case deriving from its fixture, a lambda's capture) for a header's: -Wsubobject-linkage,
+  # an ODR hazard only when a header is shared between files. A build with the option off
+  # keeps the warning.
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 false positives inside libstdc++'s char_traits on std::string concatenation and
   # assignment at -O2 (GCC bugs 105329, 105651, 105762), seen or not as inlining goes: the last

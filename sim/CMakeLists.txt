@@ -43,7 +43,7 @@ add_library(jamscale::sim ALIAS jamscale_sim)
 # the binary does. The application (not the sim library) links analysis for the block errors of
 # summary.json: the modules stay independent, the application composes them.
 add_library(jamscale_sim_app STATIC app/runner.cpp app/accumulators.cpp app/bench.cpp app/lammps_input.cpp
-            app/lammps_export.cpp app/engines_command.cpp)
+            app/lammps_export.cpp app/engines_command.cpp app/number_format.cpp)
 target_include_directories(jamscale_sim_app PUBLIC app)
 target_link_libraries(jamscale_sim_app PUBLIC jamscale::sim
                       PRIVATE jamscale::analysis jamscale::cli jamscale::version)

@@ -8,6 +8,7 @@
 
 #include "cli_support.hpp"
 #include "jamscale/sim/observables.hpp"
+#include "number_format.hpp"
 
 namespace jamscale::simapp {
 
@@ -16,14 +17,6 @@ using nlohmann::json;
 using jamscale::cli::write_atomic;
 
 namespace {
-
-std::string row_value(double x) {
-  std::ostringstream s;
-  s << std::setprecision(17) << x;
-  return s.str();
-}
-
-json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 // Mean over the whole run and the standard error of the finite per-block values.
 json over_blocks(double overall, const std::vector<double>& per_block, const char* definition) {
@@ -66,8 +59,8 @@ class DecorrelationStrain final : public RunAccumulator<D> {
     std::vector<std::vector<double>> blocks;
     for (std::size_t b = 0; b < c_.blocks(); ++b) blocks.push_back(c_.block_correlation(b));
     for (std::size_t k = 0; k < c.size(); ++k) {
-      t << row_value(double(k) * every_) << '\t' << row_value(c[k]);
-      for (const auto& bc : blocks) t << '\t' << row_value(bc[k]);
+      t << exact_decimal(double(k) * every_) << '\t' << exact_decimal(c[k]);
+      for (const auto& bc : blocks) t << '\t' << exact_decimal(bc[k]);
       t << '\n';
     }
     write_atomic(dir / "velocity_correlation.tsv", t.str());
@@ -113,7 +106,7 @@ class CorrelationLength final : public RunAccumulator<D> {
     t << "# C_perp(x) = <u_y(R) u_y(R + x e_x)>/<u_y^2>, pairs with |dy| (and |dz|) < " << strip_ << "\nx\tC\n";
     const auto c = c_.correlation();
     for (std::size_t k = 0; k < c.size(); ++k) {
-      t << row_value((double(k) + 0.5) * c_.bin_width()) << '\t' << row_value(c[k]) << '\n';
+      t << exact_decimal((double(k) + 0.5) * c_.bin_width()) << '\t' << exact_decimal(c[k]) << '\n';
     }
     write_atomic(dir / "transverse_velocity_correlation.tsv", t.str());
   }
@@ -194,12 +187,12 @@ class LeverRate final : public RunAccumulator<D> {
     t << "# -dL/dgamma between collisions against L (rms non-affine velocity / (rate <d>)), "
          "binned in log L; a bin is usable with count >= "
       << h_.min_count() << " and a positive mean, in every leave-one-block-out sample\n"
-      << "# fitted: the usable bins with L in [" << row_value(fit.window.lever_min) << ", "
-      << row_value(fit.window.lever_max)
+      << "# fitted: the usable bins with L in [" << exact_decimal(fit.window.lever_min) << ", "
+      << exact_decimal(fit.window.lever_max)
       << "] (lower cut by the rule in summary.json), column fitted\n"
       << "lever\tminus_dlever_dstrain\terror\tcount\tfitted\n";
     for (const auto& b : h_.bins()) {
-      t << row_value(b.lever) << '\t' << row_value(b.rate) << '\t' << row_value(b.rate_error)
+      t << exact_decimal(b.lever) << '\t' << exact_decimal(b.rate) << '\t' << exact_decimal(b.rate_error)
         << '\t' << b.count << '\t' << (fitted.count(b.index) ? 1 : 0) << '\n';
     }
     write_atomic(dir / "lever_rate.tsv", t.str());

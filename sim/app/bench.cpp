@@ -13,6 +13,7 @@
 #include "jamscale/sim/observables.hpp"
 #include "jamscale/sim/registry.hpp"
 #include "jamscale/sim/scene.hpp"
+#include "number_format.hpp"
 
 namespace jamscale::simapp {
 
@@ -41,11 +42,6 @@ double cpu_seconds() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-std::string number(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
 
 /// Mean and standard error from kStressBlocks block means (NaN error with too few samples).
 std::pair<double, double> mean_and_error(const std::vector<double>& x) {
@@ -89,8 +85,8 @@ Case make_case(const BenchOptions& o, const sim::EngineDescriptor& e, int dimens
                        : dimension == 2          ? kDefaultPhi2
                                                  : kDefaultPhi3;
     const double rate = o.shear_rate > 0 ? o.shear_rate : kDefaultShearRate;
-    return Case{sim::parse_scene(head + "control = \"volume\"\npacking_fraction = " + number(phi) +
-                                     "\nshear_rate = " + number(rate) + "\nstrain = 1e6\n" +
+    return Case{sim::parse_scene(head + "control = \"volume\"\npacking_fraction = " + exact_decimal(phi) +
+                                     "\nshear_rate = " + exact_decimal(rate) + "\nstrain = 1e6\n" +
                                      numerics,
                                  "bench"),
                 true};
@@ -101,8 +97,8 @@ Case make_case(const BenchOptions& o, const sim::EngineDescriptor& e, int dimens
   const bool soft = e.find_key("model", "stiffness") != nullptr;
   try {
     return Case{sim::parse_scene(head + "control = \"pressure\"\npressure = " +
-                                     (soft ? number(kSoftPressureOverStiffness) : "1.0") +
-                                     "\nviscous_number = " + number(o.viscous_number) +
+                                     (soft ? exact_decimal(kSoftPressureOverStiffness) : "1.0") +
+                                     "\nviscous_number = " + exact_decimal(o.viscous_number) +
                                      "\nstrain = 1e6\n" + numerics,
                                  "bench"),
                 false};
@@ -132,7 +128,7 @@ void write_lammps(const BenchOptions& o, const sim::Scene& scene, const sim::Sna
   m.thermo_every = std::max(1L, std::lround(o.sample / (m.shear_rate * dt)));
   m.source = "jamscale-sim bench (inertial-soft, " + std::to_string(D) + "D, N = " +
              std::to_string(start.diameter.size()) + ", seed " + std::to_string(scene.seed) +
-             "), the state at strain " + number(start.strain) + " after the warm-up";
+             "), the state at strain " + exact_decimal(start.strain) + " after the warm-up";
   const LammpsInput in = lammps_input<D>(start, m);
   const std::filesystem::path dir(o.lammps_input);
   std::filesystem::create_directories(dir);

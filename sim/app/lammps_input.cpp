@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "jamscale/sim/contact_law.hpp"
+#include "number_format.hpp"
 
 namespace jamscale::simapp {
 
@@ -15,12 +16,6 @@ namespace {
 
 // More distinct diameters than this: one LAMMPS atom type (the pair list of e is left out).
 constexpr std::size_t kMaxSpecies = 8;
-
-std::string number(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
 
 }  // namespace
 
@@ -77,14 +72,14 @@ LammpsInput lammps_input(const sim::Snapshot<D>& s, const LammpsModel& m) {
   data << "LAMMPS data file: " << m.source << "\n\n"
        << n << " atoms\n"
        << (typed ? species.size() : 1) << " atom types\n\n"
-       << "0 " << number(lx) << " xlo xhi\n"
-       << "0 " << number(ly) << " ylo yhi\n";
+       << "0 " << exact_decimal(lx) << " xlo xhi\n"
+       << "0 " << exact_decimal(ly) << " ylo yhi\n";
   if (D == 3) {
-    data << "0 " << number(lz) << " zlo zhi\n";
+    data << "0 " << exact_decimal(lz) << " zlo zhi\n";
   } else {
     data << "-0.5 0.5 zlo zhi\n";
   }
-  data << number(xy) << " 0 0 xy xz yz\n\n";
+  data << exact_decimal(xy) << " 0 0 xy xz yz\n\n";
   // atom_style sphere: id type diameter density x y z. LAMMPS sets m = ρ π d³/6 from the
   // density, in 2D too (29 Sep 2021, Debian 12; the input checks the total mass): the density
   // column is m_i/(π d_i³/6), so every mass is jamscale's (ρ π d²/4 for disks).
@@ -97,29 +92,32 @@ LammpsInput lammps_input(const sim::Snapshot<D>& s, const LammpsModel& m) {
     // Into the triclinic cell: x − t y in [0, L_x) (y is in [0, L_y) already).
     double x = r[sim::kFlow], y = r[sim::kGradient];
     x -= std::floor((x - xy * y / ly) / lx) * lx;
-    data << i + 1 << ' ' << type << ' ' << number(d) << ' '
-         << number(s.mass[i] / (std::numbers::pi * d * d * d / 6)) << ' ' << number(x) << ' '
-         << number(y) << ' ' << (D == 3 ? number(r[2]) : "0") << '\n';
+    data << i + 1 << ' ' << type << ' ' << exact_decimal(d) << ' '
+         << exact_decimal(s.mass[i] / (std::numbers::pi * d * d * d / 6)) << ' ' << exact_decimal(x)
+         << ' ' << exact_decimal(y) << ' ' << (D == 3 ? exact_decimal(r[2]) : "0") << '\n';
   }
   data << "\nVelocities\n\n";
   for (std::size_t i = 0; i < n; ++i) {
     const sim::Vec<D>& v = s.velocity[i];
-    data << i + 1 << ' ' << number(v[sim::kFlow]) << ' ' << number(v[sim::kGradient]) << ' '
-         << (D == 3 ? number(v[2]) : "0") << " 0 0 0\n";
+    data << i + 1 << ' ' << exact_decimal(v[sim::kFlow]) << ' ' << exact_decimal(v[sim::kGradient])
+         << ' ' << (D == 3 ? exact_decimal(v[2]) : "0") << " 0 0 0\n";
   }
   out.data = data.str();
 
   std::ostringstream in;
   in << "# " << m.source << "\n"
-     << "# N = " << n << ", phi = " << number(phi) << ", k = " << number(m.stiffness)
-     << ", e = " << number(m.restitution) << " (jamscale, every pair), dt = " << number(m.dt)
-     << ", shear rate = " << number(m.shear_rate) << "\n";
+     << "# N = " << n << ", phi = " << exact_decimal(phi) << ", k = " << exact_decimal(m.stiffness)
+     << ", e = " << exact_decimal(m.restitution)
+     << " (jamscale, every pair), dt = " << exact_decimal(m.dt)
+     << ", shear rate = " << exact_decimal(m.shear_rate) << "\n";
   if (!m.per_pair_damping) {
     in << "# gran/hooke damping: F = -m_ij gamma_n v_n; gamma_n = 2 zeta sqrt(k/m*), zeta = "
-       << number(zeta) << ", m* = " << number(m_star) << " (smallest with largest particle)\n";
+       << exact_decimal(zeta) << ", m* = " << exact_decimal(m_star)
+       << " (smallest with largest particle)\n";
     for (const auto& p : out.damping.pairs) {
       in << "#   e in LAMMPS of the pair d = " << p.diameter_i << ", " << p.diameter_j
-         << " (m_ij = " << number(p.reduced_mass) << "): " << number(p.restitution) << "\n";
+         << " (m_ij = " << exact_decimal(p.reduced_mass) << "): " << exact_decimal(p.restitution)
+         << "\n";
     }
   }
   in << "units lj\n"
@@ -129,7 +127,7 @@ LammpsInput lammps_input(const sim::Snapshot<D>& s, const LammpsModel& m) {
      << "comm_modify vel yes\n"
      << "newton on\n"
      << "read_data data.lammps\n"
-     << "variable jamscale_mass equal " << number(total_mass) << "\n"
+     << "variable jamscale_mass equal " << exact_decimal(total_mass) << "\n"
      << "variable mass_error equal abs(mass(all)/v_jamscale_mass-1)\n"
      << "print \"total mass ${jamscale_mass} (jamscale), relative difference ${mass_error}\"\n"
      << "if \"${mass_error} > 1e-12\" then \"print 'ERROR: masses differ from jamscale'\" \"quit "
@@ -144,27 +142,27 @@ LammpsInput lammps_input(const sim::Snapshot<D>& s, const LammpsModel& m) {
     // F_n = k δ − η_ab v_n with η_ab = 2 ζ √(k m_ab) (damping velocity: η is the coefficient
     // itself), the same e for every pair as in jamscale; no tangential force (μ_s = 0).
     in << "# F_n = k delta - eta_ab v_n, eta_ab = 2 zeta sqrt(k m_ab): e = "
-       << number(m.restitution) << " for every pair (as jamscale)\n"
+       << exact_decimal(m.restitution) << " for every pair (as jamscale)\n"
        << "pair_style granular\n";
     for (std::size_t a = 0; a < species.size(); ++a) {
       for (std::size_t b = a; b < species.size(); ++b) {
         const double ma = type_mass[a], mb = type_mass[b];
         const double eta = 2.0 * zeta * std::sqrt(m.stiffness * ma * mb / (ma + mb));
-        in << "pair_coeff " << a + 1 << ' ' << b + 1 << " hooke " << number(m.stiffness) << ' '
-           << number(eta) << " damping velocity tangential linear_nohistory 0 0\n";
+        in << "pair_coeff " << a + 1 << ' ' << b + 1 << " hooke " << exact_decimal(m.stiffness)
+           << ' ' << exact_decimal(eta) << " damping velocity tangential linear_nohistory 0 0\n";
       }
     }
   } else {
     in << "# Kn Kt gamma_n gamma_t xmu dampflag: no tangential force\n"
-       << "pair_style gran/hooke " << number(m.stiffness) << " 0.0 " << number(out.damping.gamma_n)
-       << " 0.0 0.0 0\n"
+       << "pair_style gran/hooke " << exact_decimal(m.stiffness) << " 0.0 "
+       << exact_decimal(out.damping.gamma_n) << " 0.0 0.0 0\n"
        << "pair_coeff * *\n";
   }
-  in << "neighbor " << number(m.skin) << " bin\n"
+  in << "neighbor " << exact_decimal(m.skin) << " bin\n"
      << "neigh_modify delay 0 every 1 check yes\n"
-     << "timestep " << number(m.dt) << "\n"
+     << "timestep " << exact_decimal(m.dt) << "\n"
      << "fix integrate all nve/sphere\n"
-     << "fix shear all deform 1 xy erate " << number(m.shear_rate) << " remap v flip yes\n";
+     << "fix shear all deform 1 xy erate " << exact_decimal(m.shear_rate) << " remap v flip yes\n";
   if (D == 2) in << "fix plane all enforce2d\n";
   in << "# stress with the kinetic part relative to the affine flow (as jamscale's)\n"
      << "compute flow_temp all temp/deform\n"

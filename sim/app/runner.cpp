@@ -20,6 +20,7 @@
 #include "jamscale/analysis/blocking.hpp"
 #include "jamscale/analysis/estimators.hpp"
 #include "accumulators.hpp"
+#include "number_format.hpp"
 #include "jamscale/sim/engines.hpp"
 #include "jamscale/sim/observable_registry.hpp"
 #include "jamscale/sim/observables.hpp"
@@ -46,19 +47,11 @@ constexpr const char* kCheckpointMagicV3 = "jamscale-checkpoint-v3";
 // Versions of the runner's own checkpoint sections.
 constexpr std::uint32_t kRunSectionVersion = 1;
 
-std::string format_row_value(double x) {
-  std::ostringstream s;
-  s << std::setprecision(17) << x;
-  return s.str();
-}
-
 struct Estimate {
   double mean, error;
   std::size_t samples;
   bool converged;
 };
-
-json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 std::vector<double> finite_samples(const std::vector<double>& all) {
   std::vector<double> x;
@@ -404,12 +397,12 @@ class Runner {
     const Snapshot<D> s = engine_->snapshot(snapshot_fields());
     const auto obs = instantaneous_observables<D>(s);
     std::ostringstream ts;
-    ts << format_row_value(s.strain) << '\t' << format_row_value(s.time);
-    if (unsheared()) ts << '\t' << format_row_value(clock());
+    ts << exact_decimal(s.strain) << '\t' << exact_decimal(s.time);
+    if (unsheared()) ts << '\t' << exact_decimal(clock());
     for (std::size_t k = 0; k < columns_.size(); ++k) {
       const auto it = obs.find(columns_[k]);
       const double v = it == obs.end() ? std::nan("") : it->second;
-      ts << '\t' << format_row_value(v);
+      ts << '\t' << exact_decimal(v);
       if (averaged) series_[k].push_back(v);
     }
     ts << '\n';
@@ -942,7 +935,7 @@ class PackingRunner {
       }
       for (std::size_t c = 0; c < row.size(); ++c) {
         const json& v = row[c][1];
-        t << (c ? "\t" : "") << (v.is_number() ? format_row_value(v.get<double>()) : std::string("nan"));
+        t << (c ? "\t" : "") << (v.is_number() ? exact_decimal(v.get<double>()) : std::string("nan"));
       }
       t << '\n';
     }

@@ -235,8 +235,8 @@ void check_sticking_collision() {
 // N = 64 sheared at φ = 0.8 (2D) or 0.55 (3D), k = 1e3, ε̇ = 0.1, e = 0.5: as the frictionless
 // test of inertial_soft_test.cpp, with `model` added.
 // `pressure`: at p = 1 (κ = 1e3) and 𝓘 = 0.1 from the same φ instead, the box dilating.
-std::string sheared_scene(const std::string& model, long contact_steps, int dimension,
-                          bool pressure = false) {
+std::string frictional_scene(const std::string& model, long contact_steps, int dimension,
+                             bool pressure = false) {
   const std::string drive = pressure
                                 ? "control = \"pressure\"\npressure = 1.0\ninertial_number = 0.1"
                                 : "control = \"volume\"\nshear_rate = 0.1";
@@ -254,7 +254,7 @@ void check_frictional_energy_balance(bool pressure) {
   std::vector<double> x, y;
   for (long steps : {50, 100, 200, 400}) {
     auto engine = sim::make_engine<D>(
-        sim::parse_scene(sheared_scene("friction = 0.5\n", steps, D, pressure), "f.toml"));
+        sim::parse_scene(frictional_scene("friction = 0.5\n", steps, D, pressure), "f.toml"));
     double mean = 0.0, slip = 0.0, sliding = 0.0, largest = 0.0;
     const int samples = 10;
     for (int k = 1; k <= samples; ++k) {
@@ -333,9 +333,10 @@ BOOST_AUTO_TEST_CASE(a_frictional_sheared_flow_balances_energy_at_second_order) 
 
 BOOST_AUTO_TEST_CASE(friction_zero_runs_the_frictionless_engine_bit_for_bit) {
   for (int dim : {2, 3}) {
-    const sim::Scene none = sim::parse_scene(sheared_scene("", 50, dim), "none.toml");
+    const sim::Scene none = sim::parse_scene(frictional_scene("", 50, dim), "none.toml");
     const sim::Scene zero = sim::parse_scene(
-        sheared_scene("friction = 0.0\ntangential_stiffness_ratio = 0.5\n", 50, dim), "zero.toml");
+        frictional_scene("friction = 0.0\ntangential_stiffness_ratio = 0.5\n", 50, dim),
+        "zero.toml");
     auto check = [&]<int D>() {
       auto a = sim::make_engine<D>(none);
       auto b = sim::make_engine<D>(zero);
@@ -355,7 +356,7 @@ BOOST_AUTO_TEST_CASE(friction_zero_runs_the_frictionless_engine_bit_for_bit) {
 }
 
 BOOST_AUTO_TEST_CASE(bad_friction_keys_are_refused_with_the_accepted_range) {
-  const std::string good = sheared_scene("friction = 0.5\n", 50, 2);
+  const std::string good = frictional_scene("friction = 0.5\n", 50, 2);
   BOOST_TEST(scene_problems(good).empty());
   auto with = [&](const std::string& to) {
     std::string s = good;

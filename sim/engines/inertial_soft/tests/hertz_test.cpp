@@ -25,12 +25,12 @@ namespace {
 // Two particles (d = 1 and 1.4, ρ = 1) approaching head-on at relative speed `speed` in a large
 // box, Hertzian, the step set from this collision's own largest overlap (max_overlap just above
 // it): what the engine measures against what the law says.
-struct Collision : jamscale::testing::HeadOnCollision {
+struct HertzCollision : jamscale::testing::HeadOnCollision {
   double law_contact_time = 0.0, law_max_overlap = 0.0;
 };
 
 template <int D>
-Collision hertz_collision(double e, double speed, double contact_steps) {
+HertzCollision hertz_collision(double e, double speed, double contact_steps) {
   const double m1 = sim::particle_volume<D>(1.0), m2 = sim::particle_volume<D>(1.4);
   const double m = m1 * m2 / (m1 + m2);
   sim::InertialSoftParams prm;
@@ -39,7 +39,7 @@ Collision hertz_collision(double e, double speed, double contact_steps) {
   prm.restitution = e;
   prm.contact_steps = contact_steps;
   const auto law = sim::UniformRestitutionHertzDashpot::from_restitution(prm.stiffness, e);
-  Collision out;
+  HertzCollision out;
   out.law_contact_time = law.contact_time(m, speed);
   out.law_max_overlap = law.max_overlap(m, speed);
   prm.max_overlap = out.law_max_overlap;  // dt = this collision's t_c/contact_steps
@@ -96,7 +96,7 @@ BOOST_AUTO_TEST_CASE(a_binary_collision_has_the_laws_restitution_contact_time_an
   // |Δδ_max|/δ_max 1.7e-6 (the peak is sampled at the steps: 5e-6 allowed).
   for (double e : {1.0, 0.5, 0.05}) {
     for (int dim : {2, 3}) {
-      const Collision c =
+      const HertzCollision c =
           dim == 2 ? hertz_collision<2>(e, 1.0, 102400) : hertz_collision<3>(e, 1.0, 102400);
       BOOST_TEST(c.restitution == e, tt::tolerance(1e-6));
       BOOST_TEST(c.contact_time == c.law_contact_time, tt::tolerance(1e-6));
@@ -114,7 +114,8 @@ BOOST_AUTO_TEST_CASE(the_restitution_is_the_same_at_every_impact_speed) {
   // so the equalities hold to round-off (measured ≤ 1e-12), not to the step's error. The linear
   // dashpot with a δ^{1/2} factor (LAMMPS gran/hertz) would give e falling with the speed.
   for (double e : {0.9, 0.5, 0.05}) {
-    const Collision slow = hertz_collision<2>(e, 1.0, 200), fast = hertz_collision<2>(e, 8.0, 200);
+    const HertzCollision slow = hertz_collision<2>(e, 1.0, 200),
+                         fast = hertz_collision<2>(e, 8.0, 200);
     BOOST_TEST(fast.restitution == slow.restitution, tt::tolerance(1e-10));
     BOOST_TEST(fast.contact_time / slow.contact_time == std::pow(8.0, -0.2), tt::tolerance(1e-10));
     BOOST_TEST(fast.max_overlap / slow.max_overlap == std::pow(8.0, 0.8), tt::tolerance(1e-10));
