@@ -42,7 +42,6 @@ double cpu_seconds() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-
 /// Mean and standard error from kStressBlocks block means (NaN error with too few samples).
 std::pair<double, double> mean_and_error(const std::vector<double>& x) {
   if (x.empty()) return {std::nan(""), std::nan("")};
