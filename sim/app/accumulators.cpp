@@ -1,7 +1,6 @@
 #include "accumulators.hpp"
 
 #include <cmath>
-#include <iomanip>
 #include <set>
 #include <sstream>
 #include <stdexcept>

@@ -12,10 +12,12 @@
 
 #include "cli_support.hpp"
 #include "jamscale/sim/state_io.hpp"
+#include "jamscale/test_support.hpp"
 #include "jamscale/verification/campaign.hpp"
 
 namespace v = jamscale::verification;
 namespace fs = std::filesystem;
+using jamscale::testing::slurp;
 
 namespace {
 
@@ -68,13 +70,6 @@ fs::path checkpoint_of(const std::string& build_id) {
   const fs::path p = kDir / ("checkpoint-" + build_id);
   std::ofstream(p, std::ios::binary) << c.finish();
   return p;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 struct Cleanup {

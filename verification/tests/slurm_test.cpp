@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cli_support.hpp"
+#include "jamscale/test_support.hpp"
 #include "jamscale/verification/campaign.hpp"
 #include "jamscale/verification/claims.hpp"
 #include "jamscale/verification/report.hpp"
@@ -21,18 +22,12 @@
 
 namespace v = jamscale::verification;
 namespace fs = std::filesystem;
+using jamscale::testing::slurp;
 
 namespace {
 
 const fs::path kDir =
     fs::temp_directory_path() / ("jamscale_slurm_test_" + std::to_string(::getpid()));
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void executable(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
